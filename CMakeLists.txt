@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(brickray VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(BRICKRAY_WERROR "Treat warnings as errors" ON)
+option(BRICKRAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BRICKRAY_TESTS "Build the tests" ON)
+
+include(cmake/BrickrayTarget.cmake)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+# OpenImageIO's CMake package points at OpenCV headers and fails to configure on Debian 12.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+if(BRICKRAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Shaders are loaded at run time from this folder (or $BRICKRAY_SHADER_DIR), so that a shader
+# edit needs no rebuild and a missing or broken shader is reported with its path.
+set(BRICKRAY_SHADER_DIR "${CMAKE_CURRENT_SOURCE_DIR}/shaders")
+
+add_subdirectory(core)
+add_subdirectory(bricking)
+add_subdirectory(residency)
+add_subdirectory(raycast)
+add_subdirectory(tools)
+add_subdirectory(examples)
+
+if(BRICKRAY_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,7 @@
+/// @file version.h
+#pragma once
+
+namespace brickray {
+/// The project version, "MAJOR.MINOR.PATCH".
+const char* version();
+}  // namespace brickray

@@ -1,0 +1,187 @@
+#include <brickray/core/gl.h>
+
+#include <regex>
+#include <sstream>
+
+#include <epoxy/gl.h>
+
+#include <brickray/core/error.h>
+
+namespace brickray::gl {
+namespace {
+
+struct FormatInfo {
+    GLenum internal, format, type;
+    size_t bytes;
+};
+
+FormatInfo info(Format f) {
+    switch (f) {
+        case Format::R8: return {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1};
+        case Format::R16: return {GL_R16, GL_RED, GL_UNSIGNED_SHORT, 2};
+        case Format::R16Snorm: return {GL_R16_SNORM, GL_RED, GL_SHORT, 2};
+        case Format::R32F: return {GL_R32F, GL_RED, GL_FLOAT, 4};
+        case Format::R32UI: return {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 4};
+        case Format::RGBA32F: return {GL_RGBA32F, GL_RGBA, GL_FLOAT, 16};
+    }
+    return {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1};
+}
+
+void deleteBuffer(uint32_t n) { glDeleteBuffers(1, &n); }
+void deleteTexture(uint32_t n) { glDeleteTextures(1, &n); }
+void deleteProgram(uint32_t n) { glDeleteProgram(n); }
+
+/// Rewrites driver messages "0:L(3): error: ..." (Mesa) or "0(L) : error ..." (NVIDIA) as
+/// "file:line: error: ..." by decoding L = file * kLinesPerFile + line.
+std::string mapLog(const std::string& log, const std::vector<std::string>& names) {
+    static const std::regex mesa(R"(^\s*(\d+):(\d+)\(\d+\):\s*(.*)$)");
+    static const std::regex nvidia(R"(^\s*(\d+)\((\d+)\)\s*:\s*(.*)$)");
+    std::istringstream in(log);
+    std::ostringstream out;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        std::smatch m;
+        if (std::regex_match(line, m, mesa) || std::regex_match(line, m, nvidia)) {
+            size_t encoded = std::stoul(m[2]);
+            size_t file = encoded / kLinesPerFile;
+            std::string name = file < names.size() ? names[file] : "<source " + std::to_string(file) + ">";
+            out << name << ":" << encoded % kLinesPerFile << ": " << m[3] << "\n";
+        } else {
+            out << (names.empty() ? "<shader>" : names[0]) << ": " << line << "\n";
+        }
+    }
+    std::string s = out.str();
+    if (!s.empty()) s.pop_back();
+    return s;
+}
+
+}  // namespace
+
+size_t formatSize(Format format) { return info(format).bytes; }
+
+int max3DTextureSize() {
+    GLint n = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &n);
+    return n;
+}
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+    if (this != &o) {
+        reset();
+        name_ = o.name_;
+        deleter_ = o.deleter_;
+        o.name_ = 0;
+    }
+    return *this;
+}
+
+void Handle::reset() {
+    if (name_ && deleter_) deleter_(name_);
+    name_ = 0;
+}
+
+Buffer::Buffer(size_t bytes, const void* data) : bytes_(bytes) {
+    GLuint n = 0;
+    glCreateBuffers(1, &n);
+    handle_ = Handle(n, deleteBuffer);
+    glNamedBufferStorage(n, GLsizeiptr(bytes), data, GL_DYNAMIC_STORAGE_BIT);
+    if (!data) clear();
+}
+
+void Buffer::upload(size_t offset, size_t bytes, const void* data) {
+    BR_CHECK_LE(offset + bytes, bytes_);
+    glNamedBufferSubData(handle_.name(), GLintptr(offset), GLsizeiptr(bytes), data);
+}
+
+void Buffer::download(size_t offset, size_t bytes, void* data) const {
+    BR_CHECK_LE(offset + bytes, bytes_);
+    glGetNamedBufferSubData(handle_.name(), GLintptr(offset), GLsizeiptr(bytes), data);
+}
+
+void Buffer::clear() {
+    glClearNamedBufferData(handle_.name(), GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, nullptr);
+}
+
+void Buffer::bindStorage(uint32_t binding) const { glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, handle_.name()); }
+void Buffer::bindUniform(uint32_t binding) const { glBindBufferBase(GL_UNIFORM_BUFFER, binding, handle_.name()); }
+
+Texture::Texture(glm::ivec3 size, Format format, bool linearFilter) : size_(size), format_(format) {
+    BR_CHECK(size.x > 0 && size.y > 0 && size.z >= 0);
+    GLuint n = 0;
+    glCreateTextures(size.z == 0 ? GL_TEXTURE_2D : GL_TEXTURE_3D, 1, &n);
+    handle_ = Handle(n, deleteTexture);
+    FormatInfo fi = info(format);
+    if (size.z == 0) glTextureStorage2D(n, 1, fi.internal, size.x, size.y);
+    else glTextureStorage3D(n, 1, fi.internal, size.x, size.y, size.z);
+    GLint filter = linearFilter && format != Format::R32UI ? GL_LINEAR : GL_NEAREST;
+    glTextureParameteri(n, GL_TEXTURE_MIN_FILTER, filter);
+    glTextureParameteri(n, GL_TEXTURE_MAG_FILTER, filter);
+    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTextureParameteri(n, wrap, GL_CLAMP_TO_EDGE);
+}
+
+size_t Texture::bytes() const {
+    return size_t(size_.x) * size_t(size_.y) * size_t(std::max(size_.z, 1)) * formatSize(format_);
+}
+
+void Texture::upload(glm::ivec3 offset, glm::ivec3 extent, const void* data) {
+    FormatInfo fi = info(format_);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    if (size_.z == 0)
+        glTextureSubImage2D(handle_.name(), 0, offset.x, offset.y, extent.x, extent.y, fi.format, fi.type, data);
+    else
+        glTextureSubImage3D(handle_.name(), 0, offset.x, offset.y, offset.z, extent.x, extent.y, extent.z,
+                            fi.format, fi.type, data);
+}
+
+void Texture::download(void* data, size_t bytes) const {
+    FormatInfo fi = info(format_);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(handle_.name(), 0, fi.format, fi.type, GLsizei(bytes), data);
+}
+
+void Texture::bindSampler(uint32_t unit) const { glBindTextureUnit(unit, handle_.name()); }
+
+void Texture::bindImage(uint32_t unit, bool write) const {
+    glBindImageTexture(unit, handle_.name(), 0, size_.z > 0 ? GL_TRUE : GL_FALSE, 0,
+                       write ? GL_READ_WRITE : GL_READ_ONLY, info(format_).internal);
+}
+
+ComputeProgram::ComputeProgram(const std::string& source, const std::vector<std::string>& names) {
+    GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
+    const char* text = source.c_str();
+    glShaderSource(shader, 1, &text, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0, length = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+    std::string log(size_t(std::max(length, 1)), '\0');
+    glGetShaderInfoLog(shader, length, nullptr, log.data());
+    if (!ok) {
+        glDeleteShader(shader);
+        throw ShaderError(mapLog(log.c_str(), names));
+    }
+    GLuint program = glCreateProgram();
+    handle_ = Handle(program, deleteProgram);
+    glAttachShader(program, shader);
+    glLinkProgram(program);
+    glDeleteShader(shader);
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
+        log.assign(size_t(std::max(length, 1)), '\0');
+        glGetProgramInfoLog(program, length, nullptr, log.data());
+        throw ShaderError((names.empty() ? std::string("<shader>") : names[0]) + ": link failed: " + log.c_str());
+    }
+}
+
+void ComputeProgram::use() const { glUseProgram(handle_.name()); }
+
+void ComputeProgram::dispatch(glm::uvec3 groups) const {
+    glUseProgram(handle_.name());
+    glDispatchCompute(groups.x, groups.y, groups.z);
+    glMemoryBarrier(GL_ALL_BARRIER_BITS);
+}
+
+}  // namespace brickray::gl

@@ -1,0 +1,90 @@
+// Image output through OpenImageIO. PNG is what people look at (8-bit, composited over a
+// background); EXR keeps the premultiplied float RGBA for analysis.
+#include <brickray/core/image.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+
+#include <brickray/core/error.h>
+
+namespace brickray {
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+uint8_t quantize(float v) {
+    return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
+
+}  // namespace
+
+glm::u8vec4 toRgba8(glm::vec4 p, glm::vec3 background) {
+    glm::vec3 rgb = glm::vec3(p) + (1.0f - p.a) * background;
+    return {quantize(rgb.r), quantize(rgb.g), quantize(rgb.b), 255};
+}
+
+void writeImage(const Image& image, const std::string& path, glm::vec3 background) {
+    std::string ext = lowerExtension(path);
+    bool exr = ext == ".exr";
+    if (!exr && ext != ".png") throw IoError(path, "unsupported image format (use .png or .exr)");
+    std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+        throw IoError(path, "output directory does not exist");
+
+    // The temporary keeps the real extension: OpenImageIO picks the writer from it.
+    std::string tmp = (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw IoError(path, "cannot create an image writer: " + OIIO::geterror());
+    bool ok;
+    if (exr) {
+        OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
+        ok = out->open(tmp, spec) &&
+             out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+    } else {
+        std::vector<uint8_t> rgb(size_t(image.width) * size_t(image.height) * 3);
+        for (size_t i = 0; i < image.pixels.size(); ++i) {
+            glm::u8vec4 c = toRgba8(image.pixels[i], background);
+            rgb[3 * i + 0] = c.r, rgb[3 * i + 1] = c.g, rgb[3 * i + 2] = c.b;
+        }
+        OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+        ok = out->open(tmp, spec) && out->write_image(OIIO::TypeDesc::UINT8, rgb.data());
+    }
+    std::string err = ok ? std::string() : out->geterror();
+    ok = out->close() && ok;
+    if (!ok) {
+        std::filesystem::remove(tmp);
+        throw IoError(path, "cannot write image: " + (err.empty() ? out->geterror() : err));
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp);
+        throw IoError(path, "cannot rename the finished image into place: " + ec.message());
+    }
+}
+
+Image readImage(const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw IoError(path, "cannot read image: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    Image image(spec.width, spec.height);
+    std::vector<float> data(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data()))
+        throw IoError(path, "cannot read image: " + in->geterror());
+    for (size_t i = 0; i < image.pixels.size(); ++i) {
+        const float* p = &data[i * size_t(spec.nchannels)];
+        glm::vec4 c(p[0], spec.nchannels > 1 ? p[1] : p[0], spec.nchannels > 2 ? p[2] : p[0],
+                    spec.nchannels > 3 ? p[3] : 1.0f);
+        image.pixels[i] = c;
+    }
+    return image;
+}
+
+}  // namespace brickray

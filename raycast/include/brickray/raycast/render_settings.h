@@ -1,0 +1,55 @@
+/// @file render_settings.h
+/// What a frame is asked to be, and what it cost. Shared by the GPU ray caster and the CPU
+/// reference renderer, which take the same sample lattice and transfer-function lookup.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <glm/glm.hpp>
+
+#include <brickray/core/camera.h>
+#include <brickray/core/transfer_function.h>
+#include <brickray/core/volume.h>
+
+namespace brickray {
+
+/// How a sample's value is reconstructed from voxels.
+enum class Interpolation {
+    Linear,   ///< trilinear (hardware filtering on the GPU: about 8 fractional weight bits)
+    Nearest,  ///< the voxel containing the sample (label volumes)
+};
+/// Parses "linear" or "nearest"; throws InputError.
+Interpolation parseInterpolation(std::string_view name);
+
+/// One frame's parameters.
+struct RenderSettings {
+    int width = 512, height = 512;
+    double stepVoxels = 0.5;       ///< lattice spacing in units of the smallest voxel spacing
+    Interpolation interpolation = Interpolation::Linear;
+    TransferFunction transferFunction;
+    /// Early ray termination at this accumulated opacity; >= 1 turns it off (exact images).
+    double earlyTermination = 1.0;
+};
+
+/// Cost of one frame.
+struct RenderStats {
+    double frameMs = 0.0;        ///< wall time of the frame (dispatch to finished), ms
+    uint64_t rays = 0;           ///< rays cast (pixels)
+    uint64_t raysHit = 0;        ///< rays that met the volume's box
+    uint64_t samples = 0;        ///< lattice samples taken
+    uint64_t bricksEntered = 0;  ///< page-table translations (one per brick a ray enters)
+};
+
+/// The data range that transfer-function coordinates 0 and 1 map to: the function's own range
+/// when it has one, else the volume's value range (widened when the volume is constant).
+glm::dvec2 transferRange(const TransferFunction& tf, const VolumeDesc& volume);
+
+/// Validates settings (image size, step) and throws InputError naming the problem.
+void validate(const RenderSettings& settings);
+
+/// A flat JSON object of the stats ("frame_ms", "rays", "samples", ...).
+std::string statsJson(const RenderStats& stats);
+
+}  // namespace brickray

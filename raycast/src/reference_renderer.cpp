@@ -1,0 +1,149 @@
+// The CPU oracle. Each step mirrors shaders/br_raycast_common.glsl and raycast.comp, in double
+// precision and with no skipping: ray set-up, the lattice t_i = i * dt, the table lookup and
+// front-to-back compositing. Differences from the GPU image are then precision alone (float
+// arithmetic and about 8 fractional bits of hardware filter weights).
+#include <brickray/raycast/reference_renderer.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+namespace brickray {
+namespace {
+
+struct Ray {
+    glm::dvec3 o, d;
+};
+
+bool intersectBox(const Ray& r, glm::dvec3 hi, double& tEnter, double& tExit) {
+    tEnter = -1e300;
+    tExit = 1e300;
+    for (int a = 0; a < 3; ++a) {
+        if (r.d[a] == 0.0) {
+            if (r.o[a] < 0.0 || r.o[a] > hi[a]) return false;
+            continue;
+        }
+        double t0 = (0.0 - r.o[a]) / r.d[a], t1 = (hi[a] - r.o[a]) / r.d[a];
+        tEnter = std::max(tEnter, std::min(t0, t1));
+        tExit = std::min(tExit, std::max(t0, t1));
+    }
+    return tExit >= std::max(tEnter, 0.0);
+}
+
+double trilinear(const DenseVolume& v, glm::dvec3 u) {
+    glm::dvec3 p = u - 0.5;
+    glm::dvec3 base = glm::floor(p);
+    glm::dvec3 f = p - base;
+    glm::ivec3 i0(base);
+    double sum = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        glm::ivec3 off(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+        double w = (off.x ? f.x : 1.0 - f.x) * (off.y ? f.y : 1.0 - f.y) * (off.z ? f.z : 1.0 - f.z);
+        sum += w * double(v.clampedAt(i0 + off));
+    }
+    return sum;
+}
+
+class Renderer {
+public:
+    Renderer(const DenseVolume& v, const Camera& camera, const RenderSettings& s, const ReferenceOptions& o)
+        : volume_(v), settings_(s), options_(o), basis_(cameraBasis(camera)) {
+        const VolumeDesc& desc = v.desc();
+        for (glm::vec4 e : s.transferFunction.sampleTable())
+            table_.push_back({e.r, e.g, e.b, 1.0 - std::pow(1.0 - double(e.a), s.stepVoxels)});
+        range_ = transferRange(s.transferFunction, desc);
+        eyeBox_ = (camera.eye - desc.origin) / desc.spacing;
+        dt_ = s.stepVoxels * std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
+        if (!o.emptyBricks.empty()) grid_ = (desc.dims + o.brickSize - 1) / o.brickSize;
+    }
+
+    glm::dvec4 pixel(int x, int y, RenderStats& stats) const {
+        const RenderSettings& s = settings_;
+        double aspect = double(s.width) / double(s.height);
+        double px = (2.0 * (x + 0.5) / s.width - 1.0) * basis_.tanHalfFov * aspect;
+        double py = (1.0 - 2.0 * (y + 0.5) / s.height) * basis_.tanHalfFov;
+        glm::dvec3 dir = glm::normalize(basis_.forward + px * basis_.right + py * basis_.up);
+        Ray ray{eyeBox_, dir / volume_.desc().spacing};
+        glm::dvec4 acc(0.0);
+        double tEnter, tExit;
+        if (!intersectBox(ray, glm::dvec3(volume_.dims()), tEnter, tExit)) return acc;
+        ++stats.raysHit;
+        int64_t first = std::max<int64_t>(0, int64_t(std::ceil(tEnter / dt_)));
+        int64_t last = int64_t(std::floor(tExit / dt_));
+        for (int64_t i = first; i <= last; ++i) {
+            glm::dvec3 u = ray.o + (double(i) * dt_) * ray.d;
+            if (inEmptyBrick(u)) continue;
+            ++stats.samples;
+            double v = s.interpolation == Interpolation::Nearest
+                           ? double(volume_.clampedAt(glm::ivec3(glm::floor(u))))
+                           : trilinear(volume_, u);
+            if (std::isnan(v)) continue;
+            composite(acc, classify(v));
+            if (acc.a >= s.earlyTermination) break;
+        }
+        return acc;
+    }
+
+private:
+    bool inEmptyBrick(glm::dvec3 u) const {
+        if (options_.emptyBricks.empty()) return false;
+        glm::ivec3 b = glm::clamp(glm::ivec3(glm::floor(u / double(options_.brickSize))), glm::ivec3(0), grid_ - 1);
+        return options_.emptyBricks[(size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) + size_t(b.x)] != 0;
+    }
+
+    glm::dvec4 classify(double v) const {
+        double c = std::clamp((v - range_.x) / (range_.y - range_.x), 0.0, 1.0);
+        int last = int(table_.size()) - 1;
+        double x = c * last;
+        int i = std::min(int(x), last - 1);
+        double f = x - i;
+        return table_[size_t(i)] * (1.0 - f) + table_[size_t(i) + 1] * f;
+    }
+
+    static void composite(glm::dvec4& acc, glm::dvec4 s) {
+        double w = (1.0 - acc.a) * s.a;
+        acc += glm::dvec4(w * glm::dvec3(s), w);
+    }
+
+    const DenseVolume& volume_;
+    const RenderSettings& settings_;
+    const ReferenceOptions& options_;
+    CameraBasis basis_;
+    std::vector<glm::dvec4> table_;
+    glm::dvec2 range_;
+    glm::dvec3 eyeBox_;
+    double dt_;
+    glm::ivec3 grid_{0};
+};
+
+}  // namespace
+
+Image renderReference(const DenseVolume& volume, const Camera& camera, const RenderSettings& settings,
+                      const ReferenceOptions& options, RenderStats* stats) {
+    validate(settings);
+    auto start = std::chrono::steady_clock::now();
+    Renderer renderer(volume, camera, settings, options);
+    Image image(settings.width, settings.height);
+    int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<RenderStats> perThread(static_cast<size_t>(threads));
+    std::atomic<int> nextRow{0};
+    auto work = [&](int t) {
+        for (int y; (y = nextRow++) < settings.height;)
+            for (int x = 0; x < settings.width; ++x)
+                image.at(x, y) = glm::vec4(renderer.pixel(x, y, perThread[size_t(t)]));
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
+    for (auto& th : pool) th.join();
+    if (stats) {
+        *stats = RenderStats{};
+        for (const RenderStats& p : perThread) stats->raysHit += p.raysHit, stats->samples += p.samples;
+        stats->rays = uint64_t(settings.width) * uint64_t(settings.height);
+        stats->frameMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    }
+    return image;
+}
+
+}  // namespace brickray

@@ -1,0 +1,40 @@
+#include <brickray/raycast/render_settings.h>
+
+#include <cmath>
+#include <sstream>
+
+#include <brickray/core/error.h>
+
+namespace brickray {
+
+Interpolation parseInterpolation(std::string_view name) {
+    if (name == "linear") return Interpolation::Linear;
+    if (name == "nearest") return Interpolation::Nearest;
+    throw InputError("unknown interpolation '" + std::string(name) + "' (expected linear or nearest)");
+}
+
+glm::dvec2 transferRange(const TransferFunction& tf, const VolumeDesc& volume) {
+    if (tf.hasRange()) return {tf.rangeLo, tf.rangeHi};
+    double lo = volume.valueMin, hi = volume.valueMax;
+    if (!(hi > lo)) return {lo - 0.5, lo + 0.5};
+    return {lo, hi};
+}
+
+void validate(const RenderSettings& s) {
+    if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
+        throw InputError("image size must be between 1x1 and 16384x16384");
+    if (!(s.stepVoxels > 0.0) || !std::isfinite(s.stepVoxels) || s.stepVoxels > 1000.0)
+        throw InputError("step must be a positive number of voxels (at most 1000)");
+    if (!(s.earlyTermination > 0.0)) throw InputError("early-termination opacity must be positive");
+}
+
+std::string statsJson(const RenderStats& s) {
+    std::ostringstream os;
+    os << "{\"frame_ms\": " << s.frameMs << ", \"rays\": " << s.rays << ", \"rays_hit\": " << s.raysHit
+       << ", \"samples\": " << s.samples << ", \"samples_per_ray\": "
+       << (s.rays ? double(s.samples) / double(s.rays) : 0.0) << ", \"bricks_entered\": " << s.bricksEntered
+       << "}";
+    return os.str();
+}
+
+}  // namespace brickray

@@ -1,0 +1,5 @@
+brickray_library(residency
+  SOURCES
+    src/brick_pool.cpp
+    src/gpu_volume.cpp
+  PUBLIC_DEPS brickray::bricking brickray::core)

@@ -1,0 +1,68 @@
+/* br_raycast_common.glsl: ray set-up, transfer-function lookup and compositing, shared by
+ * every ray-casting variant. The CPU reference renderer (raycast/src/reference_renderer.cpp)
+ * mirrors each function here in double precision; keep the two in step. */
+#ifndef BR_SHARED_H
+#error "br_raycast_common.glsl needs br_shared.h included first"
+#endif
+
+layout(std140, binding = BR_BIND_PARAMS) uniform BrParamsBlock { BrRenderParams br_p; };
+layout(std430, binding = BR_BIND_TF) readonly buffer BrTfBlock { vec4 br_tf[]; };
+layout(std430, binding = BR_BIND_STATS) buffer BrStatsBlock { uint br_stats[]; };
+layout(rgba32f, binding = BR_IMAGE_OUTPUT) uniform writeonly image2D br_output;
+
+/* World direction of the ray through the centre of pixel `pix` (row 0 at the top). */
+vec3 br_rayDirection(ivec2 pix) {
+    vec2 size = vec2(br_p.imageSize.xy);
+    float tanHalf = br_p.camForward.w, aspect = br_p.camRight.w;
+    float x = (2.0 * (float(pix.x) + 0.5) / size.x - 1.0) * tanHalf * aspect;
+    float y = (1.0 - 2.0 * (float(pix.y) + 0.5) / size.y) * tanHalf;
+    return normalize(br_p.camForward.xyz + x * br_p.camRight.xyz + y * br_p.camUp.xyz);
+}
+
+/* Parametric interval of the ray o + t d inside the box [lo, hi]. An axis the ray runs
+ * parallel to (d == 0, an infinite inverse) is a test of the origin instead of a division. */
+bool br_intersectBox(vec3 o, vec3 d, vec3 lo, vec3 hi, out float tEnter, out float tExit) {
+    tEnter = -3.0e38;
+    tExit = 3.0e38;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+            if (o[a] < lo[a] || o[a] > hi[a]) return false;
+            continue;
+        }
+        float inv = 1.0 / d[a];
+        float t0 = (lo[a] - o[a]) * inv, t1 = (hi[a] - o[a]) * inv;
+        tEnter = max(tEnter, min(t0, t1));
+        tExit = min(tExit, max(t0, t1));
+    }
+    return tExit >= max(tEnter, 0.0);
+}
+
+/* The first and last lattice indices i (t_i = i * dt) inside [tEnter, tExit], t_i >= 0. */
+ivec2 br_latticeRange(float tEnter, float tExit, float dt) {
+    return ivec2(max(0, int(ceil(tEnter / dt))), int(floor(tExit / dt)));
+}
+
+/* Colour and opacity of a normalised sample value: linear interpolation in the table, whose
+ * alpha the host has already corrected for the step. */
+vec4 br_classify(float n) {
+    float c = clamp(n * br_p.tfMap.x + br_p.tfMap.y, 0.0, 1.0);
+    int last = int(br_p.tfMap.z) - 1;
+    float x = c * float(last);
+    int i = min(int(x), last - 1);
+    return mix(br_tf[i], br_tf[i + 1], x - float(i));
+}
+
+/* Front-to-back "over" with premultiplied accumulation. */
+void br_composite(inout vec4 acc, vec4 s) {
+    float w = (1.0 - acc.a) * s.a;
+    acc.rgb += w * s.rgb;
+    acc.a += w;
+}
+
+uint br_statLane() {
+    return (gl_WorkGroupID.x + gl_WorkGroupID.y * 7u) % uint(BR_STAT_LANES);
+}
+
+void br_addStat(int counter, uint value) {
+    if (value != 0u) atomicAdd(br_stats[counter * BR_STAT_LANES + int(br_statLane())], value);
+}

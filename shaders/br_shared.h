@@ -1,0 +1,86 @@
+/* br_shared.h: the one definition of every layout and constant that both C++ and GLSL see.
+ * Written in the common subset of C++ and GLSL 4.50: structs of 16-byte members only, so
+ * that std140 / std430 and the C++ layout agree without padding rules (checked by
+ * static_assert on the host and by a GPU round-trip test). */
+#ifndef BR_SHARED_H
+#define BR_SHARED_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace brickray::shared {
+#define BR_UINT uint32_t
+#define BR_VEC4 glm::vec4
+#define BR_IVEC4 glm::ivec4
+#define BR_UVEC4 glm::uvec4
+#define BR_CONST(type, name, value) constexpr type name = value
+#else
+#define BR_UINT uint
+#define BR_VEC4 vec4
+#define BR_IVEC4 ivec4
+#define BR_UVEC4 uvec4
+#define BR_CONST(type, name, value) const type name = value
+#endif
+
+/* Page-table entry (R32UI): kind in the top 2 bits, payload below. */
+BR_CONST(BR_UINT, BR_PAGE_KIND_SHIFT, 30u);
+BR_CONST(BR_UINT, BR_PAGE_PAYLOAD_MASK, 0x3FFFFFFFu);
+BR_CONST(BR_UINT, BR_PAGE_EMPTY, 0u);     /* no data: the brick contributes nothing */
+BR_CONST(BR_UINT, BR_PAGE_CONSTANT, 1u);  /* payload: index into the constant-value texture */
+BR_CONST(BR_UINT, BR_PAGE_RESIDENT, 2u);  /* payload: slot coordinates, 10 bits per axis */
+BR_CONST(BR_UINT, BR_PAGE_MISSING, 3u);   /* not resident (residency issue) */
+BR_CONST(BR_UINT, BR_SLOT_COORD_BITS, 10u);
+BR_CONST(BR_UINT, BR_SLOT_COORD_MASK, 0x3FFu);
+/* Width of the 2D layout of the constant-value texture. */
+BR_CONST(int, BR_CONSTANTS_WIDTH, 1024);
+
+/* Statistics counters (uint each, summed on the host in 64 bits). Each counter is spread over
+ * BR_STAT_LANES lanes to keep every lane far below 2^32 on large frames. */
+BR_CONST(int, BR_STAT_SAMPLES, 0);
+BR_CONST(int, BR_STAT_BRICKS_ENTERED, 1);
+BR_CONST(int, BR_STAT_RAYS_HIT, 2);
+BR_CONST(int, BR_STAT_COUNT, 3);
+BR_CONST(int, BR_STAT_LANES, 64);
+
+/* Interpolation modes. */
+BR_CONST(int, BR_INTERP_LINEAR, 0);   /* hardware trilinear filtering */
+BR_CONST(int, BR_INTERP_NEAREST, 1);  /* texelFetch of the voxel containing the sample */
+
+/* Workgroup size of the ray caster (one invocation per pixel). */
+BR_CONST(int, BR_RAYCAST_GROUP, 8);
+
+/* Uniform block of one frame (binding BR_BIND_PARAMS). Box coordinates: voxel centres at
+ * i + 0.5, the volume is [0, dims]. The ray parameter t is world distance from the eye, and
+ * samples lie at t_i = i * dt. */
+struct BrRenderParams {
+    BR_VEC4 camForward;   /* world; w: tan(fov / 2) */
+    BR_VEC4 camRight;     /* world; w: aspect (width / height) */
+    BR_VEC4 camUp;        /* world; w: unused */
+    BR_VEC4 eyeBox;       /* eye in box coordinates; w: dt (world units) */
+    BR_VEC4 invSpacing;   /* 1 / spacing per axis; w: step in voxels (opacity correction) */
+    BR_VEC4 boxDims;      /* dims as floats; w: early-termination opacity (>= 1: off) */
+    BR_VEC4 tfMap;        /* x, y: tf coordinate = normalised sample * x + y; z: table size */
+    BR_VEC4 atlasInvSize; /* 1 / atlas size in texels; w: unused */
+    BR_IVEC4 imageSize;   /* x, y: width, height; z: interpolation mode */
+    BR_IVEC4 volumeDims;  /* voxels per axis */
+    BR_IVEC4 brick;       /* x: brick size B, y: apron A, z: slot edge B + 2A */
+    BR_IVEC4 gridDims;    /* bricks per axis */
+};
+
+/* Bindings. */
+BR_CONST(int, BR_BIND_PARAMS, 0);      /* uniform block BrRenderParams */
+BR_CONST(int, BR_BIND_TF, 1);          /* storage: vec4 table[] */
+BR_CONST(int, BR_BIND_STATS, 2);       /* storage: uint counters[BR_STAT_COUNT * BR_STAT_LANES] */
+BR_CONST(int, BR_BIND_DEBUG, 3);       /* storage: test read-back */
+BR_CONST(int, BR_UNIT_ATLAS, 0);       /* sampler3D: brick pool atlas (or the dense volume) */
+BR_CONST(int, BR_UNIT_PAGE_TABLE, 1);  /* usampler3D: page table */
+BR_CONST(int, BR_UNIT_CONSTANTS, 2);   /* sampler3D: constant brick values */
+BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
+
+#ifdef __cplusplus
+static_assert(sizeof(BrRenderParams) == 12 * 16, "BrRenderParams must stay std140-compatible");
+}  // namespace brickray::shared
+#endif
+
+#undef BR_CONST
+#endif /* BR_SHARED_H */

@@ -1,0 +1,23 @@
+/* br_volume_dense.glsl: the whole volume in one 3D texture (baseline for the seam tests). */
+#ifndef BR_SHARED_H
+#error "br_volume_dense.glsl needs br_shared.h included first"
+#endif
+
+layout(binding = BR_UNIT_ATLAS) uniform sampler3D br_volume;
+
+struct BrCursor {
+    uint unused;
+};
+
+BrCursor br_beginRay() { return BrCursor(0u); }
+uint br_cursorBricks(BrCursor c) { return 0u; }
+
+bool br_sampleVolume(inout BrCursor cursor, vec3 o, vec3 d, float dt, vec3 u, inout int i, out float n) {
+    if (br_p.imageSize.z == BR_INTERP_NEAREST) {
+        ivec3 v = clamp(ivec3(floor(u)), ivec3(0), br_p.volumeDims.xyz - 1);
+        n = texelFetch(br_volume, v, 0).r;
+    } else {
+        n = textureLod(br_volume, u / br_p.boxDims.xyz, 0.0).r;
+    }
+    return true;
+}

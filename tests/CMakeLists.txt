@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# brickray_test(name SOURCES ... DEPS ...): one GoogleTest executable, registered with ctest.
+function(brickray_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest brickray_test_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  brickray_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "BRICKRAY_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out")
+endfunction()
+
+add_library(brickray_test_main STATIC test_main.cpp test_util.cpp)
+target_link_libraries(brickray_test_main PUBLIC brickray::core GTest::gtest)
+target_include_directories(brickray_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+brickray_warnings(brickray_test_main)
+
+brickray_test(test_transfer_function SOURCES test_transfer_function.cpp DEPS brickray::core)
+#PENDING brickray_test(test_generators SOURCES test_generators.cpp DEPS brickray::bricking)
+brickray_test(test_gl SOURCES test_gl.cpp DEPS brickray::core)

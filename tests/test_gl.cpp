@@ -1,0 +1,121 @@
+// The GL foundation: headless context, shader loading with #include and file:line errors, and
+// the agreement of C++ and GLSL on the shared layouts.
+#include <cstddef>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <br_shared.h>
+#include <brickray/core/error.h>
+#include <brickray/core/shader.h>
+
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+using test::GlTest;
+
+std::string writeShaderDir(const std::string& name, const std::map<std::string, std::string>& files) {
+    std::filesystem::path dir = std::filesystem::path(test::outputDir()) / ("shaders-" + name);
+    std::filesystem::create_directories(dir);
+    for (const auto& [file, text] : files) std::ofstream(dir / file) << text;
+    return dir.string();
+}
+
+TEST_F(GlTest, ContextIsGl45) {
+    std::string version = test::context().version();
+    EXPECT_EQ(version.rfind("4.5", 0), 0u) << version;
+    EXPECT_FALSE(test::context().renderer().empty());
+}
+
+TEST_F(GlTest, MissingShaderFileNamesTheFile) {
+    ShaderLibrary lib(writeShaderDir("missing", {}));
+    try {
+        lib.compute("no_such_shader.comp");
+        FAIL() << "expected ShaderError";
+    } catch (const ShaderError& e) {
+        EXPECT_NE(std::string(e.what()).find("no_such_shader.comp"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("cannot read"), std::string::npos) << e.what();
+    }
+}
+
+TEST_F(GlTest, MissingIncludeNamesBothFiles) {
+    ShaderLibrary lib(writeShaderDir("missing-include", {{"main.comp", "#include \"gone.glsl\"\nvoid main() {}\n"}}));
+    try {
+        lib.compute("main.comp");
+        FAIL() << "expected ShaderError";
+    } catch (const ShaderError& e) {
+        std::string what = e.what();
+        EXPECT_NE(what.find("gone.glsl"), std::string::npos) << what;
+        EXPECT_NE(what.find("main.comp:1"), std::string::npos) << what;
+    }
+}
+
+TEST_F(GlTest, CompileErrorReportsFileAndLine) {
+    ShaderLibrary lib(writeShaderDir("broken", {
+        {"main.comp", "layout(local_size_x = 1) in;\n#include \"helper.glsl\"\nvoid main() { helper(); }\n"},
+        {"helper.glsl", "void helper() {\n    float x = undefined_symbol;\n}\n"},
+    }));
+    try {
+        lib.compute("main.comp");
+        FAIL() << "expected ShaderError";
+    } catch (const ShaderError& e) {
+        std::string what = e.what();
+        EXPECT_NE(what.find("helper.glsl:2"), std::string::npos) << what;
+    }
+}
+
+TEST_F(GlTest, IncludedLinesKeepTheirNumbersAfterAnInclude) {
+    ShaderLibrary lib(writeShaderDir("after-include", {
+        {"main.comp", "layout(local_size_x = 1) in;\n#include \"ok.glsl\"\n\nvoid main() { int y = nope; }\n"},
+        {"ok.glsl", "int ok() { return 1; }\n"},
+    }));
+    try {
+        lib.compute("main.comp");
+        FAIL() << "expected ShaderError";
+    } catch (const ShaderError& e) {
+        EXPECT_NE(std::string(e.what()).find("main.comp:4"), std::string::npos) << e.what();
+    }
+}
+
+TEST_F(GlTest, EveryProjectShaderCompiles) {
+    ShaderLibrary lib;
+    for (const char* name : {"raycast.comp", "test_sample_probe.comp"})
+        for (const char* dense : {"0", "1"}) EXPECT_NO_THROW(lib.compute(name, {{"BR_DENSE", dense}})) << name;
+    EXPECT_NO_THROW(lib.compute("test_params_roundtrip.comp"));
+}
+
+TEST(SharedLayout, HostOffsets) {
+    using shared::BrRenderParams;
+    static_assert(offsetof(BrRenderParams, camForward) == 0);
+    static_assert(offsetof(BrRenderParams, eyeBox) == 48);
+    static_assert(offsetof(BrRenderParams, imageSize) == 128);
+    static_assert(offsetof(BrRenderParams, gridDims) == 176);
+    static_assert(sizeof(BrRenderParams) == 192);
+    SUCCEED();
+}
+
+TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
+    using shared::BrRenderParams;
+    BrRenderParams in{};
+    float* f = reinterpret_cast<float*>(&in);
+    for (int i = 0; i < 32; ++i) f[i] = 0.25f * float(i) - 3.0f;  // the vec4 members
+    int32_t* n = reinterpret_cast<int32_t*>(&in) + 32;
+    for (int i = 0; i < 16; ++i) n[i] = 1000 * i - 7;  // the ivec4 members
+    gl::Buffer params(sizeof in, &in);
+    gl::Buffer out(sizeof(BrRenderParams) + 16);
+    params.bindUniform(shared::BR_BIND_PARAMS);
+    out.bindStorage(shared::BR_BIND_DEBUG);
+    ShaderLibrary().compute("test_params_roundtrip.comp").dispatch({1, 1, 1});
+    BrRenderParams copy{};
+    out.download(0, sizeof copy, &copy);
+    EXPECT_EQ(std::memcmp(&in, &copy, sizeof copy), 0);
+    uint32_t constants[4];
+    out.download(sizeof copy, sizeof constants, constants);
+    EXPECT_EQ(constants[0], shared::BR_PAGE_RESIDENT << shared::BR_PAGE_KIND_SHIFT);
+    EXPECT_EQ(constants[1], uint32_t(shared::BR_STAT_LANES));
+}
+
+}  // namespace
+}  // namespace brickray

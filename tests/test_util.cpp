@@ -1,0 +1,75 @@
+#include "test_util.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+namespace brickray::test {
+namespace {
+std::unique_ptr<gl::Context>& slot() {
+    static std::unique_ptr<gl::Context> ctx;
+    return ctx;
+}
+}  // namespace
+
+gl::Context& context() {
+    if (!slot()) slot() = gl::Context::createHeadless(true);
+    return *slot();
+}
+
+bool hasContext() { return slot() != nullptr; }
+
+std::string outputDir() {
+    const char* env = std::getenv("BRICKRAY_TEST_OUT");
+    std::filesystem::path dir = env && *env ? env : std::filesystem::temp_directory_path() / "brickray-test";
+    std::filesystem::create_directories(dir);
+    return dir.string();
+}
+
+ImageDiff compareImages(const Image& a, const Image& b, double threshold) {
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    ImageDiff d;
+    if (a.pixels.size() != b.pixels.size() || a.pixels.empty()) return d;
+    double sumSq = 0.0, sum = 0.0;
+    size_t over = 0, n = a.pixels.size() * 4;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 4; ++c) {
+            float fa = a.pixels[i][c], fb = b.pixels[i][c];
+            if (fa != fb) ++d.differing;
+            double e = std::abs(double(fa) - double(fb)) * 255.0;
+            d.maxAbs = std::max(d.maxAbs, e);
+            sum += e;
+            sumSq += e * e;
+            if (e > threshold) ++over;
+        }
+    d.meanAbs = sum / double(n);
+    double mse = sumSq / double(n);
+    d.psnr = mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
+    d.fractionOver = double(over) / double(n);
+    return d;
+}
+
+double coverage(const Image& image, float alpha) {
+    size_t covered = 0;
+    for (const glm::vec4& p : image.pixels) covered += p.a > alpha;
+    return image.pixels.empty() ? 0.0 : double(covered) / double(image.pixels.size());
+}
+
+void writeComparison(const std::string& name, const Image& a, const Image& b) {
+    std::filesystem::path dir = std::filesystem::path(outputDir()) / name;
+    std::filesystem::create_directories(dir);
+    writeImage(a, (dir / "a.png").string());
+    writeImage(b, (dir / "b.png").string());
+    Image diff(a.width, a.height);
+    for (size_t i = 0; i < a.pixels.size() && i < b.pixels.size(); ++i) {
+        glm::vec4 e = glm::abs(a.pixels[i] - b.pixels[i]) * 16.0f;
+        diff.pixels[i] = glm::vec4(glm::vec3(e), 1.0f);
+    }
+    writeImage(diff, (dir / "diff.png").string());
+}
+
+}  // namespace brickray::test

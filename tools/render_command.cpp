@@ -1,0 +1,126 @@
+// brickray render: builds the volume, bricks it in memory, uploads every brick and renders one
+// frame with the GPU ray caster (or the CPU reference with --reference).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <brickray/bricking/bricker.h>
+#include <brickray/bricking/generators.h>
+#include <brickray/core/error.h>
+#include <brickray/core/gl.h>
+#include <brickray/core/image.h>
+#include <brickray/raycast/gpu_raycaster.h>
+#include <brickray/raycast/reference_renderer.h>
+
+#include "commands.h"
+
+namespace brickray::tools {
+namespace {
+
+struct RenderOptions {
+    std::string volume = "gen:vessels:256";
+    std::string tf = "default";
+    std::string camera, orbit;
+    std::string size = "512x512";
+    double step = 0.5;
+    std::string interp = "linear";
+    std::string out = "brickray.png";
+    std::string statsJson;
+    std::string background = "0.08,0.08,0.1";
+    int brickSize = 32;
+    double ert = 1.0;
+    bool reference = false;
+};
+
+glm::ivec2 parseSize(const std::string& s) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 1 || h < 1)
+        throw InputError("--size '" + s + "': expected WxH, e.g. 512x512");
+    return {w, h};
+}
+
+glm::vec3 parseColor(const std::string& s) {
+    float r, g, b;
+    char extra = 0;
+    if (std::sscanf(s.c_str(), "%f,%f,%f%c", &r, &g, &b, &extra) != 3)
+        throw InputError("--background '" + s + "': expected R,G,B in [0,1]");
+    return {r, g, b};
+}
+
+DenseVolume loadVolume(const std::string& spec) {
+    if (spec.rfind("gen:", 0) == 0) return generateDense(*makeGeneratorFromSpec(spec));
+    throw InputError("--volume '" + spec + "': unsupported volume (expected gen:NAME[:SIZE])");
+}
+
+void writeTextFile(const std::string& path, const std::string& text) {
+    std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::trunc);
+        if (!(out << text << "\n")) {
+            std::filesystem::remove(tmp);
+            throw IoError(path, "cannot write file");
+        }
+    }
+    std::filesystem::rename(tmp, path);
+}
+
+int run(const RenderOptions& o) {
+    RenderSettings settings;
+    glm::ivec2 size = parseSize(o.size);
+    settings.width = size.x, settings.height = size.y;
+    settings.stepVoxels = o.step;
+    settings.interpolation = parseInterpolation(o.interp);
+    settings.transferFunction = TransferFunction::parse(o.tf);
+    settings.earlyTermination = o.ert;
+    validate(settings);
+    glm::vec3 background = parseColor(o.background);
+
+    DenseVolume volume = loadVolume(o.volume);
+    Camera camera = !o.camera.empty() ? Camera::parse(o.camera, volume.desc())
+                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, volume.desc())
+                                       : Camera::orbit(volume.desc(), 30.0, 20.0, 2.2);
+    RenderStats stats;
+    Image image;
+    if (o.reference) {
+        image = renderReference(volume, camera, settings, {}, &stats);
+    } else {
+        auto context = gl::Context::createHeadless(false);
+        BrickedVolume bricked = brickVolume(volume, o.brickSize, 1);
+        GpuBrickedVolume gpu = uploadAll(bricked, {settings.interpolation == Interpolation::Linear, 0});
+        GpuRaycaster raycaster;
+        image = raycaster.render(gpu, camera, settings, &stats);
+    }
+    writeImage(image, o.out, background);
+    if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
+    std::printf("%s\n", o.out.c_str());
+    return 0;
+}
+
+}  // namespace
+
+Command addRenderCommand(CLI::App& app) {
+    auto o = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand("render", "Render one image of a volume");
+    cmd->add_option("--volume", o->volume, "gen:NAME[:SIZE] (shell, rock, vessels, sphere, ramp)")->capture_default_str();
+    cmd->add_option("--tf", o->tf, "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
+                                   "default|bone|vessels; optional @LO,HI data range")->capture_default_str();
+    auto* camera = cmd->add_option("--camera", o->camera, "eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
+    cmd->add_option("--orbit", o->orbit, "AZ,EL,DIST: degrees, and distance in units of the largest extent")
+        ->excludes(camera);
+    cmd->add_option("--size", o->size, "image size WxH")->capture_default_str();
+    cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
+    cmd->add_option("--interp", o->interp, "linear or nearest")->capture_default_str();
+    cmd->add_option("--out", o->out, "output image (.png or .exr)")->capture_default_str();
+    cmd->add_option("--stats-json", o->statsJson, "write frame statistics as a JSON object");
+    cmd->add_option("--background", o->background, "PNG background colour R,G,B")->capture_default_str();
+    cmd->add_option("--brick-size", o->brickSize, "brick interior edge in voxels")->capture_default_str();
+    cmd->add_option("--ert", o->ert, "early ray termination opacity (1 = off)")->capture_default_str();
+    cmd->add_flag("--reference", o->reference, "render with the CPU reference renderer");
+    return [o] { return run(*o); };
+}
+
+}  // namespace brickray::tools
