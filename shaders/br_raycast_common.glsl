@@ -52,6 +52,13 @@ vec4 br_classify(float n) {
     return mix(br_tf[i], br_tf[i + 1], x - float(i));
 }
 
+/* Trilinear blend of the 8 corner values c[k], k = x + 2y + 4z, at fraction f. */
+float br_trilinear(float c[8], vec3 f) {
+    float x00 = mix(c[0], c[1], f.x), x10 = mix(c[2], c[3], f.x);
+    float x01 = mix(c[4], c[5], f.x), x11 = mix(c[6], c[7], f.x);
+    return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);
+}
+
 /* Front-to-back "over" with premultiplied accumulation. */
 void br_composite(inout vec4 acc, vec4 s) {
     float w = (1.0 - acc.a) * s.a;

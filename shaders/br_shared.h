@@ -45,6 +45,7 @@ BR_CONST(int, BR_STAT_LANES, 64);
 /* Interpolation modes. */
 BR_CONST(int, BR_INTERP_LINEAR, 0);   /* hardware trilinear filtering */
 BR_CONST(int, BR_INTERP_NEAREST, 1);  /* texelFetch of the voxel containing the sample */
+BR_CONST(int, BR_INTERP_LINEAR_EXACT, 2); /* trilinear from 8 texelFetches, float weights */
 
 /* Workgroup size of the ray caster (one invocation per pixel). */
 BR_CONST(int, BR_RAYCAST_GROUP, 8);

@@ -65,6 +65,16 @@ bool br_sampleVolume(inout BrCursor c, vec3 o, vec3 d, float dt, vec3 u, inout i
     if (br_p.imageSize.z == BR_INTERP_NEAREST) {
         ivec3 v = clamp(ivec3(floor(u)), ivec3(0), br_p.volumeDims.xyz - 1);
         n = texelFetch(br_atlas, ivec3(c.slotTexel) + v - b * br_p.brick.x, 0).r;
+    } else if (br_p.imageSize.z == BR_INTERP_LINEAR_EXACT) {
+        /* Weights and the lower corner come from u alone, never from the slot's position, so
+         * the result is bit-identical to the dense variant wherever the brick lands. */
+        vec3 p = u - 0.5;
+        ivec3 v0 = ivec3(floor(p));
+        vec3 f = p - vec3(v0);
+        ivec3 t0 = ivec3(c.slotTexel) + v0 - b * br_p.brick.x;
+        float s[8];
+        for (int k = 0; k < 8; ++k) s[k] = texelFetch(br_atlas, t0 + ivec3(k & 1, (k >> 1) & 1, k >> 2), 0).r;
+        n = br_trilinear(s, f);
     } else {
         n = textureLod(br_atlas, (c.slotTexel + (u - origin)) * br_p.atlasInvSize.xyz, 0.0).r;
     }

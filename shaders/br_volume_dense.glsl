@@ -16,6 +16,16 @@ bool br_sampleVolume(inout BrCursor cursor, vec3 o, vec3 d, float dt, vec3 u, in
     if (br_p.imageSize.z == BR_INTERP_NEAREST) {
         ivec3 v = clamp(ivec3(floor(u)), ivec3(0), br_p.volumeDims.xyz - 1);
         n = texelFetch(br_volume, v, 0).r;
+    } else if (br_p.imageSize.z == BR_INTERP_LINEAR_EXACT) {
+        /* Clamp-to-edge by hand, as the apron does in the bricked variant. */
+        vec3 p = u - 0.5;
+        ivec3 v0 = ivec3(floor(p));
+        vec3 f = p - vec3(v0);
+        ivec3 hi = br_p.volumeDims.xyz - 1;
+        float c[8];
+        for (int k = 0; k < 8; ++k)
+            c[k] = texelFetch(br_volume, clamp(v0 + ivec3(k & 1, (k >> 1) & 1, k >> 2), ivec3(0), hi), 0).r;
+        n = br_trilinear(c, f);
     } else {
         n = textureLod(br_volume, u / br_p.boxDims.xyz, 0.0).r;
     }

@@ -90,7 +90,7 @@ int run(const RenderOptions& o) {
     } else {
         auto context = gl::Context::createHeadless(false);
         BrickedVolume bricked = brickVolume(volume, o.brickSize, 1);
-        GpuBrickedVolume gpu = uploadAll(bricked, {settings.interpolation == Interpolation::Linear, 0});
+        GpuBrickedVolume gpu = uploadAll(bricked, {usesHardwareFilter(settings.interpolation), 0});
         GpuRaycaster raycaster;
         image = raycaster.render(gpu, camera, settings, &stats);
     }
@@ -113,7 +113,7 @@ Command addRenderCommand(CLI::App& app) {
         ->excludes(camera);
     cmd->add_option("--size", o->size, "image size WxH")->capture_default_str();
     cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
-    cmd->add_option("--interp", o->interp, "linear or nearest")->capture_default_str();
+    cmd->add_option("--interp", o->interp, "linear (hardware trilinear), linear-exact (shader trilinear) or nearest")->capture_default_str();
     cmd->add_option("--out", o->out, "output image (.png or .exr)")->capture_default_str();
     cmd->add_option("--stats-json", o->statsJson, "write frame statistics as a JSON object");
     cmd->add_option("--background", o->background, "PNG background colour R,G,B")->capture_default_str();

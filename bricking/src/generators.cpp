@@ -64,7 +64,7 @@ class Random {
     float uniform(float lo, float hi) { return lo + (hi - lo) * uniform(); }
     glm::vec3 unitVector() {
         for (;;) {  // rejection sampling keeps the direction isotropic
-            glm::vec3 v(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+            glm::vec3 v{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)};  // braces: in order
             float lengthSquared = glm::dot(v, v);
             if (lengthSquared > 1e-4f && lengthSquared <= 1.0f) return v / std::sqrt(lengthSquared);
         }
@@ -74,7 +74,7 @@ class Random {
     std::mt19937 engine_;
 };
 
-/// Common part of every generator: the description and the slab-to-plane loop.
+/// Common part of every generator: the description and the slab loops.
 class GeneratorBase : public VolumeGenerator {
   public:
     GeneratorBase(std::string_view name, glm::ivec3 dims)
@@ -394,13 +394,14 @@ class RockGenerator final : public GeneratorBase {
     }
 
     /// Pore half-width in noise units, tuned for 25% porosity with these octaves.
-    static constexpr float kPoreHalfWidth = 0.081f;
+    static constexpr float kPoreHalfWidth = 0.051f;
 
     float rockValue(glm::ivec3 voxel, float pore, float throat, float texture) const {
         float grainValue = 160.0f + 30.0f * texture;
         float poreValue = std::clamp(8.0f + 30.0f * texture, 0.0f, 20.0f);
         // The noise's distance from the pore band, converted to voxels, sets the edge.
-        float width = kPoreHalfWidth * (1.0f + 1.2f * throat);
+        float widen = std::max(1.0f + 1.6f * throat, 0.0f);
+        float width = kPoreHalfWidth * widen * widen;
         float solid = coverage((width - std::abs(pore)) / pores_.gradientPerVoxel());
         float radial = glm::length(glm::vec2(fromCentre(voxel)));
         return coverage(radial - cylinderRadius_) * mix(poreValue, grainValue, solid);
@@ -439,9 +440,10 @@ float capsuleDistance(glm::vec3 p, const Capsule& capsule) {
 /// fills non-cubic boxes); radii start at 3% of the smallest dimension, at least 0.7 voxel.
 class VesselGenerator final : public GeneratorBase {
   public:
-    explicit VesselGenerator(glm::ivec3 dims) : GeneratorBase("vessels", dims), random_(0xa4913u) {
-        grow({glm::vec3(0.5f, 0.45f, 0.02f), glm::vec3(0, 0, 1), glm::vec3(0), glm::vec3(1),
-              0.03f * minDim_, 0});
+    explicit VesselGenerator(glm::ivec3 dims) : GeneratorBase("vessels", dims) {
+        Random random(0xa4913u);
+        grow(random, {glm::vec3(0.5f, 0.45f, 0.02f), glm::vec3(0, 0, 1), glm::vec3(0), glm::vec3(1),
+                      0.03f * minDim_, 0});
     }
 
     void fillSlab(int z0, int count, float* out) const override {
@@ -461,39 +463,44 @@ class VesselGenerator final : public GeneratorBase {
     };
     static constexpr int kLevels = 9;
     static constexpr int kSegmentsPerBranch = 4;
-    static constexpr float kTaper = 0.79f;  // Murray's law for an even split: 2^(-1/3)
+    static constexpr float kTaper = 0.79f;           // Murray's law for an even split: 2^(-1/3)
+    static constexpr float kThinnestRadius = 0.45f;  ///< voxels, drawn at least 0.7
 
-    void grow(const Branch& branch) {
+    void grow(Random& random, const Branch& branch) {
         glm::vec3 direction = branch.direction;
-        const glm::vec3 end = growBranch(branch, direction);
+        const glm::vec3 end = growBranch(random, branch, direction);
         if (branch.level + 1 >= kLevels) return;
         glm::vec3 size = branch.regionHi - branch.regionLo;
-        int axis = int(random_.uniform() * 3.0f);
+        int axis = int(random.uniform() * 3.0f);
         while (size[axis] < 0.7f * std::max({size.x, size.y, size.z})) axis = (axis + 1) % 3;
         glm::vec3 firstHi = branch.regionHi, secondLo = branch.regionLo;
         firstHi[axis] = secondLo[axis] =
-            branch.regionLo[axis] + size[axis] * random_.uniform(0.35f, 0.65f);
+            branch.regionLo[axis] + size[axis] * random.uniform(0.35f, 0.65f);
         const float radius = branch.radius * kTaper;
-        grow({end, direction, branch.regionLo, firstHi, radius, branch.level + 1});
-        grow({end, direction, secondLo, branch.regionHi, radius, branch.level + 1});
+        grow(random, {end, direction, branch.regionLo, firstHi, radius, branch.level + 1});
+        grow(random, {end, direction, secondLo, branch.regionHi, radius, branch.level + 1});
     }
 
     /// Adds the branch's wiggly, tapering segments towards a random point in the middle of
     /// its region; returns the end point and leaves the end direction in `direction`.
-    glm::vec3 growBranch(const Branch& branch, glm::vec3& direction) {
-        glm::vec3 pick(random_.uniform(), random_.uniform(), random_.uniform());
+    glm::vec3 growBranch(Random& random, const Branch& branch, glm::vec3& direction) {
+        // Braces: their elements are evaluated in order, a constructor call's arguments are not.
+        glm::vec3 pick{random.uniform(), random.uniform(), random.uniform()};
         glm::vec3 target = glm::mix(branch.regionLo, branch.regionHi, 0.25f + 0.5f * pick);
-        float step = glm::length(target - branch.start) * random_.uniform(0.6f, 0.9f) /
+        float step = glm::length(target - branch.start) * random.uniform(0.6f, 0.9f) /
                      float(kSegmentsPerBranch);
         glm::vec3 p = branch.start;
         for (int i = 0; i < kSegmentsPerBranch; ++i) {
             glm::vec3 toTarget = target - p;
             if (glm::dot(toTarget, toTarget) > 1e-8f) toTarget = glm::normalize(toTarget);
-            direction = glm::normalize(direction + toTarget + 0.5f * random_.unitVector());
+            direction = glm::normalize(direction + toTarget + 0.5f * random.unitVector());
             glm::vec3 next = glm::clamp(p + direction * step, 0.03f, 0.97f);
             float t0 = float(i) / kSegmentsPerBranch, t1 = float(i + 1) / kSegmentsPerBranch;
-            addCapsule(p, next, branch.radius * mix(1.0f, kTaper, t0),
-                       branch.radius * mix(1.0f, kTaper, t1));
+            // Vessels much thinner than a voxel would not show in a scan of this size; the
+            // tree is still grown, so that its shape does not depend on the size.
+            if (branch.radius >= kThinnestRadius)
+                addCapsule(p, next, branch.radius * mix(1.0f, kTaper, t0),
+                           branch.radius * mix(1.0f, kTaper, t1));
             p = next;
         }
         return p;
@@ -523,7 +530,6 @@ class VesselGenerator final : public GeneratorBase {
         }
     }
 
-    Random random_;  ///< only used while the constructor grows the tree
     std::vector<Capsule> capsules_;
 };
 

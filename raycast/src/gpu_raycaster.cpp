@@ -26,6 +26,15 @@ std::vector<glm::vec4> correctedTable(const RenderSettings& s) {
     return table;
 }
 
+int interpolationMode(Interpolation i) {
+    switch (i) {
+        case Interpolation::Linear: return shared::BR_INTERP_LINEAR;
+        case Interpolation::Nearest: return shared::BR_INTERP_NEAREST;
+        case Interpolation::LinearExact: return shared::BR_INTERP_LINEAR_EXACT;
+    }
+    return shared::BR_INTERP_LINEAR;
+}
+
 BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const RenderSettings& s) {
     validate(s);
     CameraBasis basis = cameraBasis(camera);
@@ -41,8 +50,7 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     glm::dvec2 range = transferRange(s.transferFunction, desc);
     double scale = normalisedScale(desc.type) / (range.y - range.x);
     p.tfMap = glm::vec4(float(scale), float(-range.x / (range.y - range.x)), float(TransferFunction::kTableSize), 0.f);
-    p.imageSize = glm::ivec4(s.width, s.height, s.interpolation == Interpolation::Nearest ? shared::BR_INTERP_NEAREST
-                                                                                          : shared::BR_INTERP_LINEAR, 0);
+    p.imageSize = glm::ivec4(s.width, s.height, interpolationMode(s.interpolation), 0);
     p.volumeDims = glm::ivec4(desc.dims, 0);
     return p;
 }

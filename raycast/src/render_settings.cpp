@@ -10,7 +10,8 @@ namespace brickray {
 Interpolation parseInterpolation(std::string_view name) {
     if (name == "linear") return Interpolation::Linear;
     if (name == "nearest") return Interpolation::Nearest;
-    throw InputError("unknown interpolation '" + std::string(name) + "' (expected linear or nearest)");
+    if (name == "linear-exact") return Interpolation::LinearExact;
+    throw InputError("unknown interpolation '" + std::string(name) + "' (expected linear, linear-exact or nearest)");
 }
 
 glm::dvec2 transferRange(const TransferFunction& tf, const VolumeDesc& volume) {

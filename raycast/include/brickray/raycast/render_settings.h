@@ -19,9 +19,14 @@ namespace brickray {
 enum class Interpolation {
     Linear,   ///< trilinear (hardware filtering on the GPU: about 8 fractional weight bits)
     Nearest,  ///< the voxel containing the sample (label volumes)
+    /// trilinear computed in the shader from 8 texel fetches with float weights: exact to float
+    /// precision and independent of where a brick lands, but slower
+    LinearExact,
 };
-/// Parses "linear" or "nearest"; throws InputError.
+/// Parses "linear", "linear-exact" or "nearest"; throws InputError.
 Interpolation parseInterpolation(std::string_view name);
+/// True when the sampler must filter (only Linear uses hardware filtering).
+inline bool usesHardwareFilter(Interpolation i) { return i == Interpolation::Linear; }
 
 /// One frame's parameters.
 struct RenderSettings {
