@@ -18,6 +18,6 @@ target_include_directories(brickray_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 brickray_warnings(brickray_test_main)
 
 brickray_test(test_transfer_function SOURCES test_transfer_function.cpp DEPS brickray::core)
-#PENDING brickray_test(test_generators SOURCES test_generators.cpp DEPS brickray::bricking)
+brickray_test(test_generators SOURCES test_generators.cpp DEPS brickray::bricking)
 brickray_test(test_gl SOURCES test_gl.cpp DEPS brickray::core)
 brickray_test(test_render SOURCES test_render.cpp DEPS brickray::raycast)

@@ -393,7 +393,7 @@ class RockGenerator final : public GeneratorBase {
         }
     }
 
-    /// Pore half-width in noise units, tuned for 25% porosity with these octaves.
+    /// Pore half-width in noise units: 25% of voxels fall below the pore/grain midpoint (80).
     static constexpr float kPoreHalfWidth = 0.051f;
 
     float rockValue(glm::ivec3 voxel, float pore, float throat, float texture) const {

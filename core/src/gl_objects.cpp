@@ -1,6 +1,6 @@
 #include <brickray/core/gl.h>
 
-#include <regex>
+#include <cctype>
 #include <sstream>
 
 #include <epoxy/gl.h>
@@ -33,20 +33,50 @@ void deleteProgram(uint32_t n) { glDeleteProgram(n); }
 
 /// Rewrites driver messages "0:L(3): error: ..." (Mesa) or "0(L) : error ..." (NVIDIA) as
 /// "file:line: error: ..." by decoding L = file * kLinesPerFile + line.
+/// Parses the location prefix "S:L(C):" or "S(L) :" of a driver message; returns the encoded
+/// line L and leaves `rest` at the message, or returns false.
+bool parseLocation(const std::string& line, size_t& encodedLine, std::string& rest) {
+    size_t i = line.find_first_not_of(" \t");
+    auto number = [&](size_t& value) {
+        size_t start = i;
+        value = 0;
+        while (i < line.size() && std::isdigit(static_cast<unsigned char>(line[i]))) value = value * 10 + size_t(line[i++] - '0');
+        return i > start;
+    };
+    size_t source = 0;
+    if (i == std::string::npos || !number(source) || i >= line.size()) return false;
+    if (line[i] == ':') {  // Mesa: S:L(C): message
+        ++i;
+        if (!number(encodedLine)) return false;
+        i = line.find("):", i);
+        if (i == std::string::npos) return false;
+        i += 2;
+    } else if (line[i] == '(') {  // NVIDIA: S(L) : message
+        ++i;
+        if (!number(encodedLine) || i >= line.size() || line[i] != ')') return false;
+        i = line.find(':', i);
+        if (i == std::string::npos) return false;
+        ++i;
+    } else {
+        return false;
+    }
+    size_t start = line.find_first_not_of(" \t", i);
+    rest = start == std::string::npos ? std::string() : line.substr(start);
+    return true;
+}
+
 std::string mapLog(const std::string& log, const std::vector<std::string>& names) {
-    static const std::regex mesa(R"(^\s*(\d+):(\d+)\(\d+\):\s*(.*)$)");
-    static const std::regex nvidia(R"(^\s*(\d+)\((\d+)\)\s*:\s*(.*)$)");
     std::istringstream in(log);
     std::ostringstream out;
     std::string line;
     while (std::getline(in, line)) {
         if (line.empty()) continue;
-        std::smatch m;
-        if (std::regex_match(line, m, mesa) || std::regex_match(line, m, nvidia)) {
-            size_t encoded = std::stoul(m[2]);
+        size_t encoded = 0;
+        std::string message;
+        if (parseLocation(line, encoded, message)) {
             size_t file = encoded / kLinesPerFile;
             std::string name = file < names.size() ? names[file] : "<source " + std::to_string(file) + ">";
-            out << name << ":" << encoded % kLinesPerFile << ": " << m[3] << "\n";
+            out << name << ":" << encoded % kLinesPerFile << ": " << message << "\n";
         } else {
             out << (names.empty() ? "<shader>" : names[0]) << ": " << line << "\n";
         }

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The tests: installs what is missing, builds, and runs every test with ctest, first in the
+# release build, then under AddressSanitizer + UndefinedBehaviorSanitizer.
+#   scripts/test.sh            both builds (what CI runs)
+#   scripts/test.sh release    one preset only (release or asan)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/setup.sh
+brickray_install_packages
+presets=("${@:-release asan}")
+# shellcheck disable=SC2206
+presets=(${presets[@]})
+for preset in "${presets[@]}"; do
+  echo "== $preset: build" >&2
+  brickray_build "$preset"
+  echo "== $preset: test" >&2
+  ctest --preset "$preset" -j "$(nproc)"
+done
