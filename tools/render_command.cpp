@@ -82,7 +82,7 @@ int run(const RenderOptions& o) {
     DenseVolume volume = loadVolume(o.volume);
     Camera camera = !o.camera.empty() ? Camera::parse(o.camera, volume.desc())
                     : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, volume.desc())
-                                       : Camera::orbit(volume.desc(), 30.0, 20.0, 2.2);
+                                       : Camera::orbit(volume.desc(), 30.0, 20.0, 2.5);
     RenderStats stats;
     Image image;
     if (o.reference) {
@@ -96,7 +96,7 @@ int run(const RenderOptions& o) {
     }
     writeImage(image, o.out, background);
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
-    std::printf("%s\n", o.out.c_str());
+    std::printf("%s\n", std::filesystem::absolute(o.out).string().c_str());
     return 0;
 }
 

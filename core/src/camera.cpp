@@ -98,7 +98,11 @@ Camera Camera::parse(std::string_view spec, const VolumeDesc& volume) {
         if (key == "eye") c.eye = parseVec3(value, key);
         else if (key == "center") c.center = parseVec3(value, key);
         else if (key == "up") c.up = parseVec3(value, key);
-        else if (key == "fov") c.fovDegrees = parseNumbers(value, key).at(0);
+        else if (key == "fov") {
+            auto fov = parseNumbers(value, key);
+            if (fov.size() != 1) throw InputError("camera fov needs one number");
+            c.fovDegrees = fov[0];
+        }
         else throw InputError("unknown camera key '" + key + "' (expected eye, center, up, fov)");
         pos = end + 1;
     }

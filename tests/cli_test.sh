@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The brickray command as a user meets it: --help, --version, a render with stats, and bad
+# input that must give one clear line on stderr, a non-zero exit and no output file.
+set -u
+brickray="$1"
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+"$brickray" --help | grep -q "render" || fail "--help does not list render"
+"$brickray" --version | grep -qE "^brickray [0-9]+\.[0-9]+\.[0-9]+$" || fail "--version"
+"$brickray" render --help | grep -q -- "--stats-json" || fail "render --help lacks --stats-json"
+
+# A render writes the image, prints its path, and writes flat JSON stats.
+printed=$("$brickray" render --volume gen:shell:48 --size 64x48 --out "$out/a.png" --stats-json "$out/s.json") ||
+  fail "render exited non-zero"
+[ -s "$out/a.png" ] || fail "render wrote no image"
+[ "$printed" = "$out/a.png" ] || fail "render printed '$printed', not the image path"
+for key in frame_ms samples rays; do
+  grep -q "\"$key\": [0-9]" "$out/s.json" || fail "stats JSON lacks $key: $(cat "$out/s.json")"
+done
+"$brickray" render --volume gen:rock:32 --size 32x32 --reference --orbit 10,20,0.4 --out "$out/r.exr" >/dev/null ||
+  fail "reference render to EXR"
+[ -s "$out/r.exr" ] || fail "no EXR written"
+
+# Bad input: exit status, one line on stderr naming the problem, no image left behind.
+expect_error() {  # expect_error PATTERN ARGS...
+  local pattern="$1"; shift
+  local err status
+  err=$("$brickray" "$@" 2>&1 >/dev/null); status=$?
+  [ $status -ne 0 ] || fail "'$*' exited 0"
+  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*' printed more than one line: $err"
+  printf '%s' "$err" | grep -q -- "$pattern" || fail "'$*' error '$err' lacks '$pattern'"
+}
+expect_error "unknown generator\|unknown volume\|nosuch" render --volume gen:nosuch --out "$out/x.png"
+expect_error "unsupported volume" render --volume /no/such/file.raw --out "$out/x.png"
+expect_error "size" render --volume gen:shell:16 --size 0x10 --out "$out/x.png"
+expect_error "step" render --volume gen:shell:16 --step -1 --out "$out/x.png"
+expect_error "interpolation" render --volume gen:shell:16 --interp cubic --out "$out/x.png"
+expect_error "transfer function" render --volume gen:shell:16 --tf wobble --out "$out/x.png"
+expect_error "no_such_preset.json" render --volume gen:shell:16 --tf "$out/no_such_preset.json" --out "$out/x.png"
+expect_error "camera" render --volume gen:shell:16 --camera eye=1,2 --out "$out/x.png"
+expect_error "orbit" render --volume gen:shell:16 --orbit 1,2 --out "$out/x.png"
+expect_error "directory does not exist" render --volume gen:shell:16 --size 8x8 --out "$out/nodir/x.png"
+expect_error "format" render --volume gen:shell:16 --size 8x8 --out "$out/x.bmp"
+expect_error "error" render --no-such-option
+[ -e "$out/x.png" ] && fail "a failed render left $out/x.png"
+ls "$out" | grep -q tmp && fail "a temporary file was left behind: $(ls "$out")"
+
+if [ $failures -eq 0 ]; then echo "cli: all checks passed"; fi
+exit $failures

@@ -1,0 +1,107 @@
+// core/: the camera model and image output.
+#include <cmath>
+#include <filesystem>
+
+#include <brickray/core/camera.h>
+#include <brickray/core/error.h>
+#include <brickray/core/image.h>
+
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+VolumeDesc box(glm::ivec3 dims, glm::dvec3 spacing = glm::dvec3(1.0)) {
+    VolumeDesc d;
+    d.dims = dims;
+    d.spacing = spacing;
+    return d;
+}
+
+TEST(Camera, OrbitDistanceIsInUnitsOfTheLargestExtent) {
+    VolumeDesc d = box({100, 50, 20}, {1.0, 1.0, 2.0});
+    Camera c = Camera::orbit(d, 0, 0, 2.0);
+    EXPECT_NEAR(glm::length(c.eye - d.center()), 200.0, 1e-9);
+    EXPECT_NEAR(c.eye.x, d.center().x + 200.0, 1e-9);  // azimuth 0, elevation 0: on +x
+    Camera above = Camera::orbit(d, 0, 90, 1.0);
+    EXPECT_NEAR(above.eye.z, d.center().z + 100.0, 1e-9);
+    EXPECT_NO_THROW(cameraBasis(above));  // up switches to +y when looking along z
+}
+
+TEST(Camera, CentrePixelOfAnOddImageLooksAtTheCentre) {
+    VolumeDesc d = box({64, 64, 64});
+    Camera c = Camera::orbit(d, 30, 20, 2.0);
+    glm::dvec3 dir = c.rayDirection(50, 40, 101, 81);
+    glm::dvec3 toCentre = glm::normalize(c.center - c.eye);
+    EXPECT_NEAR(glm::length(dir - toCentre), 0.0, 1e-12);
+}
+
+TEST(Camera, FieldOfViewSpansTheImage) {
+    Camera c;
+    c.eye = {0, 0, 10};
+    c.center = {0, 0, 0};
+    c.up = {0, 1, 0};
+    c.fovDegrees = 90;
+    // The top edge of the image is at 45 degrees; the centre of the top row is half a pixel in.
+    glm::dvec3 top = c.rayDirection(50, 0, 101, 100);
+    double angle = std::atan2(top.y, -top.z) * 180.0 / 3.14159265358979323846;
+    EXPECT_NEAR(angle, std::atan(0.99) * 180.0 / 3.14159265358979323846, 1e-9);
+    EXPECT_GT(top.y, 0.0);  // row 0 is the top
+}
+
+TEST(Camera, ParsesKeysInAnyOrder) {
+    VolumeDesc d = box({10, 10, 10});
+    Camera c = Camera::parse("fov=45,center=1,2,3,eye=4,5,6,up=0,0,1", d);
+    EXPECT_EQ(c.eye, glm::dvec3(4, 5, 6));
+    EXPECT_EQ(c.center, glm::dvec3(1, 2, 3));
+    EXPECT_EQ(c.up, glm::dvec3(0, 0, 1));
+    EXPECT_EQ(c.fovDegrees, 45.0);
+    Camera o = Camera::parseOrbit("90,0,1.5", d);
+    EXPECT_NEAR(o.eye.y, d.center().y + 15.0, 1e-9);
+}
+
+TEST(Camera, RejectsBadSpecs) {
+    VolumeDesc d = box({10, 10, 10});
+    for (const char* spec : {"eye=1,2", "eye=1,2,3,center=1,2,3", "up=0,0,0", "zoom=2", "eye", "fov=200",
+                             "eye=a,b,c", "eye=1,2,3,up=0,0,1,center=1,2,8"})
+        EXPECT_THROW(Camera::parse(spec, d), InputError) << spec;
+    for (const char* spec : {"1,2", "1,2,0", "1,2,-3", "a,b,c", "1,2,3,4"})
+        EXPECT_THROW(Camera::parseOrbit(spec, d), InputError) << spec;
+}
+
+TEST(Image, PngAndExrRoundTrip) {
+    Image image(7, 5);
+    for (int y = 0; y < 5; ++y)
+        for (int x = 0; x < 7; ++x) image.at(x, y) = glm::vec4(float(x) / 8.0f, float(y) / 8.0f, 0.25f, 0.5f + float(x) / 16.0f);
+    std::string dir = test::outputDir();
+    writeImage(image, dir + "/roundtrip.exr");
+    Image exr = readImage(dir + "/roundtrip.exr");
+    ASSERT_EQ(exr.width, 7);
+    ASSERT_EQ(exr.height, 5);
+    for (size_t i = 0; i < image.pixels.size(); ++i)
+        for (int c = 0; c < 4; ++c) EXPECT_NEAR(exr.pixels[i][c], image.pixels[i][c], 1e-3);  // half floats
+
+    glm::vec3 background(0.1f, 0.2f, 0.3f);
+    writeImage(image, dir + "/roundtrip.png", background);
+    Image png = readImage(dir + "/roundtrip.png");
+    for (size_t i = 0; i < image.pixels.size(); ++i) {
+        glm::u8vec4 expected = toRgba8(image.pixels[i], background);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(png.pixels[i][c] * 255.0f, float(expected[c]), 1e-3);
+    }
+    // Row 0 of the file is row 0 of the image (the top).
+    EXPECT_NEAR(png.pixels[6][0] * 255.0f, float(toRgba8(image.at(6, 0), background).r), 1e-3);
+}
+
+TEST(Image, FailedWriteLeavesNothing) {
+    Image image(4, 4);
+    std::string dir = test::outputDir() + "/failed-write";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    EXPECT_THROW(writeImage(image, dir + "/missing/x.png"), IoError);
+    EXPECT_THROW(writeImage(image, dir + "/x.bmp"), IoError);
+    EXPECT_TRUE(std::filesystem::is_empty(dir));
+    EXPECT_THROW(readImage(dir + "/none.png"), IoError);
+}
+
+}  // namespace
+}  // namespace brickray
