@@ -37,6 +37,7 @@ add_subdirectory(residency)
 add_subdirectory(raycast)
 add_subdirectory(tools)
 add_subdirectory(examples)
+add_subdirectory(bench)
 
 if(BRICKRAY_TESTS)
   enable_testing()

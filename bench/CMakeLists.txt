@@ -1,0 +1,3 @@
+add_executable(bench_first_light bench_first_light.cpp)
+target_link_libraries(bench_first_light PRIVATE brickray::raycast)
+brickray_warnings(bench_first_light)
