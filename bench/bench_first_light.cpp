@@ -50,31 +50,37 @@ int main(int argc, char** argv) {
     int imageSize = argc > 2 ? std::atoi(argv[2]) : 512;
     int rounds = argc > 3 ? std::atoi(argv[3]) : 5;
     auto context = gl::Context::createHeadless(false);
-    std::printf("# renderer: %s\n# volume size %d^3, image %dx%d, step 0.5 voxel, %d interleaved rounds\n",
-                context->renderer().c_str(), size, imageSize, imageSize, rounds);
-    std::printf("| volume | method | median ms | ratio to bricked linear | samples/ray | PSNR vs CPU reference (dB) |\n");
+    std::printf(
+        "# renderer: %s\n# volume size %d^3, image %dx%d, step 0.5 voxel, %d interleaved rounds\n",
+        context->renderer().c_str(), size, imageSize, imageSize, rounds);
+    std::printf(
+        "| volume | method | median ms | ratio to bricked linear | samples/ray | PSNR vs CPU "
+        "reference (dB) |\n");
     std::printf("|---|---|---|---|---|---|\n");
     GpuRaycaster raycaster;
     for (const char* name : {"vessels", "rock"}) {
         DenseVolume volume = generateDense(*makeGenerator(name, glm::ivec3(size)));
         RenderSettings s;
         s.width = s.height = imageSize;
-        s.transferFunction = TransferFunction::parse(std::string(name) == "rock" ? "bone" : "vessels");
+        s.transferFunction =
+            TransferFunction::parse(std::string(name) == "rock" ? "bone" : "vessels");
         Camera camera = Camera::orbit(volume.desc(), 30, 20, 2.5);
         BrickedVolume bricked = brickVolume(volume, 32, 1);
         GpuBrickedVolume gpuLinear = uploadAll(bricked, {true, 0});
         GpuBrickedVolume gpuTexel = uploadAll(bricked, {false, 0});
         GpuDenseVolume denseLinear = uploadDense(volume, true);
-        std::vector<Method> methods = {{"bricked, hardware trilinear", Interpolation::Linear, false, {}, {}, {}},
-                                       {"bricked, shader trilinear", Interpolation::LinearExact, false, {}, {}, {}},
-                                       {"bricked, nearest", Interpolation::Nearest, false, {}, {}, {}},
-                                       {"dense texture, hardware trilinear", Interpolation::Linear, true, {}, {}, {}}};
+        std::vector<Method> methods = {
+            {"bricked, hardware trilinear", Interpolation::Linear, false, {}, {}, {}},
+            {"bricked, shader trilinear", Interpolation::LinearExact, false, {}, {}, {}},
+            {"bricked, nearest", Interpolation::Nearest, false, {}, {}, {}},
+            {"dense texture, hardware trilinear", Interpolation::Linear, true, {}, {}, {}}};
         for (int r = 0; r < rounds + 1; ++r)
             for (Method& m : methods) {
                 s.interpolation = m.interp;
                 m.image = m.dense ? raycaster.render(denseLinear, camera, s, &m.stats)
-                          : usesHardwareFilter(m.interp) ? raycaster.render(gpuLinear, camera, s, &m.stats)
-                                                         : raycaster.render(gpuTexel, camera, s, &m.stats);
+                          : usesHardwareFilter(m.interp)
+                              ? raycaster.render(gpuLinear, camera, s, &m.stats)
+                              : raycaster.render(gpuTexel, camera, s, &m.stats);
                 if (r > 0) m.ms.push_back(m.stats.frameMs);  // round 0 warms up
             }
         s.interpolation = Interpolation::Linear;
@@ -82,10 +88,12 @@ int main(int argc, char** argv) {
         Image reference = renderReference(volume, camera, s, {}, &refStats);
         double base = median(methods[0].ms);
         for (Method& m : methods)
-            std::printf("| %s | %s | %.1f | %.2f | %.1f | %.1f |\n", name, m.name, median(m.ms), median(m.ms) / base,
-                        double(m.stats.samples) / double(m.stats.rays), psnr(m.image, reference));
-        std::printf("| %s | CPU reference (double, 2 threads) | %.1f | %.2f | %.1f | - |\n", name, refStats.frameMs,
-                    refStats.frameMs / base, double(refStats.samples) / double(refStats.rays));
+            std::printf("| %s | %s | %.1f | %.2f | %.1f | %.1f |\n", name, m.name, median(m.ms),
+                        median(m.ms) / base, double(m.stats.samples) / double(m.stats.rays),
+                        psnr(m.image, reference));
+        std::printf("| %s | CPU reference (double, 2 threads) | %.1f | %.2f | %.1f | - |\n", name,
+                    refStats.frameMs, refStats.frameMs / base,
+                    double(refStats.samples) / double(refStats.rays));
     }
     return 0;
 }

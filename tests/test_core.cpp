@@ -62,8 +62,8 @@ TEST(Camera, ParsesKeysInAnyOrder) {
 
 TEST(Camera, RejectsBadSpecs) {
     VolumeDesc d = box({10, 10, 10});
-    for (const char* spec : {"eye=1,2", "eye=1,2,3,center=1,2,3", "up=0,0,0", "zoom=2", "eye", "fov=200",
-                             "eye=a,b,c", "eye=1,2,3,up=0,0,1,center=1,2,8"})
+    for (const char* spec : {"eye=1,2", "eye=1,2,3,center=1,2,3", "up=0,0,0", "zoom=2", "eye",
+                             "fov=200", "eye=a,b,c", "eye=1,2,3,up=0,0,1,center=1,2,8"})
         EXPECT_THROW(Camera::parse(spec, d), InputError) << spec;
     for (const char* spec : {"1,2", "1,2,0", "1,2,-3", "a,b,c", "1,2,3,4"})
         EXPECT_THROW(Camera::parseOrbit(spec, d), InputError) << spec;
@@ -72,21 +72,25 @@ TEST(Camera, RejectsBadSpecs) {
 TEST(Image, PngAndExrRoundTrip) {
     Image image(7, 5);
     for (int y = 0; y < 5; ++y)
-        for (int x = 0; x < 7; ++x) image.at(x, y) = glm::vec4(float(x) / 8.0f, float(y) / 8.0f, 0.25f, 0.5f + float(x) / 16.0f);
+        for (int x = 0; x < 7; ++x)
+            image.at(x, y) =
+                glm::vec4(float(x) / 8.0f, float(y) / 8.0f, 0.25f, 0.5f + float(x) / 16.0f);
     std::string dir = test::outputDir();
     writeImage(image, dir + "/roundtrip.exr");
     Image exr = readImage(dir + "/roundtrip.exr");
     ASSERT_EQ(exr.width, 7);
     ASSERT_EQ(exr.height, 5);
     for (size_t i = 0; i < image.pixels.size(); ++i)
-        for (int c = 0; c < 4; ++c) EXPECT_NEAR(exr.pixels[i][c], image.pixels[i][c], 1e-3);  // half floats
+        for (int c = 0; c < 4; ++c)
+            EXPECT_NEAR(exr.pixels[i][c], image.pixels[i][c], 1e-3);  // half floats
 
     glm::vec3 background(0.1f, 0.2f, 0.3f);
     writeImage(image, dir + "/roundtrip.png", background);
     Image png = readImage(dir + "/roundtrip.png");
     for (size_t i = 0; i < image.pixels.size(); ++i) {
         glm::u8vec4 expected = toRgba8(image.pixels[i], background);
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(png.pixels[i][c] * 255.0f, float(expected[c]), 1e-3);
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(png.pixels[i][c] * 255.0f, float(expected[c]), 1e-3);
     }
     // Row 0 of the file is row 0 of the image (the top).
     EXPECT_NEAR(png.pixels[6][0] * 255.0f, float(toRgba8(image.at(6, 0), background).r), 1e-3);

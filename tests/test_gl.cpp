@@ -16,7 +16,8 @@ namespace {
 
 using test::GlTest;
 
-std::string writeShaderDir(const std::string& name, const std::map<std::string, std::string>& files) {
+std::string writeShaderDir(const std::string& name,
+                           const std::map<std::string, std::string>& files) {
     std::filesystem::path dir = std::filesystem::path(test::outputDir()) / ("shaders-" + name);
     std::filesystem::create_directories(dir);
     for (const auto& [file, text] : files) std::ofstream(dir / file) << text;
@@ -41,7 +42,8 @@ TEST_F(GlTest, MissingShaderFileNamesTheFile) {
 }
 
 TEST_F(GlTest, MissingIncludeNamesBothFiles) {
-    ShaderLibrary lib(writeShaderDir("missing-include", {{"main.comp", "#include \"gone.glsl\"\nvoid main() {}\n"}}));
+    ShaderLibrary lib(writeShaderDir("missing-include",
+                                     {{"main.comp", "#include \"gone.glsl\"\nvoid main() {}\n"}}));
     try {
         lib.compute("main.comp");
         FAIL() << "expected ShaderError";
@@ -53,10 +55,13 @@ TEST_F(GlTest, MissingIncludeNamesBothFiles) {
 }
 
 TEST_F(GlTest, CompileErrorReportsFileAndLine) {
-    ShaderLibrary lib(writeShaderDir("broken", {
-        {"main.comp", "layout(local_size_x = 1) in;\n#include \"helper.glsl\"\nvoid main() { helper(); }\n"},
-        {"helper.glsl", "void helper() {\n    float x = undefined_symbol;\n}\n"},
-    }));
+    ShaderLibrary lib(writeShaderDir(
+        "broken",
+        {
+            {"main.comp",
+             "layout(local_size_x = 1) in;\n#include \"helper.glsl\"\nvoid main() { helper(); }\n"},
+            {"helper.glsl", "void helper() {\n    float x = undefined_symbol;\n}\n"},
+        }));
     try {
         lib.compute("main.comp");
         FAIL() << "expected ShaderError";
@@ -67,10 +72,13 @@ TEST_F(GlTest, CompileErrorReportsFileAndLine) {
 }
 
 TEST_F(GlTest, IncludedLinesKeepTheirNumbersAfterAnInclude) {
-    ShaderLibrary lib(writeShaderDir("after-include", {
-        {"main.comp", "layout(local_size_x = 1) in;\n#include \"ok.glsl\"\n\nvoid main() { int y = nope; }\n"},
-        {"ok.glsl", "int ok() { return 1; }\n"},
-    }));
+    ShaderLibrary lib(
+        writeShaderDir("after-include", {
+                                            {"main.comp",
+                                             "layout(local_size_x = 1) in;\n#include "
+                                             "\"ok.glsl\"\n\nvoid main() { int y = nope; }\n"},
+                                            {"ok.glsl", "int ok() { return 1; }\n"},
+                                        }));
     try {
         lib.compute("main.comp");
         FAIL() << "expected ShaderError";
@@ -82,7 +90,8 @@ TEST_F(GlTest, IncludedLinesKeepTheirNumbersAfterAnInclude) {
 TEST_F(GlTest, EveryProjectShaderCompiles) {
     ShaderLibrary lib;
     for (const char* name : {"raycast.comp", "test_sample_probe.comp"})
-        for (const char* dense : {"0", "1"}) EXPECT_NO_THROW(lib.compute(name, {{"BR_DENSE", dense}})) << name;
+        for (const char* dense : {"0", "1"})
+            EXPECT_NO_THROW(lib.compute(name, {{"BR_DENSE", dense}})) << name;
     EXPECT_NO_THROW(lib.compute("test_params_roundtrip.comp"));
 }
 

@@ -23,7 +23,9 @@ GpuRaycaster& raycaster() {
     return r;
 }
 
-DenseVolume generate(const std::string& name, glm::ivec3 dims) { return generateDense(*makeGenerator(name, dims)); }
+DenseVolume generate(const std::string& name, glm::ivec3 dims) {
+    return generateDense(*makeGenerator(name, dims));
+}
 
 /// Converts a u8 generated volume to another storage type, rescaling its values.
 DenseVolume convert(DenseVolume v, VoxelType type, double scale) {
@@ -47,7 +49,8 @@ RenderSettings settings(int w, int h, Interpolation interp, const std::string& t
 
 Image renderBricked(const DenseVolume& v, const Camera& c, const RenderSettings& s, int brickSize,
                     uint32_t shuffle = 0, RenderStats* stats = nullptr) {
-    GpuBrickedVolume gpu = uploadAll(brickVolume(v, brickSize, 1), {usesHardwareFilter(s.interpolation), shuffle});
+    GpuBrickedVolume gpu =
+        uploadAll(brickVolume(v, brickSize, 1), {usesHardwareFilter(s.interpolation), shuffle});
     return raycaster().render(gpu, c, s, stats);
 }
 
@@ -71,7 +74,8 @@ struct CameraCase {
 };
 const CameraCase kCameras[] = {
     {"oblique", 30, 20, 2.2},
-    {"axis", 0, 0, 2.0},      // looking straight down -x; the centre ray of an odd image is axis-parallel
+    {"axis", 0, 0,
+     2.0},  // looking straight down -x; the centre ray of an odd image is axis-parallel
     {"inside", 15, 10, 0.2},  // the eye is inside the volume
     {"below", 200, -55, 1.8},
 };
@@ -81,9 +85,11 @@ struct VolumeCase {
     const char* tf;
     double minCoverage;  // of the oblique view; every camera sees at least a fifth of it
 };
-const VolumeCase kVolumes[] = {{"shell", "default", 0.15}, {"rock", "bone", 0.3}, {"vessels", "vessels", 0.04}};
+const VolumeCase kVolumes[] = {
+    {"shell", "default", 0.15}, {"rock", "bone", 0.3}, {"vessels", "vessels", 0.04}};
 
-class GpuAgainstReference : public GlTest, public ::testing::WithParamInterface<std::tuple<int, int>> {};
+class GpuAgainstReference : public GlTest,
+                            public ::testing::WithParamInterface<std::tuple<int, int>> {};
 
 // Tolerance (stated in docs/ARCHITECTURE.md): PSNR >= 40 dB and at most 1% of channels more
 // than 2/255 apart. The GPU differs from the oracle by float arithmetic and by hardware
@@ -106,7 +112,9 @@ TEST_P(GpuAgainstReference, WithinTolerance) {
     EXPECT_GE(test::coverage(gpu), vc.minCoverage / 5.0) << name;
     EXPECT_GT(alphaStdDev(gpu), 0.02) << name;
     // Both walk the same lattice: the sample counts agree up to rays that graze the box.
-    EXPECT_NEAR(double(gpuStats.samples), double(refStats.samples), 0.002 * double(refStats.samples) + 50) << name;
+    EXPECT_NEAR(double(gpuStats.samples), double(refStats.samples),
+                0.002 * double(refStats.samples) + 50)
+        << name;
     EXPECT_EQ(gpuStats.rays, uint64_t(95 * 81));
 }
 
@@ -146,7 +154,8 @@ TEST_P(NoSeams, NearestIsBitIdenticalToDense) {
     Image bricked = renderBricked(volume, camera, s, c.brickSize, c.shuffle);
     Image dense = renderDense(volume, camera, s);
     test::ImageDiff d = test::compareImages(bricked, dense);
-    if (d.differing) test::writeComparison("seams-nearest-" + std::to_string(c.brickSize), bricked, dense);
+    if (d.differing)
+        test::writeComparison("seams-nearest-" + std::to_string(c.brickSize), bricked, dense);
     EXPECT_EQ(d.differing, 0u);
     EXPECT_GT(test::coverage(dense), 0.03);
 }
@@ -159,7 +168,8 @@ TEST_P(NoSeams, ShaderTrilinearIsBitIdenticalToDense) {
     Image bricked = renderBricked(volume, camera, s, c.brickSize, c.shuffle);
     Image dense = renderDense(volume, camera, s);
     test::ImageDiff d = test::compareImages(bricked, dense);
-    if (d.differing) test::writeComparison("seams-exact-" + std::to_string(c.brickSize), bricked, dense);
+    if (d.differing)
+        test::writeComparison("seams-exact-" + std::to_string(c.brickSize), bricked, dense);
     EXPECT_EQ(d.differing, 0u);
     EXPECT_GT(test::coverage(dense), 0.2);
 }
@@ -172,21 +182,25 @@ TEST_P(NoSeams, LinearIsWithinFilteringPrecisionOfDense) {
     Image bricked = renderBricked(volume, camera, s, c.brickSize, c.shuffle);
     Image dense = renderDense(volume, camera, s);
     test::ImageDiff d = test::compareImages(bricked, dense);
-    if (d.maxAbs > 2.0) test::writeComparison("seams-linear-" + std::to_string(c.brickSize), bricked, dense);
+    if (d.maxAbs > 2.0)
+        test::writeComparison("seams-linear-" + std::to_string(c.brickSize), bricked, dense);
     EXPECT_LE(d.maxAbs, 2.0);
     EXPECT_GE(d.psnr, 50.0);
     EXPECT_GT(test::coverage(dense), 0.2);
 }
 
 INSTANTIATE_TEST_SUITE_P(BrickSizes, NoSeams,
-                         ::testing::Values(SeamCase{8, VoxelType::U8, 1.0, 0}, SeamCase{16, VoxelType::U8, 1.0, 0},
-                                           SeamCase{32, VoxelType::U8, 1.0, 0}, SeamCase{16, VoxelType::U8, 1.0, 7},
+                         ::testing::Values(SeamCase{8, VoxelType::U8, 1.0, 0},
+                                           SeamCase{16, VoxelType::U8, 1.0, 0},
+                                           SeamCase{32, VoxelType::U8, 1.0, 0},
+                                           SeamCase{16, VoxelType::U8, 1.0, 7},
                                            SeamCase{8, VoxelType::U16, 200.0, 3},
                                            SeamCase{16, VoxelType::I16, -100.0, 0},
                                            SeamCase{16, VoxelType::F32, 1.0 / 255.0, 5}),
                          [](const auto& tp) {
                              const SeamCase& c = tp.param;
-                             return "B" + std::to_string(c.brickSize) + "_" + std::string(voxelTypeName(c.type)) +
+                             return "B" + std::to_string(c.brickSize) + "_" +
+                                    std::string(voxelTypeName(c.type)) +
                                     (c.shuffle ? "_shuffled" : "");
                          });
 
@@ -204,12 +218,17 @@ ProbeResult probeRamp(bool dense, Interpolation interp, int brickSize) {
     DenseVolume volume = generate("ramp", dims);
     std::vector<glm::vec4> probes;
     uint32_t h = 12345u;
-    auto next = [&] { h = h * 1664525u + 1013904223u; return double(h >> 8) / double(1u << 24); };
+    auto next = [&] {
+        h = h * 1664525u + 1013904223u;
+        return double(h >> 8) / double(1u << 24);
+    };
     for (int k = 0; k < 8000; ++k)
-        probes.emplace_back(float(next() * dims.x), float(next() * dims.y), float(next() * dims.z), 0.0f);
+        probes.emplace_back(float(next() * dims.x), float(next() * dims.y), float(next() * dims.z),
+                            0.0f);
     for (int k = 0; k < 2000; ++k) {  // positions exactly on and just around brick faces
         float face = float(brickSize * (1 + k % ((dims.x - 1) / brickSize)));
-        probes.emplace_back(face + float(k % 5 - 2) * 0.125f, float(next() * dims.y), float(next() * dims.z), 0.0f);
+        probes.emplace_back(face + float(k % 5 - 2) * 0.125f, float(next() * dims.y),
+                            float(next() * dims.z), 0.0f);
     }
     shared::BrRenderParams p{};
     p.boxDims = glm::vec4(glm::vec3(dims), 1.0f);
@@ -239,23 +258,28 @@ ProbeResult probeRamp(bool dense, Interpolation interp, int brickSize) {
     buffer.upload(0, 4, &count);
     buffer.upload(16, probes.size() * sizeof(glm::vec4), probes.data());
     buffer.bindStorage(shared::BR_BIND_DEBUG);
-    ShaderLibrary().compute("test_sample_probe.comp", {{"BR_DENSE", dense ? "1" : "0"}})
+    ShaderLibrary()
+        .compute("test_sample_probe.comp", {{"BR_DENSE", dense ? "1" : "0"}})
         .dispatch({(count + 63) / 64, 1, 1});
     buffer.download(16, probes.size() * sizeof(glm::vec4), probes.data());
 
     ProbeResult r;
     for (const glm::vec4& q : probes) {
-        double expected = interp == Interpolation::Nearest ? std::floor(double(q.x))
-                                                           : std::clamp(double(q.x) - 0.5, 0.0, double(dims.x - 1));
+        double expected = interp == Interpolation::Nearest
+                              ? std::floor(double(q.x))
+                              : std::clamp(double(q.x) - 0.5, 0.0, double(dims.x - 1));
         expected = std::min(expected, double(dims.x - 1));
         double error = std::abs(double(q.w) * 255.0 - expected);
-        // Near a face: within one voxel of a brick boundary on any axis, where filtering reads the apron.
+        // Near a face: within one voxel of a brick boundary on any axis, where filtering reads the
+        // apron.
         bool nearFace = false;
         for (int a = 0; a < 3; ++a) {
             double m = std::fmod(double(q[a]), double(brickSize));
-            nearFace |= (m < 1.0 || m > brickSize - 1.0) && q[a] > 1.0f && q[a] < float(dims[a]) - 1.0f;
+            nearFace |=
+                (m < 1.0 || m > brickSize - 1.0) && q[a] > 1.0f && q[a] < float(dims[a]) - 1.0f;
         }
-        (nearFace ? r.maxNearFace : r.maxInterior) = std::max(nearFace ? r.maxNearFace : r.maxInterior, error);
+        (nearFace ? r.maxNearFace : r.maxInterior) =
+            std::max(nearFace ? r.maxNearFace : r.maxInterior, error);
         ++(nearFace ? r.nearFace : r.interior);
     }
     return r;
@@ -275,7 +299,9 @@ TEST_F(GlTest, RampHardwareFilteringErrorDoesNotGrowAtBrickFaces) {
         EXPECT_LE(dense.maxInterior, bound) << brickSize;
         // Not growing: at most one weight step (1/256) above the worst error inside bricks. A
         // missing or wrong apron would put whole data units of error here.
-        EXPECT_LE(bricked.maxNearFace, std::max(bricked.maxInterior, dense.maxInterior) + 1.0 / 256.0) << brickSize;
+        EXPECT_LE(bricked.maxNearFace,
+                  std::max(bricked.maxInterior, dense.maxInterior) + 1.0 / 256.0)
+            << brickSize;
     }
 }
 
@@ -341,7 +367,8 @@ TEST_F(GlTest, ConstantBrickIsDrawnWithItsValue) {
     ASSERT_EQ(bricked.bricks[bricked.layout.brickIndex({0, 1, 1})].kind, BrickKind::Data);
 
     RenderSettings s = settings(63, 63, Interpolation::Nearest, "ramp:0.5:1@0,255");
-    Camera camera = Camera::orbit(volume.desc(), 0, 0, 2.0);  // eye on the +x axis through the centre
+    Camera camera =
+        Camera::orbit(volume.desc(), 0, 0, 2.0);  // eye on the +x axis through the centre
     Image gpu = raycaster().render(uploadAll(bricked, {false, 0}), camera, s);
     Image ref = renderReference(volume, camera, s);
     test::ImageDiff d = test::compareImages(gpu, ref);

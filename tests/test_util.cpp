@@ -20,11 +20,14 @@ gl::Context& context() {
     return *slot();
 }
 
-bool hasContext() { return slot() != nullptr; }
+bool hasContext() {
+    return slot() != nullptr;
+}
 
 std::string outputDir() {
     const char* env = std::getenv("BRICKRAY_TEST_OUT");
-    std::filesystem::path dir = env && *env ? env : std::filesystem::temp_directory_path() / "brickray-test";
+    std::filesystem::path dir =
+        env && *env ? env : std::filesystem::temp_directory_path() / "brickray-test";
     std::filesystem::create_directories(dir);
     return dir.string();
 }
@@ -48,7 +51,8 @@ ImageDiff compareImages(const Image& a, const Image& b, double threshold) {
         }
     d.meanAbs = sum / double(n);
     double mse = sumSq / double(n);
-    d.psnr = mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
+    d.psnr = mse == 0.0 ? std::numeric_limits<double>::infinity()
+                        : 10.0 * std::log10(255.0 * 255.0 / mse);
     d.fractionOver = double(over) / double(n);
     return d;
 }

@@ -43,7 +43,7 @@ namespace brickray::test {
 /// Fixture for tests that use GL: makes the context current and fails the test on any GL error
 /// that KHR_debug reported while it ran.
 class GlTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { context(); }
     void TearDown() override {
         for (const std::string& message : context().takeDebugErrors())

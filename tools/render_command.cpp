@@ -80,7 +80,7 @@ int run(const RenderOptions& o) {
     glm::vec3 background = parseColor(o.background);
 
     DenseVolume volume = loadVolume(o.volume);
-    Camera camera = !o.camera.empty() ? Camera::parse(o.camera, volume.desc())
+    Camera camera = !o.camera.empty()  ? Camera::parse(o.camera, volume.desc())
                     : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, volume.desc())
                                        : Camera::orbit(volume.desc(), 30.0, 20.0, 2.5);
     RenderStats stats;
@@ -105,20 +105,30 @@ int run(const RenderOptions& o) {
 Command addRenderCommand(CLI::App& app) {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "Render one image of a volume");
-    cmd->add_option("--volume", o->volume, "gen:NAME[:SIZE] (shell, rock, vessels, sphere, ramp)")->capture_default_str();
-    cmd->add_option("--tf", o->tf, "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
-                                   "default|bone|vessels; optional @LO,HI data range")->capture_default_str();
-    auto* camera = cmd->add_option("--camera", o->camera, "eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
-    cmd->add_option("--orbit", o->orbit, "AZ,EL,DIST: degrees, and distance in units of the largest extent")
+    cmd->add_option("--volume", o->volume, "gen:NAME[:SIZE] (shell, rock, vessels, sphere, ramp)")
+        ->capture_default_str();
+    cmd->add_option("--tf", o->tf,
+                    "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
+                    "default|bone|vessels; optional @LO,HI data range")
+        ->capture_default_str();
+    auto* camera =
+        cmd->add_option("--camera", o->camera, "eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
+    cmd->add_option("--orbit", o->orbit,
+                    "AZ,EL,DIST: degrees, and distance in units of the largest extent")
         ->excludes(camera);
     cmd->add_option("--size", o->size, "image size WxH")->capture_default_str();
     cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
-    cmd->add_option("--interp", o->interp, "linear (hardware trilinear), linear-exact (shader trilinear) or nearest")->capture_default_str();
+    cmd->add_option("--interp", o->interp,
+                    "linear (hardware trilinear), linear-exact (shader trilinear) or nearest")
+        ->capture_default_str();
     cmd->add_option("--out", o->out, "output image (.png or .exr)")->capture_default_str();
     cmd->add_option("--stats-json", o->statsJson, "write frame statistics as a JSON object");
-    cmd->add_option("--background", o->background, "PNG background colour R,G,B")->capture_default_str();
-    cmd->add_option("--brick-size", o->brickSize, "brick interior edge in voxels")->capture_default_str();
-    cmd->add_option("--ert", o->ert, "early ray termination opacity (1 = off)")->capture_default_str();
+    cmd->add_option("--background", o->background, "PNG background colour R,G,B")
+        ->capture_default_str();
+    cmd->add_option("--brick-size", o->brickSize, "brick interior edge in voxels")
+        ->capture_default_str();
+    cmd->add_option("--ert", o->ert, "early ray termination opacity (1 = off)")
+        ->capture_default_str();
     cmd->add_flag("--reference", o->reference, "render with the CPU reference renderer");
     return [o] { return run(*o); };
 }

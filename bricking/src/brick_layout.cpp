@@ -7,7 +7,8 @@
 namespace brickray {
 
 BrickLayout::BrickLayout(glm::ivec3 dims, int b, int a) : volumeDims(dims), brickSize(b), apron(a) {
-    if (dims.x < 1 || dims.y < 1 || dims.z < 1) throw InputError("volume dimensions must be at least 1");
+    if (dims.x < 1 || dims.y < 1 || dims.z < 1)
+        throw InputError("volume dimensions must be at least 1");
     if (b < 1) throw InputError("brick size must be at least 1");
     if (a < 0 || a > b) throw InputError("apron must be between 0 and the brick size");
 }

@@ -26,7 +26,9 @@ float decodeAs(const uint8_t* payload, size_t index) {
     return float(t);
 }
 
-bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+bool sameBits(float a, float b) {
+    return std::memcmp(&a, &b, sizeof(float)) == 0;
+}
 
 /// Gathers the stored voxels of brick b (interior + apron, clamped at the border).
 std::vector<float> gatherBrick(const DenseVolume& volume, const BrickLayout& layout, glm::ivec3 b) {
@@ -36,7 +38,8 @@ std::vector<float> gatherBrick(const DenseVolume& volume, const BrickLayout& lay
     size_t i = 0;
     for (int z = 0; z < edge; ++z)
         for (int y = 0; y < edge; ++y)
-            for (int x = 0; x < edge; ++x) values[i++] = volume.clampedAt(start + glm::ivec3(x, y, z));
+            for (int x = 0; x < edge; ++x)
+                values[i++] = volume.clampedAt(start + glm::ivec3(x, y, z));
     return values;
 }
 
@@ -44,19 +47,31 @@ std::vector<float> gatherBrick(const DenseVolume& volume, const BrickLayout& lay
 
 void encodeVoxels(VoxelType type, const float* values, size_t count, uint8_t* out) {
     switch (type) {
-        case VoxelType::U8: encodeInteger<uint8_t>(values, count, out); break;
-        case VoxelType::U16: encodeInteger<uint16_t>(values, count, out); break;
-        case VoxelType::I16: encodeInteger<int16_t>(values, count, out); break;
-        case VoxelType::F32: std::memcpy(out, values, count * sizeof(float)); break;
+        case VoxelType::U8:
+            encodeInteger<uint8_t>(values, count, out);
+            break;
+        case VoxelType::U16:
+            encodeInteger<uint16_t>(values, count, out);
+            break;
+        case VoxelType::I16:
+            encodeInteger<int16_t>(values, count, out);
+            break;
+        case VoxelType::F32:
+            std::memcpy(out, values, count * sizeof(float));
+            break;
     }
 }
 
 float decodeVoxel(VoxelType type, const uint8_t* payload, size_t index) {
     switch (type) {
-        case VoxelType::U8: return decodeAs<uint8_t>(payload, index);
-        case VoxelType::U16: return decodeAs<uint16_t>(payload, index);
-        case VoxelType::I16: return decodeAs<int16_t>(payload, index);
-        case VoxelType::F32: return decodeAs<float>(payload, index);
+        case VoxelType::U8:
+            return decodeAs<uint8_t>(payload, index);
+        case VoxelType::U16:
+            return decodeAs<uint16_t>(payload, index);
+        case VoxelType::I16:
+            return decodeAs<int16_t>(payload, index);
+        case VoxelType::F32:
+            return decodeAs<float>(payload, index);
     }
     return 0.0f;
 }

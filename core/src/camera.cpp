@@ -86,24 +86,29 @@ Camera Camera::parse(std::string_view spec, const VolumeDesc& volume) {
     size_t pos = 0;
     while (pos < s.size()) {
         size_t eq = s.find('=', pos);
-        if (eq == std::string::npos) throw InputError("camera spec '" + s + "': expected key=value");
+        if (eq == std::string::npos)
+            throw InputError("camera spec '" + s + "': expected key=value");
         std::string key = s.substr(pos, eq - pos);
         size_t next = s.find('=', eq + 1);
         size_t end = s.size();
         if (next != std::string::npos) {
             end = s.rfind(',', next);
-            if (end == std::string::npos || end <= eq) throw InputError("camera spec '" + s + "' is malformed");
+            if (end == std::string::npos || end <= eq)
+                throw InputError("camera spec '" + s + "' is malformed");
         }
         std::string value = s.substr(eq + 1, end - eq - 1);
-        if (key == "eye") c.eye = parseVec3(value, key);
-        else if (key == "center") c.center = parseVec3(value, key);
-        else if (key == "up") c.up = parseVec3(value, key);
+        if (key == "eye")
+            c.eye = parseVec3(value, key);
+        else if (key == "center")
+            c.center = parseVec3(value, key);
+        else if (key == "up")
+            c.up = parseVec3(value, key);
         else if (key == "fov") {
             auto fov = parseNumbers(value, key);
             if (fov.size() != 1) throw InputError("camera fov needs one number");
             c.fovDegrees = fov[0];
-        }
-        else throw InputError("unknown camera key '" + key + "' (expected eye, center, up, fov)");
+        } else
+            throw InputError("unknown camera key '" + key + "' (expected eye, center, up, fov)");
         pos = end + 1;
     }
     cameraBasis(c);  // validate

@@ -37,13 +37,21 @@ std::string tryContext(EGLDisplay display, bool debug, EGLContext* out) {
     EGLint major = 0, minor = 0;
     if (!eglInitialize(display, &major, &minor)) return "eglInitialize failed";
     const char* ext = eglQueryString(display, EGL_EXTENSIONS);
-    if (!hasExtension(ext, "EGL_KHR_no_config_context") && !hasExtension(ext, "EGL_MESA_configless_context"))
+    if (!hasExtension(ext, "EGL_KHR_no_config_context") &&
+        !hasExtension(ext, "EGL_MESA_configless_context"))
         return "EGL_KHR_no_config_context is missing";
-    if (!hasExtension(ext, "EGL_KHR_surfaceless_context")) return "EGL_KHR_surfaceless_context is missing";
+    if (!hasExtension(ext, "EGL_KHR_surfaceless_context"))
+        return "EGL_KHR_surfaceless_context is missing";
     if (!eglBindAPI(EGL_OPENGL_API)) return "eglBindAPI(EGL_OPENGL_API) failed";
-    const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                              EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                              EGL_CONTEXT_OPENGL_DEBUG, debug ? EGL_TRUE : EGL_FALSE, EGL_NONE};
+    const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                              4,
+                              EGL_CONTEXT_MINOR_VERSION,
+                              5,
+                              EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                              EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                              EGL_CONTEXT_OPENGL_DEBUG,
+                              debug ? EGL_TRUE : EGL_FALSE,
+                              EGL_NONE};
     EGLContext ctx = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
     if (ctx == EGL_NO_CONTEXT) return "no OpenGL 4.5 core context (eglCreateContext failed)";
     if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
@@ -90,8 +98,9 @@ std::unique_ptr<Context> Context::createHeadless(bool debug) {
     ctx->egl_ = std::make_unique<Egl>();
     const char* clientExt = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     if (!clientExt)
-        throw GlError("EGL has no client extensions: is libegl1 with a vendor library "
-                      "(libegl-mesa0) installed?");
+        throw GlError(
+            "EGL has no client extensions: is libegl1 with a vendor library "
+            "(libegl-mesa0) installed?");
     const char* force = std::getenv("BRICKRAY_EGL_PLATFORM");
     std::string want = force ? force : "";
     std::string reasons;
@@ -136,8 +145,12 @@ Context::~Context() {
     if (egl_->display != EGL_NO_DISPLAY) eglTerminate(egl_->display);
 }
 
-std::string Context::renderer() const { return reinterpret_cast<const char*>(glGetString(GL_RENDERER)); }
-std::string Context::version() const { return reinterpret_cast<const char*>(glGetString(GL_VERSION)); }
+std::string Context::renderer() const {
+    return reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+}
+std::string Context::version() const {
+    return reinterpret_cast<const char*>(glGetString(GL_VERSION));
+}
 
 std::vector<std::string> Context::takeDebugErrors() {
     std::lock_guard<std::mutex> lock(egl_->mutex);
@@ -146,6 +159,8 @@ std::vector<std::string> Context::takeDebugErrors() {
     return out;
 }
 
-void Context::finish() { glFinish(); }
+void Context::finish() {
+    glFinish();
+}
 
 }  // namespace brickray::gl

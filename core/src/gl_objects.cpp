@@ -17,19 +17,31 @@ struct FormatInfo {
 
 FormatInfo info(Format f) {
     switch (f) {
-        case Format::R8: return {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1};
-        case Format::R16: return {GL_R16, GL_RED, GL_UNSIGNED_SHORT, 2};
-        case Format::R16Snorm: return {GL_R16_SNORM, GL_RED, GL_SHORT, 2};
-        case Format::R32F: return {GL_R32F, GL_RED, GL_FLOAT, 4};
-        case Format::R32UI: return {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 4};
-        case Format::RGBA32F: return {GL_RGBA32F, GL_RGBA, GL_FLOAT, 16};
+        case Format::R8:
+            return {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1};
+        case Format::R16:
+            return {GL_R16, GL_RED, GL_UNSIGNED_SHORT, 2};
+        case Format::R16Snorm:
+            return {GL_R16_SNORM, GL_RED, GL_SHORT, 2};
+        case Format::R32F:
+            return {GL_R32F, GL_RED, GL_FLOAT, 4};
+        case Format::R32UI:
+            return {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 4};
+        case Format::RGBA32F:
+            return {GL_RGBA32F, GL_RGBA, GL_FLOAT, 16};
     }
     return {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1};
 }
 
-void deleteBuffer(uint32_t n) { glDeleteBuffers(1, &n); }
-void deleteTexture(uint32_t n) { glDeleteTextures(1, &n); }
-void deleteProgram(uint32_t n) { glDeleteProgram(n); }
+void deleteBuffer(uint32_t n) {
+    glDeleteBuffers(1, &n);
+}
+void deleteTexture(uint32_t n) {
+    glDeleteTextures(1, &n);
+}
+void deleteProgram(uint32_t n) {
+    glDeleteProgram(n);
+}
 
 /// Rewrites driver messages "0:L(3): error: ..." (Mesa) or "0(L) : error ..." (NVIDIA) as
 /// "file:line: error: ..." by decoding L = file * kLinesPerFile + line.
@@ -40,7 +52,8 @@ bool parseLocation(const std::string& line, size_t& encodedLine, std::string& re
     auto number = [&](size_t& value) {
         size_t start = i;
         value = 0;
-        while (i < line.size() && std::isdigit(static_cast<unsigned char>(line[i]))) value = value * 10 + size_t(line[i++] - '0');
+        while (i < line.size() && std::isdigit(static_cast<unsigned char>(line[i])))
+            value = value * 10 + size_t(line[i++] - '0');
         return i > start;
     };
     size_t source = 0;
@@ -75,7 +88,8 @@ std::string mapLog(const std::string& log, const std::vector<std::string>& names
         std::string message;
         if (parseLocation(line, encoded, message)) {
             size_t file = encoded / kLinesPerFile;
-            std::string name = file < names.size() ? names[file] : "<source " + std::to_string(file) + ">";
+            std::string name =
+                file < names.size() ? names[file] : "<source " + std::to_string(file) + ">";
             out << name << ":" << encoded % kLinesPerFile << ": " << message << "\n";
         } else {
             out << (names.empty() ? "<shader>" : names[0]) << ": " << line << "\n";
@@ -88,7 +102,9 @@ std::string mapLog(const std::string& log, const std::vector<std::string>& names
 
 }  // namespace
 
-size_t formatSize(Format format) { return info(format).bytes; }
+size_t formatSize(Format format) {
+    return info(format).bytes;
+}
 
 int max3DTextureSize() {
     GLint n = 0;
@@ -133,8 +149,12 @@ void Buffer::clear() {
     glClearNamedBufferData(handle_.name(), GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, nullptr);
 }
 
-void Buffer::bindStorage(uint32_t binding) const { glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, handle_.name()); }
-void Buffer::bindUniform(uint32_t binding) const { glBindBufferBase(GL_UNIFORM_BUFFER, binding, handle_.name()); }
+void Buffer::bindStorage(uint32_t binding) const {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, handle_.name());
+}
+void Buffer::bindUniform(uint32_t binding) const {
+    glBindBufferBase(GL_UNIFORM_BUFFER, binding, handle_.name());
+}
 
 Texture::Texture(glm::ivec3 size, Format format, bool linearFilter) : size_(size), format_(format) {
     BR_CHECK(size.x > 0 && size.y > 0 && size.z >= 0);
@@ -142,8 +162,10 @@ Texture::Texture(glm::ivec3 size, Format format, bool linearFilter) : size_(size
     glCreateTextures(size.z == 0 ? GL_TEXTURE_2D : GL_TEXTURE_3D, 1, &n);
     handle_ = Handle(n, deleteTexture);
     FormatInfo fi = info(format);
-    if (size.z == 0) glTextureStorage2D(n, 1, fi.internal, size.x, size.y);
-    else glTextureStorage3D(n, 1, fi.internal, size.x, size.y, size.z);
+    if (size.z == 0)
+        glTextureStorage2D(n, 1, fi.internal, size.x, size.y);
+    else
+        glTextureStorage3D(n, 1, fi.internal, size.x, size.y, size.z);
     GLint filter = linearFilter && format != Format::R32UI ? GL_LINEAR : GL_NEAREST;
     glTextureParameteri(n, GL_TEXTURE_MIN_FILTER, filter);
     glTextureParameteri(n, GL_TEXTURE_MAG_FILTER, filter);
@@ -159,10 +181,11 @@ void Texture::upload(glm::ivec3 offset, glm::ivec3 extent, const void* data) {
     FormatInfo fi = info(format_);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     if (size_.z == 0)
-        glTextureSubImage2D(handle_.name(), 0, offset.x, offset.y, extent.x, extent.y, fi.format, fi.type, data);
+        glTextureSubImage2D(handle_.name(), 0, offset.x, offset.y, extent.x, extent.y, fi.format,
+                            fi.type, data);
     else
-        glTextureSubImage3D(handle_.name(), 0, offset.x, offset.y, offset.z, extent.x, extent.y, extent.z,
-                            fi.format, fi.type, data);
+        glTextureSubImage3D(handle_.name(), 0, offset.x, offset.y, offset.z, extent.x, extent.y,
+                            extent.z, fi.format, fi.type, data);
 }
 
 void Texture::download(void* data, size_t bytes) const {
@@ -171,7 +194,9 @@ void Texture::download(void* data, size_t bytes) const {
     glGetTextureImage(handle_.name(), 0, fi.format, fi.type, GLsizei(bytes), data);
 }
 
-void Texture::bindSampler(uint32_t unit) const { glBindTextureUnit(unit, handle_.name()); }
+void Texture::bindSampler(uint32_t unit) const {
+    glBindTextureUnit(unit, handle_.name());
+}
 
 void Texture::bindImage(uint32_t unit, bool write) const {
     glBindImageTexture(unit, handle_.name(), 0, size_.z > 0 ? GL_TRUE : GL_FALSE, 0,
@@ -202,11 +227,14 @@ ComputeProgram::ComputeProgram(const std::string& source, const std::vector<std:
         glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
         log.assign(size_t(std::max(length, 1)), '\0');
         glGetProgramInfoLog(program, length, nullptr, log.data());
-        throw ShaderError((names.empty() ? std::string("<shader>") : names[0]) + ": link failed: " + log.c_str());
+        throw ShaderError((names.empty() ? std::string("<shader>") : names[0]) +
+                          ": link failed: " + log.c_str());
     }
 }
 
-void ComputeProgram::use() const { glUseProgram(handle_.name()); }
+void ComputeProgram::use() const {
+    glUseProgram(handle_.name());
+}
 
 void ComputeProgram::dispatch(glm::uvec3 groups) const {
     glUseProgram(handle_.name());

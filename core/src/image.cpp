@@ -15,7 +15,8 @@ namespace {
 
 std::string lowerExtension(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     return ext;
 }
 
@@ -39,14 +40,14 @@ void writeImage(const Image& image, const std::string& path, glm::vec3 backgroun
         throw IoError(path, "output directory does not exist");
 
     // The temporary keeps the real extension: OpenImageIO picks the writer from it.
-    std::string tmp = (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
+    std::string tmp =
+        (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw IoError(path, "cannot create an image writer: " + OIIO::geterror());
     bool ok;
     if (exr) {
         OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
-        ok = out->open(tmp, spec) &&
-             out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+        ok = out->open(tmp, spec) && out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
     } else {
         std::vector<uint8_t> rgb(size_t(image.width) * size_t(image.height) * 3);
         for (size_t i = 0; i < image.pixels.size(); ++i) {

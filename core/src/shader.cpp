@@ -24,7 +24,8 @@ std::string readFile(const std::string& path) {
 }
 
 std::string lineMarker(int line, size_t file) {
-    return "#line " + std::to_string(size_t(line) + file * gl::kLinesPerFile) + " " + std::to_string(file) + "\n";
+    return "#line " + std::to_string(size_t(line) + file * gl::kLinesPerFile) + " " +
+           std::to_string(file) + "\n";
 }
 
 struct Expander {
@@ -39,8 +40,9 @@ struct Expander {
         try {
             text = readFile(path);
         } catch (const ShaderError&) {
-            throw ShaderError(path + ": cannot read shader file" +
-                              (includedFrom.empty() ? "" : " (included from " + includedFrom + ")"));
+            throw ShaderError(
+                path + ": cannot read shader file" +
+                (includedFrom.empty() ? "" : " (included from " + includedFrom + ")"));
         }
         size_t fileIndex = out->files.size();
         out->files.push_back(path);

@@ -1,5 +1,7 @@
 #include <brickray/core/version.h>
 
 namespace brickray {
-const char* version() { return BRICKRAY_VERSION; }
+const char* version() {
+    return BRICKRAY_VERSION;
+}
 }  // namespace brickray

@@ -10,20 +10,28 @@ namespace brickray {
 
 size_t voxelTypeSize(VoxelType type) {
     switch (type) {
-        case VoxelType::U8: return 1;
-        case VoxelType::U16: return 2;
-        case VoxelType::I16: return 2;
-        case VoxelType::F32: return 4;
+        case VoxelType::U8:
+            return 1;
+        case VoxelType::U16:
+            return 2;
+        case VoxelType::I16:
+            return 2;
+        case VoxelType::F32:
+            return 4;
     }
     return 0;
 }
 
 std::string_view voxelTypeName(VoxelType type) {
     switch (type) {
-        case VoxelType::U8: return "u8";
-        case VoxelType::U16: return "u16";
-        case VoxelType::I16: return "i16";
-        case VoxelType::F32: return "f32";
+        case VoxelType::U8:
+            return "u8";
+        case VoxelType::U16:
+            return "u16";
+        case VoxelType::I16:
+            return "i16";
+        case VoxelType::F32:
+            return "f32";
     }
     return "?";
 }
@@ -31,7 +39,8 @@ std::string_view voxelTypeName(VoxelType type) {
 VoxelType parseVoxelType(std::string_view name) {
     for (VoxelType t : {VoxelType::U8, VoxelType::U16, VoxelType::I16, VoxelType::F32})
         if (voxelTypeName(t) == name) return t;
-    throw InputError("unknown voxel type '" + std::string(name) + "' (expected u8, u16, i16 or f32)");
+    throw InputError("unknown voxel type '" + std::string(name) +
+                     "' (expected u8, u16, i16 or f32)");
 }
 
 DenseVolume::DenseVolume(glm::ivec3 dims, VoxelType type) {

@@ -28,9 +28,12 @@ std::vector<glm::vec4> correctedTable(const RenderSettings& s) {
 
 int interpolationMode(Interpolation i) {
     switch (i) {
-        case Interpolation::Linear: return shared::BR_INTERP_LINEAR;
-        case Interpolation::Nearest: return shared::BR_INTERP_NEAREST;
-        case Interpolation::LinearExact: return shared::BR_INTERP_LINEAR_EXACT;
+        case Interpolation::Linear:
+            return shared::BR_INTERP_LINEAR;
+        case Interpolation::Nearest:
+            return shared::BR_INTERP_NEAREST;
+        case Interpolation::LinearExact:
+            return shared::BR_INTERP_LINEAR_EXACT;
     }
     return shared::BR_INTERP_LINEAR;
 }
@@ -44,12 +47,14 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.camRight = glm::vec4(glm::vec3(basis.right), float(aspect));
     p.camUp = glm::vec4(glm::vec3(basis.up), 0.0f);
     double minSpacing = std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
-    p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing), float(s.stepVoxels * minSpacing));
+    p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing),
+                         float(s.stepVoxels * minSpacing));
     p.invSpacing = glm::vec4(glm::vec3(1.0 / desc.spacing), float(s.stepVoxels));
     p.boxDims = glm::vec4(glm::vec3(desc.dims), float(s.earlyTermination));
     glm::dvec2 range = transferRange(s.transferFunction, desc);
     double scale = normalisedScale(desc.type) / (range.y - range.x);
-    p.tfMap = glm::vec4(float(scale), float(-range.x / (range.y - range.x)), float(TransferFunction::kTableSize), 0.f);
+    p.tfMap = glm::vec4(float(scale), float(-range.x / (range.y - range.x)),
+                        float(TransferFunction::kTableSize), 0.f);
     p.imageSize = glm::ivec4(s.width, s.height, interpolationMode(s.interpolation), 0);
     p.volumeDims = glm::ivec4(desc.dims, 0);
     return p;
@@ -65,7 +70,8 @@ GpuRaycaster::GpuRaycaster(const ShaderLibrary& shaders)
 
 Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera,
                            const RenderSettings& settings, RenderStats* stats) {
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width, settings.height};
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width,
+                settings.height};
     std::vector<glm::vec4> table = correctedTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     const BrickLayout& layout = volume.layout;
@@ -80,7 +86,8 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera,
 
 Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera,
                            const RenderSettings& settings, RenderStats* stats) {
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width, settings.height};
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width,
+                settings.height};
     std::vector<glm::vec4> table = correctedTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     volume.texture.bindSampler(shared::BR_UNIT_ATLAS);
@@ -98,17 +105,20 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
 
     auto start = std::chrono::steady_clock::now();
     unsigned group = unsigned(shared::BR_RAYCAST_GROUP);
-    program.dispatch({(unsigned(frame.width) + group - 1) / group, (unsigned(frame.height) + group - 1) / group, 1});
+    program.dispatch({(unsigned(frame.width) + group - 1) / group,
+                      (unsigned(frame.height) + group - 1) / group, 1});
     Image image(frame.width, frame.height);
     output.download(image.pixels.data(), image.pixels.size() * sizeof(glm::vec4));
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
     if (stats) {
         std::vector<uint32_t> lanes(size_t(shared::BR_STAT_COUNT * shared::BR_STAT_LANES));
         stats_.download(0, lanes.size() * sizeof(uint32_t), lanes.data());
         auto total = [&](int counter) {
             uint64_t sum = 0;
-            for (int l = 0; l < shared::BR_STAT_LANES; ++l) sum += lanes[size_t(counter * shared::BR_STAT_LANES + l)];
+            for (int l = 0; l < shared::BR_STAT_LANES; ++l)
+                sum += lanes[size_t(counter * shared::BR_STAT_LANES + l)];
             return sum;
         };
         *stats = RenderStats{};

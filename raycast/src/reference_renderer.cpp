@@ -40,15 +40,17 @@ double trilinear(const DenseVolume& v, glm::dvec3 u) {
     double sum = 0.0;
     for (int c = 0; c < 8; ++c) {
         glm::ivec3 off(c & 1, (c >> 1) & 1, (c >> 2) & 1);
-        double w = (off.x ? f.x : 1.0 - f.x) * (off.y ? f.y : 1.0 - f.y) * (off.z ? f.z : 1.0 - f.z);
+        double w =
+            (off.x ? f.x : 1.0 - f.x) * (off.y ? f.y : 1.0 - f.y) * (off.z ? f.z : 1.0 - f.z);
         sum += w * double(v.clampedAt(i0 + off));
     }
     return sum;
 }
 
 class Renderer {
-public:
-    Renderer(const DenseVolume& v, const Camera& camera, const RenderSettings& s, const ReferenceOptions& o)
+  public:
+    Renderer(const DenseVolume& v, const Camera& camera, const RenderSettings& s,
+             const ReferenceOptions& o)
         : volume_(v), settings_(s), options_(o), basis_(cameraBasis(camera)) {
         const VolumeDesc& desc = v.desc();
         for (glm::vec4 e : s.transferFunction.sampleTable())
@@ -86,11 +88,14 @@ public:
         return acc;
     }
 
-private:
+  private:
     bool inEmptyBrick(glm::dvec3 u) const {
         if (options_.emptyBricks.empty()) return false;
-        glm::ivec3 b = glm::clamp(glm::ivec3(glm::floor(u / double(options_.brickSize))), glm::ivec3(0), grid_ - 1);
-        return options_.emptyBricks[(size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) + size_t(b.x)] != 0;
+        glm::ivec3 b = glm::clamp(glm::ivec3(glm::floor(u / double(options_.brickSize))),
+                                  glm::ivec3(0), grid_ - 1);
+        return options_
+                   .emptyBricks[(size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) +
+                                size_t(b.x)] != 0;
     }
 
     glm::dvec4 classify(double v) const {
@@ -120,13 +125,15 @@ private:
 
 }  // namespace
 
-Image renderReference(const DenseVolume& volume, const Camera& camera, const RenderSettings& settings,
-                      const ReferenceOptions& options, RenderStats* stats) {
+Image renderReference(const DenseVolume& volume, const Camera& camera,
+                      const RenderSettings& settings, const ReferenceOptions& options,
+                      RenderStats* stats) {
     validate(settings);
     auto start = std::chrono::steady_clock::now();
     Renderer renderer(volume, camera, settings, options);
     Image image(settings.width, settings.height);
-    int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    int threads = options.threads > 0 ? options.threads
+                                      : int(std::max(1u, std::thread::hardware_concurrency()));
     std::vector<RenderStats> perThread(static_cast<size_t>(threads));
     std::atomic<int> nextRow{0};
     auto work = [&](int t) {
@@ -139,9 +146,12 @@ Image renderReference(const DenseVolume& volume, const Camera& camera, const Ren
     for (auto& th : pool) th.join();
     if (stats) {
         *stats = RenderStats{};
-        for (const RenderStats& p : perThread) stats->raysHit += p.raysHit, stats->samples += p.samples;
+        for (const RenderStats& p : perThread)
+            stats->raysHit += p.raysHit, stats->samples += p.samples;
         stats->rays = uint64_t(settings.width) * uint64_t(settings.height);
-        stats->frameMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        stats->frameMs =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count();
     }
     return image;
 }

@@ -11,7 +11,8 @@ Interpolation parseInterpolation(std::string_view name) {
     if (name == "linear") return Interpolation::Linear;
     if (name == "nearest") return Interpolation::Nearest;
     if (name == "linear-exact") return Interpolation::LinearExact;
-    throw InputError("unknown interpolation '" + std::string(name) + "' (expected linear, linear-exact or nearest)");
+    throw InputError("unknown interpolation '" + std::string(name) +
+                     "' (expected linear, linear-exact or nearest)");
 }
 
 glm::dvec2 transferRange(const TransferFunction& tf, const VolumeDesc& volume) {
@@ -31,10 +32,10 @@ void validate(const RenderSettings& s) {
 
 std::string statsJson(const RenderStats& s) {
     std::ostringstream os;
-    os << "{\"frame_ms\": " << s.frameMs << ", \"rays\": " << s.rays << ", \"rays_hit\": " << s.raysHit
-       << ", \"samples\": " << s.samples << ", \"samples_per_ray\": "
-       << (s.rays ? double(s.samples) / double(s.rays) : 0.0) << ", \"bricks_entered\": " << s.bricksEntered
-       << "}";
+    os << "{\"frame_ms\": " << s.frameMs << ", \"rays\": " << s.rays
+       << ", \"rays_hit\": " << s.raysHit << ", \"samples\": " << s.samples
+       << ", \"samples_per_ray\": " << (s.rays ? double(s.samples) / double(s.rays) : 0.0)
+       << ", \"bricks_entered\": " << s.bricksEntered << "}";
     return os.str();
 }
 

@@ -12,20 +12,28 @@ using namespace shared;
 
 gl::Format atlasFormat(VoxelType type) {
     switch (type) {
-        case VoxelType::U8: return gl::Format::R8;
-        case VoxelType::U16: return gl::Format::R16;
-        case VoxelType::I16: return gl::Format::R16Snorm;
-        case VoxelType::F32: return gl::Format::R32F;
+        case VoxelType::U8:
+            return gl::Format::R8;
+        case VoxelType::U16:
+            return gl::Format::R16;
+        case VoxelType::I16:
+            return gl::Format::R16Snorm;
+        case VoxelType::F32:
+            return gl::Format::R32F;
     }
     return gl::Format::R8;
 }
 
 double normalisedScale(VoxelType type) {
     switch (type) {
-        case VoxelType::U8: return 255.0;
-        case VoxelType::U16: return 65535.0;
-        case VoxelType::I16: return 32767.0;
-        case VoxelType::F32: return 1.0;
+        case VoxelType::U8:
+            return 255.0;
+        case VoxelType::U16:
+            return 65535.0;
+        case VoxelType::I16:
+            return 32767.0;
+        case VoxelType::F32:
+            return 1.0;
     }
     return 1.0;
 }
@@ -35,13 +43,16 @@ BrickPool::BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFil
     BR_CHECK_GT(slotEdge, 0);
     slotCount = std::max(slotCount, 1);
     int maxPerAxis = std::min(gl::max3DTextureSize() / slotEdge, int(BR_SLOT_COORD_MASK) + 1);
-    if (maxPerAxis < 1) throw GlError("brick slots of " + std::to_string(slotEdge) + " texels exceed the 3D texture limit");
+    if (maxPerAxis < 1)
+        throw GlError("brick slots of " + std::to_string(slotEdge) +
+                      " texels exceed the 3D texture limit");
     // A near-cubic arrangement keeps every axis well inside the limit.
     int sx = std::min(maxPerAxis, int(std::ceil(std::cbrt(double(slotCount)))));
     int sy = std::min(maxPerAxis, int(std::ceil(std::sqrt(double(slotCount) / sx))));
     int sz = (slotCount + sx * sy - 1) / (sx * sy);
     if (sz > maxPerAxis)
-        throw GlError("a brick pool of " + std::to_string(slotCount) + " slots exceeds the 3D texture limit");
+        throw GlError("a brick pool of " + std::to_string(slotCount) +
+                      " slots exceeds the 3D texture limit");
     slotsPerAxis_ = {sx, sy, sz};
     capacity_ = sx * sy * sz;
     atlas_ = gl::Texture(slotsPerAxis_ * slotEdge, atlasFormat(type), linearFilter);
@@ -65,16 +76,22 @@ PageTable::PageTable(glm::ivec3 gridDims)
 }
 
 void PageTable::set(glm::ivec3 b, uint32_t entry) {
-    entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) + size_t(b.x)] = entry;
+    entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) +
+             size_t(b.x)] = entry;
 }
 
 uint32_t PageTable::get(glm::ivec3 b) const {
-    return entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) + size_t(b.x)];
+    return entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) +
+                    size_t(b.x)];
 }
 
-void PageTable::sync() { texture_.upload(glm::ivec3(0), gridDims_, entries_.data()); }
+void PageTable::sync() {
+    texture_.upload(glm::ivec3(0), gridDims_, entries_.data());
+}
 
-uint32_t PageTable::emptyEntry() { return BR_PAGE_EMPTY << BR_PAGE_KIND_SHIFT; }
+uint32_t PageTable::emptyEntry() {
+    return BR_PAGE_EMPTY << BR_PAGE_KIND_SHIFT;
+}
 
 uint32_t PageTable::constantEntry(uint32_t index) {
     BR_CHECK_LE(index, BR_PAGE_PAYLOAD_MASK);
@@ -82,8 +99,8 @@ uint32_t PageTable::constantEntry(uint32_t index) {
 }
 
 uint32_t PageTable::residentEntry(glm::ivec3 s) {
-    return (BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT) | uint32_t(s.x) | (uint32_t(s.y) << BR_SLOT_COORD_BITS) |
-           (uint32_t(s.z) << (2 * BR_SLOT_COORD_BITS));
+    return (BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT) | uint32_t(s.x) |
+           (uint32_t(s.y) << BR_SLOT_COORD_BITS) | (uint32_t(s.z) << (2 * BR_SLOT_COORD_BITS));
 }
 
 }  // namespace brickray

@@ -25,7 +25,9 @@ struct BrickLayout {
     size_t brickCount() const;
     /// Voxels per axis of a stored brick: B + 2A.
     int storedEdge() const { return brickSize + 2 * apron; }
-    size_t storedVoxels() const { return size_t(storedEdge()) * size_t(storedEdge()) * size_t(storedEdge()); }
+    size_t storedVoxels() const {
+        return size_t(storedEdge()) * size_t(storedEdge()) * size_t(storedEdge());
+    }
     /// Linear index of brick b, x fastest.
     size_t brickIndex(glm::ivec3 b) const;
     glm::ivec3 brickCoord(size_t index) const;

@@ -16,7 +16,7 @@ namespace brickray {
 /// A procedural volume. fillSlab() is a pure function of (name, dims, z): any slab may be
 /// computed in any order, on any thread, with the same result.
 class VolumeGenerator {
-public:
+  public:
     virtual ~VolumeGenerator() = default;
     /// dims, spacing, type and value range (the range is the generator's nominal one).
     virtual VolumeDesc desc() const = 0;

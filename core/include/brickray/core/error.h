@@ -14,37 +14,37 @@ namespace brickray {
 
 /// Base of every error the library reports for bad input, I/O or the GL environment.
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 /// A file could not be opened, read or written. The message names the file.
 class IoError : public Error {
-public:
+  public:
     IoError(const std::string& path, const std::string& what)
         : Error(path + ": " + what), path_(path) {}
     /// The file the error concerns.
     const std::string& path() const { return path_; }
 
-private:
+  private:
     std::string path_;
 };
 
 /// Input that is well-formed as bytes but wrong in content (a bad option value, a bad preset).
 class InputError : public Error {
-public:
+  public:
     using Error::Error;
 };
 
 /// The OpenGL environment is missing something or a GL call failed.
 class GlError : public Error {
-public:
+  public:
     using Error::Error;
 };
 
 /// A shader failed to load or compile. The message is "file:line: message".
 class ShaderError : public GlError {
-public:
+  public:
     using GlError::GlError;
 };
 
@@ -63,17 +63,18 @@ template <typename A, typename B>
 }  // namespace brickray
 
 /// Invariant check: aborts with the expression when false. Not for user input.
-#define BR_CHECK(cond)                                                                 \
-    do {                                                                               \
+#define BR_CHECK(cond)                                                                            \
+    do {                                                                                          \
         if (!(cond)) ::brickray::detail::checkFailed(__FILE__, __LINE__, "CHECK failed: " #cond); \
     } while (0)
 
-#define BR_CHECK_OP(a, op, b)                                                                 \
-    do {                                                                                      \
-        const auto& br_a_ = (a);                                                              \
-        const auto& br_b_ = (b);                                                              \
-        if (!(br_a_ op br_b_))                                                                \
-            ::brickray::detail::checkOpFailed(__FILE__, __LINE__, #a " " #op " " #b, br_a_, br_b_); \
+#define BR_CHECK_OP(a, op, b)                                                               \
+    do {                                                                                    \
+        const auto& br_a_ = (a);                                                            \
+        const auto& br_b_ = (b);                                                            \
+        if (!(br_a_ op br_b_))                                                              \
+            ::brickray::detail::checkOpFailed(__FILE__, __LINE__, #a " " #op " " #b, br_a_, \
+                                              br_b_);                                       \
     } while (0)
 
 #define BR_CHECK_EQ(a, b) BR_CHECK_OP(a, ==, b)

@@ -16,7 +16,7 @@ namespace brickray::gl {
 
 /// A headless OpenGL 4.5 core context, current on the creating thread for its lifetime.
 class Context {
-public:
+  public:
     /// Tries the Mesa surfaceless platform, then the EGL device platform. Throws GlError that
     /// says what is missing when neither gives a GL 4.5 context. With `debug`, KHR_debug
     /// messages of high/medium severity (errors) are collected, see takeDebugErrors().
@@ -37,7 +37,7 @@ public:
 
     struct Egl;  ///< EGL state (opaque)
 
-private:
+  private:
     Context() = default;
     std::unique_ptr<Egl> egl_;
     std::string platform_;
@@ -54,7 +54,7 @@ int max3DTextureSize();
 
 /// Move-only owner of one GL object name; `deleter` frees it.
 class Handle {
-public:
+  public:
     using Deleter = void (*)(uint32_t);
     Handle() = default;
     Handle(uint32_t name, Deleter deleter) : name_(name), deleter_(deleter) {}
@@ -67,14 +67,14 @@ public:
     explicit operator bool() const { return name_ != 0; }
     void reset();
 
-private:
+  private:
     uint32_t name_ = 0;
     Deleter deleter_ = nullptr;
 };
 
 /// A buffer object, bound as a shader storage or uniform block.
 class Buffer {
-public:
+  public:
     Buffer() = default;
     /// Immutable storage of `bytes` bytes, initialised from `data` (or zero when null).
     Buffer(size_t bytes, const void* data = nullptr);
@@ -86,14 +86,14 @@ public:
     void bindUniform(uint32_t binding) const;
     uint32_t name() const { return handle_.name(); }
 
-private:
+  private:
     Handle handle_;
     size_t bytes_ = 0;
 };
 
 /// A 2D or 3D texture (2D when size.z == 0), one mip level, clamp-to-edge.
 class Texture {
-public:
+  public:
     Texture() = default;
     Texture(glm::ivec3 size, Format format, bool linearFilter);
     glm::ivec3 size() const { return size_; }
@@ -108,7 +108,7 @@ public:
     void bindImage(uint32_t unit, bool write) const;
     uint32_t name() const { return handle_.name(); }
 
-private:
+  private:
     Handle handle_;
     glm::ivec3 size_{0};
     Format format_ = Format::R8;
@@ -119,7 +119,7 @@ constexpr size_t kLinesPerFile = 100000;
 
 /// A linked compute program.
 class ComputeProgram {
-public:
+  public:
     ComputeProgram() = default;
     /// Compiles and links already-preprocessed GLSL; `sourceNames[i]` names the file whose
     /// text carries `#line N i` markers, so that driver messages become "file:line: message".
@@ -129,7 +129,7 @@ public:
     void dispatch(glm::uvec3 groups) const;
     uint32_t name() const { return handle_.name(); }
 
-private:
+  private:
     Handle handle_;
 };
 

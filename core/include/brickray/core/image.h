@@ -17,7 +17,9 @@ struct Image {
     Image() = default;
     Image(int w, int h) : width(w), height(h), pixels(size_t(w) * size_t(h), glm::vec4(0.f)) {}
     glm::vec4& at(int x, int y) { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
-    const glm::vec4& at(int x, int y) const { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
+    const glm::vec4& at(int x, int y) const {
+        return pixels[size_t(y) * size_t(width) + size_t(x)];
+    }
 };
 
 /// Writes an image. The format follows the extension: .png (8-bit RGB, composited over

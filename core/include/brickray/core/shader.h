@@ -19,7 +19,7 @@ struct ShaderSource {
 
 /// Finds, preprocesses and compiles shaders from a folder.
 class ShaderLibrary {
-public:
+  public:
     /// The folder: $BRICKRAY_SHADER_DIR when set, else the source tree's shaders/ folder.
     ShaderLibrary();
     explicit ShaderLibrary(std::string directory);
@@ -36,7 +36,7 @@ public:
     gl::ComputeProgram compute(const std::string& name,
                                const std::map<std::string, std::string>& defines = {}) const;
 
-private:
+  private:
     std::string directory_;
 };
 

@@ -27,12 +27,12 @@ struct OpacityPoint {
 
 /// A piecewise-linear 1D transfer function.
 class TransferFunction {
-public:
+  public:
     /// Number of entries of the sampled table (sampleTable()).
     static constexpr int kTableSize = 1024;
 
-    std::vector<ColorPoint> colors;      ///< sorted by x; at least one
-    std::vector<OpacityPoint> opacities; ///< sorted by x; at least one
+    std::vector<ColorPoint> colors;       ///< sorted by x; at least one
+    std::vector<OpacityPoint> opacities;  ///< sorted by x; at least one
     /// Data values that x = 0 and x = 1 map to. When unset (lo == hi), the renderer uses the
     /// volume's value range, as ParaView does when it applies a preset.
     double rangeLo = 0.0, rangeHi = 0.0;

@@ -28,13 +28,13 @@ VoxelType parseVoxelType(std::string_view name);
 
 /// What every stage knows about a volume without touching its voxels.
 struct VolumeDesc {
-    glm::ivec3 dims{0};          ///< voxels per axis, each >= 1
-    glm::dvec3 spacing{1.0};     ///< world size of a voxel per axis
-    glm::dvec3 origin{0.0};      ///< world position of the box corner (0,0,0)
+    glm::ivec3 dims{0};       ///< voxels per axis, each >= 1
+    glm::dvec3 spacing{1.0};  ///< world size of a voxel per axis
+    glm::dvec3 origin{0.0};   ///< world position of the box corner (0,0,0)
     VoxelType type = VoxelType::U8;
-    double valueMin = 0.0;       ///< smallest voxel value (NaN voxels excluded)
-    double valueMax = 0.0;       ///< largest voxel value
-    std::string source;          ///< human-readable description of where it came from
+    double valueMin = 0.0;  ///< smallest voxel value (NaN voxels excluded)
+    double valueMax = 0.0;  ///< largest voxel value
+    std::string source;     ///< human-readable description of where it came from
 
     size_t voxelCount() const { return size_t(dims.x) * size_t(dims.y) * size_t(dims.z); }
     /// World extent of the box.
@@ -46,7 +46,7 @@ struct VolumeDesc {
 /// A whole volume in memory, values held as floats in data units (exact for u8, u16, i16).
 /// Used by the generators, the in-memory bricker and the CPU reference renderer.
 class DenseVolume {
-public:
+  public:
     DenseVolume() = default;
     /// Allocates dims voxels of the given type, all zero.
     DenseVolume(glm::ivec3 dims, VoxelType type);
@@ -69,7 +69,7 @@ public:
     /// Recomputes desc().valueMin/valueMax from the voxels (NaN ignored).
     void updateValueRange();
 
-private:
+  private:
     VolumeDesc desc_;
     std::vector<float> values_;
 };

@@ -18,7 +18,7 @@ namespace brickray {
 
 /// Renders GPU volumes; needs a current GL context for its whole life.
 class GpuRaycaster {
-public:
+  public:
     /// Compiles the ray-casting programs from `shaders` (throws ShaderError).
     explicit GpuRaycaster(const ShaderLibrary& shaders = ShaderLibrary());
 
@@ -26,10 +26,10 @@ public:
     Image render(const GpuBrickedVolume& volume, const Camera& camera,
                  const RenderSettings& settings, RenderStats* stats = nullptr);
     /// Renders a dense-texture volume: the same lattice and shading without bricks.
-    Image render(const GpuDenseVolume& volume, const Camera& camera,
-                 const RenderSettings& settings, RenderStats* stats = nullptr);
+    Image render(const GpuDenseVolume& volume, const Camera& camera, const RenderSettings& settings,
+                 RenderStats* stats = nullptr);
 
-private:
+  private:
     struct Frame;
     Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats);
 

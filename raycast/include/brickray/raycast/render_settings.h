@@ -26,12 +26,14 @@ enum class Interpolation {
 /// Parses "linear", "linear-exact" or "nearest"; throws InputError.
 Interpolation parseInterpolation(std::string_view name);
 /// True when the sampler must filter (only Linear uses hardware filtering).
-inline bool usesHardwareFilter(Interpolation i) { return i == Interpolation::Linear; }
+inline bool usesHardwareFilter(Interpolation i) {
+    return i == Interpolation::Linear;
+}
 
 /// One frame's parameters.
 struct RenderSettings {
     int width = 512, height = 512;
-    double stepVoxels = 0.5;       ///< lattice spacing in units of the smallest voxel spacing
+    double stepVoxels = 0.5;  ///< lattice spacing in units of the smallest voxel spacing
     Interpolation interpolation = Interpolation::Linear;
     TransferFunction transferFunction;
     /// Early ray termination at this accumulated opacity; >= 1 turns it off (exact images).

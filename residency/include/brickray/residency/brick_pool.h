@@ -18,7 +18,7 @@ double normalisedScale(VoxelType type);
 
 /// A 3D-texture atlas of equal slots.
 class BrickPool {
-public:
+  public:
     /// A pool of at least `slotCount` slots of `slotEdge`^3 texels. Throws GlError when the
     /// atlas would exceed the GL 3D-texture size limit.
     BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFilter);
@@ -33,7 +33,7 @@ public:
     const gl::Texture& atlas() const { return atlas_; }
     size_t bytes() const { return atlas_.bytes(); }
 
-private:
+  private:
     int capacity_ = 0;
     int slotEdge_ = 0;
     glm::ivec3 slotsPerAxis_{0};
@@ -42,7 +42,7 @@ private:
 
 /// A page table: one 32-bit entry per brick (layout in br_shared.h), mirrored on the host.
 class PageTable {
-public:
+  public:
     explicit PageTable(glm::ivec3 gridDims);
     glm::ivec3 gridDims() const { return gridDims_; }
     void set(glm::ivec3 brick, uint32_t entry);
@@ -56,7 +56,7 @@ public:
     static uint32_t constantEntry(uint32_t constantIndex);
     static uint32_t residentEntry(glm::ivec3 slotCoord);
 
-private:
+  private:
     glm::ivec3 gridDims_;
     std::vector<uint32_t> entries_;
     gl::Texture texture_;
