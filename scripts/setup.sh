@@ -7,7 +7,9 @@ BRICKRAY_PACKAGES=(
   g++ cmake make pkg-config
   libepoxy-dev libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri   # headless GL 4.5 (llvmpipe)
   libglm-dev nlohmann-json3-dev libcli11-dev
-  libopenimageio-dev                                             # PNG / EXR output
+  libopenimageio-dev                                             # PNG / EXR / TIFF
+  libzstd-dev liblz4-dev libxxhash-dev zlib1g-dev libtbb-dev      # bricking: codecs, checksums, threads
+  libopenvdb-dev libboost-iostreams-dev                          # OpenVDB input (boost: undeclared dependency)
   libgtest-dev                                                   # tests
 )
 

@@ -1,0 +1,33 @@
+/// @file readers.h
+/// Opening a volume for streaming: files (raw, NRRD, NIfTI-1/2, MHD/MHA, TIFF stacks, OpenVDB)
+/// and the built-in generators ("gen:NAME[:SIZE]"), all as VolumeSource.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include <brickray/bricking/volume_source.h>
+
+namespace brickray {
+
+/// How to read an input. Only raw files need the geometry fields.
+struct ReaderOptions {
+    /// "", "raw", "nrrd", "nifti", "mhd", "tiff", "vdb", "gen": empty chooses by content or
+    /// extension.
+    std::string format;
+    glm::ivec3 dims{0};        ///< raw: voxels per axis
+    std::string type;          ///< raw: "u8", "u16", "i16", "f32"
+    std::string endian = "little";  ///< raw: "little" or "big"
+    glm::dvec3 spacing{1.0};   ///< raw: voxel spacing
+    size_t headerBytes = 0;    ///< raw: bytes to skip at the start
+    std::string grid;          ///< vdb: grid name (empty: the first float/double/int32 grid)
+};
+
+/// Opens `path` (or a "gen:" spec). Checks what can be checked before any voxel is read (file
+/// exists, header well formed, file long enough for dims x type) and throws IoError naming the
+/// file and the problem, or InputError for bad options. Never modifies the input.
+std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path, const ReaderOptions& options = {});
+
+}  // namespace brickray

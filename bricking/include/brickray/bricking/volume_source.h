@@ -1,0 +1,32 @@
+/// @file volume_source.h
+/// Where voxels come from: a stream of z-slabs. Readers of files (raw, NRRD, NIfTI, MHD, TIFF,
+/// OpenVDB) and the procedural generators all implement it, so the bricker never holds more
+/// than the slabs it is assembling, whatever the size of the input.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <brickray/core/volume.h>
+
+namespace brickray {
+
+/// A volume read slab by slab.
+class VolumeSource {
+public:
+    virtual ~VolumeSource() = default;
+    /// dims, spacing, origin, type; valueMin/valueMax may be nominal until the data is read.
+    virtual VolumeDesc desc() const = 0;
+    /// Reads voxels with z in [z0, z0 + count), x fastest then y, in data units, into `values`.
+    /// When `active` is not null and the source is sparse(), also writes 1 for active voxels and
+    /// 0 for inactive ones (whose value is the background). Sources are read in increasing z
+    /// order; a reader may make other orders slower but not wrong. Throws IoError naming the
+    /// file and what is wrong (short file, corrupt data).
+    virtual void readSlab(int z0, int count, float* values, uint8_t* active) = 0;
+    /// True for sources with inactive voxels (OpenVDB grids): bricks with no active voxel
+    /// become Empty bricks.
+    virtual bool sparse() const { return false; }
+};
+
+}  // namespace brickray

@@ -1,0 +1,3 @@
+# Volume readers (raw, NRRD, NIfTI, MHD/MHA, TIFF, OpenVDB).
+set(BRICKRAY_READER_SOURCES)
+set(BRICKRAY_READER_DEPS)

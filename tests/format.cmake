@@ -1,0 +1,1 @@
+# .brk format and bricking-tool tests.
