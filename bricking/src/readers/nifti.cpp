@@ -1,0 +1,229 @@
+/// @file nifti.cpp
+/// NIfTI-1 and NIfTI-2 single files (.nii, .nii.gz), header parsed here rather than through
+/// libnifti so that a .nii.gz streams through one gzread pass like every other reader.
+///
+/// The byte order is whatever makes sizeof_hdr read 348 (NIfTI-1) or 540 (NIfTI-2). Scaling
+/// (scl_slope, scl_inter) is applied when it changes values, and the volume is then f32. The
+/// orientation (qform / sform) cannot be expressed by VolumeDesc beyond an origin, so it is
+/// recorded in desc.source; the origin is the sform translation (or qform offset) moved from
+/// the first voxel's centre to the box corner.
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include <brickray/core/error.h>
+
+#include "reader_util.h"
+
+namespace brickray::readers {
+namespace {
+
+constexpr int32_t kNifti1HeaderBytes = 348;
+constexpr int32_t kNifti2HeaderBytes = 540;
+
+/// Typed reads from the header bytes in the file's byte order.
+class HeaderBytes {
+  public:
+    HeaderBytes(const std::string& bytes, bool swap) : bytes_(bytes), swap_(swap) {}
+    template <typename T>
+    T at(size_t offset) const {
+        std::array<char, sizeof(T)> raw;
+        std::memcpy(raw.data(), bytes_.data() + offset, sizeof(T));
+        if (swap_) std::reverse(raw.begin(), raw.end());
+        return std::bit_cast<T>(raw);
+    }
+    std::string text(size_t offset, size_t length) const {
+        std::string s = bytes_.substr(offset, length);
+        return s.substr(0, s.find('\0'));
+    }
+
+  private:
+    const std::string& bytes_;
+    bool swap_;
+};
+
+/// What the reader needs from either header version, widened to the NIfTI-2 types.
+struct NiftiHeader {
+    int version = 1;
+    bool bigEndian = false;
+    int datatype = 0;
+    std::array<int64_t, 8> dim{};
+    std::array<double, 8> pixdim{};
+    double voxOffset = 0.0;
+    double slope = 0.0, intercept = 0.0;
+    int qformCode = 0, sformCode = 0;
+    glm::dvec3 qoffset{0.0};
+    std::array<std::array<double, 4>, 3> srow{};
+    std::string magic;
+};
+
+void readNifti1(const HeaderBytes& h, NiftiHeader& header) {
+    for (int i = 0; i < 8; ++i) header.dim[size_t(i)] = h.at<int16_t>(40 + 2 * size_t(i));
+    header.datatype = h.at<int16_t>(70);
+    for (int i = 0; i < 8; ++i) header.pixdim[size_t(i)] = h.at<float>(76 + 4 * size_t(i));
+    header.voxOffset = h.at<float>(108);
+    header.slope = h.at<float>(112);
+    header.intercept = h.at<float>(116);
+    header.qformCode = h.at<int16_t>(252);
+    header.sformCode = h.at<int16_t>(254);
+    for (int i = 0; i < 3; ++i) header.qoffset[i] = h.at<float>(268 + 4 * size_t(i));
+    for (size_t row = 0; row < 3; ++row)
+        for (size_t c = 0; c < 4; ++c) header.srow[row][c] = h.at<float>(280 + 16 * row + 4 * c);
+    header.magic = h.text(344, 4);
+}
+
+void readNifti2(const HeaderBytes& h, NiftiHeader& header) {
+    header.magic = h.text(4, 8);
+    header.datatype = h.at<int16_t>(12);
+    for (size_t i = 0; i < 8; ++i) header.dim[i] = h.at<int64_t>(16 + 8 * i);
+    for (size_t i = 0; i < 8; ++i) header.pixdim[i] = h.at<double>(104 + 8 * i);
+    header.voxOffset = double(h.at<int64_t>(168));
+    header.slope = h.at<double>(176);
+    header.intercept = h.at<double>(184);
+    header.qformCode = h.at<int32_t>(344);
+    header.sformCode = h.at<int32_t>(348);
+    for (int i = 0; i < 3; ++i) header.qoffset[i] = h.at<double>(376 + 8 * size_t(i));
+    for (size_t row = 0; row < 3; ++row)
+        for (size_t c = 0; c < 4; ++c) header.srow[row][c] = h.at<double>(400 + 32 * row + 8 * c);
+}
+
+NiftiHeader parseHeader(const std::string& path, const std::string& bytes) {
+    if (bytes.size() < size_t(kNifti1HeaderBytes))
+        throw IoError(path, "truncated NIfTI header (" + std::to_string(bytes.size()) + " bytes)");
+    NiftiHeader header;
+    int32_t size = HeaderBytes(bytes, false).at<int32_t>(0);
+    int32_t swapped = HeaderBytes(bytes, true).at<int32_t>(0);
+    bool swap = size != kNifti1HeaderBytes && size != kNifti2HeaderBytes;
+    if (swap) size = swapped;
+    if (size != kNifti1HeaderBytes && size != kNifti2HeaderBytes)
+        throw IoError(path, "not a NIfTI file (sizeof_hdr is neither 348 nor 540)");
+    header.bigEndian = swap != (std::endian::native == std::endian::big);
+    header.version = size == kNifti1HeaderBytes ? 1 : 2;
+    if (header.version == 2 && bytes.size() < size_t(kNifti2HeaderBytes))
+        throw IoError(path,
+                      "truncated NIfTI-2 header (" + std::to_string(bytes.size()) + " bytes)");
+    HeaderBytes fields(bytes, swap);
+    if (header.version == 1)
+        readNifti1(fields, header);
+    else
+        readNifti2(fields, header);
+    return header;
+}
+
+StoredType storedType(const std::string& path, int datatype) {
+    switch (datatype) {
+        case 2:
+            return StoredType::U8;
+        case 4:
+            return StoredType::I16;
+        case 512:
+            return StoredType::U16;
+        case 16:
+            return StoredType::F32;
+        case 64:
+            return StoredType::F64;
+        default:
+            break;
+    }
+    const char* name = datatype == 1      ? "binary"
+                       : datatype == 8    ? "int32"
+                       : datatype == 32   ? "complex64"
+                       : datatype == 128  ? "rgb24"
+                       : datatype == 256  ? "int8"
+                       : datatype == 768  ? "uint32"
+                       : datatype == 1024 ? "int64"
+                       : datatype == 1280 ? "uint64"
+                       : datatype == 2304 ? "rgba32"
+                                          : "unknown";
+    throw IoError(path, std::string("unsupported type ") + name + " (NIfTI datatype " +
+                            std::to_string(datatype) +
+                            "; supported: uint8, int16, uint16, "
+                            "float32, float64)");
+}
+
+/// dims from dim[1..3]; further dimensions (time, components) select the first volume.
+glm::ivec3 volumeDims(const std::string& path, const NiftiHeader& header, int64_t& volumes) {
+    int64_t rank = header.dim[0];
+    if (rank < 1 || rank > 7)
+        throw IoError(path, "bad NIfTI dim[0] " + std::to_string(rank) + " (must be 1..7)");
+    glm::i64vec3 dims(1);
+    for (int axis = 0; axis < std::min<int>(3, int(rank)); ++axis)
+        dims[axis] = header.dim[size_t(axis) + 1];
+    requireValidDims(path, dims, "NIfTI dim");
+    volumes = 1;
+    for (int64_t i = 4; i <= rank; ++i) volumes *= std::max<int64_t>(header.dim[size_t(i)], 1);
+    return glm::ivec3(dims);
+}
+
+void setGeometry(const NiftiHeader& header, VolumeDesc& desc) {
+    for (int axis = 0; axis < 3; ++axis) {
+        double s = std::abs(header.pixdim[size_t(axis) + 1]);
+        desc.spacing[axis] = s > 0.0 && std::isfinite(s) ? s : 1.0;
+    }
+    glm::dvec3 firstCentre(0.0);
+    if (header.sformCode > 0)
+        firstCentre = {header.srow[0][3], header.srow[1][3], header.srow[2][3]};
+    else if (header.qformCode > 0)
+        firstCentre = header.qoffset;
+    desc.origin = cornerFromFirstCentre(firstCentre, desc.spacing);
+}
+
+std::string orientationText(const NiftiHeader& header, int64_t volumes, bool gzip) {
+    std::ostringstream os;
+    os << "NIfTI-" << header.version << (header.bigEndian ? " big-endian" : "")
+       << (gzip ? " gzip" : "") << " qform_code=" << header.qformCode
+       << " sform_code=" << header.sformCode << " srow=";
+    for (size_t row = 0; row < 3; ++row) {
+        os << (row ? ";" : "[");
+        for (size_t c = 0; c < 4; ++c) os << (c ? "," : "") << header.srow[row][c];
+    }
+    os << "] qoffset=" << header.qoffset.x << ',' << header.qoffset.y << ',' << header.qoffset.z;
+    if (header.slope != 0.0 && !(header.slope == 1.0 && header.intercept == 0.0))
+        os << " scl_slope=" << header.slope << " scl_inter=" << header.intercept;
+    if (volumes > 1) os << " (first of " << volumes << " volumes)";
+    return os.str();
+}
+
+bool isGzip(const std::string& path) {
+    std::string head = readHead(path, 2, false);
+    return head.size() == 2 && uint8_t(head[0]) == 0x1f && uint8_t(head[1]) == 0x8b;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
+    requireFile(path);
+    const bool gzip = isGzip(path);
+    NiftiHeader header = parseHeader(path, readHead(path, size_t(kNifti2HeaderBytes), gzip));
+    if (header.magic != "n+1" && header.magic != "n+2")
+        throw IoError(path, "NIfTI magic '" + header.magic +
+                                "': only single-file NIfTI (.nii) is supported, not .hdr/.img");
+    DenseLayout layout;
+    layout.type = storedType(path, header.datatype);
+    layout.bigEndian = header.bigEndian;
+    const double headerBytes = header.version == 1 ? kNifti1HeaderBytes : kNifti2HeaderBytes;
+    if (!(header.voxOffset >= headerBytes))  // also catches NaN
+        throw IoError(path, "bad NIfTI vox_offset " + std::to_string(header.voxOffset) +
+                                " (the data cannot start inside the header)");
+    layout.dataOffset = uint64_t(std::floor(header.voxOffset));
+    layout.scaled = header.slope != 0.0 && std::isfinite(header.slope) &&
+                    std::isfinite(header.intercept) &&
+                    !(header.slope == 1.0 && header.intercept == 0.0);
+    if (layout.scaled) layout.slope = header.slope, layout.intercept = header.intercept;
+
+    VolumeDesc desc;
+    int64_t volumes = 1;
+    desc.dims = volumeDims(path, header, volumes);
+    desc.type = deliveredType(layout);
+    setNominalRange(desc, layout);
+    setGeometry(header, desc);
+    desc.source = describeSource("nifti", path, desc, orientationText(header, volumes, gzip));
+    if (gzip) return std::make_unique<DenseFileSource>(desc, layout, openGzipReader(path, 0));
+    requireDataBytes(path, layout.dataOffset, desc, layout.type);
+    return std::make_unique<DenseFileSource>(desc, layout, openPlainReader(path, 0));
+}
+
+}  // namespace brickray::readers

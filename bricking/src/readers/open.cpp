@@ -1,0 +1,138 @@
+/// @file open.cpp
+/// openVolumeSource(): picks a reader and adapts the generators to VolumeSource.
+///
+/// Detection order: ReaderOptions::format; the "gen:" prefix; the file's content (magic numbers
+/// are more trustworthy than names, and a .gz name says nothing of what is inside); the
+/// extension; raw when raw options were given. The content checks read at most a few hundred
+/// bytes (decompressed for gzip files).
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+
+#include <brickray/bricking/generators.h>
+#include <brickray/bricking/readers.h>
+#include <brickray/core/error.h>
+
+#include "reader_util.h"
+
+namespace brickray {
+namespace readers {
+namespace {
+
+constexpr size_t kSniffBytes = 1024;
+
+class GeneratorSource final : public VolumeSource {
+  public:
+    explicit GeneratorSource(std::unique_ptr<VolumeGenerator> generator, const std::string& spec)
+        : generator_(std::move(generator)), desc_(generator_->desc()) {
+        if (desc_.source.empty()) desc_.source = spec;
+    }
+    VolumeDesc desc() const override { return desc_; }
+    void readSlab(int z0, int count, float* values, uint8_t* /*active*/) override {
+        BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
+        generator_->fillSlab(z0, count, values);
+    }
+
+  private:
+    std::unique_ptr<VolumeGenerator> generator_;
+    VolumeDesc desc_;
+};
+
+uint32_t littleEndian32(const std::string& bytes, size_t offset) {
+    uint32_t value = 0;
+    for (size_t i = 0; i < 4; ++i) value |= uint32_t(uint8_t(bytes[offset + i])) << (8 * i);
+    return value;
+}
+
+bool isNiftiHead(const std::string& head) {
+    if (head.size() < 348) return false;
+    uint32_t size = littleEndian32(head, 0);
+    uint32_t swapped = __builtin_bswap32(size);
+    return size == 348 || size == 540 || swapped == 348 || swapped == 540;
+}
+
+bool isMetaImageHead(const std::string& head) {
+    // The first key of a MetaImage header is conventionally ObjectType or NDims.
+    std::string_view text = trim(head);
+    for (const char* key : {"ObjectType", "NDims"}) {
+        if (!text.starts_with(key)) continue;
+        std::string_view rest = trim(text.substr(std::strlen(key)));
+        if (rest.starts_with('=')) return true;
+    }
+    return false;
+}
+
+/// The format named by the file's first bytes, or "" when none.
+std::string formatByContent(const std::string& path) {
+    std::string head = readHead(path, kSniffBytes, false);
+    if (head.starts_with("NRRD000")) return "nrrd";
+    if (head.starts_with(std::string("II*\0", 4)) || head.starts_with(std::string("MM\0*", 4)) ||
+        head.starts_with(std::string("II+\0", 4)) || head.starts_with(std::string("MM\0+", 4)))
+        return "tiff";
+    if (head.size() >= 8 && littleEndian32(head, 0) == 0x56444220u) return "vdb";
+    if (isMetaImageHead(head)) return "mhd";
+    if (isNiftiHead(head)) return "nifti";
+    if (head.size() >= 2 && uint8_t(head[0]) == 0x1f && uint8_t(head[1]) == 0x8b &&
+        isNiftiHead(readHead(path, 540, true)))
+        return "nifti";
+    return "";
+}
+
+bool endsWith(const std::string& name, std::string_view suffix) {
+    return name.size() >= suffix.size() &&
+           toLower(std::string_view(name).substr(name.size() - suffix.size())) == suffix;
+}
+
+std::string formatByExtension(const std::string& path) {
+    const std::pair<std::string_view, const char*> table[] = {
+        {".nrrd", "nrrd"}, {".nhdr", "nrrd"}, {".nii", "nifti"}, {".nii.gz", "nifti"},
+        {".mhd", "mhd"},   {".mha", "mhd"},   {".tif", "tiff"},  {".tiff", "tiff"},
+        {".vdb", "vdb"},   {".raw", "raw"}};
+    for (const auto& [suffix, format] : table)
+        if (endsWith(path, suffix)) return format;
+    return "";
+}
+
+bool hasRawOptions(const ReaderOptions& options) {
+    return options.dims != glm::ivec3(0) || !options.type.empty();
+}
+
+std::string detectFormat(const std::string& path, const ReaderOptions& options) {
+    std::error_code error;
+    if (!std::filesystem::exists(path, error)) throw IoError(path, "no such file or directory");
+    if (std::filesystem::is_directory(path, error)) return "tiff";
+    requireFile(path);
+    std::string format = formatByContent(path);
+    if (format.empty()) format = formatByExtension(path);
+    if (format.empty() && hasRawOptions(options)) format = "raw";
+    if (format.empty())
+        throw IoError(path, "cannot tell the format of " + path +
+                                "; use --format or give --dims/--type for raw");
+    return format;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openGenerator(const std::string& spec) {
+    return std::make_unique<GeneratorSource>(makeGeneratorFromSpec(spec), spec);
+}
+
+}  // namespace readers
+
+std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
+                                               const ReaderOptions& options) {
+    std::string format = options.format;
+    if (format.empty())
+        format = path.starts_with("gen:") ? "gen" : readers::detectFormat(path, options);
+    if (format == "gen") return readers::openGenerator(path);
+    if (format == "raw") return readers::openRaw(path, options);
+    if (format == "nrrd") return readers::openNrrd(path);
+    if (format == "nifti") return readers::openNifti(path);
+    if (format == "mhd" || format == "mha") return readers::openMetaImage(path);
+    if (format == "tiff") return readers::openTiff(path);
+    if (format == "vdb") return readers::openVdb(path, options.grid);
+    throw InputError(path + ": unknown format '" + format +
+                     "' (use raw, nrrd, nifti, mhd, tiff, vdb or gen)");
+}
+
+}  // namespace brickray

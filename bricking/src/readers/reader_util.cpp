@@ -1,0 +1,270 @@
+/// @file reader_util.cpp
+/// Dense voxel blocks (conversion of stored bytes to float) and header-parsing helpers.
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <brickray/core/error.h>
+
+#include "reader_util.h"
+
+namespace brickray::readers {
+namespace {
+
+/// Loads one stored value, swapping bytes when the file's order is not the machine's.
+template <typename T>
+T loadValue(const uint8_t* bytes, bool swap) {
+    std::array<uint8_t, sizeof(T)> raw;
+    std::memcpy(raw.data(), bytes, sizeof(T));
+    if (swap) std::reverse(raw.begin(), raw.end());
+    return std::bit_cast<T>(raw);
+}
+
+template <typename T>
+void convertValues(const uint8_t* bytes, size_t count, bool swap, const DenseLayout& layout,
+                   float* out) {
+    for (size_t i = 0; i < count; ++i) {
+        T value = loadValue<T>(bytes + i * sizeof(T), swap);
+        out[i] =
+            layout.scaled ? float(double(value) * layout.slope + layout.intercept) : float(value);
+    }
+}
+
+}  // namespace
+
+size_t storedTypeSize(StoredType type) {
+    switch (type) {
+        case StoredType::U8:
+            return 1;
+        case StoredType::U16:
+        case StoredType::I16:
+            return 2;
+        case StoredType::F32:
+            return 4;
+        case StoredType::F64:
+            return 8;
+    }
+    return 1;
+}
+
+VoxelType deliveredType(const DenseLayout& layout) {
+    if (layout.scaled) return VoxelType::F32;
+    switch (layout.type) {
+        case StoredType::U8:
+            return VoxelType::U8;
+        case StoredType::U16:
+            return VoxelType::U16;
+        case StoredType::I16:
+            return VoxelType::I16;
+        case StoredType::F32:
+        case StoredType::F64:
+            return VoxelType::F32;
+    }
+    return VoxelType::F32;
+}
+
+void setNominalRange(VolumeDesc& desc, const DenseLayout& layout) {
+    // The bricker measures the real range while streaming; this is only a placeholder that
+    // is right for integer data mapped over its whole type.
+    double low = 0.0, high = 1.0;
+    switch (layout.type) {
+        case StoredType::U8:
+            high = 255.0;
+            break;
+        case StoredType::U16:
+            high = 65535.0;
+            break;
+        case StoredType::I16:
+            low = -32768.0, high = 32767.0;
+            break;
+        case StoredType::F32:
+        case StoredType::F64:
+            break;
+    }
+    if (layout.scaled) {
+        low = low * layout.slope + layout.intercept;
+        high = high * layout.slope + layout.intercept;
+        if (low > high) std::swap(low, high);
+    }
+    desc.valueMin = low;
+    desc.valueMax = high;
+}
+
+DenseFileSource::DenseFileSource(VolumeDesc desc, DenseLayout layout,
+                                 std::unique_ptr<ByteReader> reader)
+    : desc_(std::move(desc)), layout_(layout), reader_(std::move(reader)) {
+    planeBytes_.resize(size_t(desc_.dims.x) * size_t(desc_.dims.y) * storedTypeSize(layout.type));
+}
+
+void DenseFileSource::readSlab(int z0, int count, float* values, uint8_t* /*active*/) {
+    BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
+    const size_t planeVoxels = size_t(desc_.dims.x) * size_t(desc_.dims.y);
+    for (int i = 0; i < count; ++i) {
+        uint64_t offset = layout_.dataOffset + uint64_t(z0 + i) * planeBytes_.size();
+        reader_->read(offset, planeBytes_.data(), planeBytes_.size());
+        convertPlane(values + size_t(i) * planeVoxels);
+    }
+}
+
+void DenseFileSource::convertPlane(float* values) const {
+    const bool swap = layout_.bigEndian != (std::endian::native == std::endian::big);
+    const size_t n = size_t(desc_.dims.x) * size_t(desc_.dims.y);
+    const uint8_t* bytes = planeBytes_.data();
+    switch (layout_.type) {
+        case StoredType::U8:
+            return convertValues<uint8_t>(bytes, n, false, layout_, values);
+        case StoredType::U16:
+            return convertValues<uint16_t>(bytes, n, swap, layout_, values);
+        case StoredType::I16:
+            return convertValues<int16_t>(bytes, n, swap, layout_, values);
+        case StoredType::F32:
+            return convertValues<float>(bytes, n, swap, layout_, values);
+        case StoredType::F64:
+            return convertValues<double>(bytes, n, swap, layout_, values);
+    }
+}
+
+void requireDataBytes(const std::string& path, uint64_t offset, const VolumeDesc& desc,
+                      StoredType type) {
+    uint64_t expected = offset + uint64_t(desc.voxelCount()) * storedTypeSize(type);
+    uint64_t actual = fileSize(path);
+    if (actual < expected)
+        throw IoError(path, "file is too short: expected " + std::to_string(expected) + " bytes (" +
+                                std::to_string(offset) + " header + " +
+                                std::to_string(desc.dims.x) + "x" + std::to_string(desc.dims.y) +
+                                "x" + std::to_string(desc.dims.z) + " voxels of " +
+                                std::to_string(storedTypeSize(type)) + " bytes), got " +
+                                std::to_string(actual));
+}
+
+glm::dvec3 cornerFromFirstCentre(glm::dvec3 firstCentre, glm::dvec3 spacing) {
+    return firstCentre - 0.5 * spacing;
+}
+
+std::string describeSource(std::string_view format, const std::string& path, const VolumeDesc& desc,
+                           std::string_view extra) {
+    std::ostringstream os;
+    os << format << ':' << path << " (" << desc.dims.x << 'x' << desc.dims.y << 'x' << desc.dims.z
+       << ' ' << voxelTypeName(desc.type) << ')';
+    if (!extra.empty()) os << ' ' << extra;
+    return os.str();
+}
+
+void requireValidDims(const std::string& path, glm::i64vec3 dims, std::string_view what) {
+    constexpr int64_t kMaxAxis = std::numeric_limits<int>::max();
+    for (int axis = 0; axis < 3; ++axis) {
+        if (dims[axis] < 1 || dims[axis] >= kMaxAxis)
+            throw IoError(path, "bad " + std::string(what) + ": " + std::to_string(dims.x) + "x" +
+                                    std::to_string(dims.y) + "x" + std::to_string(dims.z) +
+                                    " (every size must be at least 1)");
+    }
+    // A plane is one read: keep it addressable.
+    if (double(dims.x) * double(dims.y) * double(dims.z) > 9.0e18)
+        throw IoError(path, "bad " + std::string(what) + ": volume too large");
+}
+
+TextHeader readTextHeader(const std::string& path, bool (*isLast)(std::string_view line),
+                          size_t maxBytes) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path, "cannot open");
+    TextHeader header;
+    for (std::string line; std::getline(in, line);) {
+        // A line without its newline is the end of the file: the position is the file size.
+        header.endOffset = in.eof() ? fileSize(path) : uint64_t(in.tellg());
+        if (header.endOffset > maxBytes)
+            throw IoError(path, "header longer than " + std::to_string(maxBytes) +
+                                    " bytes: not a text header");
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        header.lines.push_back(line);
+        if (isLast(line)) {
+            header.complete = true;
+            break;
+        }
+    }
+    return header;
+}
+
+std::string_view trim(std::string_view text) {
+    const char* space = " \t\r\n";
+    size_t begin = text.find_first_not_of(space);
+    if (begin == std::string_view::npos) return {};
+    size_t end = text.find_last_not_of(space);
+    return text.substr(begin, end - begin + 1);
+}
+
+std::string toLower(std::string_view text) {
+    std::string lower(text);
+    for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return lower;
+}
+
+std::vector<std::string> splitWords(std::string_view text) {
+    std::vector<std::string> words;
+    std::istringstream is{std::string(text)};
+    for (std::string word; is >> word;) words.push_back(word);
+    return words;
+}
+
+int64_t parseInteger(const std::string& path, std::string_view field, std::string_view text) {
+    text = trim(text);
+    int64_t value = 0;
+    auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size() || text.empty())
+        throw IoError(path, "bad " + std::string(field) + " value '" + std::string(text) + "'");
+    return value;
+}
+
+double parseReal(const std::string& path, std::string_view field, std::string_view text) {
+    text = trim(text);
+    double value = 0.0;
+    auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size() || text.empty())
+        throw IoError(path, "bad " + std::string(field) + " value '" + std::string(text) + "'");
+    return value;
+}
+
+std::string parentFolder(const std::string& path) {
+    std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    return parent.empty() ? std::string(".") : parent.string();
+}
+
+std::string resolveRelative(const std::string& folder, const std::string& name) {
+    std::filesystem::path file(name);
+    return file.is_absolute() ? name : (std::filesystem::path(folder) / file).string();
+}
+
+bool naturalLess(const std::string& a, const std::string& b) {
+    size_t i = 0, j = 0;
+    while (i < a.size() && j < b.size()) {
+        bool digitA = std::isdigit(static_cast<unsigned char>(a[i])) != 0;
+        bool digitB = std::isdigit(static_cast<unsigned char>(b[j])) != 0;
+        if (digitA && digitB) {
+            // Compare the runs of digits as numbers: without leading zeros, longer is larger.
+            size_t endA = i, endB = j;
+            while (endA < a.size() && std::isdigit(static_cast<unsigned char>(a[endA]))) ++endA;
+            while (endB < b.size() && std::isdigit(static_cast<unsigned char>(b[endB]))) ++endB;
+            std::string_view runA = std::string_view(a).substr(i, endA - i);
+            std::string_view runB = std::string_view(b).substr(j, endB - j);
+            runA.remove_prefix(std::min(runA.find_first_not_of('0'), runA.size()));
+            runB.remove_prefix(std::min(runB.find_first_not_of('0'), runB.size()));
+            if (runA.size() != runB.size()) return runA.size() < runB.size();
+            if (runA != runB) return runA < runB;
+            i = endA, j = endB;
+        } else {
+            if (a[i] != b[j]) return a[i] < b[j];
+            ++i, ++j;
+        }
+    }
+    if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
+    return a < b;  // equal numerically ("01" vs "1"): any fixed order
+}
+
+}  // namespace brickray::readers

@@ -1,0 +1,160 @@
+/// @file vdb.cpp
+/// OpenVDB grids (float, double, int32) as sparse volume sources.
+///
+/// The volume's box is the grid's active voxel bounding box. A slab is filled with the
+/// background and then with the active values found by walking the tree from the root and
+/// descending only into nodes that overlap the slab, so a slab costs the nodes it touches, not
+/// the grid's size, and the grid is never densified. Active tiles count as active voxels. The
+/// file is opened with delayed loading: leaf buffers are read from disk when a slab first
+/// touches them.
+#include <mutex>
+#include <sstream>
+
+#include <openvdb/openvdb.h>
+
+#include <brickray/core/error.h>
+
+#include "reader_util.h"
+
+namespace brickray::readers {
+namespace {
+
+void initialiseOpenVdb() {
+    static std::once_flag once;
+    std::call_once(once, [] { openvdb::initialize(); });
+}
+
+/// Calls write(coord, value) for every active voxel and every voxel of an active tile of `node`
+/// inside `box`.
+template <typename NodeT, typename Write>
+void visitActive(const NodeT& node, const openvdb::CoordBBox& box, Write& write) {
+    if constexpr (NodeT::LEVEL == 0) {
+        for (auto it = node.cbeginValueOn(); it; ++it)
+            if (box.isInside(it.getCoord())) write(it.getCoord(), *it);
+    } else {
+        for (auto it = node.cbeginChildOn(); it; ++it)
+            if (box.hasOverlap(it->getNodeBoundingBox())) visitActive(*it, box, write);
+        for (auto it = node.cbeginValueOn(); it; ++it) {
+            auto tile = openvdb::CoordBBox::createCube(it.getCoord(), NodeT::ChildNodeType::DIM);
+            tile.intersect(box);
+            if (tile.empty()) continue;
+            for (auto c = tile.begin(); c; ++c) write(*c, *it);
+        }
+    }
+}
+
+/// True when the index-to-world map has no rotation or shear (VolumeDesc can express it).
+bool isAxisAligned(const openvdb::math::Transform& transform) {
+    if (!transform.isLinear()) return false;
+    openvdb::Mat4d m = transform.baseMap()->getAffineMap()->getMat4();
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col)
+            if (row != col && std::abs(m(row, col)) > 1e-12) return false;
+    return true;
+}
+
+template <typename GridT>
+class VdbSource final : public VolumeSource {
+  public:
+    VdbSource(const std::string& path, typename GridT::ConstPtr grid)
+        : grid_(std::move(grid)), box_(grid_->evalActiveVoxelBoundingBox()) {
+        if (box_.empty())
+            throw IoError(path, "grid '" + grid_->getName() + "' has no active voxels");
+        openvdb::Coord dim = box_.dim();
+        desc_.dims = {dim.x(), dim.y(), dim.z()};
+        desc_.type = VoxelType::F32;
+        desc_.valueMin = 0.0;  // nominal: the bricker measures the real range
+        desc_.valueMax = 1.0;
+        const openvdb::math::Transform& transform = grid_->transform();
+        openvdb::Vec3d voxelSize = transform.voxelSize();
+        desc_.spacing = {voxelSize.x(), voxelSize.y(), voxelSize.z()};
+        openvdb::Vec3d firstCentre = transform.indexToWorld(box_.min());
+        desc_.origin = cornerFromFirstCentre({firstCentre.x(), firstCentre.y(), firstCentre.z()},
+                                             desc_.spacing);
+        std::ostringstream extra;
+        extra << "grid '" << grid_->getName() << "' (" << grid_->valueType() << ") index bbox "
+              << box_ << ", " << grid_->activeVoxelCount() << " active voxels";
+        if (!isAxisAligned(transform)) extra << ", transform not axis-aligned (only scale kept)";
+        desc_.source = describeSource("vdb", path, desc_, extra.str());
+    }
+
+    VolumeDesc desc() const override { return desc_; }
+    bool sparse() const override { return true; }
+
+    void readSlab(int z0, int count, float* values, uint8_t* active) override {
+        BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
+        if (count == 0) return;
+        const size_t voxels = size_t(desc_.dims.x) * size_t(desc_.dims.y) * size_t(count);
+        std::fill(values, values + voxels, float(grid_->background()));
+        if (active) std::fill(active, active + voxels, uint8_t(0));
+        openvdb::Coord low = box_.min().offsetBy(0, 0, z0);
+        openvdb::Coord high = box_.max();
+        high.z() = low.z() + count - 1;
+        const openvdb::CoordBBox slab(low, high);
+        auto write = [&](const openvdb::Coord& c, const typename GridT::ValueType& value) {
+            size_t index =
+                (size_t(c.z() - low.z()) * size_t(desc_.dims.y) + size_t(c.y() - low.y())) *
+                    size_t(desc_.dims.x) +
+                size_t(c.x() - low.x());
+            values[index] = float(value);
+            if (active) active[index] = 1;
+        };
+        visitActive(grid_->tree().root(), slab, write);
+    }
+
+  private:
+    typename GridT::ConstPtr grid_;
+    openvdb::CoordBBox box_;
+    VolumeDesc desc_;
+};
+
+bool isSupportedGrid(const openvdb::GridBase& grid) {
+    return grid.isType<openvdb::FloatGrid>() || grid.isType<openvdb::DoubleGrid>() ||
+           grid.isType<openvdb::Int32Grid>();
+}
+
+/// The requested grid's name, or the first float/double/int32 grid's.
+std::string chooseGrid(const std::string& path, openvdb::io::File& file, const std::string& grid) {
+    std::string names;
+    for (auto name = file.beginName(); name != file.endName(); ++name) {
+        openvdb::GridBase::Ptr meta = file.readGridMetadata(name.gridName());
+        names += (names.empty() ? "" : ", ") + name.gridName() + " (" + meta->valueType() + ")";
+        if (grid.empty() ? isSupportedGrid(*meta) : name.gridName() == grid) {
+            if (!isSupportedGrid(*meta))
+                throw IoError(path, "grid '" + grid + "' has unsupported type " +
+                                        meta->valueType() + " (supported: float, double, int32)");
+            return name.gridName();
+        }
+    }
+    if (!grid.empty()) throw IoError(path, "no grid named '" + grid + "' (grids: " + names + ")");
+    throw IoError(path, "no float, double or int32 grid (grids: " +
+                            (names.empty() ? std::string("none") : names) + ")");
+}
+
+std::unique_ptr<VolumeSource> makeSource(const std::string& path, openvdb::GridBase::Ptr grid) {
+    if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(grid))
+        return std::make_unique<VdbSource<openvdb::FloatGrid>>(path, f);
+    if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(grid))
+        return std::make_unique<VdbSource<openvdb::DoubleGrid>>(path, d);
+    return std::make_unique<VdbSource<openvdb::Int32Grid>>(
+        path, openvdb::gridPtrCast<openvdb::Int32Grid>(grid));
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openVdb(const std::string& path, const std::string& grid) {
+    requireFile(path);
+    initialiseOpenVdb();
+    try {
+        openvdb::io::File file(path);
+        file.open(/*delayLoad=*/true);
+        std::string name = chooseGrid(path, file, grid);
+        openvdb::GridBase::Ptr loaded = file.readGrid(name);
+        file.close();
+        return makeSource(path, loaded);
+    } catch (const openvdb::Exception& e) {
+        throw IoError(path, std::string("cannot read OpenVDB file: ") + e.what());
+    }
+}
+
+}  // namespace brickray::readers
