@@ -3,5 +3,7 @@ brickray_library(raycast
     src/render_settings.cpp
     src/gpu_raycaster.cpp
     src/reference_renderer.cpp
+    src/skip_maps.cpp
+    src/gpu_skip_maps.cpp
   PUBLIC_DEPS brickray::residency brickray::bricking brickray::core
   PRIVATE_DEPS Threads::Threads)

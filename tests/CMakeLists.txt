@@ -27,3 +27,4 @@ brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core)
 # Bricking-tool suites (readers, .brk format) register themselves here.
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
+brickray_test(test_skip_maps SOURCES test_skip_maps.cpp DEPS brickray::raycast)

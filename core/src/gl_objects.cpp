@@ -29,6 +29,10 @@ FormatInfo info(Format f) {
             return {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 4};
         case Format::RGBA32F:
             return {GL_RGBA32F, GL_RGBA, GL_FLOAT, 16};
+        case Format::R8UI:
+            return {GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, 1};
+        case Format::RG32F:
+            return {GL_RG32F, GL_RG, GL_FLOAT, 8};
     }
     return {GL_R8, GL_RED, GL_UNSIGNED_BYTE, 1};
 }
@@ -106,6 +110,8 @@ size_t formatSize(Format format) {
     return info(format).bytes;
 }
 
+void finish() { glFinish(); }
+
 int max3DTextureSize() {
     GLint n = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &n);
@@ -166,7 +172,8 @@ Texture::Texture(glm::ivec3 size, Format format, bool linearFilter) : size_(size
         glTextureStorage2D(n, 1, fi.internal, size.x, size.y);
     else
         glTextureStorage3D(n, 1, fi.internal, size.x, size.y, size.z);
-    GLint filter = linearFilter && format != Format::R32UI ? GL_LINEAR : GL_NEAREST;
+    bool integer = format == Format::R32UI || format == Format::R8UI;
+    GLint filter = linearFilter && !integer ? GL_LINEAR : GL_NEAREST;
     glTextureParameteri(n, GL_TEXTURE_MIN_FILTER, filter);
     glTextureParameteri(n, GL_TEXTURE_MAG_FILTER, filter);
     for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
@@ -230,6 +237,14 @@ ComputeProgram::ComputeProgram(const std::string& source, const std::vector<std:
         throw ShaderError((names.empty() ? std::string("<shader>") : names[0]) +
                           ": link failed: " + log.c_str());
     }
+}
+
+void ComputeProgram::setUniform(const char* name, glm::ivec4 v) const {
+    glProgramUniform4i(handle_.name(), glGetUniformLocation(handle_.name(), name), v.x, v.y, v.z, v.w);
+}
+
+void ComputeProgram::setUniform(const char* name, glm::vec4 v) const {
+    glProgramUniform4f(handle_.name(), glGetUniformLocation(handle_.name(), name), v.x, v.y, v.z, v.w);
 }
 
 void ComputeProgram::use() const {

@@ -44,10 +44,13 @@ class Context {
 };
 
 /// Texel formats brickray uses. Normalised formats read as float in [0,1] ([-1,1] for SNORM).
-enum class Format { R8, R16, R16Snorm, R32F, R32UI, RGBA32F };
+enum class Format { R8, R16, R16Snorm, R32F, R32UI, RGBA32F, R8UI, RG32F };
 
 /// Bytes per texel of a format.
 size_t formatSize(Format format);
+
+/// Waits until the GPU has finished all submitted work (glFinish).
+void finish();
 
 /// GL_MAX_3D_TEXTURE_SIZE of the current context.
 int max3DTextureSize();
@@ -107,6 +110,7 @@ class Texture {
     /// Binds as an image for imageLoad/imageStore (GLSL format qualifier must match).
     void bindImage(uint32_t unit, bool write) const;
     uint32_t name() const { return handle_.name(); }
+    explicit operator bool() const { return bool(handle_); }
 
   private:
     Handle handle_;
@@ -125,6 +129,9 @@ class ComputeProgram {
     /// text carries `#line N i` markers, so that driver messages become "file:line: message".
     ComputeProgram(const std::string& source, const std::vector<std::string>& sourceNames);
     void use() const;
+    /// Sets a uniform by name (ignored when the program does not use it).
+    void setUniform(const char* name, glm::ivec4 value) const;
+    void setUniform(const char* name, glm::vec4 value) const;
     /// glDispatchCompute followed by a barrier for storage, image and fetch accesses.
     void dispatch(glm::uvec3 groups) const;
     uint32_t name() const { return handle_.name(); }

@@ -1,0 +1,73 @@
+/// @file gpu_skip_maps.h
+/// The GPU skip-map builder: region min/max uploaded once per volume; occupancy, brick
+/// occupancy and Chebyshev distance maps rebuilt on every transfer-function change by compute
+/// shaders (one invocation per region or scanline, no barriers).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <brickray/bricking/region_minmax.h>
+#include <brickray/core/gl.h>
+#include <brickray/core/shader.h>
+#include <brickray/raycast/skip_maps.h>
+
+namespace brickray {
+
+/// What a rebuild classifies against.
+struct SkipMapRequest {
+    SkipMethod method = SkipMethod::Chebyshev;
+    bool iso = false;         ///< isosurface occupancy (min <= isoValue <= max) instead of the table
+    float isoValue = 0.0f;    ///< data units
+    /// Transfer-function table as the ray caster uses it (alpha corrected for the step), and the
+    /// map from data values to its coordinate: c = v * scale + offset.
+    std::vector<glm::vec4> table;
+    float scale = 1.0f, offset = 0.0f;
+};
+
+/// Skip maps of one volume level on the GPU.
+class GpuSkipMaps {
+public:
+    /// Uploads the region grid; `brickSize` must be a multiple of its region size.
+    GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid, int brickSize);
+
+    /// Rebuilds what `request.method` needs. Voxel-classified occupancy reads the volume, so it
+    /// needs the ray caster's bindings: call bindForVoxelClassification first (GpuRaycaster
+    /// does). Returns the rebuild time in ms (finished on the GPU).
+    double rebuild(const SkipMapRequest& request);
+
+    int regionSize() const { return regionSize_; }
+    glm::ivec3 regionDims() const { return regionDims_; }
+    const gl::Texture& regionMinMax() const { return minMax_; }
+    const gl::Texture& occupancy() const { return occupancy_; }
+    const gl::Texture& brickOccupancy() const { return brickOccupancy_; }
+    /// Occupancy by the paper's per-voxel test (after a voxel-classified rebuild).
+    const gl::Texture& voxelOccupancy() const { return voxelOccupancy_; }
+    /// The isotropic map (also the voxel-classified one).
+    const gl::Texture& distance() const { return distance_; }
+    /// The map of ray octant s (bit 0: x < 0, bit 1: y < 0, bit 2: z < 0).
+    const gl::Texture& octantDistance(int s) const { return octants_[size_t(s)]; }
+    /// Bytes of GPU memory the maps hold (8x more when the octant maps are built).
+    size_t bytes() const;
+
+    /// Reads back an r8ui map (tests).
+    static std::vector<uint8_t> download(const gl::Texture& map);
+
+private:
+    void buildOccupancy(const SkipMapRequest& request);
+    void distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir, bool first) const;
+    void buildIsotropic(const gl::Texture& occupancy);
+    void buildOctants();
+    gl::Texture map() const;
+
+    gl::ComputeProgram occupancyProgram_, distanceProgram_, brickProgram_, voxelProgram_;
+    int regionSize_, brickSize_;
+    glm::ivec3 regionDims_, brickGrid_;
+    gl::Texture minMax_, occupancy_, brickOccupancy_, distance_, scratch_[2], voxelOccupancy_;
+    std::array<gl::Texture, 2> halfX_;
+    std::array<gl::Texture, 4> quarterXY_;
+    std::array<gl::Texture, 8> octants_;
+    bool octantsBuilt_ = false;
+};
+
+}  // namespace brickray

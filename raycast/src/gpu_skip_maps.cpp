@@ -1,0 +1,112 @@
+#include <brickray/raycast/gpu_skip_maps.h>
+
+#include <chrono>
+
+#include <brickray/core/error.h>
+
+namespace brickray {
+namespace {
+
+glm::uvec3 groups3(glm::ivec3 n) { return glm::uvec3((n + 3) / 4); }
+
+}  // namespace
+
+GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid,
+                         int brickSize)
+    : occupancyProgram_(shaders.compute("skip_occupancy.comp")),
+      distanceProgram_(shaders.compute("skip_distance.comp")),
+      brickProgram_(shaders.compute("skip_brick_occupancy.comp")),
+      voxelProgram_(shaders.compute("skip_voxel_occupancy.comp", {{"BR_DENSE", "0"}})),
+      regionSize_(regions.regionSize),
+      brickSize_(brickSize),
+      regionDims_(regions.dims),
+      brickGrid_(brickGrid) {
+    if (brickSize % regionSize_ != 0) throw InputError("the region size must divide the brick size");
+    minMax_ = gl::Texture(regionDims_, gl::Format::RG32F, false);
+    minMax_.upload(glm::ivec3(0), regionDims_, regions.minMax.data());
+    occupancy_ = map();
+    distance_ = map();
+    scratch_[0] = map();
+    scratch_[1] = map();
+    brickOccupancy_ = gl::Texture(brickGrid_, gl::Format::R8UI, false);
+}
+
+gl::Texture GpuSkipMaps::map() const { return gl::Texture(regionDims_, gl::Format::R8UI, false); }
+
+size_t GpuSkipMaps::bytes() const {
+    size_t one = occupancy_.bytes();
+    size_t total = minMax_.bytes() + brickOccupancy_.bytes() + 4 * one;
+    if (octantsBuilt_) total += (2 + 4 + 8) * one;
+    return total;
+}
+
+void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
+    std::vector<uint32_t> prefix = alphaPrefixSum(request.table);
+    gl::Buffer prefixBuffer(prefix.size() * sizeof(uint32_t), prefix.data());
+    prefixBuffer.bindStorage(0);
+    minMax_.bindSampler(0);
+    occupancy_.bindImage(0, true);
+    occupancyProgram_.setUniform("br_grid", glm::ivec4(regionDims_, request.iso ? 1 : 0));
+    occupancyProgram_.setUniform("br_map", glm::vec4(request.scale, request.offset, float(request.table.size()),
+                                                     request.isoValue));
+    occupancyProgram_.dispatch(groups3(regionDims_));
+    occupancy_.bindImage(0, false);
+    brickOccupancy_.bindImage(1, true);
+    brickProgram_.setUniform("br_grid", glm::ivec4(brickGrid_, brickSize_ / regionSize_));
+    brickProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, 0));
+    brickProgram_.dispatch(groups3(brickGrid_));
+}
+
+void GpuSkipMaps::distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir, bool first) const {
+    in.bindImage(0, false);
+    out.bindImage(1, true);
+    distanceProgram_.setUniform("br_pass", glm::ivec4(axis, dir, first ? 1 : 0, 0));
+    distanceProgram_.setUniform("br_dims", glm::ivec4(regionDims_, 0));
+    int a0 = axis == 0 ? 1 : 0, a1 = axis == 2 ? 1 : 2;
+    unsigned lines = unsigned(regionDims_[a0] * regionDims_[a1]);
+    distanceProgram_.dispatch({(lines + 63) / 64, 1, 1});
+}
+
+void GpuSkipMaps::buildIsotropic(const gl::Texture& occupancy) {
+    distancePass(occupancy, scratch_[0], 0, 0, true);
+    distancePass(scratch_[0], scratch_[1], 1, 0, false);
+    distancePass(scratch_[1], distance_, 2, 0, false);
+}
+
+void GpuSkipMaps::buildOctants() {
+    if (!octantsBuilt_) {
+        for (auto& t : halfX_) t = map();
+        for (auto& t : quarterXY_) t = map();
+        for (auto& t : octants_) t = map();
+        octantsBuilt_ = true;
+    }
+    // One-sided passes share prefixes: 2 x-passes, 4 y-passes, 8 z-passes (14, not 24).
+    auto dir = [](int octant, int axis) { return ((octant >> axis) & 1) ? -1 : 1; };
+    for (int s = 0; s < 2; ++s) distancePass(occupancy_, halfX_[size_t(s)], 0, dir(s, 0), true);
+    for (int s = 0; s < 4; ++s) distancePass(halfX_[size_t(s & 1)], quarterXY_[size_t(s)], 1, dir(s, 1), false);
+    for (int s = 0; s < 8; ++s) distancePass(quarterXY_[size_t(s & 3)], octants_[size_t(s)], 2, dir(s, 2), false);
+}
+
+double GpuSkipMaps::rebuild(const SkipMapRequest& request) {
+    auto start = std::chrono::steady_clock::now();
+    if (request.method != SkipMethod::None) buildOccupancy(request);
+    if (request.method == SkipMethod::Chebyshev) buildIsotropic(occupancy_);
+    if (request.method == SkipMethod::ChebyshevAniso) buildOctants();
+    if (request.method == SkipMethod::VoxelClassified) {
+        if (!voxelOccupancy_) voxelOccupancy_ = map();
+        voxelOccupancy_.bindImage(1, true);
+        voxelProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, regionSize_));
+        voxelProgram_.dispatch(groups3(regionDims_));
+        buildIsotropic(voxelOccupancy_);
+    }
+    gl::finish();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::vector<uint8_t> GpuSkipMaps::download(const gl::Texture& map) {
+    std::vector<uint8_t> out(map.bytes());
+    map.download(out.data(), out.size());
+    return out;
+}
+
+}  // namespace brickray

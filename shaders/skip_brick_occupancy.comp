@@ -1,0 +1,21 @@
+/* skip_brick_occupancy.comp: a brick is occupied iff any of its regions is (the "bricks"
+ * method: skipping at page-table granularity). One invocation per brick. */
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+
+layout(r8ui, binding = 0) uniform readonly uimage3D br_regions;
+layout(r8ui, binding = 1) uniform writeonly uimage3D br_bricks;
+
+uniform ivec4 br_grid;   /* xyz: bricks per axis; w: regions per brick edge */
+uniform ivec4 br_rgrid;  /* xyz: regions per axis */
+
+void main() {
+    ivec3 b = ivec3(gl_GlobalInvocationID);
+    if (any(greaterThanEqual(b, br_grid.xyz))) return;
+    int k = br_grid.w;
+    ivec3 lo = b * k, hi = min(lo + k, br_rgrid.xyz);
+    uint occupied = 0u;
+    for (int z = lo.z; z < hi.z && occupied == 0u; ++z)
+        for (int y = lo.y; y < hi.y; ++y)
+            for (int x = lo.x; x < hi.x; ++x) occupied |= imageLoad(br_regions, ivec3(x, y, z)).r;
+    imageStore(br_bricks, b, uvec4(occupied != 0u ? 1u : 0u));
+}

@@ -1,0 +1,40 @@
+/* skip_voxel_occupancy.comp: the paper's own occupancy test, kept for comparison: a region is
+ * occupied iff some voxel of its footprint (the region plus the one-voxel border) has alpha > 0.
+ * It reads every voxel through the page table, so a rebuild costs a pass over the volume, and it
+ * misses values that only interpolation between voxels produces (band-pass interfaces). */
+#include "br_shared.h"
+#include "br_raycast_common.glsl"
+
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+
+#include "br_volume_bricked.glsl"
+
+layout(r8ui, binding = 1) uniform writeonly uimage3D br_voxelOccupancy;
+uniform ivec4 br_rgrid; /* xyz: regions per axis; w: region size */
+
+float br_voxel(inout BrCursor c, ivec3 v) {
+    ivec3 b = v / br_p.brick.x;
+    if (b != c.brick) br_enterBrick(c, b);
+    if (c.kind == BR_PAGE_CONSTANT) return c.constant;
+    if (c.kind != BR_PAGE_RESIDENT) return 0.0 / 0.0; /* no data: never occupied */
+    return texelFetch(br_atlas, ivec3(c.slotTexel) + v - b * br_p.brick.x, 0).r;
+}
+
+void main() {
+    ivec3 r = ivec3(gl_GlobalInvocationID);
+    if (any(greaterThanEqual(r, br_rgrid.xyz))) return;
+    ivec3 lo = max(r * br_rgrid.w - 1, ivec3(0));
+    ivec3 hi = min(r * br_rgrid.w + br_rgrid.w, br_p.volumeDims.xyz - 1);
+    BrCursor c = br_beginRay();
+    uint occupied = 0u;
+    for (int z = lo.z; z <= hi.z && occupied == 0u; ++z)
+        for (int y = lo.y; y <= hi.y && occupied == 0u; ++y)
+            for (int x = lo.x; x <= hi.x; ++x) {
+                float n = br_voxel(c, ivec3(x, y, z));
+                if (!isnan(n) && br_classify(n).a > 0.0) {
+                    occupied = 1u;
+                    break;
+                }
+            }
+    imageStore(br_voxelOccupancy, r, uvec4(occupied));
+}
