@@ -39,13 +39,38 @@ BR_CONST(int, BR_CONSTANTS_WIDTH, 1024);
 BR_CONST(int, BR_STAT_SAMPLES, 0);
 BR_CONST(int, BR_STAT_BRICKS_ENTERED, 1);
 BR_CONST(int, BR_STAT_RAYS_HIT, 2);
-BR_CONST(int, BR_STAT_COUNT, 3);
+BR_CONST(int, BR_STAT_SAMPLES_EMPTY, 3); /* samples taken in regions the occupancy calls empty */
+BR_CONST(int, BR_STAT_MAP_READS, 4);     /* distance-map (or occupancy) reads */
+BR_CONST(int, BR_STAT_LEAPS, 5);         /* skips taken */
+BR_CONST(int, BR_STAT_COUNT, 6);
 BR_CONST(int, BR_STAT_LANES, 64);
 
-/* Interpolation modes. */
-BR_CONST(int, BR_INTERP_LINEAR, 0);   /* hardware trilinear filtering */
-BR_CONST(int, BR_INTERP_NEAREST, 1);  /* texelFetch of the voxel containing the sample */
-BR_CONST(int, BR_INTERP_LINEAR_EXACT, 2); /* trilinear from 8 texelFetches, float weights */
+/* Variant selectors. Interpolation, skipping method and mode are compile-time choices of the
+ * ray caster (#define BR_INTERP, BR_METHOD, BR_MODE): llvmpipe executes both sides of a branch
+ * under a mask even when its condition is uniform, so a runtime switch would make every sample
+ * pay for every mode. Plain macros, so that GLSL's #if can compare them. */
+#define BR_INTERP_LINEAR 0       /* hardware trilinear filtering */
+#define BR_INTERP_NEAREST 1      /* texelFetch of the voxel containing the sample */
+#define BR_INTERP_LINEAR_EXACT 2 /* trilinear from 8 texelFetches, float weights */
+
+/* Skipping methods (SkipMethod in raycast/include/brickray/raycast/skip_maps.h). */
+#define BR_METHOD_NONE 0
+#define BR_METHOD_BRICKS 1
+#define BR_METHOD_OCCUPANCY 2
+#define BR_METHOD_CHEBYSHEV 3
+#define BR_METHOD_CHEBYSHEV_ANISO 4
+#define BR_METHOD_VOXEL_CLASSIFIED 5
+
+/* Render modes. */
+#define BR_MODE_DVR 0
+#define BR_MODE_ISO 1
+#define BR_MODE_MIP 2
+
+/* Flags in BrRenderParams::skip.w. */
+BR_CONST(int, BR_FLAG_COUNT_EMPTY, 1); /* count samples in empty regions (costs a fetch each) */
+
+/* Isosurface refinement: bisection steps between the two lattice samples around a crossing. */
+BR_CONST(int, BR_ISO_BISECTIONS, 12);
 
 /* Workgroup size of the ray caster (one invocation per pixel). */
 BR_CONST(int, BR_RAYCAST_GROUP, 8);
@@ -66,6 +91,10 @@ struct BrRenderParams {
     BR_IVEC4 volumeDims;  /* voxels per axis */
     BR_IVEC4 brick;       /* x: brick size B, y: apron A, z: slot edge B + 2A */
     BR_IVEC4 gridDims;    /* bricks per axis */
+    BR_IVEC4 skip;        /* x: method, y: mode, z: region size R, w: flags */
+    BR_IVEC4 regionDims;  /* regions per axis */
+    BR_VEC4 modeParams;   /* x: iso value (normalised), y: normalised units per data unit, z: gradient offset (voxels) */
+    BR_VEC4 light;        /* xyz: unit vector towards the light (world); w: specular exponent */
 };
 
 /* Bindings. */
@@ -76,12 +105,34 @@ BR_CONST(int, BR_BIND_DEBUG, 3);       /* storage: test read-back */
 BR_CONST(int, BR_UNIT_ATLAS, 0);       /* sampler3D: brick pool atlas (or the dense volume) */
 BR_CONST(int, BR_UNIT_PAGE_TABLE, 1);  /* usampler3D: page table */
 BR_CONST(int, BR_UNIT_CONSTANTS, 2);   /* sampler3D: constant brick values */
+BR_CONST(int, BR_UNIT_MINMAX, 3);      /* sampler3D rg32f: region min/max, data units */
+BR_CONST(int, BR_UNIT_OCCUPANCY, 4);   /* usampler3D: region occupancy */
+BR_CONST(int, BR_UNIT_BRICK_OCC, 5);   /* usampler3D: brick occupancy */
+BR_CONST(int, BR_UNIT_DISTANCE, 6);    /* usampler3D: isotropic (or voxel-classified) distance map */
+BR_CONST(int, BR_UNIT_OCTANT0, 7);     /* usampler3D x 8: octant distance maps, units 7..14 */
 BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
+BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
 
 #ifdef __cplusplus
-static_assert(sizeof(BrRenderParams) == 12 * 16, "BrRenderParams must stay std140-compatible");
+static_assert(sizeof(BrRenderParams) == 16 * 16, "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared
 #endif
 
 #undef BR_CONST
+
+/* Defaults for shaders compiled without a variant (tests, voxel classification). */
+#ifndef __cplusplus
+#ifndef BR_INTERP
+#define BR_INTERP BR_INTERP_LINEAR
+#endif
+#ifndef BR_METHOD
+#define BR_METHOD BR_METHOD_NONE
+#endif
+#ifndef BR_MODE
+#define BR_MODE BR_MODE_DVR
+#endif
+#ifndef BR_COUNT_EMPTY
+#define BR_COUNT_EMPTY 0
+#endif
+#endif
 #endif /* BR_SHARED_H */

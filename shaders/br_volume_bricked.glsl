@@ -1,4 +1,5 @@
-/* br_volume_bricked.glsl: sampling through the page table into the brick-pool atlas.
+/* br_volume_bricked.glsl: sampling through the page table into the brick-pool atlas, and the
+ * empty-space skipping that only a bricked volume has (br_trySkip).
  * Box coordinate u lies in brick floor(u / B); a slot holds the brick's B^3 interior plus an
  * apron of A voxels per side, so trilinear filtering at any u inside the brick reads only the
  * slot's own texels. */
@@ -39,33 +40,24 @@ void br_enterBrick(inout BrCursor c, ivec3 b) {
     }
 }
 
-/* Last lattice index whose sample still lies in brick b: the ray leaves the brick's box at
- * its nearest exit face; max() guarantees progress when rounding puts that face behind i. */
-int br_lastIndexInBrick(ivec3 b, vec3 o, vec3 d, float dt, int i) {
-    vec3 lo = vec3(b * br_p.brick.x), hi = lo + float(br_p.brick.x);
+/* Last lattice index whose sample lies before the ray leaves the box [lo, hi] (box units)
+ * through its nearest exit face; max() guarantees progress when rounding puts the face
+ * behind i. */
+int br_lastIndexInBox(vec3 lo, vec3 hi, vec3 o, vec3 d, float dt, int i) {
     float tExit = 3.0e38;
     for (int a = 0; a < 3; ++a)
         if (d[a] != 0.0) tExit = min(tExit, ((d[a] > 0.0 ? hi[a] : lo[a]) - o[a]) / d[a]);
     return max(i, int(ceil(tExit / dt)) - 1);
 }
 
-bool br_sampleVolume(inout BrCursor c, vec3 o, vec3 d, float dt, vec3 u, inout int i, out float n) {
-    ivec3 b = clamp(ivec3(floor(u / float(br_p.brick.x))), ivec3(0), br_p.gridDims.xyz - 1);
-    if (b != c.brick) br_enterBrick(c, b);
-    n = 0.0;
-    if (c.kind == BR_PAGE_EMPTY || c.kind == BR_PAGE_MISSING) {
-        i = br_lastIndexInBrick(b, o, d, dt, i);
-        return false;
-    }
-    if (c.kind == BR_PAGE_CONSTANT) {
-        n = c.constant;
-        return true;
-    }
-    vec3 origin = vec3(b * br_p.brick.x);
-    if (br_p.imageSize.z == BR_INTERP_NEAREST) {
-        ivec3 v = clamp(ivec3(floor(u)), ivec3(0), br_p.volumeDims.xyz - 1);
-        n = texelFetch(br_atlas, ivec3(c.slotTexel) + v - b * br_p.brick.x, 0).r;
-    } else if (br_p.imageSize.z == BR_INTERP_LINEAR_EXACT) {
+/* The normalised value at u from the cursor's brick (which must hold u). */
+float br_sampleInBrick(BrCursor c, ivec3 b, vec3 u) {
+    if (c.kind == BR_PAGE_CONSTANT) return c.constant;
+#if BR_INTERP == BR_INTERP_NEAREST
+    ivec3 v = clamp(ivec3(floor(u)), ivec3(0), br_p.volumeDims.xyz - 1);
+    return texelFetch(br_atlas, ivec3(c.slotTexel) + v - b * br_p.brick.x, 0).r;
+#elif BR_INTERP == BR_INTERP_LINEAR_EXACT
+    {
         /* Weights and the lower corner come from u alone, never from the slot's position, so
          * the result is bit-identical to the dense variant wherever the brick lands. */
         vec3 p = u - 0.5;
@@ -74,9 +66,42 @@ bool br_sampleVolume(inout BrCursor c, vec3 o, vec3 d, float dt, vec3 u, inout i
         ivec3 t0 = ivec3(c.slotTexel) + v0 - b * br_p.brick.x;
         float s[8];
         for (int k = 0; k < 8; ++k) s[k] = texelFetch(br_atlas, t0 + ivec3(k & 1, (k >> 1) & 1, k >> 2), 0).r;
-        n = br_trilinear(s, f);
-    } else {
-        n = textureLod(br_atlas, (c.slotTexel + (u - origin)) * br_p.atlasInvSize.xyz, 0.0).r;
+        return br_trilinear(s, f);
     }
+#else
+    vec3 origin = vec3(b * br_p.brick.x);
+    return textureLod(br_atlas, (c.slotTexel + (u - origin)) * br_p.atlasInvSize.xyz, 0.0).r;
+#endif
+}
+
+ivec3 br_brickOf(vec3 u) { return clamp(ivec3(floor(u / float(br_p.brick.x))), ivec3(0), br_p.gridDims.xyz - 1); }
+
+/* The lattice sample at u. On false the sample lies in a brick with no data; i is moved to the
+ * last lattice index before the brick's exit so that ++i lands on the first one past it. */
+bool br_sampleVolume(inout BrCursor c, vec3 o, vec3 d, float dt, vec3 u, inout int i, out float n) {
+    ivec3 b = br_brickOf(u);
+    if (b != c.brick) br_enterBrick(c, b);
+    n = 0.0;
+    if (c.kind == BR_PAGE_EMPTY || c.kind == BR_PAGE_MISSING) {
+        vec3 lo = vec3(b * br_p.brick.x);
+        i = br_lastIndexInBox(lo, lo + float(br_p.brick.x), o, d, dt, i);
+        return false;
+    }
+    n = br_sampleInBrick(c, b, u);
     return true;
 }
+
+/* A sample anywhere (isosurface refinement and gradients), clamped to the volume's box the way
+ * a clamp-to-edge texture is; false where there is no data. */
+bool br_sampleAt(vec3 u, out float n) {
+    u = clamp(u, vec3(0.0), br_p.boxDims.xyz);
+    BrCursor c = br_beginRay();
+    ivec3 b = br_brickOf(u);
+    br_enterBrick(c, b);
+    n = 0.0;
+    if (c.kind == BR_PAGE_EMPTY || c.kind == BR_PAGE_MISSING) return false;
+    n = br_sampleInBrick(c, b, u);
+    return true;
+}
+
+#include "br_skip.glsl"

@@ -1,11 +1,14 @@
-/* raycast.comp: direct volume rendering, one invocation per pixel, front to back along one
- * global sample lattice per ray (t_i = i * dt from the eye, integer i). BR_DENSE selects the
- * dense-texture variant that tests use as the seam-free baseline; otherwise the volume is
- * bricked and the page table is read once per brick entered, never per sample. */
+/* raycast.comp: one invocation per pixel, front to back along one global sample lattice per
+ * ray (t_i = i * dt from the eye, integer i). Modes: direct volume rendering, the first
+ * isosurface crossing (refined, shaded, with depth), and maximum intensity projection.
+ * BR_DENSE selects the dense-texture variant that tests use as the seam-free baseline;
+ * otherwise the volume is bricked, the page table is read once per brick entered, and the
+ * skip maps move i past empty space (br_skip.glsl). */
 #include "br_shared.h"
 #include "br_raycast_common.glsl"
 
 layout(local_size_x = BR_RAYCAST_GROUP, local_size_y = BR_RAYCAST_GROUP) in;
+layout(r32f, binding = BR_IMAGE_DEPTH) uniform writeonly image2D br_depth;
 
 #if BR_DENSE
 #include "br_volume_dense.glsl"
@@ -13,33 +16,127 @@ layout(local_size_x = BR_RAYCAST_GROUP, local_size_y = BR_RAYCAST_GROUP) in;
 #include "br_volume_bricked.glsl"
 #endif
 
+const float BR_INF = 1.0 / 0.0;
+
+/* Tetrahedron gradient (4 samples at +-h on the corners of a tetrahedron), in box units.
+ * With h <= 0.5 voxel the samples stay within a region's one-voxel border. */
+vec3 br_gradient(vec3 u) {
+    float h = br_p.modeParams.z;
+    const vec3 k0 = vec3(1, -1, -1), k1 = vec3(-1, -1, 1), k2 = vec3(-1, 1, -1), k3 = vec3(1, 1, 1);
+    float v0, v1, v2, v3;
+    br_sampleAt(u + h * k0, v0);
+    br_sampleAt(u + h * k1, v1);
+    br_sampleAt(u + h * k2, v2);
+    br_sampleAt(u + h * k3, v3);
+    return (k0 * v0 + k1 * v1 + k2 * v2 + k3 * v3) / (4.0 * h);
+}
+
+/* Blinn-Phong with the light given in world space; the normal faces the viewer. */
+vec4 br_shade(vec3 u, vec3 dirWorld, vec3 albedo) {
+    vec3 g = br_gradient(u) * br_p.invSpacing.xyz;  /* world-space gradient */
+    float len = length(g);
+    vec3 n = len > 0.0 ? g / len : -dirWorld;
+    if (dot(n, dirWorld) > 0.0) n = -n;
+    vec3 l = br_p.light.xyz;
+    vec3 h = normalize(l - dirWorld);
+    float diffuse = max(dot(n, l), 0.0);
+    float specular = pow(max(dot(n, h), 0.0), br_p.light.w);
+    return vec4(albedo * (0.15 + 0.75 * diffuse) + vec3(0.25 * specular), 1.0);
+}
+
+/* Bisection on f(t) = value(t) - iso between lattice samples tA (below/above) and tB. */
+float br_refineCrossing(vec3 o, vec3 d, float tA, float tB, float fA) {
+    for (int k = 0; k < BR_ISO_BISECTIONS; ++k) {
+        float tM = 0.5 * (tA + tB), v;
+        br_sampleAt(o + tM * d, v);
+        float fM = v - br_p.modeParams.x;
+        if ((fM < 0.0) == (fA < 0.0)) {
+            tA = tM;
+            fA = fM;
+        } else {
+            tB = tM;
+        }
+    }
+    return 0.5 * (tA + tB);
+}
+
 void main() {
     ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
     if (pix.x >= br_p.imageSize.x || pix.y >= br_p.imageSize.y) return;
+    vec3 dirWorld = br_rayDirection(pix);
     vec3 o = br_p.eyeBox.xyz;
-    vec3 d = br_rayDirection(pix) * br_p.invSpacing.xyz;  /* box units per unit of world t */
+    vec3 d = dirWorld * br_p.invSpacing.xyz; /* box units per unit of world t */
     float dt = br_p.eyeBox.w;
     vec4 acc = vec4(0.0);
-    uint samples = 0u, hit = 0u;
+    float depth = BR_INF, mipMax = -BR_INF, mipT = BR_INF;
+    uint samples = 0u, samplesEmpty = 0u, hit = 0u;
     float tEnter, tExit;
+    BrCursor cursor = br_beginRay();
+    BrSkip skip = br_beginSkip(d);
     if (br_intersectBox(o, d, vec3(0.0), br_p.boxDims.xyz, tEnter, tExit)) {
         hit = 1u;
         ivec2 range = br_latticeRange(tEnter, tExit, dt);
-        BrCursor cursor = br_beginRay();
+        bool havePrev = false;
+        float prev = 0.0;
         for (int i = range.x; i <= range.y; ++i) {
             vec3 u = o + (float(i) * dt) * d;
+            if (br_trySkip(skip, o, d, dt, u, i, mipMax)) {
+                havePrev = false;
+                continue;
+            }
             float n;
-            /* On false the sample lies in a region with no data; i is moved to the last lattice
-             * index before the region's exit so that ++i lands on the first one past it. */
-            if (!br_sampleVolume(cursor, o, d, dt, u, i, n)) continue;
+            if (!br_sampleVolume(cursor, o, d, dt, u, i, n)) {
+                havePrev = false;
+                continue;
+            }
             ++samples;
+#if BR_COUNT_EMPTY
+            if (br_inEmptyRegion(u)) ++samplesEmpty;
+#endif
             if (isnan(n)) continue; /* NaN voxels are transparent */
-            br_composite(acc, br_classify(n));
+#if BR_MODE == BR_MODE_MIP
+            if (n > mipMax) {
+                mipMax = n;
+                mipT = float(i) * dt;
+            }
+#elif BR_MODE == BR_MODE_ISO
+            {
+                /* After a skip, the sample just before this one is what method none compares
+                 * with; take it so that crossing detection sees exactly the same pairs. */
+                if (!havePrev && i > range.x)
+                    havePrev = br_sampleAt(o + (float(i - 1) * dt) * d, prev) && !isnan(prev);
+                float iso = br_p.modeParams.x;
+                if (havePrev && (prev < iso) != (n < iso)) {
+                    float t = br_refineCrossing(o, d, float(i - 1) * dt, float(i) * dt, prev - iso);
+                    acc = br_shade(o + t * d, dirWorld, br_classify(iso).rgb);
+                    depth = t;
+                    break;
+                }
+                prev = n;
+                havePrev = true;
+            }
+#else
+            vec4 s = br_classify(n);
+            skip.transparent = s.a == 0.0;
+            if (s.a > 0.0 && depth == BR_INF) depth = float(i) * dt;
+            br_composite(acc, s);
             if (acc.a >= br_p.boxDims.w) break;
+#endif
         }
         br_addStat(BR_STAT_BRICKS_ENTERED, br_cursorBricks(cursor));
     }
+#if BR_MODE == BR_MODE_MIP
+    if (mipMax > -BR_INF) {
+        vec4 s = br_classify(mipMax);
+        acc = vec4(s.rgb * s.a, s.a);
+        depth = mipT;
+    }
+#endif
     imageStore(br_output, pix, acc);
+    imageStore(br_depth, pix, vec4(depth));
     br_addStat(BR_STAT_SAMPLES, samples);
+    br_addStat(BR_STAT_SAMPLES_EMPTY, samplesEmpty);
     br_addStat(BR_STAT_RAYS_HIT, hit);
+    br_addStat(BR_STAT_MAP_READS, skip.mapReads);
+    br_addStat(BR_STAT_LEAPS, skip.leaps);
 }

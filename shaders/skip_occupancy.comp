@@ -4,7 +4,7 @@
  * occupancyFromMinMax() and occupancyForIso() in raycast/src/skip_maps.cpp. */
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
-layout(binding = 0) uniform sampler3D br_minMax;              /* RG32F, data units */
+layout(binding = 3) uniform sampler3D br_minMax; /* RG32F, data units (BR_UNIT_MINMAX) */
 layout(r8ui, binding = 0) uniform writeonly uimage3D br_occupancy;
 layout(std430, binding = 0) readonly buffer BrPrefix { uint br_prefix[]; };
 

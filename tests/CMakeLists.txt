@@ -19,7 +19,7 @@ brickray_warnings(brickray_test_main)
 
 brickray_test(test_transfer_function SOURCES test_transfer_function.cpp DEPS brickray::core)
 brickray_test(test_generators SOURCES test_generators.cpp DEPS brickray::bricking)
-brickray_test(test_gl SOURCES test_gl.cpp DEPS brickray::core)
+brickray_test(test_gl SOURCES test_gl.cpp DEPS brickray::raycast)
 brickray_test(test_render SOURCES test_render.cpp DEPS brickray::raycast)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:brickray>)
 brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core)

@@ -8,6 +8,7 @@
 #include <br_shared.h>
 #include <brickray/core/error.h>
 #include <brickray/core/shader.h>
+#include <brickray/raycast/gpu_raycaster.h>
 
 #include "test_util.h"
 
@@ -87,12 +88,44 @@ TEST_F(GlTest, IncludedLinesKeepTheirNumbersAfterAnInclude) {
     }
 }
 
+TEST_F(GlTest, LinesAfterAnInactiveIncludeKeepTheirNumbers) {
+    ShaderLibrary lib(writeShaderDir("inactive", {
+        {"main.comp", "layout(local_size_x = 1) in;\n#if 0\n#include \"big.glsl\"\n#endif\nvoid main() { int y = nope; }\n"},
+        {"big.glsl", "int a() { return 1; }\nint b() { return 2; }\nint c() { return 3; }\n"},
+    }));
+    try {
+        lib.compute("main.comp");
+        FAIL() << "expected ShaderError";
+    } catch (const ShaderError& e) {
+        EXPECT_NE(std::string(e.what()).find("main.comp:5"), std::string::npos) << e.what();
+    }
+}
+
 TEST_F(GlTest, EveryProjectShaderCompiles) {
     ShaderLibrary lib;
-    for (const char* name : {"raycast.comp", "test_sample_probe.comp"})
-        for (const char* dense : {"0", "1"})
-            EXPECT_NO_THROW(lib.compute(name, {{"BR_DENSE", dense}})) << name;
-    EXPECT_NO_THROW(lib.compute("test_params_roundtrip.comp"));
+    // Every variant the ray caster can ask for.
+    for (bool dense : {false, true})
+        for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest, Interpolation::LinearExact})
+            for (RenderMode mode : {RenderMode::Dvr, RenderMode::Iso, RenderMode::Mip})
+                for (SkipMethod method : {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy,
+                                          SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso,
+                                          SkipMethod::VoxelClassified})
+                    for (bool countEmpty : {false, true}) {
+                        if (dense && (method != SkipMethod::None || countEmpty)) continue;
+                        RenderSettings s;
+                        s.interpolation = interp;
+                        s.mode = mode;
+                        s.method = method;
+                        s.countEmptySamples = countEmpty;
+                        EXPECT_NO_THROW(lib.compute("raycast.comp", GpuRaycaster::variantDefines(dense, s)))
+                            << dense << " " << int(interp) << " " << int(mode) << " " << int(method);
+                    }
+    for (const char* dense : {"0", "1"})
+        for (const char* interp : {"0", "1", "2"})
+            EXPECT_NO_THROW(lib.compute("test_sample_probe.comp", {{"BR_DENSE", dense}, {"BR_INTERP", interp}}));
+    for (const char* name : {"test_params_roundtrip.comp", "skip_occupancy.comp", "skip_distance.comp",
+                             "skip_brick_occupancy.comp", "skip_voxel_occupancy.comp"})
+        EXPECT_NO_THROW(lib.compute(name)) << name;
 }
 
 TEST(SharedLayout, HostOffsets) {
@@ -101,7 +134,9 @@ TEST(SharedLayout, HostOffsets) {
     static_assert(offsetof(BrRenderParams, eyeBox) == 48);
     static_assert(offsetof(BrRenderParams, imageSize) == 128);
     static_assert(offsetof(BrRenderParams, gridDims) == 176);
-    static_assert(sizeof(BrRenderParams) == 192);
+    static_assert(offsetof(BrRenderParams, skip) == 192);
+    static_assert(offsetof(BrRenderParams, modeParams) == 224);
+    static_assert(sizeof(BrRenderParams) == 256);
     SUCCEED();
 }
 
@@ -109,9 +144,11 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
     using shared::BrRenderParams;
     BrRenderParams in{};
     float* f = reinterpret_cast<float*>(&in);
-    for (int i = 0; i < 32; ++i) f[i] = 0.25f * float(i) - 3.0f;  // the vec4 members
-    int32_t* n = reinterpret_cast<int32_t*>(&in) + 32;
-    for (int i = 0; i < 16; ++i) n[i] = 1000 * i - 7;  // the ivec4 members
+    int32_t* n = reinterpret_cast<int32_t*>(&in);
+    // Words 0-31 and 56-63 are vec4 members, 32-55 ivec4 members.
+    for (int i = 0; i < 64; ++i)
+        if (i < 32 || i >= 56) f[i] = 0.25f * float(i) - 3.0f;
+        else n[i] = 1000 * i - 7;
     gl::Buffer params(sizeof in, &in);
     gl::Buffer out(sizeof(BrRenderParams) + 16);
     params.bindUniform(shared::BR_BIND_PARAMS);

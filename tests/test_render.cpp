@@ -234,9 +234,9 @@ ProbeResult probeRamp(bool dense, Interpolation interp, int brickSize) {
     p.boxDims = glm::vec4(glm::vec3(dims), 1.0f);
     p.volumeDims = glm::ivec4(dims, 0);
     p.imageSize = glm::ivec4(1, 1,
-                             interp == Interpolation::Nearest       ? shared::BR_INTERP_NEAREST
-                             : interp == Interpolation::LinearExact ? shared::BR_INTERP_LINEAR_EXACT
-                                                                    : shared::BR_INTERP_LINEAR,
+                             interp == Interpolation::Nearest       ? BR_INTERP_NEAREST
+                             : interp == Interpolation::LinearExact ? BR_INTERP_LINEAR_EXACT
+                                                                    : BR_INTERP_LINEAR,
                              0);
     BrickedVolume bricked = brickVolume(volume, brickSize, 1);
     GpuBrickedVolume gpuBricked = uploadAll(bricked, {usesHardwareFilter(interp), 11});
@@ -259,7 +259,8 @@ ProbeResult probeRamp(bool dense, Interpolation interp, int brickSize) {
     buffer.upload(16, probes.size() * sizeof(glm::vec4), probes.data());
     buffer.bindStorage(shared::BR_BIND_DEBUG);
     ShaderLibrary()
-        .compute("test_sample_probe.comp", {{"BR_DENSE", dense ? "1" : "0"}})
+        .compute("test_sample_probe.comp",
+                 {{"BR_DENSE", dense ? "1" : "0"}, {"BR_INTERP", std::to_string(p.imageSize.z)}})
         .dispatch({(count + 63) / 64, 1, 1});
     buffer.download(16, probes.size() * sizeof(glm::vec4), probes.data());
 

@@ -65,6 +65,12 @@ struct Expander {
                 continue;
             }
             out->text += line + "\n";
+            // Lines of an inactive #if branch (an include expanded there, say) still count, and
+            // the #line markers inside it are ignored: re-mark after every conditional.
+            if (start != std::string::npos &&
+                (line.compare(start, 6, "#endif") == 0 || line.compare(start, 5, "#else") == 0 ||
+                 line.compare(start, 5, "#elif") == 0))
+                out->text += lineMarker(lineNo + 1, fileIndex);
         }
     }
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <br_shared.h>
+#include <brickray/core/error.h>
 
 namespace brickray {
 
@@ -18,24 +19,43 @@ struct GpuRaycaster::Frame {
 
 namespace {
 
-/// The transfer-function table with opacity corrected for the step: 1 - (1 - a)^step.
-/// The reference renderer applies the same correction to the same table entries.
-std::vector<glm::vec4> correctedTable(const RenderSettings& s) {
+/// The transfer-function table as the frame classifies with it: DVR corrects opacity for the
+/// step (1 - (1 - a)^step, as the reference renderer does); MIP and iso use it as it is.
+std::vector<glm::vec4> frameTable(const RenderSettings& s) {
     std::vector<glm::vec4> table = s.transferFunction.sampleTable();
-    for (glm::vec4& e : table) e.a = float(1.0 - std::pow(1.0 - double(e.a), s.stepVoxels));
+    if (s.mode == RenderMode::Dvr)
+        for (glm::vec4& e : table) e.a = float(1.0 - std::pow(1.0 - double(e.a), s.stepVoxels));
     return table;
 }
 
 int interpolationMode(Interpolation i) {
     switch (i) {
-        case Interpolation::Linear:
-            return shared::BR_INTERP_LINEAR;
-        case Interpolation::Nearest:
-            return shared::BR_INTERP_NEAREST;
-        case Interpolation::LinearExact:
-            return shared::BR_INTERP_LINEAR_EXACT;
+        case Interpolation::Linear: return BR_INTERP_LINEAR;
+        case Interpolation::Nearest: return BR_INTERP_NEAREST;
+        case Interpolation::LinearExact: return BR_INTERP_LINEAR_EXACT;
     }
-    return shared::BR_INTERP_LINEAR;
+    return BR_INTERP_LINEAR;
+}
+
+int modeCode(RenderMode m) {
+    switch (m) {
+        case RenderMode::Dvr: return BR_MODE_DVR;
+        case RenderMode::Iso: return BR_MODE_ISO;
+        case RenderMode::Mip: return BR_MODE_MIP;
+    }
+    return BR_MODE_DVR;
+}
+
+int methodCode(SkipMethod m) {
+    switch (m) {
+        case SkipMethod::None: return BR_METHOD_NONE;
+        case SkipMethod::Bricks: return BR_METHOD_BRICKS;
+        case SkipMethod::Occupancy: return BR_METHOD_OCCUPANCY;
+        case SkipMethod::Chebyshev: return BR_METHOD_CHEBYSHEV;
+        case SkipMethod::ChebyshevAniso: return BR_METHOD_CHEBYSHEV_ANISO;
+        case SkipMethod::VoxelClassified: return BR_METHOD_VOXEL_CLASSIFIED;
+    }
+    return BR_METHOD_NONE;
 }
 
 BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const RenderSettings& s) {
@@ -47,78 +67,155 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.camRight = glm::vec4(glm::vec3(basis.right), float(aspect));
     p.camUp = glm::vec4(glm::vec3(basis.up), 0.0f);
     double minSpacing = std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
-    p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing),
-                         float(s.stepVoxels * minSpacing));
+    p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing), float(s.stepVoxels * minSpacing));
     p.invSpacing = glm::vec4(glm::vec3(1.0 / desc.spacing), float(s.stepVoxels));
     p.boxDims = glm::vec4(glm::vec3(desc.dims), float(s.earlyTermination));
     glm::dvec2 range = transferRange(s.transferFunction, desc);
-    double scale = normalisedScale(desc.type) / (range.y - range.x);
-    p.tfMap = glm::vec4(float(scale), float(-range.x / (range.y - range.x)),
+    double typeScale = normalisedScale(desc.type);
+    p.tfMap = glm::vec4(float(typeScale / (range.y - range.x)), float(-range.x / (range.y - range.x)),
                         float(TransferFunction::kTableSize), 0.f);
     p.imageSize = glm::ivec4(s.width, s.height, interpolationMode(s.interpolation), 0);
     p.volumeDims = glm::ivec4(desc.dims, 0);
+    p.skip = glm::ivec4(methodCode(s.method), modeCode(s.mode), s.regionSize,
+                        s.countEmptySamples ? shared::BR_FLAG_COUNT_EMPTY : 0);
+    p.modeParams = glm::vec4(float(s.isoValue / typeScale), float(1.0 / typeScale), 0.5f, 0.0f);
+    // A headlight a little above and to the right of the eye.
+    glm::dvec3 light = glm::normalize(-basis.forward + 0.35 * basis.up + 0.25 * basis.right);
+    p.light = glm::vec4(glm::vec3(light), 32.0f);
     return p;
 }
 
 }  // namespace
 
-GpuRaycaster::GpuRaycaster(const ShaderLibrary& shaders)
-    : bricked_(shaders.compute("raycast.comp", {{"BR_DENSE", "0"}})),
-      dense_(shaders.compute("raycast.comp", {{"BR_DENSE", "1"}})),
-      params_(sizeof(BrRenderParams)),
-      stats_(sizeof(uint32_t) * shared::BR_STAT_COUNT * shared::BR_STAT_LANES) {}
+SkipMapRequest GpuRaycaster::skipRequest(const VolumeDesc& desc, const RenderSettings& s) {
+    SkipMapRequest r;
+    r.method = s.method;
+    r.iso = s.mode == RenderMode::Iso;
+    r.isoValue = float(s.isoValue);
+    r.table = frameTable(s);
+    glm::dvec2 range = transferRange(s.transferFunction, desc);
+    r.scale = float(1.0 / (range.y - range.x));
+    r.offset = float(-range.x / (range.y - range.x));
+    return r;
+}
 
-Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera,
-                           const RenderSettings& settings, RenderStats* stats) {
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width,
-                settings.height};
-    std::vector<glm::vec4> table = correctedTable(settings);
+std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, const RenderSettings& s) {
+    return {{"BR_DENSE", dense ? "1" : "0"},
+            {"BR_INTERP", std::to_string(interpolationMode(s.interpolation))},
+            {"BR_MODE", std::to_string(modeCode(s.mode))},
+            {"BR_METHOD", std::to_string(dense ? BR_METHOD_NONE : methodCode(s.method))},
+            {"BR_COUNT_EMPTY", !dense && s.countEmptySamples ? "1" : "0"}};
+}
+
+const gl::ComputeProgram& GpuRaycaster::program(bool dense, const RenderSettings& settings) {
+    std::map<std::string, std::string> defines = variantDefines(dense, settings);
+    std::string key;
+    for (const auto& [name, value] : defines) key += name + "=" + value + ";";
+    auto it = programs_.find(key);
+    if (it == programs_.end()) it = programs_.emplace(key, shaders_.compute("raycast.comp", defines)).first;
+    return it->second;
+}
+
+GpuRaycaster::GpuRaycaster(const ShaderLibrary& shaders)
+    : shaders_(shaders),
+      params_(sizeof(BrRenderParams)),
+      stats_(sizeof(uint32_t) * shared::BR_STAT_COUNT * shared::BR_STAT_LANES),
+      dummyMinMax_(glm::ivec3(1), gl::Format::RG32F, false),
+      dummyMap_(glm::ivec3(1), gl::Format::R8UI, false) {
+    program(false, RenderSettings{});
+    program(true, RenderSettings{});
+    glm::vec2 none(0.0f);
+    dummyMinMax_.upload(glm::ivec3(0), glm::ivec3(1), &none);
+    uint8_t one = 1;
+    dummyMap_.upload(glm::ivec3(0), glm::ivec3(1), &one);
+}
+
+void GpuRaycaster::bindSkipTextures(const GpuSkipMaps* maps) const {
+    (maps ? maps->regionMinMax() : dummyMinMax_).bindSampler(shared::BR_UNIT_MINMAX);
+    (maps ? maps->occupancy() : dummyMap_).bindSampler(shared::BR_UNIT_OCCUPANCY);
+    (maps ? maps->brickOccupancy() : dummyMap_).bindSampler(shared::BR_UNIT_BRICK_OCC);
+    (maps ? maps->distance() : dummyMap_).bindSampler(shared::BR_UNIT_DISTANCE);
+    for (int s = 0; s < 8; ++s) {
+        const gl::Texture& t = maps && maps->octantDistance(s) ? maps->octantDistance(s) : dummyMap_;
+        t.bindSampler(uint32_t(shared::BR_UNIT_OCTANT0 + s));
+    }
+}
+
+Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera, const RenderSettings& settings,
+                           RenderStats* stats) {
+    if (settings.method != SkipMethod::None)
+        throw InputError("skipping method " + std::string(skipMethodName(settings.method)) + " needs skip maps");
+    return render(volume, nullptr, camera, settings, stats, nullptr);
+}
+
+Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, const Camera& camera,
+                           const RenderSettings& settings, RenderStats* stats, std::vector<float>* depth) {
+    if (!maps && (settings.method != SkipMethod::None || settings.countEmptySamples))
+        throw InputError("skipping and empty-sample counts need the volume's skip maps");
+    if (maps && maps->regionSize() != settings.regionSize)
+        throw InputError("the skip maps were built with another region size");
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width, settings.height};
+    std::vector<glm::vec4> table = frameTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     const BrickLayout& layout = volume.layout;
     frame.params.brick = glm::ivec4(layout.brickSize, layout.apron, layout.storedEdge(), 0);
     frame.params.gridDims = glm::ivec4(layout.gridDims(), 0);
     frame.params.atlasInvSize = glm::vec4(1.0f / glm::vec3(volume.pool->atlas().size()), 0.0f);
+    frame.params.regionDims = glm::ivec4(maps ? maps->regionDims() : glm::ivec3(1), 0);
+    // Voxel classification reads the volume through the same bindings as the ray caster.
+    params_.upload(0, sizeof(BrRenderParams), &frame.params);
+    params_.bindUniform(shared::BR_BIND_PARAMS);
+    frame.table.bindStorage(shared::BR_BIND_TF);
     volume.pool->atlas().bindSampler(shared::BR_UNIT_ATLAS);
     volume.pageTable->texture().bindSampler(shared::BR_UNIT_PAGE_TABLE);
     volume.constants.bindSampler(shared::BR_UNIT_CONSTANTS);
-    return run(bricked_, frame, stats);
+    double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings)) : 0.0;
+    bindSkipTextures(maps);
+    Image image = run(program(false, settings), frame, stats, depth);
+    if (stats) stats->skipmapMs = rebuildMs;
+    return image;
 }
 
-Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera,
-                           const RenderSettings& settings, RenderStats* stats) {
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width,
-                settings.height};
-    std::vector<glm::vec4> table = correctedTable(settings);
+Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera, const RenderSettings& settings,
+                           RenderStats* stats, std::vector<float>* depth) {
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width, settings.height};
+    frame.params.skip.x = BR_METHOD_NONE;
+    frame.params.skip.w = 0;
+    std::vector<glm::vec4> table = frameTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     volume.texture.bindSampler(shared::BR_UNIT_ATLAS);
-    return run(dense_, frame, stats);
+    bindSkipTextures(nullptr);
+    return run(program(true, settings), frame, stats, depth);
 }
 
-Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats) {
+Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats,
+                        std::vector<float>* depth) {
     params_.upload(0, sizeof(BrRenderParams), &frame.params);
     params_.bindUniform(shared::BR_BIND_PARAMS);
     frame.table.bindStorage(shared::BR_BIND_TF);
     stats_.clear();
     stats_.bindStorage(shared::BR_BIND_STATS);
     gl::Texture output({frame.width, frame.height, 0}, gl::Format::RGBA32F, false);
+    gl::Texture depthImage({frame.width, frame.height, 0}, gl::Format::R32F, false);
     output.bindImage(shared::BR_IMAGE_OUTPUT, true);
+    depthImage.bindImage(shared::BR_IMAGE_DEPTH, true);
 
     auto start = std::chrono::steady_clock::now();
     unsigned group = unsigned(shared::BR_RAYCAST_GROUP);
-    program.dispatch({(unsigned(frame.width) + group - 1) / group,
-                      (unsigned(frame.height) + group - 1) / group, 1});
+    program.dispatch({(unsigned(frame.width) + group - 1) / group, (unsigned(frame.height) + group - 1) / group, 1});
     Image image(frame.width, frame.height);
     output.download(image.pixels.data(), image.pixels.size() * sizeof(glm::vec4));
-    double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (depth) {
+        depth->resize(size_t(frame.width) * size_t(frame.height));
+        depthImage.download(depth->data(), depth->size() * sizeof(float));
+    }
     if (stats) {
         std::vector<uint32_t> lanes(size_t(shared::BR_STAT_COUNT * shared::BR_STAT_LANES));
         stats_.download(0, lanes.size() * sizeof(uint32_t), lanes.data());
         auto total = [&](int counter) {
             uint64_t sum = 0;
-            for (int l = 0; l < shared::BR_STAT_LANES; ++l)
-                sum += lanes[size_t(counter * shared::BR_STAT_LANES + l)];
+            for (int l = 0; l < shared::BR_STAT_LANES; ++l) sum += lanes[size_t(counter * shared::BR_STAT_LANES + l)];
             return sum;
         };
         *stats = RenderStats{};
@@ -127,6 +224,9 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
         stats->raysHit = total(shared::BR_STAT_RAYS_HIT);
         stats->samples = total(shared::BR_STAT_SAMPLES);
         stats->bricksEntered = total(shared::BR_STAT_BRICKS_ENTERED);
+        stats->samplesEmpty = total(shared::BR_STAT_SAMPLES_EMPTY);
+        stats->mapReads = total(shared::BR_STAT_MAP_READS);
+        stats->leaps = total(shared::BR_STAT_LEAPS);
     }
     return image;
 }

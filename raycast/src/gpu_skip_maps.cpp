@@ -44,7 +44,7 @@ void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
     std::vector<uint32_t> prefix = alphaPrefixSum(request.table);
     gl::Buffer prefixBuffer(prefix.size() * sizeof(uint32_t), prefix.data());
     prefixBuffer.bindStorage(0);
-    minMax_.bindSampler(0);
+    minMax_.bindSampler(3);  // BR_UNIT_MINMAX: units 0-2 hold the volume for voxel classification
     occupancy_.bindImage(0, true);
     occupancyProgram_.setUniform("br_grid", glm::ivec4(regionDims_, request.iso ? 1 : 0));
     occupancyProgram_.setUniform("br_map", glm::vec4(request.scale, request.offset, float(request.table.size()),
@@ -87,9 +87,16 @@ void GpuSkipMaps::buildOctants() {
     for (int s = 0; s < 8; ++s) distancePass(quarterXY_[size_t(s & 3)], octants_[size_t(s)], 2, dir(s, 2), false);
 }
 
+double GpuSkipMaps::ensure(const SkipMapRequest& request) {
+    if (built_ && request == last_) return 0.0;
+    return rebuild(request);
+}
+
 double GpuSkipMaps::rebuild(const SkipMapRequest& request) {
     auto start = std::chrono::steady_clock::now();
-    if (request.method != SkipMethod::None) buildOccupancy(request);
+    last_ = request;
+    built_ = true;
+    buildOccupancy(request);  // also for method none: the empty-sample statistic reads it
     if (request.method == SkipMethod::Chebyshev) buildIsotropic(occupancy_);
     if (request.method == SkipMethod::ChebyshevAniso) buildOctants();
     if (request.method == SkipMethod::VoxelClassified) {

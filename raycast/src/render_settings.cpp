@@ -15,6 +15,13 @@ Interpolation parseInterpolation(std::string_view name) {
                      "' (expected linear, linear-exact or nearest)");
 }
 
+RenderMode parseRenderMode(std::string_view name) {
+    if (name == "dvr") return RenderMode::Dvr;
+    if (name == "iso") return RenderMode::Iso;
+    if (name == "mip") return RenderMode::Mip;
+    throw InputError("unknown mode '" + std::string(name) + "' (expected dvr, iso or mip)");
+}
+
 glm::dvec2 transferRange(const TransferFunction& tf, const VolumeDesc& volume) {
     if (tf.hasRange()) return {tf.rangeLo, tf.rangeHi};
     double lo = volume.valueMin, hi = volume.valueMax;
@@ -28,6 +35,9 @@ void validate(const RenderSettings& s) {
     if (!(s.stepVoxels > 0.0) || !std::isfinite(s.stepVoxels) || s.stepVoxels > 1000.0)
         throw InputError("step must be a positive number of voxels (at most 1000)");
     if (!(s.earlyTermination > 0.0)) throw InputError("early-termination opacity must be positive");
+    if (s.regionSize != 4 && s.regionSize != 8 && s.regionSize != 16)
+        throw InputError("region size must be 4, 8 or 16");
+    if (!std::isfinite(s.isoValue)) throw InputError("iso value must be a finite number");
 }
 
 std::string statsJson(const RenderStats& s) {
@@ -35,7 +45,9 @@ std::string statsJson(const RenderStats& s) {
     os << "{\"frame_ms\": " << s.frameMs << ", \"rays\": " << s.rays
        << ", \"rays_hit\": " << s.raysHit << ", \"samples\": " << s.samples
        << ", \"samples_per_ray\": " << (s.rays ? double(s.samples) / double(s.rays) : 0.0)
-       << ", \"bricks_entered\": " << s.bricksEntered << "}";
+       << ", \"bricks_entered\": " << s.bricksEntered << ", \"samples_empty\": " << s.samplesEmpty
+       << ", \"map_reads\": " << s.mapReads << ", \"leaps\": " << s.leaps << ", \"skipmap_ms\": " << s.skipmapMs
+       << "}";
     return os.str();
 }
 

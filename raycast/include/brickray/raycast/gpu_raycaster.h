@@ -2,15 +2,18 @@
 /// The product: a GLSL compute ray caster. One invocation per pixel marches the global sample
 /// lattice t_i = i * dt front to back; in a bricked volume it translates through the page table
 /// once per brick entered (empty: skip the brick; constant: no texture fetch; resident: sample
-/// the atlas slot).
+/// the atlas slot) and leaps through empty space with the skip maps.
 #pragma once
 
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <brickray/core/gl.h>
 #include <brickray/core/image.h>
 #include <brickray/core/shader.h>
+#include <brickray/raycast/gpu_skip_maps.h>
 #include <brickray/raycast/render_settings.h>
 #include <brickray/residency/gpu_volume.h>
 
@@ -18,23 +21,41 @@ namespace brickray {
 
 /// Renders GPU volumes; needs a current GL context for its whole life.
 class GpuRaycaster {
-  public:
-    /// Compiles the ray-casting programs from `shaders` (throws ShaderError).
+public:
+    /// Compiles the default ray-casting programs from `shaders` (throws ShaderError); other
+    /// variants (interpolation x mode x method) are compiled on first use and kept.
     explicit GpuRaycaster(const ShaderLibrary& shaders = ShaderLibrary());
 
-    /// Renders a bricked volume.
-    Image render(const GpuBrickedVolume& volume, const Camera& camera,
-                 const RenderSettings& settings, RenderStats* stats = nullptr);
-    /// Renders a dense-texture volume: the same lattice and shading without bricks.
-    Image render(const GpuDenseVolume& volume, const Camera& camera, const RenderSettings& settings,
+    /// The preprocessor defines of the program variant a frame uses.
+    static std::map<std::string, std::string> variantDefines(bool dense, const RenderSettings& settings);
+
+    /// Renders a bricked volume. `maps` (the skip maps of this volume, or null for method none)
+    /// are rebuilt here when the transfer function, mode or method changed since their last
+    /// build; stats->skipmapMs says how long that took. `depth` (optional) receives per pixel
+    /// the world distance of the first hit (infinity where none).
+    Image render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, const Camera& camera,
+                 const RenderSettings& settings, RenderStats* stats = nullptr,
+                 std::vector<float>* depth = nullptr);
+    /// Method none only (throws InputError otherwise).
+    Image render(const GpuBrickedVolume& volume, const Camera& camera, const RenderSettings& settings,
                  RenderStats* stats = nullptr);
+    /// Renders a dense-texture volume: the same lattice and shading, no bricks, no skipping.
+    Image render(const GpuDenseVolume& volume, const Camera& camera, const RenderSettings& settings,
+                 RenderStats* stats = nullptr, std::vector<float>* depth = nullptr);
 
-  private:
+    /// The skip-map request that matches what render() classifies with.
+    static SkipMapRequest skipRequest(const VolumeDesc& desc, const RenderSettings& settings);
+
+private:
     struct Frame;
-    Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats);
+    Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats, std::vector<float>* depth);
+    void bindSkipTextures(const GpuSkipMaps* maps) const;
+    const gl::ComputeProgram& program(bool dense, const RenderSettings& settings);
 
-    gl::ComputeProgram bricked_, dense_;
+    ShaderLibrary shaders_;
+    std::map<std::string, gl::ComputeProgram> programs_;  ///< by variant
     gl::Buffer params_, stats_;
+    gl::Texture dummyMinMax_, dummyMap_;  ///< bound to the skip units when there are no maps
 };
 
 }  // namespace brickray

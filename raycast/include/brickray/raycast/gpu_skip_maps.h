@@ -16,6 +16,7 @@ namespace brickray {
 
 /// What a rebuild classifies against.
 struct SkipMapRequest {
+    bool operator==(const SkipMapRequest&) const = default;
     SkipMethod method = SkipMethod::Chebyshev;
     bool iso = false;         ///< isosurface occupancy (min <= isoValue <= max) instead of the table
     float isoValue = 0.0f;    ///< data units
@@ -35,6 +36,8 @@ public:
     /// needs the ray caster's bindings: call bindForVoxelClassification first (GpuRaycaster
     /// does). Returns the rebuild time in ms (finished on the GPU).
     double rebuild(const SkipMapRequest& request);
+    /// rebuild() unless `request` equals the last one built; returns the time spent (0 if none).
+    double ensure(const SkipMapRequest& request);
 
     int regionSize() const { return regionSize_; }
     glm::ivec3 regionDims() const { return regionDims_; }
@@ -68,6 +71,8 @@ private:
     std::array<gl::Texture, 4> quarterXY_;
     std::array<gl::Texture, 8> octants_;
     bool octantsBuilt_ = false;
+    bool built_ = false;
+    SkipMapRequest last_;
 };
 
 }  // namespace brickray

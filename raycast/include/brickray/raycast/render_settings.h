@@ -12,6 +12,7 @@
 #include <brickray/core/camera.h>
 #include <brickray/core/transfer_function.h>
 #include <brickray/core/volume.h>
+#include <brickray/raycast/skip_maps.h>
 
 namespace brickray {
 
@@ -30,6 +31,14 @@ inline bool usesHardwareFilter(Interpolation i) {
     return i == Interpolation::Linear;
 }
 
+/// What a ray computes.
+enum class RenderMode {
+    Dvr,  ///< direct volume rendering with the 1D transfer function
+    Iso,  ///< the first crossing of isoValue, refined, shaded (Blinn-Phong), with depth
+    Mip,  ///< maximum intensity projection, coloured by the transfer function at the maximum
+};
+RenderMode parseRenderMode(std::string_view name);  ///< "dvr", "iso", "mip"; throws InputError
+
 /// One frame's parameters.
 struct RenderSettings {
     int width = 512, height = 512;
@@ -38,6 +47,11 @@ struct RenderSettings {
     TransferFunction transferFunction;
     /// Early ray termination at this accumulated opacity; >= 1 turns it off (exact images).
     double earlyTermination = 1.0;
+    RenderMode mode = RenderMode::Dvr;
+    double isoValue = 0.0;  ///< data units (Iso)
+    SkipMethod method = SkipMethod::None;
+    int regionSize = 8;        ///< voxels per region edge (4, 8, 16): must divide the brick size
+    bool countEmptySamples = false;  ///< fill RenderStats::samplesEmpty (one more fetch per sample)
 };
 
 /// Cost of one frame.
@@ -47,6 +61,10 @@ struct RenderStats {
     uint64_t raysHit = 0;        ///< rays that met the volume's box
     uint64_t samples = 0;        ///< lattice samples taken
     uint64_t bricksEntered = 0;  ///< page-table translations (one per brick a ray enters)
+    uint64_t samplesEmpty = 0;   ///< samples taken in regions the occupancy calls empty
+    uint64_t mapReads = 0;       ///< skip-map reads (distance map, occupancy, region max)
+    uint64_t leaps = 0;          ///< skips taken
+    double skipmapMs = 0.0;      ///< skip-map rebuild time of this frame (0 when reused)
 };
 
 /// The data range that transfer-function coordinates 0 and 1 map to: the function's own range
