@@ -9,6 +9,7 @@
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/generators.h>
+#include <brickray/bricking/region_minmax.h>
 #include <brickray/core/error.h>
 #include <brickray/core/gl.h>
 #include <brickray/core/image.h>
@@ -33,6 +34,10 @@ struct RenderOptions {
     int brickSize = 32;
     double ert = 1.0;
     bool reference = false;
+    std::string method = "chebyshev";
+    std::string mode = "dvr";
+    double iso = 128.0;
+    int region = 8;
 };
 
 glm::ivec2 parseSize(const std::string& s) {
@@ -76,7 +81,15 @@ int run(const RenderOptions& o) {
     settings.interpolation = parseInterpolation(o.interp);
     settings.transferFunction = TransferFunction::parse(o.tf);
     settings.earlyTermination = o.ert;
+    settings.method = parseSkipMethod(o.method);
+    settings.mode = parseRenderMode(o.mode);
+    settings.isoValue = o.iso;
+    settings.regionSize = o.region;
+    settings.countEmptySamples = !o.statsJson.empty();
     validate(settings);
+    if (o.brickSize % o.region != 0)
+        throw InputError("--region " + std::to_string(o.region) + " must divide --brick-size " +
+                         std::to_string(o.brickSize));
     glm::vec3 background = parseColor(o.background);
 
     DenseVolume volume = loadVolume(o.volume);
@@ -91,8 +104,10 @@ int run(const RenderOptions& o) {
         auto context = gl::Context::createHeadless(false);
         BrickedVolume bricked = brickVolume(volume, o.brickSize, 1);
         GpuBrickedVolume gpu = uploadAll(bricked, {usesHardwareFilter(settings.interpolation), 0});
+        GpuSkipMaps maps(ShaderLibrary(), computeRegionMinMax(bricked, settings.regionSize),
+                         bricked.layout.gridDims(), bricked.layout.brickSize);
         GpuRaycaster raycaster;
-        image = raycaster.render(gpu, camera, settings, &stats);
+        image = raycaster.render(gpu, &maps, camera, settings, &stats);
     }
     writeImage(image, o.out, background);
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
@@ -129,6 +144,12 @@ Command addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--ert", o->ert, "early ray termination opacity (1 = off)")
         ->capture_default_str();
+    cmd->add_option("--method", o->method,
+                    "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, voxel-classified")
+        ->capture_default_str();
+    cmd->add_option("--mode", o->mode, "dvr, iso or mip")->capture_default_str();
+    cmd->add_option("--iso", o->iso, "isosurface value in data units (--mode iso)")->capture_default_str();
+    cmd->add_option("--region", o->region, "skip-map region edge in voxels: 4, 8 or 16")->capture_default_str();
     cmd->add_flag("--reference", o->reference, "render with the CPU reference renderer");
     return [o] { return run(*o); };
 }

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 namespace brickray {
@@ -54,14 +55,16 @@ class Renderer {
         : volume_(v), settings_(s), options_(o), basis_(cameraBasis(camera)) {
         const VolumeDesc& desc = v.desc();
         for (glm::vec4 e : s.transferFunction.sampleTable())
-            table_.push_back({e.r, e.g, e.b, 1.0 - std::pow(1.0 - double(e.a), s.stepVoxels)});
+            table_.push_back({e.r, e.g, e.b,
+                              s.mode == RenderMode::Dvr ? 1.0 - std::pow(1.0 - double(e.a), s.stepVoxels) : e.a});
         range_ = transferRange(s.transferFunction, desc);
         eyeBox_ = (camera.eye - desc.origin) / desc.spacing;
         dt_ = s.stepVoxels * std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
         if (!o.emptyBricks.empty()) grid_ = (desc.dims + o.brickSize - 1) / o.brickSize;
     }
 
-    glm::dvec4 pixel(int x, int y, RenderStats& stats) const {
+    /// Colour of pixel (x, y); `depth` receives the world distance of the first hit.
+    glm::dvec4 pixel(int x, int y, RenderStats& stats, float& depth) const {
         const RenderSettings& s = settings_;
         double aspect = double(s.width) / double(s.height);
         double px = (2.0 * (x + 0.5) / s.width - 1.0) * basis_.tanHalfFov * aspect;
@@ -69,26 +72,96 @@ class Renderer {
         glm::dvec3 dir = glm::normalize(basis_.forward + px * basis_.right + py * basis_.up);
         Ray ray{eyeBox_, dir / volume_.desc().spacing};
         glm::dvec4 acc(0.0);
+        depth = std::numeric_limits<float>::infinity();
         double tEnter, tExit;
         if (!intersectBox(ray, glm::dvec3(volume_.dims()), tEnter, tExit)) return acc;
         ++stats.raysHit;
         int64_t first = std::max<int64_t>(0, int64_t(std::ceil(tEnter / dt_)));
         int64_t last = int64_t(std::floor(tExit / dt_));
+        double mipMax = -std::numeric_limits<double>::infinity(), mipT = 0.0, prev = 0.0;
+        bool havePrev = false;
         for (int64_t i = first; i <= last; ++i) {
-            glm::dvec3 u = ray.o + (double(i) * dt_) * ray.d;
-            if (inEmptyBrick(u)) continue;
+            double t = double(i) * dt_;
+            glm::dvec3 u = ray.o + t * ray.d;
+            if (inEmptyBrick(u)) {
+                havePrev = false;
+                continue;
+            }
             ++stats.samples;
-            double v = s.interpolation == Interpolation::Nearest
-                           ? double(volume_.clampedAt(glm::ivec3(glm::floor(u))))
-                           : trilinear(volume_, u);
+            double v = value(u);
             if (std::isnan(v)) continue;
-            composite(acc, classify(v));
+            if (s.mode == RenderMode::Mip) {
+                if (v > mipMax) mipMax = v, mipT = t;
+                continue;
+            }
+            if (s.mode == RenderMode::Iso) {
+                // As the GPU does after a skip: compare with the lattice sample just before.
+                if (!havePrev && i > first) {
+                    glm::dvec3 up = ray.o + (double(i - 1) * dt_) * ray.d;
+                    havePrev = !inEmptyBrick(up) && !std::isnan(prev = value(up));
+                }
+                if (havePrev && (prev < s.isoValue) != (v < s.isoValue)) {
+                    double th = refineCrossing(ray, t - dt_, t, prev - s.isoValue);
+                    depth = float(th);
+                    return shade(ray.o + th * ray.d, dir);
+                }
+                prev = v;
+                havePrev = true;
+                continue;
+            }
+            glm::dvec4 c = classify(v);
+            if (c.a > 0.0 && std::isinf(depth)) depth = float(t);
+            composite(acc, c);
             if (acc.a >= s.earlyTermination) break;
+        }
+        if (s.mode == RenderMode::Mip && mipMax > -std::numeric_limits<double>::infinity()) {
+            glm::dvec4 c = classify(mipMax);
+            depth = float(mipT);
+            return {glm::dvec3(c) * c.a, c.a};
         }
         return acc;
     }
 
   private:
+    /// The sample at box point u (clamp-to-edge outside the box).
+    double value(glm::dvec3 u) const {
+        return settings_.interpolation == Interpolation::Nearest ? double(volume_.clampedAt(glm::ivec3(glm::floor(u))))
+                                                                 : trilinear(volume_, u);
+    }
+
+    /// Bisection between lattice samples tA and tB, as br_refineCrossing() does.
+    double refineCrossing(const Ray& ray, double tA, double tB, double fA) const {
+        for (int k = 0; k < kIsoBisections; ++k) {
+            double tM = 0.5 * (tA + tB);
+            double fM = value(glm::clamp(ray.o + tM * ray.d, glm::dvec3(0.0), glm::dvec3(volume_.dims()))) -
+                        settings_.isoValue;
+            if ((fM < 0.0) == (fA < 0.0)) tA = tM, fA = fM;
+            else tB = tM;
+        }
+        return 0.5 * (tA + tB);
+    }
+
+    /// Blinn-Phong with the tetrahedron gradient (h = 0.5 voxel), as br_shade() does.
+    glm::dvec4 shade(glm::dvec3 u, glm::dvec3 dirWorld) const {
+        const double h = 0.5;
+        const glm::dvec3 k[4] = {{1, -1, -1}, {-1, -1, 1}, {-1, 1, -1}, {1, 1, 1}};
+        glm::dvec3 g(0.0);
+        for (const glm::dvec3& kk : k)
+            g += kk * value(glm::clamp(u + h * kk, glm::dvec3(0.0), glm::dvec3(volume_.dims())));
+        g = g / (4.0 * h) / volume_.desc().spacing;
+        double len = glm::length(g);
+        glm::dvec3 n = len > 0.0 ? g / len : -dirWorld;
+        if (glm::dot(n, dirWorld) > 0.0) n = -n;
+        glm::dvec3 l = glm::normalize(-basis_.forward + 0.35 * basis_.up + 0.25 * basis_.right);
+        glm::dvec3 half = glm::normalize(l - dirWorld);
+        double diffuse = std::max(glm::dot(n, l), 0.0);
+        double specular = std::pow(std::max(glm::dot(n, half), 0.0), 32.0);
+        glm::dvec3 albedo(classify(settings_.isoValue));
+        return {albedo * (0.15 + 0.75 * diffuse) + glm::dvec3(0.25 * specular), 1.0};
+    }
+
+    static constexpr int kIsoBisections = 12;  // BR_ISO_BISECTIONS
+
     bool inEmptyBrick(glm::dvec3 u) const {
         if (options_.emptyBricks.empty()) return false;
         glm::ivec3 b = glm::clamp(glm::ivec3(glm::floor(u / double(options_.brickSize))),
@@ -125,9 +198,8 @@ class Renderer {
 
 }  // namespace
 
-Image renderReference(const DenseVolume& volume, const Camera& camera,
-                      const RenderSettings& settings, const ReferenceOptions& options,
-                      RenderStats* stats) {
+Image renderReference(const DenseVolume& volume, const Camera& camera, const RenderSettings& settings,
+                      const ReferenceOptions& options, RenderStats* stats, std::vector<float>* depth) {
     validate(settings);
     auto start = std::chrono::steady_clock::now();
     Renderer renderer(volume, camera, settings, options);
@@ -136,14 +208,17 @@ Image renderReference(const DenseVolume& volume, const Camera& camera,
                                       : int(std::max(1u, std::thread::hardware_concurrency()));
     std::vector<RenderStats> perThread(static_cast<size_t>(threads));
     std::atomic<int> nextRow{0};
+    std::vector<float> depthOut(size_t(settings.width) * size_t(settings.height));
     auto work = [&](int t) {
         for (int y; (y = nextRow++) < settings.height;)
             for (int x = 0; x < settings.width; ++x)
-                image.at(x, y) = glm::vec4(renderer.pixel(x, y, perThread[size_t(t)]));
+                image.at(x, y) = glm::vec4(renderer.pixel(x, y, perThread[size_t(t)],
+                                                          depthOut[size_t(y) * size_t(settings.width) + size_t(x)]));
     };
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
     for (auto& th : pool) th.join();
+    if (depth) *depth = std::move(depthOut);
     if (stats) {
         *stats = RenderStats{};
         for (const RenderStats& p : perThread)

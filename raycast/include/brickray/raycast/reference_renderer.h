@@ -22,9 +22,10 @@ struct ReferenceOptions {
     int threads = 0;  ///< 0: hardware concurrency
 };
 
-/// Renders `volume` on the CPU.
+/// Renders `volume` on the CPU, in any mode (skipping settings are ignored: the oracle samples
+/// every lattice point). `depth` (optional) receives the world distance of the first hit.
 Image renderReference(const DenseVolume& volume, const Camera& camera,
                       const RenderSettings& settings, const ReferenceOptions& options = {},
-                      RenderStats* stats = nullptr);
+                      RenderStats* stats = nullptr, std::vector<float>* depth = nullptr);
 
 }  // namespace brickray
