@@ -1,0 +1,336 @@
+// Empty-space skipping is lossless: every method but voxel-classified gives images bit-identical
+// to method none, in every mode, on many volumes, cameras and transfer functions, and where
+// methods usually fail. Voxel-classified loses a band-pass interface that min/max keeps. The
+// isosurface of an analytic sphere lands where geometry says.
+#include <cmath>
+
+#include <brickray/bricking/bricker.h>
+#include <brickray/bricking/generators.h>
+#include <brickray/raycast/gpu_raycaster.h>
+#include <brickray/raycast/reference_renderer.h>
+
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+using test::GlTest;
+
+GpuRaycaster& raycaster() {
+    static GpuRaycaster r;
+    return r;
+}
+
+/// A volume ready to render with every method.
+struct Scene {
+    DenseVolume volume;
+    BrickedVolume bricked;
+    GpuBrickedVolume gpu;
+    std::unique_ptr<GpuSkipMaps> maps;
+
+    Scene(DenseVolume v, int brickSize, int regionSize, bool linear = true)
+        : volume(std::move(v)), bricked(brickVolume(volume, brickSize, 1)), gpu(uploadAll(bricked, {linear, 0})) {
+        maps = std::make_unique<GpuSkipMaps>(ShaderLibrary(), computeRegionMinMax(bricked, regionSize),
+                                             bricked.layout.gridDims(), brickSize);
+    }
+    Image render(const Camera& c, const RenderSettings& s, RenderStats* stats = nullptr,
+                 std::vector<float>* depth = nullptr) {
+        return raycaster().render(gpu, maps.get(), c, s, stats, depth);
+    }
+};
+
+const SkipMethod kLossless[] = {SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
+                                SkipMethod::ChebyshevAniso};
+
+RenderSettings baseSettings(int w, int h, const std::string& tf, RenderMode mode, double iso = 0.0) {
+    RenderSettings s;
+    s.width = w;
+    s.height = h;
+    s.stepVoxels = 0.5;
+    s.transferFunction = TransferFunction::parse(tf);
+    s.mode = mode;
+    s.isoValue = iso;
+    s.regionSize = 8;
+    return s;
+}
+
+/// Renders with method none and every lossless method; expects bit-identical images (and depth
+/// for iso). Returns the samples of none and of chebyshev.
+std::pair<uint64_t, uint64_t> expectLossless(Scene& scene, const Camera& camera, RenderSettings s,
+                                             const std::string& what, double minCoverage = 0.0) {
+    s.method = SkipMethod::None;
+    RenderStats noneStats;
+    std::vector<float> noneDepth;
+    Image none = scene.render(camera, s, &noneStats, &noneDepth);
+    EXPECT_GE(test::coverage(none), minCoverage) << what;
+    uint64_t chebyshevSamples = 0;
+    for (SkipMethod m : kLossless) {
+        s.method = m;
+        RenderStats stats;
+        std::vector<float> depth;
+        Image img = scene.render(camera, s, &stats, &depth);
+        test::ImageDiff d = test::compareImages(img, none);
+        if (d.differing) test::writeComparison("lossless-" + what + "-" + std::string(skipMethodName(m)), img, none);
+        EXPECT_EQ(d.differing, 0u) << what << " method " << skipMethodName(m) << " max " << d.maxAbs;
+        if (s.mode == RenderMode::Iso) {
+            EXPECT_EQ(depth, noneDepth) << what << " " << skipMethodName(m);
+        }
+        EXPECT_LE(stats.samples, noneStats.samples) << what << " " << skipMethodName(m);
+        if (m == SkipMethod::Chebyshev) chebyshevSamples = stats.samples;
+    }
+    return {noneStats.samples, chebyshevSamples};
+}
+
+struct CameraCase {
+    const char* name;
+    double az, el, dist;
+};
+const CameraCase kCameras[] = {{"oblique", 30, 20, 2.2}, {"axis-x", 0, 0, 2.0},     {"axis-z", 0, 90, 2.0},
+                               {"inside", 15, 10, 0.2},  {"below", 200, -55, 1.8}, {"back", 135, 5, 1.6}};
+
+class Lossless : public GlTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(Lossless, EveryMethodEqualsNoneInEveryMode) {
+    std::string name = GetParam();
+    Scene scene(generateDense(*makeGenerator(name, {45, 38, 33})), 16, 8);
+    uint64_t none = 0, chebyshev = 0;
+    for (const CameraCase& c : kCameras) {
+        Camera camera = Camera::orbit(scene.volume.desc(), c.az, c.el, c.dist);
+        std::string what = name + "-" + c.name;
+        // Three transfer functions, one a narrow band-pass that selects a thin interface.
+        for (const char* tf : {"default", "vessels", "band:0.45:0.5"}) {
+            auto [n, ch] = expectLossless(scene, camera, baseSettings(47, 41, tf, RenderMode::Dvr), what + "-" + tf);
+            none += n, chebyshev += ch;
+        }
+        for (double iso : {60.0, 150.0, 210.0})
+            expectLossless(scene, camera, baseSettings(47, 41, "bone", RenderMode::Iso, iso),
+                           what + "-iso" + std::to_string(int(iso)));
+        expectLossless(scene, camera, baseSettings(47, 41, "default", RenderMode::Mip), what + "-mip");
+    }
+    EXPECT_LT(chebyshev, none) << "skipping never skipped anything";
+}
+
+INSTANTIATE_TEST_SUITE_P(Volumes, Lossless, ::testing::Values("shell", "rock", "vessels", "sphere"));
+
+TEST_F(GlTest, SkippingTakesFarFewerSamplesOnASparseVolume) {
+    Scene scene(generateDense(*makeGenerator("vessels", {96, 96, 96})), 32, 8);
+    Camera camera = Camera::orbit(scene.volume.desc(), 30, 20, 2.2);
+    RenderSettings s = baseSettings(64, 64, "vessels", RenderMode::Dvr);
+    s.countEmptySamples = true;
+    RenderStats none, cheb;
+    s.method = SkipMethod::None;
+    scene.render(camera, s, &none);
+    s.method = SkipMethod::Chebyshev;
+    scene.render(camera, s, &cheb);
+    EXPECT_LT(cheb.samples * 2, none.samples);  // 2.5x here; the benchmark's sparse volume shows more
+    EXPECT_LT(double(cheb.samplesEmpty), 0.05 * double(cheb.samples));
+    EXPECT_GT(cheb.leaps, 0u);
+    EXPECT_GT(cheb.mapReads, 0u);
+    EXPECT_GT(none.samplesEmpty, none.samples / 2);
+}
+
+// ---- Voxel classification loses what interpolation makes -------------------------------
+
+TEST_F(GlTest, VoxelClassifiedLosesABandPassInterfaceThatMinMaxKeeps) {
+    // A hard step from 0 to 255: no voxel lies in [100, 150], but every ray crossing the step
+    // interpolates through it, so a band-pass transfer function shows a thin interface.
+    DenseVolume volume(glm::ivec3(40), VoxelType::U8);
+    for (int z = 10; z < 30; ++z)
+        for (int y = 10; y < 30; ++y)
+            for (int x = 10; x < 30; ++x) volume.at(x, y, z) = 255.0f;
+    volume.desc().valueMax = 255.0;
+    Scene scene(std::move(volume), 16, 8);
+    Camera camera = Camera::orbit(scene.volume.desc(), 30, 25, 2.0);
+    RenderSettings s = baseSettings(48, 48, "band:0.4:0.6@0,255", RenderMode::Dvr);
+    s.method = SkipMethod::None;
+    Image none = scene.render(camera, s);
+    s.method = SkipMethod::Chebyshev;
+    Image minMax = scene.render(camera, s);
+    s.method = SkipMethod::VoxelClassified;
+    Image voxel = scene.render(camera, s);
+    EXPECT_GT(test::coverage(none), 0.1);
+    EXPECT_EQ(test::compareImages(minMax, none).differing, 0u);
+    EXPECT_LT(test::coverage(voxel), 0.01) << "voxel classification should have lost the interface";
+    // A transfer function that some voxels do reach keeps voxel-classified close to none.
+    s.transferFunction = TransferFunction::parse("ramp:0.5:1@0,255");
+    s.method = SkipMethod::None;
+    Image noneRamp = scene.render(camera, s);
+    s.method = SkipMethod::VoxelClassified;
+    EXPECT_GE(test::compareImages(scene.render(camera, s), noneRamp).psnr, 30.0);
+}
+
+// ---- Where methods fail -----------------------------------------------------------------
+
+Camera lookAlong(const VolumeDesc& v, glm::dvec3 dir, glm::dvec3 up, double fov = 20.0) {
+    Camera c;
+    c.center = v.center();
+    c.eye = c.center - dir * (2.0 * glm::length(v.extent()));
+    c.up = up;
+    c.fovDegrees = fov;
+    return c;
+}
+
+TEST_F(GlTest, RaysAlongEachAxis) {
+    Scene scene(generateDense(*makeGenerator("shell", {41, 35, 29})), 16, 8);
+    const glm::dvec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (glm::dvec3 a : axes) {
+        glm::dvec3 up = std::abs(a.z) > 0.5 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+        // An odd image: the centre ray is exactly axis-parallel (two infinite inverse components).
+        expectLossless(scene, lookAlong(scene.volume.desc(), a, up), baseSettings(33, 33, "default", RenderMode::Dvr),
+                       "axis", 0.05);
+        expectLossless(scene, lookAlong(scene.volume.desc(), a, up),
+                       baseSettings(33, 33, "bone", RenderMode::Iso, 150.0), "axis-iso");
+    }
+}
+
+TEST_F(GlTest, CameraInsideTheVolumeAndInsideAnEmptyRegion) {
+    Scene scene(generateDense(*makeGenerator("vessels", {64, 64, 64})), 16, 8);
+    RenderSettings s = baseSettings(40, 40, "vessels", RenderMode::Dvr);
+    // The vessel tree leaves large empty regions; the corner near the origin is one.
+    ASSERT_EQ(scene.maps->regionDims(), glm::ivec3(8));
+    Camera inEmpty;
+    inEmpty.eye = {3.0, 3.0, 60.0};
+    inEmpty.center = {32, 32, 32};
+    inEmpty.up = {0, 0, 1};
+    inEmpty.fovDegrees = 70;
+    expectLossless(scene, inEmpty, s, "eye-in-empty-region");
+    expectLossless(scene, Camera::orbit(scene.volume.desc(), 70, 30, 0.3), s, "eye-inside");
+}
+
+TEST_F(GlTest, GrazingRaysAlongBrickAndRegionFaces) {
+    Scene scene(generateDense(*makeGenerator("rock", {48, 48, 48})), 16, 8);
+    RenderSettings s = baseSettings(33, 33, "bone", RenderMode::Dvr);
+    // The centre column of pixels runs in the plane x = 16 (a brick face), then x = 8 (a region
+    // face), with d.x exactly 0.
+    for (double x : {16.0, 8.0, 0.0, 48.0}) {
+        Camera c;
+        c.eye = {x, -60.0, 24.0};
+        c.center = {x, 24.0, 24.0};
+        c.up = {0, 0, 1};
+        c.fovDegrees = 40;
+        expectLossless(scene, c, s, "grazing-x" + std::to_string(int(x)));
+    }
+}
+
+TEST_F(GlTest, DegenerateAndUnusualVolumes) {
+    struct Case {
+        const char* name;
+        glm::ivec3 dims;
+        glm::dvec3 spacing;
+    };
+    for (Case c : {Case{"flat", {40, 1, 30}, {1, 1, 1}}, Case{"line", {1, 1, 50}, {1, 1, 1}},
+                   Case{"anisotropic", {40, 40, 12}, {0.5, 0.5, 5.0}}}) {
+        DenseVolume v = generateDense(*makeGenerator("shell", c.dims));
+        v.desc().spacing = c.spacing;
+        Scene scene(std::move(v), 16, 8);
+        for (const CameraCase& cam : {kCameras[0], kCameras[2], kCameras[3]})
+            expectLossless(scene, Camera::orbit(scene.volume.desc(), cam.az, cam.el, cam.dist),
+                           baseSettings(31, 29, "default", RenderMode::Dvr), std::string(c.name) + "-" + cam.name);
+    }
+}
+
+TEST_F(GlTest, VolumeLongerThan255Regions) {
+    // 2100 voxels along z at R = 8: 263 regions, beyond what an 8-bit distance can span.
+    DenseVolume v = generateDense(*makeGenerator("vessels", {8, 8, 2100}));
+    Scene scene(std::move(v), 32, 8);
+    ASSERT_GT(scene.maps->regionDims().z, 255);
+    Camera along;
+    along.eye = {4.0, 4.0, -50.0};
+    along.center = {4.0, 4.0, 1050.0};
+    along.up = {0, 1, 0};
+    along.fovDegrees = 3;
+    expectLossless(scene, along, baseSettings(17, 17, "vessels", RenderMode::Dvr), "long");
+    expectLossless(scene, Camera::orbit(scene.volume.desc(), 10, 10, 0.6), baseSettings(17, 17, "vessels", RenderMode::Dvr),
+                   "long-side");
+}
+
+TEST_F(GlTest, NanVoxelsAndExtremeTransferFunctions) {
+    DenseVolume v = generateDense(*makeGenerator("rock", {40, 36, 32}));
+    for (float& x : v.values()) x /= 255.0f;
+    v.desc().type = VoxelType::F32;
+    v.desc().valueMax = 1.0;
+    for (size_t i = 0; i < v.values().size(); i += 97) v.values()[i] = std::nanf("");
+    Scene scene(std::move(v), 16, 8);
+    Camera camera = Camera::orbit(scene.volume.desc(), 30, 20, 2.0);
+    expectLossless(scene, camera, baseSettings(31, 31, "bone", RenderMode::Dvr), "nan", 0.1);
+    expectLossless(scene, camera, baseSettings(31, 31, "bone", RenderMode::Mip), "nan-mip");
+    expectLossless(scene, camera, baseSettings(31, 31, "bone", RenderMode::Iso, 0.6), "nan-iso");
+    expectLossless(scene, camera, baseSettings(31, 31, "points:0,0;1,0", RenderMode::Dvr), "transparent");
+    RenderSettings opaque = baseSettings(31, 31, "points:0,1;1,1", RenderMode::Dvr);
+    expectLossless(scene, camera, opaque, "opaque", 0.3);
+    RenderSettings transparent = baseSettings(31, 31, "points:0,0;1,0", RenderMode::Dvr);
+    transparent.method = SkipMethod::Chebyshev;
+    RenderStats stats;
+    Image nothing = scene.render(camera, transparent, &stats);
+    EXPECT_EQ(test::coverage(nothing, 0.0f), 0.0);
+    EXPECT_EQ(stats.samples, 0u) << "a fully transparent function leaves nothing to sample";
+}
+
+// ---- Isosurface of an analytic sphere ---------------------------------------------------
+
+TEST_F(GlTest, IsosurfaceDepthOfAnAnalyticSphere) {
+    // v = R - |p - c|: the surface v = 0 is the sphere of radius R; c is a voxel centre.
+    const int n = 41;
+    const double radius = 13.0;
+    const glm::dvec3 centre(20.5);
+    DenseVolume v(glm::ivec3(n), VoxelType::F32);
+    for (int z = 0; z < n; ++z)
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x)
+                v.at(x, y, z) = float(radius - glm::length(glm::dvec3(x, y, z) + 0.5 - centre));
+    v.updateValueRange();
+    Scene scene(std::move(v), 16, 8, false);
+    Camera camera = Camera::orbit(scene.volume.desc(), 0, 0, 2.0);  // centre ray exactly along -x
+    RenderSettings s = baseSettings(101, 101, "default", RenderMode::Iso, 0.0);
+    s.interpolation = Interpolation::LinearExact;
+    for (SkipMethod m : {SkipMethod::None, SkipMethod::Chebyshev}) {
+        s.method = m;
+        std::vector<float> depth;
+        Image image = scene.render(camera, s, nullptr, &depth);
+        double expectedCentre = camera.eye.x - (centre.x + radius);
+        EXPECT_NEAR(depth[50 * 101 + 50], expectedCentre, 1e-3) << skipMethodName(m);
+        size_t hits = 0;
+        double worstSurface = 0.0, worstDepth = 0.0;
+        for (int y = 0; y < 101; ++y)
+            for (int x = 0; x < 101; ++x) {
+                glm::dvec3 d = camera.rayDirection(x, y, 101, 101);
+                glm::dvec3 oc = camera.eye - centre;
+                double b = glm::dot(oc, d), disc = b * b - (glm::dot(oc, oc) - radius * radius);
+                float got = depth[size_t(y) * 101 + size_t(x)];
+                if (disc < 0.5) continue;  // skip rays that only graze the silhouette
+                ++hits;
+                ASSERT_TRUE(std::isfinite(got)) << x << "," << y;
+                // The hit point's distance from the sphere, everywhere it is hit; and the depth
+                // along the ray where it meets the surface within 60 degrees of the normal
+                // (towards the silhouette a field error of e moves the depth by e / cos).
+                glm::dvec3 p = camera.eye + double(got) * d;
+                worstSurface = std::max(worstSurface, std::abs(glm::length(p - centre) - radius));
+                if (std::sqrt(disc) / radius >= 0.5)
+                    worstDepth = std::max(worstDepth, std::abs(double(got) - (-b - std::sqrt(disc))));
+                EXPECT_NEAR(image.at(x, y).a, 1.0f, 1e-6);
+            }
+        EXPECT_GT(hits, 1000u);
+        EXPECT_LE(worstSurface, 0.05) << skipMethodName(m);
+        EXPECT_LE(worstDepth, 0.05) << skipMethodName(m);
+    }
+}
+
+TEST_F(GlTest, IsoAndMipMatchTheReferenceRenderer) {
+    Scene scene(generateDense(*makeGenerator("shell", {48, 44, 40})), 16, 8);
+    Camera camera = Camera::orbit(scene.volume.desc(), 40, 25, 2.0);
+    for (RenderMode mode : {RenderMode::Iso, RenderMode::Mip}) {
+        RenderSettings s = baseSettings(63, 57, "bone", mode, 150.0);
+        s.interpolation = Interpolation::LinearExact;
+        s.method = SkipMethod::Chebyshev;
+        Image gpu = scene.render(camera, s);
+        Image ref = renderReference(scene.volume, camera, s);
+        test::ImageDiff d = test::compareImages(gpu, ref);
+        if (d.psnr < 35) test::writeComparison(mode == RenderMode::Iso ? "iso-vs-ref" : "mip-vs-ref", gpu, ref);
+        EXPECT_GE(d.psnr, 35.0) << int(mode);
+        EXPECT_LE(d.fractionOver, 0.02) << int(mode);
+        EXPECT_GT(test::coverage(gpu), 0.2) << int(mode);
+    }
+}
+
+}  // namespace
+}  // namespace brickray
