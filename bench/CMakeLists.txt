@@ -1,3 +1,7 @@
 add_executable(bench_first_light bench_first_light.cpp)
 target_link_libraries(bench_first_light PRIVATE brickray::raycast)
 brickray_warnings(bench_first_light)
+
+add_executable(bench_skipping bench_skipping.cpp)
+target_link_libraries(bench_skipping PRIVATE brickray::raycast)
+brickray_warnings(bench_skipping)

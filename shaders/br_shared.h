@@ -92,7 +92,8 @@ struct BrRenderParams {
     BR_IVEC4 brick;       /* x: brick size B, y: apron A, z: slot edge B + 2A */
     BR_IVEC4 gridDims;    /* bricks per axis */
     BR_IVEC4 skip;        /* x: method, y: mode, z: region size R, w: flags */
-    BR_IVEC4 regionDims;  /* regions per axis */
+    BR_IVEC4 regionDims;  /* xyz: regions per axis */
+    BR_IVEC4 octantStride; /* xyz: offset between octant maps in the stacked texture */
     BR_VEC4 modeParams;   /* x: iso value (normalised), y: normalised units per data unit, z: gradient offset (voxels) */
     BR_VEC4 light;        /* xyz: unit vector towards the light (world); w: specular exponent */
 };
@@ -109,12 +110,12 @@ BR_CONST(int, BR_UNIT_MINMAX, 3);      /* sampler3D rg32f: region min/max, data 
 BR_CONST(int, BR_UNIT_OCCUPANCY, 4);   /* usampler3D: region occupancy */
 BR_CONST(int, BR_UNIT_BRICK_OCC, 5);   /* usampler3D: brick occupancy */
 BR_CONST(int, BR_UNIT_DISTANCE, 6);    /* usampler3D: isotropic (or voxel-classified) distance map */
-BR_CONST(int, BR_UNIT_OCTANT0, 7);     /* usampler3D x 8: octant distance maps, units 7..14 */
+BR_CONST(int, BR_UNIT_OCTANTS, 7);     /* usampler3D: the 8 octant maps stacked (regionDims.w axis) */
 BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
 BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
 
 #ifdef __cplusplus
-static_assert(sizeof(BrRenderParams) == 16 * 16, "BrRenderParams must stay std140-compatible");
+static_assert(sizeof(BrRenderParams) == 17 * 16, "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared
 #endif
 

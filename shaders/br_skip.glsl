@@ -11,14 +11,7 @@ layout(binding = BR_UNIT_MINMAX) uniform sampler3D br_regionMinMax;
 layout(binding = BR_UNIT_OCCUPANCY) uniform usampler3D br_occupancy;
 layout(binding = BR_UNIT_BRICK_OCC) uniform usampler3D br_brickOccupancy;
 layout(binding = BR_UNIT_DISTANCE) uniform usampler3D br_distance;
-layout(binding = 7) uniform usampler3D br_octant0;
-layout(binding = 8) uniform usampler3D br_octant1;
-layout(binding = 9) uniform usampler3D br_octant2;
-layout(binding = 10) uniform usampler3D br_octant3;
-layout(binding = 11) uniform usampler3D br_octant4;
-layout(binding = 12) uniform usampler3D br_octant5;
-layout(binding = 13) uniform usampler3D br_octant6;
-layout(binding = 14) uniform usampler3D br_octant7;
+layout(binding = BR_UNIT_OCTANTS) uniform usampler3D br_octants;
 
 struct BrSkip {
     ivec3 lastCell;    /* region (or brick) last classified */
@@ -34,18 +27,7 @@ BrSkip br_beginSkip(vec3 d) {
 
 ivec3 br_regionOf(vec3 u) { return clamp(ivec3(floor(u / float(br_p.skip.z))), ivec3(0), br_p.regionDims.xyz - 1); }
 
-uint br_octantDistance(int s, ivec3 r) {
-    switch (s) {
-        case 0: return texelFetch(br_octant0, r, 0).r;
-        case 1: return texelFetch(br_octant1, r, 0).r;
-        case 2: return texelFetch(br_octant2, r, 0).r;
-        case 3: return texelFetch(br_octant3, r, 0).r;
-        case 4: return texelFetch(br_octant4, r, 0).r;
-        case 5: return texelFetch(br_octant5, r, 0).r;
-        case 6: return texelFetch(br_octant6, r, 0).r;
-        default: return texelFetch(br_octant7, r, 0).r;
-    }
-}
+uint br_octantDistance(int s, ivec3 r) { return texelFetch(br_octants, r + s * br_p.octantStride.xyz, 0).r; }
 
 /* Leap out of the empty box of regions that distance dist around region r guarantees:
  * within Chebyshev radius dist - 1 (isotropic), or dist - 1 regions forward in the ray's

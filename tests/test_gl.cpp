@@ -135,8 +135,9 @@ TEST(SharedLayout, HostOffsets) {
     static_assert(offsetof(BrRenderParams, imageSize) == 128);
     static_assert(offsetof(BrRenderParams, gridDims) == 176);
     static_assert(offsetof(BrRenderParams, skip) == 192);
-    static_assert(offsetof(BrRenderParams, modeParams) == 224);
-    static_assert(sizeof(BrRenderParams) == 256);
+    static_assert(offsetof(BrRenderParams, octantStride) == 224);
+    static_assert(offsetof(BrRenderParams, modeParams) == 240);
+    static_assert(sizeof(BrRenderParams) == 272);
     SUCCEED();
 }
 
@@ -145,9 +146,9 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
     BrRenderParams in{};
     float* f = reinterpret_cast<float*>(&in);
     int32_t* n = reinterpret_cast<int32_t*>(&in);
-    // Words 0-31 and 56-63 are vec4 members, 32-55 ivec4 members.
-    for (int i = 0; i < 64; ++i)
-        if (i < 32 || i >= 56) f[i] = 0.25f * float(i) - 3.0f;
+    // Words 0-31 and 60-67 are vec4 members, 32-59 ivec4 members.
+    for (int i = 0; i < 68; ++i)
+        if (i < 32 || i >= 60) f[i] = 0.25f * float(i) - 3.0f;
         else n[i] = 1000 * i - 7;
     gl::Buffer params(sizeof in, &in);
     gl::Buffer out(sizeof(BrRenderParams) + 16);

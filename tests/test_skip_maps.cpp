@@ -95,9 +95,22 @@ TEST_F(GlTest, GpuMapsEqualCpuMaps) {
         EXPECT_EQ(GpuSkipMaps::download(maps.distance()), chebyshevDistance(c.occupancy, c.dims)) << c.name;
         request.method = SkipMethod::ChebyshevAniso;
         maps.rebuild(request);
-        for (int s = 0; s < 8; ++s)
-            EXPECT_EQ(GpuSkipMaps::download(maps.octantDistance(s)), chebyshevDistance(c.occupancy, c.dims, s))
-                << c.name << " octant " << s;
+        std::vector<uint8_t> stack = GpuSkipMaps::download(maps.octantStack());
+        glm::ivec3 stackDims = maps.octantStack().size();
+        for (int s = 0; s < 8; ++s) {
+            std::vector<uint8_t> cpu = chebyshevDistance(c.occupancy, c.dims, s);
+            EXPECT_EQ(GpuSkipMaps::download(maps.octantDistance(s)), cpu) << c.name << " octant " << s;
+            // The stacked copy the ray caster reads holds the same map at s * stride.
+            bool same = true;
+            for (int z = 0; z < c.dims.z; ++z)
+                for (int y = 0; y < c.dims.y; ++y)
+                    for (int x = 0; x < c.dims.x; ++x) {
+                        glm::ivec3 q = glm::ivec3(x, y, z) + s * maps.octantStride();
+                        size_t i = (size_t(q.z) * size_t(stackDims.y) + size_t(q.y)) * size_t(stackDims.x) + size_t(q.x);
+                        same &= stack[i] == cpu[(size_t(z) * size_t(c.dims.y) + size_t(y)) * size_t(c.dims.x) + size_t(x)];
+                    }
+            EXPECT_TRUE(same) << c.name << " stacked octant " << s;
+        }
     }
 }
 

@@ -112,6 +112,13 @@ size_t formatSize(Format format) {
 
 void finish() { glFinish(); }
 
+void copyTexture(const Texture& src, const Texture& dst, glm::ivec3 o) {
+    glm::ivec3 n = src.size();
+    GLenum target = n.z == 0 ? GL_TEXTURE_2D : GL_TEXTURE_3D;
+    glCopyImageSubData(src.name(), target, 0, 0, 0, 0, dst.name(), target, 0, o.x, o.y, o.z, n.x, n.y,
+                       std::max(n.z, 1));
+}
+
 int max3DTextureSize() {
     GLint n = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &n);

@@ -135,10 +135,7 @@ void GpuRaycaster::bindSkipTextures(const GpuSkipMaps* maps) const {
     (maps ? maps->occupancy() : dummyMap_).bindSampler(shared::BR_UNIT_OCCUPANCY);
     (maps ? maps->brickOccupancy() : dummyMap_).bindSampler(shared::BR_UNIT_BRICK_OCC);
     (maps ? maps->distance() : dummyMap_).bindSampler(shared::BR_UNIT_DISTANCE);
-    for (int s = 0; s < 8; ++s) {
-        const gl::Texture& t = maps && maps->octantDistance(s) ? maps->octantDistance(s) : dummyMap_;
-        t.bindSampler(uint32_t(shared::BR_UNIT_OCTANT0 + s));
-    }
+    (maps && maps->octantStack() ? maps->octantStack() : dummyMap_).bindSampler(shared::BR_UNIT_OCTANTS);
 }
 
 Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera, const RenderSettings& settings,
@@ -170,6 +167,8 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     volume.pageTable->texture().bindSampler(shared::BR_UNIT_PAGE_TABLE);
     volume.constants.bindSampler(shared::BR_UNIT_CONSTANTS);
     double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings)) : 0.0;
+    // Known only once the octant maps exist (run() uploads the parameters again).
+    frame.params.octantStride = glm::ivec4(maps ? maps->octantStride() : glm::ivec3(0), 0);
     bindSkipTextures(maps);
     Image image = run(program(false, settings), frame, stats, depth);
     if (stats) stats->skipmapMs = rebuildMs;

@@ -36,7 +36,7 @@ gl::Texture GpuSkipMaps::map() const { return gl::Texture(regionDims_, gl::Forma
 size_t GpuSkipMaps::bytes() const {
     size_t one = occupancy_.bytes();
     size_t total = minMax_.bytes() + brickOccupancy_.bytes() + 4 * one;
-    if (octantsBuilt_) total += (2 + 4 + 8) * one;
+    if (octantsBuilt_) total += (2 + 4 + 8 + 8) * one;
     return total;
 }
 
@@ -78,6 +78,18 @@ void GpuSkipMaps::buildOctants() {
         for (auto& t : halfX_) t = map();
         for (auto& t : quarterXY_) t = map();
         for (auto& t : octants_) t = map();
+        // Stack along the axis that leaves the most room under the 3D-texture limit.
+        int axis = 0;
+        for (int a = 1; a < 3; ++a)
+            if (regionDims_[a] < regionDims_[axis]) axis = a;
+        if (8 * regionDims_[axis] > gl::max3DTextureSize())
+            throw GlError("octant distance maps of " + std::to_string(regionDims_[axis]) +
+                          " regions exceed the 3D texture limit; use --method chebyshev");
+        octantStride_ = glm::ivec3(0);
+        octantStride_[axis] = regionDims_[axis];
+        glm::ivec3 stacked = regionDims_;
+        stacked[axis] *= 8;
+        octantStack_ = gl::Texture(stacked, gl::Format::R8UI, false);
         octantsBuilt_ = true;
     }
     // One-sided passes share prefixes: 2 x-passes, 4 y-passes, 8 z-passes (14, not 24).
@@ -85,6 +97,7 @@ void GpuSkipMaps::buildOctants() {
     for (int s = 0; s < 2; ++s) distancePass(occupancy_, halfX_[size_t(s)], 0, dir(s, 0), true);
     for (int s = 0; s < 4; ++s) distancePass(halfX_[size_t(s & 1)], quarterXY_[size_t(s)], 1, dir(s, 1), false);
     for (int s = 0; s < 8; ++s) distancePass(quarterXY_[size_t(s & 3)], octants_[size_t(s)], 2, dir(s, 2), false);
+    for (int s = 0; s < 8; ++s) gl::copyTexture(octants_[size_t(s)], octantStack_, s * octantStride_);
 }
 
 double GpuSkipMaps::ensure(const SkipMapRequest& request) {

@@ -121,6 +121,9 @@ class Texture {
 /// Preprocessed shader text numbers line L of file F as F * kLinesPerFile + L (see shader.h).
 constexpr size_t kLinesPerFile = 100000;
 
+/// Copies all of `src` into `dst` at texel `dstOffset` (same format; glCopyImageSubData).
+void copyTexture(const Texture& src, const Texture& dst, glm::ivec3 dstOffset);
+
 /// A linked compute program.
 class ComputeProgram {
   public:

@@ -50,6 +50,10 @@ public:
     const gl::Texture& distance() const { return distance_; }
     /// The map of ray octant s (bit 0: x < 0, bit 1: y < 0, bit 2: z < 0).
     const gl::Texture& octantDistance(int s) const { return octants_[size_t(s)]; }
+    /// All 8 octant maps in one texture, map s at offset s * octantStride() (a ray reads its
+    /// octant's map with one fetch: on llvmpipe a switch over 8 samplers costs all 8).
+    const gl::Texture& octantStack() const { return octantStack_; }
+    glm::ivec3 octantStride() const { return octantStride_; }
     /// Bytes of GPU memory the maps hold (8x more when the octant maps are built).
     size_t bytes() const;
 
@@ -70,6 +74,8 @@ private:
     std::array<gl::Texture, 2> halfX_;
     std::array<gl::Texture, 4> quarterXY_;
     std::array<gl::Texture, 8> octants_;
+    gl::Texture octantStack_;
+    glm::ivec3 octantStride_{0};
     bool octantsBuilt_ = false;
     bool built_ = false;
     SkipMapRequest last_;
