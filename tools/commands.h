@@ -12,5 +12,11 @@ using Command = std::function<int()>;
 
 /// `brickray render`: one image of a volume, on the GPU or with the CPU reference.
 Command addRenderCommand(CLI::App& app);
+/// `brickray brick`: stream a volume into a .brk file with levels of detail.
+Command addBrickCommand(CLI::App& app);
+/// `brickray info`: describe a .brk file.
+Command addInfoCommand(CLI::App& app);
+/// `brickray verify`: check every checksum, apron, region and level of a .brk file.
+Command addVerifyCommand(CLI::App& app);
 
 }  // namespace brickray::tools

@@ -2,6 +2,8 @@
 // the one place that turns it into a single line on stderr and a non-zero exit.
 #include <cstdio>
 #include <exception>
+#include <map>
+#include <string>
 
 #include <brickray/core/error.h>
 #include <brickray/core/version.h>
@@ -12,7 +14,11 @@ int main(int argc, char** argv) {
     CLI::App app{"brickray: a sparse, bricked, out-of-core volume renderer"};
     app.set_version_flag("--version", std::string("brickray ") + brickray::version());
     app.require_subcommand(1);
-    brickray::tools::Command render = brickray::tools::addRenderCommand(app);
+    std::map<std::string, brickray::tools::Command> commands = {
+        {"render", brickray::tools::addRenderCommand(app)},
+        {"brick", brickray::tools::addBrickCommand(app)},
+        {"info", brickray::tools::addInfoCommand(app)},
+        {"verify", brickray::tools::addVerifyCommand(app)}};
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -27,7 +33,7 @@ int main(int argc, char** argv) {
     }
     try {
         for (CLI::App* sub : app.get_subcommands())
-            if (sub->get_name() == "render") return render();
+            return commands.at(sub->get_name())();
     } catch (const brickray::Error& e) {
         std::fprintf(stderr, "brickray: error: %s\n", e.what());
         return 1;

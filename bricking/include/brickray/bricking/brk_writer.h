@@ -1,0 +1,53 @@
+/// @file brk_writer.h
+/// Streamed bricking into a .brk file. The source is read once, in increasing z, one brick
+/// row at a time; each level keeps only the B + 2A planes of its current brick row, and level
+/// k+1 is made from level k's planes as they stream past (a cascade of per-level bricker
+/// states), so peak memory depends on X*Y, B, A and the level count, never on Z
+/// (docs/FORMAT.md gives the bound). Bricks of a row are cut, classified, encoded and
+/// checksummed in parallel; the file's bytes do not depend on thread timing.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <brickray/bricking/brk_format.h>
+#include <brickray/bricking/volume_source.h>
+
+namespace brickray {
+
+/// Called with (level-0 source bytes read, total) as bricking advances.
+using BrickingProgress = std::function<void(uint64_t done, uint64_t total)>;
+
+/// How to brick.
+struct BrickingOptions {
+    int brickSize = 32;  ///< B
+    int apron = 1;       ///< A (>= 1: the region min/max border needs one apron voxel)
+    int regionSize = 8;  ///< R: a power of two dividing B
+    brk::Codec codec = brk::Codec::Zstd;
+    int codecLevel = 1;  ///< zstd level (1..19); ignored by the other codecs
+    brk::LodFilter lodFilter = brk::LodFilter::Max;
+    int maxLevels = 0;  ///< 0: down to a single brick
+    uint32_t payloadAlignment = brk::kDefaultPayloadAlignment;
+    bool overwrite = false;  ///< replace an existing output (otherwise it is an error)
+    bool syncToDisk = true;  ///< fsync before the rename, so a crash never leaves a torn file
+    BrickingProgress progress;
+};
+
+/// What brickVolumeToFile produced.
+struct BrickingResult {
+    int levels = 0;
+    uint64_t fileBytes = 0;
+    uint64_t sourceBytes = 0;  ///< level-0 voxels x storage type size
+};
+
+/// Number of levels for a volume: level k+1 halves level k (ceil) until one brick holds it.
+int brkLevelCount(glm::ivec3 dims, int brickSize, int maxLevels = 0);
+
+/// Bricks `source` into `path`: writes `path`.tmp-XXXXXX in the same folder and renames it on
+/// success; on any failure removes the temporary and throws (IoError naming the file and the
+/// problem, InputError for bad options). Refuses an existing `path` unless overwrite.
+BrickingResult brickVolumeToFile(VolumeSource& source, const std::string& path,
+                                 const BrickingOptions& options = {});
+
+}  // namespace brickray

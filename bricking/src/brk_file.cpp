@@ -1,0 +1,295 @@
+/// @file brk_file.cpp
+/// The .brk reader. Opening validates everything that is small (header, metadata, index:
+/// checksums, bounds, agreement between the level directory and the metadata) so that a
+/// damaged file fails at open with a precise message; payloads are checked on every read.
+#include <brickray/bricking/brk_file.h>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <utility>
+
+#include <tbb/parallel_for.h>
+
+#include <brickray/core/error.h>
+
+#include "brk_metadata.h"
+#include "brk_stream.h"
+#include "checksum.h"
+#include "codec.h"
+
+namespace brickray {
+namespace {
+
+std::string coords(glm::ivec3 b) {
+    return "(" + std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.z) + ")";
+}
+
+std::string brickName(const BrickLayout& layout, int level, size_t index) {
+    return "brick " + coords(layout.brickCoord(index)) + " of level " + std::to_string(level);
+}
+
+}  // namespace
+
+BrkFile::BrkFile(const std::string& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw IoError(path, std::string("cannot open: ") + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+        ::close(fd_);
+        throw IoError(path, "not a regular file");
+    }
+    actualSize_ = uint64_t(st.st_size);
+    try {
+        readHeader();
+        readMetadata();
+        readIndex();
+    } catch (...) {
+        ::close(fd_);
+        throw;
+    }
+}
+
+BrkFile::~BrkFile() {
+    if (fd_ >= 0) ::close(fd_);
+}
+
+BrkFile::BrkFile(BrkFile&& other) noexcept {
+    *this = std::move(other);
+}
+
+BrkFile& BrkFile::operator=(BrkFile&& other) noexcept {
+    if (this == &other) return *this;
+    if (fd_ >= 0) ::close(fd_);
+    path_ = std::move(other.path_);
+    fd_ = std::exchange(other.fd_, -1);
+    actualSize_ = other.actualSize_;
+    header_ = other.header_;
+    metadata_ = std::move(other.metadata_);
+    levels_ = std::move(other.levels_);
+    return *this;
+}
+
+std::vector<uint8_t> BrkFile::readAt(uint64_t offset, uint64_t size,
+                                     const std::string& what) const {
+    if (offset + size > actualSize_)
+        throw IoError(path_, "truncated at offset " + std::to_string(actualSize_) + " (expected " +
+                                 std::to_string(offset + size) + " bytes for " + what + ")");
+    std::vector<uint8_t> bytes(size);
+    size_t done = 0;
+    while (done < size) {
+        ssize_t n = ::pread(fd_, bytes.data() + done, size - done, off_t(offset + done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0)
+            throw IoError(path_, "cannot read " + what + " at offset " +
+                                     std::to_string(offset + done) + ": " + std::strerror(errno));
+        if (n == 0)
+            throw IoError(path_, "truncated at offset " + std::to_string(offset + done) +
+                                     " (expected " + std::to_string(offset + size) + " bytes for " +
+                                     what + ")");
+        done += size_t(n);
+    }
+    return bytes;
+}
+
+void BrkFile::readHeader() {
+    size_t magicBytes = size_t(std::min<uint64_t>(actualSize_, sizeof(brk::kMagic)));
+    if (std::memcmp(readAt(0, magicBytes, "the magic").data(), brk::kMagic, magicBytes) != 0)
+        throw IoError(path_, "bad magic (not a .brk file)");
+    std::vector<uint8_t> bytes = readAt(0, sizeof(header_), "the header");
+    std::memcpy(&header_, bytes.data(), sizeof(header_));
+    if (header_.version != brk::kVersion)
+        throw IoError(path_, "unsupported version " + std::to_string(header_.version) +
+                                 " (this build reads version " + std::to_string(brk::kVersion) +
+                                 ")");
+    if (header_.headerSize != sizeof(brk::FileHeader))
+        throw IoError(path_, "bad header size " + std::to_string(header_.headerSize));
+    if (brk::checksum(&header_, offsetof(brk::FileHeader, headerChecksum)) !=
+        header_.headerChecksum)
+        throw IoError(path_, "checksum mismatch in the header at offset 0");
+    if (actualSize_ < header_.fileSize)
+        throw IoError(path_, "truncated at offset " + std::to_string(actualSize_) + " (expected " +
+                                 std::to_string(header_.fileSize) + " bytes)");
+    if (actualSize_ > header_.fileSize)
+        throw IoError(path_, "file has " + std::to_string(actualSize_) +
+                                 " bytes, the header says " + std::to_string(header_.fileSize));
+    auto inside = [&](uint64_t offset, uint64_t size) {
+        return offset >= sizeof(header_) && offset + size >= offset &&
+               offset + size <= header_.fileSize;
+    };
+    uint32_t a = header_.payloadAlignment;
+    if (!inside(header_.indexOffset, header_.indexSize) ||
+        !inside(header_.metadataOffset, header_.metadataSize) || header_.levelCount < 1 || a == 0 ||
+        (a & (a - 1)) != 0 || header_.payloadOffset < header_.indexOffset + header_.indexSize ||
+        header_.payloadOffset > header_.metadataOffset)
+        throw IoError(path_, "header describes sections outside the file");
+}
+
+void BrkFile::readMetadata() {
+    std::vector<uint8_t> bytes =
+        readAt(header_.metadataOffset, header_.metadataSize, "the metadata");
+    if (brk::checksum(bytes.data(), bytes.size()) != header_.metadataChecksum)
+        throw IoError(path_, "checksum mismatch in the metadata at offset " +
+                                 std::to_string(header_.metadataOffset));
+    metadata_ = brk::metadataFromJson(std::string(bytes.begin(), bytes.end()), path_);
+    const BrkMetadata& m = metadata_;
+    try {
+        BrickLayout(m.desc.dims, m.brickSize, m.apron);
+        RegionGrid(glm::ivec3(1), m.regionSize);
+    } catch (const InputError& e) {
+        throw IoError(path_, std::string("metadata: ") + e.what());
+    }
+    if (m.apron < 1 || m.brickSize % m.regionSize != 0 || m.levels.size() != header_.levelCount)
+        throw IoError(path_,
+                      "metadata disagrees with the format (apron, region size or level count)");
+}
+
+void BrkFile::readIndex() {
+    std::vector<uint8_t> index = readAt(header_.indexOffset, header_.indexSize, "the index");
+    if (brk::checksum(index.data(), index.size()) != header_.indexChecksum)
+        throw IoError(path_, "checksum mismatch in the index at offset " +
+                                 std::to_string(header_.indexOffset));
+    auto section = [&](uint64_t offset, uint64_t size, const std::string& what) {
+        if (offset < header_.indexOffset || offset + size > header_.indexOffset + header_.indexSize)
+            throw IoError(path_, what + " lies outside the index");
+        return index.data() + (offset - header_.indexOffset);
+    };
+    glm::ivec3 dims = metadata_.desc.dims;
+    for (uint32_t k = 0; k < header_.levelCount; ++k, dims = brk::halveDims(dims)) {
+        brk::LevelEntry e;
+        std::memcpy(&e,
+                    section(header_.indexOffset + k * sizeof(e), sizeof(e), "the level directory"),
+                    sizeof(e));
+        Level level{BrickLayout(dims, metadata_.brickSize, metadata_.apron),
+                    {},
+                    RegionGrid(dims, metadata_.regionSize)};
+        std::string name = "level " + std::to_string(k);
+        for (int a = 0; a < 3; ++a)
+            if (int64_t(e.dims[a]) != dims[a] || int64_t(e.regionDims[a]) != level.regions.dims[a])
+                throw IoError(path_, name + ": the index and the metadata disagree on the dims");
+        if (e.brickCount != level.layout.brickCount() ||
+            e.regionCount != level.regions.minMax.size())
+            throw IoError(path_, name + ": wrong brick or region count in the index");
+        level.records.resize(e.brickCount);
+        std::memcpy(level.records.data(),
+                    section(e.brickTableOffset, e.brickCount * sizeof(brk::BrickRecord),
+                            name + " brick table"),
+                    e.brickCount * sizeof(brk::BrickRecord));
+        std::memcpy(
+            level.regions.minMax.data(),
+            section(e.regionGridOffset, e.regionCount * brk::kRegionBytes, name + " region grid"),
+            e.regionCount * brk::kRegionBytes);
+        levels_.push_back(std::move(level));
+        checkLevel(int(k));
+    }
+}
+
+void BrkFile::checkLevel(int k) const {
+    const Level& level = levels_[size_t(k)];
+    size_t storedBytes = level.layout.storedVoxels() * voxelTypeSize(metadata_.desc.type);
+    for (size_t i = 0; i < level.records.size(); ++i) {
+        const brk::BrickRecord& r = level.records[i];
+        if (r.kind > uint8_t(BrickKind::Data) || r.codec > uint8_t(brk::Codec::Zstd))
+            throw IoError(path_,
+                          brickName(level.layout, k, i) + ": bad kind or codec in the index");
+        if (r.kind != uint8_t(BrickKind::Data)) continue;
+        bool inPayloads = r.payloadOffset >= header_.payloadOffset && r.storedSize > 0 &&
+                          r.payloadOffset + r.storedSize <= header_.metadataOffset &&
+                          r.payloadOffset % header_.payloadAlignment == 0;
+        bool rawSizeOk = r.codec != uint8_t(brk::Codec::None) || r.storedSize == storedBytes;
+        if (!inPayloads || !rawSizeOk)
+            throw IoError(path_, brickName(level.layout, k, i) + ": payload offset " +
+                                     std::to_string(r.payloadOffset) + " size " +
+                                     std::to_string(r.storedSize) + " is not a valid payload");
+    }
+}
+
+VolumeDesc BrkFile::desc(int level) const {
+    VolumeDesc d = metadata_.desc;
+    d.dims = layout(level).volumeDims;
+    d.spacing = metadata_.desc.spacing * std::ldexp(1.0, level);  // level k voxel = 2^k voxels
+    return d;
+}
+
+const BrickLayout& BrkFile::layout(int level) const {
+    if (level < 0 || level >= levelCount())
+        throw InputError(path_ + ": no level " + std::to_string(level) + " (the file has " +
+                         std::to_string(levelCount()) + ")");
+    return levels_[size_t(level)].layout;
+}
+
+const RegionGrid& BrkFile::regionGrid(int level) const {
+    layout(level);
+    return levels_[size_t(level)].regions;
+}
+
+const brk::BrickRecord& BrkFile::record(int level, size_t brickIndex) const {
+    layout(level);  // throws for a level the file does not have
+    const std::vector<brk::BrickRecord>& records = levels_[size_t(level)].records;
+    if (brickIndex >= records.size())
+        throw InputError(path_ + ": no brick " + std::to_string(brickIndex) + " in level " +
+                         std::to_string(level));
+    return records[brickIndex];
+}
+
+Brick BrkFile::readBrick(int level, size_t brickIndex) const {
+    layout(level);
+    const brk::BrickRecord& r = record(level, brickIndex);
+    const BrickLayout& lay = levels_[size_t(level)].layout;
+    Brick brick;
+    brick.kind = BrickKind(r.kind);
+    brick.constant = r.constant;
+    if (brick.kind != BrickKind::Data) return brick;
+    std::string name = brickName(lay, level, brickIndex);
+    std::vector<uint8_t> stored = readAt(r.payloadOffset, r.storedSize, name);
+    if (brk::checksum(stored.data(), stored.size()) != r.checksum)
+        throw IoError(path_, "checksum mismatch in " + name + " at offset " +
+                                 std::to_string(r.payloadOffset));
+    brick.constant = 0.0f;
+    brick.payload.resize(lay.storedVoxels() * voxelTypeSize(metadata_.desc.type));
+    if (!brk::decodePayload(brk::Codec(r.codec), stored.data(), stored.size(), brick.payload.data(),
+                            brick.payload.size()))
+        throw IoError(path_, "cannot decode " + name + " at offset " +
+                                 std::to_string(r.payloadOffset) + " (codec " +
+                                 std::string(brk::codecName(brk::Codec(r.codec))) + ")");
+    return brick;
+}
+
+BrickedVolume BrkFile::readBrickedVolume(int level) const {
+    BrickedVolume out;
+    out.desc = desc(level);
+    out.layout = layout(level);
+    out.bricks.resize(out.layout.brickCount());
+    tbb::parallel_for(size_t(0), out.bricks.size(),
+                      [&](size_t i) { out.bricks[i] = readBrick(level, i); });
+    return out;
+}
+
+DenseVolume BrkFile::readDense(int level) const {
+    const BrickLayout& lay = layout(level);
+    DenseVolume volume(lay.volumeDims, metadata_.desc.type);
+    volume.desc() = desc(level);
+    tbb::parallel_for(size_t(0), lay.brickCount(), [&](size_t i) {
+        Brick brick = readBrick(level, i);
+        glm::ivec3 origin = lay.brickOrigin(lay.brickCoord(i));
+        glm::ivec3 size = glm::min(glm::ivec3(lay.brickSize), lay.volumeDims - origin);
+        size_t edge = size_t(lay.storedEdge()), a = size_t(lay.apron);
+        for (int z = 0; z < size.z; ++z)
+            for (int y = 0; y < size.y; ++y)
+                for (int x = 0; x < size.x; ++x) {
+                    size_t s = ((size_t(z) + a) * edge + size_t(y) + a) * edge + size_t(x) + a;
+                    volume.at(origin.x + x, origin.y + y, origin.z + z) =
+                        brick.kind == BrickKind::Data
+                            ? decodeVoxel(volume.desc().type, brick.payload.data(), s)
+                            : brick.constant;
+                }
+    });
+    return volume;
+}
+
+}  // namespace brickray

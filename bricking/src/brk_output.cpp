@@ -1,0 +1,192 @@
+#include "brk_output.h"
+
+#include <fcntl.h>
+#include <stdio.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include <brickray/core/error.h>
+
+#include "brk_metadata.h"
+
+namespace brickray::brk {
+namespace {
+
+std::string errnoText() {
+    return std::strerror(errno);
+}
+
+std::string parentOf(const std::string& path) {
+    std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    return parent.empty() ? "." : parent.string();
+}
+
+void syncFolder(const std::string& folder) {
+    int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
+    if (fd < 0) return;  // the rename is done; a folder we cannot open cannot be synced either
+    ::fsync(fd);
+    ::close(fd);
+}
+
+}  // namespace
+
+OutputFile::OutputFile(const std::string& path, bool overwrite)
+    : path_(path), overwrite_(overwrite) {
+    std::error_code ec;
+    std::string folder = parentOf(path);
+    if (!std::filesystem::is_directory(folder, ec))
+        throw IoError(path, "output directory '" + folder + "' does not exist");
+    if (std::filesystem::is_directory(path, ec)) throw IoError(path, "output is a directory");
+    if (!overwrite && std::filesystem::exists(path, ec))
+        throw IoError(path, "output exists (refusing to overwrite it without --force)");
+    std::vector<char> name(path.begin(), path.end());
+    for (char c : std::string(".tmp-XXXXXX")) name.push_back(c);
+    name.push_back('\0');
+    fd_ = ::mkstemp(name.data());
+    if (fd_ < 0)
+        throw IoError(path, "cannot create a temporary file in '" + folder + "': " + errnoText());
+    tmp_ = name.data();
+    ::fchmod(fd_, 0644);  // mkstemp makes 0600; a volume file is for everyone to read
+}
+
+OutputFile::~OutputFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!committed_ && !tmp_.empty()) ::unlink(tmp_.c_str());
+}
+
+void OutputFile::writeAt(uint64_t offset, const void* data, size_t size) {
+    const char* bytes = static_cast<const char*>(data);
+    while (size > 0) {
+        ssize_t n = ::pwrite(fd_, bytes, size, off_t(offset));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            if (n == 0) errno = ENOSPC;  // a write that makes no progress: the disk is full
+            throw IoError(path_, "cannot write " + std::to_string(size) + " bytes at offset " +
+                                     std::to_string(offset) + ": " + errnoText());
+        }
+        bytes += n, offset += uint64_t(n), size -= size_t(n);
+    }
+}
+
+void OutputFile::readAt(uint64_t offset, void* data, size_t size) {
+    char* bytes = static_cast<char*>(data);
+    while (size > 0) {
+        ssize_t n = ::pread(fd_, bytes, size, off_t(offset));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0)
+            throw IoError(path_, "cannot read back the temporary at offset " +
+                                     std::to_string(offset) + ": " +
+                                     (n == 0 ? "end of file" : errnoText()));
+        bytes += n, offset += uint64_t(n), size -= size_t(n);
+    }
+}
+
+void OutputFile::commit(bool sync) {
+    // ENOSPC can surface only at fsync or close on some file systems: both are checked.
+    if (sync && ::fsync(fd_) != 0) throw IoError(path_, "cannot flush to disk: " + errnoText());
+    int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) throw IoError(path_, "cannot close: " + errnoText());
+    int rc = overwrite_
+                 ? ::rename(tmp_.c_str(), path_.c_str())
+                 : ::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, path_.c_str(), RENAME_NOREPLACE);
+    if (rc != 0 && errno == EEXIST)
+        throw IoError(path_, "output appeared while bricking (not overwritten)");
+    if (rc != 0) throw IoError(path_, "cannot rename the temporary into place: " + errnoText());
+    committed_ = true;
+    if (sync) syncFolder(parentOf(path_));
+}
+
+ValueStats::ValueStats(VoxelType type)
+    : type_(type), bucketCount_(type == VoxelType::U8 ? 256 : 65536) {}
+
+ValueStats::Local& ValueStats::local() {
+    Local& l = locals_.local();
+    if (l.buckets.empty()) l.buckets.assign(bucketCount_, 0);
+    return l;
+}
+
+size_t ValueStats::bucketOf(float v) const {
+    switch (type_) {
+        case VoxelType::U8:
+        case VoxelType::U16:
+            return size_t(v);  // level-0 values are already quantized to the type
+        case VoxelType::I16:
+            return size_t(int(v) + 32768);
+        case VoxelType::F32:
+            break;
+    }
+    uint32_t bits;
+    std::memcpy(&bits, &v, sizeof(bits));
+    uint32_t key = (bits & 0x80000000u) ? ~bits : (bits | 0x80000000u);  // order-preserving
+    return key >> 16;
+}
+
+double ValueStats::bucketValue(size_t bucket) const {
+    switch (type_) {
+        case VoxelType::U8:
+        case VoxelType::U16:
+            return double(bucket);
+        case VoxelType::I16:
+            return double(int(bucket) - 32768);
+        case VoxelType::F32:
+            break;
+    }
+    uint32_t key = (uint32_t(bucket) << 16) | 0x8000u;  // the middle of the bucket
+    uint32_t bits = (key & 0x80000000u) ? (key & 0x7fffffffu) : ~key;
+    float v;
+    std::memcpy(&v, &bits, sizeof(v));
+    return double(v);
+}
+
+void ValueStats::add(const float* values, size_t count) {
+    Local& l = local();
+    // Integer types hold quantized, finite values: index the buckets directly (the hot case).
+    if (type_ == VoxelType::U8 || type_ == VoxelType::U16 || type_ == VoxelType::I16) {
+        size_t offset = type_ == VoxelType::I16 ? 32768 : 0;
+        for (size_t i = 0; i < count; ++i) {
+            float v = values[i];
+            l.lo = std::min(l.lo, v), l.hi = std::max(l.hi, v);
+            ++l.buckets[size_t(int64_t(v) + int64_t(offset))];
+        }
+        return;
+    }
+    for (size_t i = 0; i < count; ++i) {
+        float v = values[i];
+        if (!std::isfinite(v)) continue;
+        l.lo = std::min(l.lo, v), l.hi = std::max(l.hi, v);
+        ++l.buckets[bucketOf(v)];
+    }
+}
+
+void ValueStats::addRepeated(float value, size_t count) {
+    if (!std::isfinite(value) || count == 0) return;
+    Local& l = local();
+    l.lo = std::min(l.lo, value), l.hi = std::max(l.hi, value);
+    l.buckets[bucketOf(value)] += count;
+}
+
+BrkHistogram ValueStats::finish() const {
+    BrkHistogram h;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (const Local& l : locals_) lo = std::min(lo, l.lo), hi = std::max(hi, l.hi);
+    h.counts.assign(kHistogramBins, 0);
+    if (lo > hi) return h;  // no finite value: range (0, 0), all bins zero
+    h.min = lo, h.max = hi;
+    double width = (double(hi) - double(lo)) / kHistogramBins;
+    for (const Local& l : locals_)
+        for (size_t b = 0; b < l.buckets.size(); ++b) {
+            if (l.buckets[b] == 0) continue;
+            double v = std::clamp(bucketValue(b), h.min, h.max);
+            int bin = width > 0 ? int((v - h.min) / width) : 0;
+            h.counts[size_t(std::clamp(bin, 0, kHistogramBins - 1))] += l.buckets[b];
+        }
+    return h;
+}
+
+}  // namespace brickray::brk

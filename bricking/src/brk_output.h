@@ -1,0 +1,69 @@
+// Writing side helpers of the .brk writer: the output file (a temporary next to the target,
+// renamed into place only when complete, removed on any failure) and the level-0 value
+// statistics (range and histogram) gathered while streaming.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <brickray/bricking/brk_file.h>
+#include <brickray/core/volume.h>
+
+namespace brickray::brk {
+
+/// `path`.tmp-XXXXXX, written with pwrite and renamed to `path` by commit(). Until then the
+/// destructor removes the temporary, so a failure (or a crash before the rename) never leaves
+/// a file under the final name. Errors are IoError(path, ...).
+class OutputFile {
+  public:
+    /// Checks that the folder exists and that `path` does not (unless overwrite).
+    OutputFile(const std::string& path, bool overwrite);
+    ~OutputFile();
+    OutputFile(const OutputFile&) = delete;
+    OutputFile& operator=(const OutputFile&) = delete;
+
+    void writeAt(uint64_t offset, const void* data, size_t size);
+    void readAt(uint64_t offset, void* data, size_t size);
+    /// fsync (if sync), close and rename onto the final path.
+    void commit(bool sync);
+    const std::string& path() const { return path_; }
+    const std::string& temporaryPath() const { return tmp_; }
+
+  private:
+    std::string path_, tmp_;
+    int fd_ = -1;
+    bool overwrite_;
+    bool committed_ = false;
+};
+
+/// Range and histogram of stored level-0 values (NaN and infinities excluded), accumulated
+/// from any thread. Integer types are counted exactly per value; f32 in 65536 buckets by the
+/// top 16 bits of an order-preserving key (about 2^-7 relative resolution), rebinned at the
+/// end.
+class ValueStats {
+  public:
+    explicit ValueStats(VoxelType type);
+    void add(const float* values, size_t count);
+    void addRepeated(float value, size_t count);
+    /// The range (0, 0 when no finite value was seen) and kHistogramBins bins over it.
+    BrkHistogram finish() const;
+
+  private:
+    struct Local {
+        std::vector<uint64_t> buckets;
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    };
+    Local& local();
+    size_t bucketOf(float v) const;
+    double bucketValue(size_t bucket) const;
+
+    VoxelType type_;
+    size_t bucketCount_;
+    tbb::enumerable_thread_specific<Local> locals_;
+};
+
+}  // namespace brickray::brk

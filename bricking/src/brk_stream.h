@@ -1,0 +1,106 @@
+// The streaming parts that the .brk writer and the verifier share, so that verify recomputes
+// exactly what the writer computed: the window of z-planes of a level, cutting one brick's
+// stored block (interior + apron, clamped at the border) out of it, and the 2x2x2
+// downsampler that turns level k planes into level k+1 planes as they stream past.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include <brickray/bricking/brick_layout.h>
+#include <brickray/bricking/brk_format.h>
+#include <brickray/core/volume.h>
+
+namespace brickray::brk {
+
+/// ceil(dims / 2) per axis: the dims of the next level.
+glm::ivec3 halveDims(glm::ivec3 dims);
+
+/// Rounds and clamps values to what the storage type holds (what encodeVoxels then
+/// decodeVoxel would give), so that level k+1 is computed from level k as stored. No-op for f32.
+void quantize(VoxelType type, float* values, size_t count);
+
+/// Planes [begin, end) of a level brick row needs: its interior planes plus A apron planes on
+/// each side, clamped to the volume.
+int rowPlanesBegin(const BrickLayout& layout, int brickRow);
+int rowPlanesEnd(const BrickLayout& layout, int brickRow);
+
+/// The z-planes [zBegin(), zEnd()) of one level in a ring of `capacityPlanes` planes of X*Y
+/// values (and of active flags for sparse sources), appended in increasing z and dropped once
+/// no brick row needs them. A ring, not a shifting buffer, so that planes can be appended
+/// (e.g. read ahead on another thread) while the planes in use stay where they are.
+class PlaneWindow {
+  public:
+    PlaneWindow(glm::ivec3 dims, int capacityPlanes, bool withMask);
+
+    glm::ivec3 dims() const { return dims_; }
+    int zBegin() const { return zBegin_; }
+    int zEnd() const { return zEnd_; }
+    bool hasMask() const { return !mask_.empty(); }
+    size_t planeVoxels() const { return planeVoxels_; }
+    const float* plane(int z) const { return values_.data() + slot(z) * planeVoxels_; }
+    const uint8_t* maskPlane(int z) const { return mask_.data() + slot(z) * planeVoxels_; }
+    /// Room for plane z >= zEnd() (the ring must have space for it); commit() makes planes
+    /// part of the window. Consecutive planes are contiguous until the ring wraps:
+    /// contiguousFrom(z) says how many.
+    float* values(int z) { return values_.data() + slot(z) * planeVoxels_; }
+    uint8_t* mask(int z) { return mask_.empty() ? nullptr : mask_.data() + slot(z) * planeVoxels_; }
+    int contiguousFrom(int z) const { return capacity_ - int(slot(z)); }
+    bool hasRoomUpTo(int zLast) const { return zLast - zBegin_ < capacity_; }
+    void commit(int count) { zEnd_ += count; }
+    /// Forgets planes below z.
+    void dropBelow(int z) { zBegin_ = std::max(zBegin_, std::min(z, zEnd_)); }
+
+  private:
+    size_t slot(int z) const { return size_t(z % capacity_); }
+
+    glm::ivec3 dims_;
+    size_t planeVoxels_;
+    int capacity_;
+    int zBegin_ = 0, zEnd_ = 0;
+    std::vector<float> values_;
+    std::vector<uint8_t> mask_;
+};
+
+/// Writes the storedEdge()^3 values of brick b (x fastest) from the window, clamping
+/// coordinates to the volume; the window must hold rowPlanesBegin..End of b's row. Returns
+/// whether any stored voxel is active (true without a mask).
+bool gatherBrick(const PlaneWindow& window, const BrickLayout& layout, glm::ivec3 b, float* out);
+
+/// True when all `count` values have the bits of the first (NaN compares by bits).
+bool allSameBits(const float* values, size_t count);
+
+/// Level k planes in, level k+1 planes out. Voxel (i,j,k) of level k+1 filters the level-k
+/// voxels {2i,2i+1} x {2j,2j+1} x {2k,2k+1} that lie inside level k (the block is cropped at
+/// an odd border), ignoring NaN (all NaN gives NaN); mean = float(double sum in z,y,x order /
+/// count). The result is quantized to the storage type. Active flags are OR'ed.
+class Downsampler {
+  public:
+    Downsampler(glm::ivec3 fineDims, LodFilter filter, VoxelType type, bool withMask);
+
+    glm::ivec3 coarseDims() const { return coarseDims_; }
+    /// Feeds fine plane z (in increasing order). Returns true when coarse plane z / 2 is
+    /// complete; it is then in coarse() / coarseMask() until the next push.
+    bool push(int z, const float* plane, const uint8_t* mask);
+    const float* coarse() const { return out_.data(); }
+    const uint8_t* coarseMask() const { return outMask_.data(); }
+
+  private:
+    void accumulateRow(int cy, const float* plane, const uint8_t* mask);
+    void emitRow(int cy);
+
+    glm::ivec3 fineDims_, coarseDims_;
+    LodFilter filter_;
+    VoxelType type_;
+    std::vector<double> sum_;     // mean: running sum per coarse voxel
+    std::vector<float> max_;      // max: running max per coarse voxel
+    std::vector<uint8_t> count_;  // non-NaN values seen
+    std::vector<uint8_t> active_;
+    std::vector<float> out_;
+    std::vector<uint8_t> outMask_;
+};
+
+}  // namespace brickray::brk

@@ -1,0 +1,262 @@
+/// @file brk_verify.cpp
+/// verifyBrkFile: re-derives everything the writer derived, from the file alone, in bounded
+/// memory. Each level's interiors are streamed plane by plane from its bricks (one brick row
+/// decoded at a time, payload checksums checked by readBrick); the planes go through the same
+/// PlaneWindow / gatherBrick / Downsampler code as the writer, so that
+///  - every stored brick is compared voxel by voxel with the block recut from its neighbours'
+///    interiors (the apron, clamped at the border),
+///  - every region min/max is recomputed from the stored brick,
+///  - every voxel of level k+1 is compared with the filter applied to level k.
+#include <brickray/bricking/brk_file.h>
+
+#include <cstring>
+#include <deque>
+#include <optional>
+#include <sstream>
+
+#include <tbb/parallel_for.h>
+
+#include <brickray/core/error.h>
+
+#include "brk_stream.h"
+
+namespace brickray {
+namespace {
+
+std::string coords(glm::ivec3 v) {
+    return "(" + std::to_string(v.x) + "," + std::to_string(v.y) + "," + std::to_string(v.z) + ")";
+}
+
+std::string valueText(float v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+}
+
+bool sameBits(float a, float b) {
+    return std::memcmp(&a, &b, sizeof(float)) == 0;
+}
+
+/// Interior planes of one level, decoded one brick row at a time. The decoded bricks of a row
+/// are kept until the comparer takes them (it needs them one row later, once the next row's
+/// first apron planes have arrived).
+class LevelPlaneReader {
+  public:
+    LevelPlaneReader(const BrkFile& file, int level)
+        : file_(file),
+          level_(level),
+          layout_(file.layout(level)),
+          planeVoxels_(size_t(layout_.volumeDims.x) * size_t(layout_.volumeDims.y)),
+          planes_(size_t(layout_.brickSize) * planeVoxels_) {}
+
+    const float* plane(int z) {
+        int row = z / layout_.brickSize;
+        if (row != loadedRow_) loadRow(row);
+        return planes_.data() + size_t(z - row * layout_.brickSize) * planeVoxels_;
+    }
+
+    std::vector<Brick> takeRow(int row) {
+        BR_CHECK(!rows_.empty() && rows_.front().first == row);
+        std::vector<Brick> bricks = std::move(rows_.front().second);
+        rows_.pop_front();
+        return bricks;
+    }
+
+  private:
+    void loadRow(int row) {
+        BR_CHECK_EQ(row, loadedRow_ + 1);
+        glm::ivec3 grid = layout_.gridDims();
+        size_t perRow = size_t(grid.x) * size_t(grid.y);
+        std::vector<Brick> bricks(perRow);
+        tbb::parallel_for(size_t(0), perRow, [&](size_t i) {
+            bricks[i] = file_.readBrick(level_, size_t(row) * perRow + i);
+            copyInterior(bricks[i],
+                         glm::ivec3(int(i % size_t(grid.x)), int(i / size_t(grid.x)), row));
+        });
+        rows_.emplace_back(row, std::move(bricks));
+        loadedRow_ = row;
+    }
+
+    void copyInterior(const Brick& brick, glm::ivec3 b) {
+        glm::ivec3 origin = layout_.brickOrigin(b), dims = layout_.volumeDims;
+        glm::ivec3 size = glm::min(glm::ivec3(layout_.brickSize), dims - origin);
+        size_t edge = size_t(layout_.storedEdge()), a = size_t(layout_.apron);
+        VoxelType type = file_.metadata().desc.type;
+        for (int z = 0; z < size.z; ++z)
+            for (int y = 0; y < size.y; ++y) {
+                float* out = planes_.data() + size_t(z) * planeVoxels_ +
+                             size_t(origin.y + y) * size_t(dims.x) + size_t(origin.x);
+                size_t s = ((size_t(z) + a) * edge + size_t(y) + a) * edge + a;
+                for (int x = 0; x < size.x; ++x)
+                    out[x] = brick.kind == BrickKind::Data
+                                 ? decodeVoxel(type, brick.payload.data(), s + size_t(x))
+                                 : brick.constant;
+            }
+    }
+
+    const BrkFile& file_;
+    int level_;
+    BrickLayout layout_;
+    size_t planeVoxels_;
+    std::vector<float> planes_;
+    int loadedRow_ = -1;
+    std::deque<std::pair<int, std::vector<Brick>>> rows_;
+};
+
+class Verifier {
+  public:
+    Verifier(const BrkFile& file, const BrkVerifyProgress& progress)
+        : file_(file), progress_(progress) {
+        const BrkMetadata& m = file.metadata();
+        for (int k = 0; k < file.levelCount(); ++k) {
+            const BrickLayout& layout = file.layout(k);
+            levels_.emplace_back(file, k, layout);
+            if (k + 1 < file.levelCount())
+                levels_.back().downsampler.emplace(layout.volumeDims, m.lodFilter, m.desc.type,
+                                                   false);
+        }
+    }
+
+    BrkVerifyReport run() {
+        glm::ivec3 dims = file_.layout(0).volumeDims;
+        uint64_t planeBytes =
+            uint64_t(dims.x) * uint64_t(dims.y) * voxelTypeSize(file_.metadata().desc.type);
+        for (int z = 0; z < dims.z; ++z) {
+            planeArrived(0, z, levels_[0].reader.plane(z));
+            if (progress_) progress_(uint64_t(z + 1) * planeBytes, uint64_t(dims.z) * planeBytes);
+        }
+        return report_;
+    }
+
+  private:
+    struct Level {
+        Level(const BrkFile& file, int k, const BrickLayout& l)
+            : layout(l), reader(file, k), window(l.volumeDims, l.storedEdge(), false) {}
+        BrickLayout layout;
+        LevelPlaneReader reader;
+        brk::PlaneWindow window;
+        std::optional<brk::Downsampler> downsampler;
+        int nextRow = 0;
+    };
+
+    void fail(const std::string& what) const { throw IoError(file_.path(), what); }
+
+    void planeArrived(size_t k, int z, const float* plane) {
+        Level& level = levels_[k];
+        size_t n = level.window.planeVoxels();
+        BR_CHECK(level.window.hasRoomUpTo(z));
+        std::memcpy(level.window.values(z), plane, n * sizeof(float));
+        level.window.commit(1);
+        if (level.downsampler && level.downsampler->push(z, level.window.plane(z), nullptr)) {
+            int coarseZ = z / 2;
+            const float* stored = levels_[k + 1].reader.plane(coarseZ);
+            checkCoarsePlane(k + 1, coarseZ, level.downsampler->coarse(), stored);
+            planeArrived(k + 1, coarseZ, stored);
+        }
+        int rows = level.layout.gridDims().z;
+        while (level.nextRow < rows &&
+               level.window.zEnd() >= brk::rowPlanesEnd(level.layout, level.nextRow)) {
+            checkRow(k, level);
+            ++level.nextRow;
+            if (level.nextRow < rows)
+                level.window.dropBelow(brk::rowPlanesBegin(level.layout, level.nextRow));
+        }
+    }
+
+    void checkCoarsePlane(size_t k, int z, const float* expected, const float* stored) {
+        const BrickLayout& layout = levels_[k].layout;
+        size_t n = size_t(layout.volumeDims.x) * size_t(layout.volumeDims.y);
+        for (size_t i = 0; i < n; ++i) {
+            if (sameBits(expected[i], stored[i])) continue;
+            glm::ivec3 v(int(i % size_t(layout.volumeDims.x)), int(i / size_t(layout.volumeDims.x)),
+                         z);
+            fail("level " + std::to_string(k) + " voxel " + coords(v) + " in brick " +
+                 coords(v / layout.brickSize) + " is " + valueText(stored[i]) + ", the " +
+                 std::string(brk::lodFilterName(file_.metadata().lodFilter)) + " of level " +
+                 std::to_string(k - 1) + " gives " + valueText(expected[i]));
+        }
+        report_.lodVoxels += n;
+    }
+
+    void checkRow(size_t k, Level& level) {
+        std::vector<Brick> stored = level.reader.takeRow(level.nextRow);
+        const BrickLayout& layout = level.layout;
+        int bz = level.nextRow, gx = layout.gridDims().x;
+        RegionGrid rowGrid(
+            glm::ivec3(layout.volumeDims.x, layout.volumeDims.y,
+                       std::min(layout.brickSize, layout.volumeDims.z - bz * layout.brickSize)),
+            file_.metadata().regionSize);
+        std::vector<std::string> problems(stored.size());
+        tbb::parallel_for(size_t(0), stored.size(), [&](size_t i) {
+            glm::ivec3 b(int(i % size_t(gx)), int(i / size_t(gx)), bz);
+            problems[i] = checkBrick(k, level, b, stored[i], rowGrid);
+        });
+        for (size_t i = 0; i < stored.size(); ++i) {
+            if (!problems[i].empty()) fail(problems[i]);
+            report_.bricks++;
+            if (stored[i].kind == BrickKind::Data)
+                report_.payloadBytes +=
+                    file_.record(int(k), size_t(bz) * stored.size() + i).storedSize;
+        }
+        checkRegions(k, bz, rowGrid);
+    }
+
+    /// The stored block against the block recut from the interiors; "" when they agree.
+    std::string checkBrick(size_t k, const Level& level, glm::ivec3 b, const Brick& brick,
+                           RegionGrid& rowGrid) const {
+        const BrickLayout& layout = level.layout;
+        VoxelType type = file_.metadata().desc.type;
+        std::vector<float> expected(layout.storedVoxels());
+        brk::gatherBrick(level.window, layout, b, expected.data());
+        std::string name = "brick " + coords(b) + " of level " + std::to_string(k);
+        int edge = layout.storedEdge();
+        for (size_t i = 0; i < expected.size(); ++i) {
+            float v = brick.kind == BrickKind::Data ? decodeVoxel(type, brick.payload.data(), i)
+                                                    : brick.constant;
+            if (sameBits(v, expected[i])) continue;
+            glm::ivec3 s(int(i % size_t(edge)), int(i / size_t(edge)) % edge,
+                         int(i / (size_t(edge) * size_t(edge))));
+            glm::ivec3 g = glm::clamp(layout.brickOrigin(b) - layout.apron + s, glm::ivec3(0),
+                                      layout.volumeDims - 1);
+            return name + ": stored voxel " + coords(s) + " is " + valueText(v) + ", voxel " +
+                   coords(g) + " of its neighbourhood is " + valueText(expected[i]) +
+                   " (apron or interior mismatch)";
+        }
+        if (brick.kind == BrickKind::Data && brk::allSameBits(expected.data(), expected.size()))
+            return name + ": stored as data but every voxel is " + valueText(expected[0]) +
+                   " (should be constant)";
+        accumulateBrickRegions(brick, {b.x, b.y, 0}, layout, type, rowGrid);
+        return {};
+    }
+
+    void checkRegions(size_t k, int bz, const RegionGrid& rowGrid) {
+        const RegionGrid& stored = file_.regionGrid(int(k));
+        size_t first = size_t(bz) * size_t(levels_[k].layout.brickSize / stored.regionSize) *
+                       size_t(stored.dims.x) * size_t(stored.dims.y);
+        for (size_t i = 0; i < rowGrid.minMax.size(); ++i) {
+            glm::vec2 a = stored.minMax[first + i], e = rowGrid.minMax[i];
+            if (sameBits(a.x, e.x) && sameBits(a.y, e.y)) continue;
+            size_t r = first + i, rx = size_t(stored.dims.x), ry = size_t(stored.dims.y);
+            glm::ivec3 rc(int(r % rx), int(r / rx % ry), int(r / (rx * ry)));
+            fail("region " + coords(rc) + " of level " + std::to_string(k) + " (in brick " +
+                 coords(rc * stored.regionSize / levels_[k].layout.brickSize) + ") stores [" +
+                 valueText(a.x) + ", " + valueText(a.y) + "], its bricks give [" + valueText(e.x) +
+                 ", " + valueText(e.y) + "]");
+        }
+        report_.regions += rowGrid.minMax.size();
+    }
+
+    const BrkFile& file_;
+    const BrkVerifyProgress& progress_;
+    std::deque<Level> levels_;  // deque: Level holds references and must not move
+    BrkVerifyReport report_;
+};
+
+}  // namespace
+
+BrkVerifyReport verifyBrkFile(const std::string& path, const BrkVerifyProgress& progress) {
+    BrkFile file(path);
+    return Verifier(file, progress).run();
+}
+
+}  // namespace brickray

@@ -1,0 +1,423 @@
+/// @file brk_writer.cpp
+/// The streamed bricker: a cascade of per-level states, each a window of B + 2A z-planes.
+/// Level 0 reads the source slab by slab, exactly the planes its next brick row needs; every
+/// plane a level receives also goes through that level's 2x2x2 downsampler, whose completed
+/// planes feed the next level. A level cuts a brick row as soon as its window holds the row's
+/// last apron plane, then drops the planes no later row needs. Bricks of a row are processed
+/// in parallel into per-brick slots; offsets are assigned and bytes written in brick order
+/// afterwards, so the output is the same whatever the thread timing.
+///
+/// File order: header (patched last), index (its size is known from the dims before any
+/// voxel is read, so rows of brick records and region grids are written in place as rows
+/// complete and nothing grows with Z in memory), payloads, and the metadata JSON at the end
+/// (the value range and histogram are known only then).
+#include <brickray/bricking/brk_writer.h>
+
+#include <algorithm>
+#include <cstring>
+#include <optional>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
+#include <brickray/bricking/bricker.h>
+#include <brickray/bricking/region_minmax.h>
+#include <brickray/core/error.h>
+#include <brickray/core/version.h>
+
+#include "brk_metadata.h"
+#include "brk_output.h"
+#include "brk_stream.h"
+#include "checksum.h"
+#include "codec.h"
+
+namespace brickray {
+namespace {
+
+using brk::BrickRecord;
+using brk::LevelEntry;
+
+uint64_t alignUp(uint64_t value, uint64_t alignment) {
+    return (value + alignment - 1) / alignment * alignment;
+}
+
+void validate(const BrickingOptions& o) {
+    if (o.brickSize < 1 || o.brickSize > 512)
+        throw InputError("brick size must be between 1 and 512");
+    if (o.apron < 1 || o.apron > o.brickSize)
+        throw InputError(
+            "apron must be between 1 (region min/max needs a one-voxel border) and the brick size");
+    if (o.regionSize < 1 || (o.regionSize & (o.regionSize - 1)) != 0 ||
+        o.brickSize % o.regionSize != 0)
+        throw InputError("region size must be a power of two that divides the brick size");
+    if (o.payloadAlignment < 1 || (o.payloadAlignment & (o.payloadAlignment - 1)) != 0)
+        throw InputError("payload alignment must be a power of two");
+    if (o.codec == brk::Codec::Zstd && (o.codecLevel < 1 || o.codecLevel > 19))
+        throw InputError("zstd level must be between 1 and 19");
+    if (o.maxLevels < 0) throw InputError("maximum level count must not be negative");
+}
+
+/// Per-thread working buffers of one brick, reused from brick to brick (allocated once).
+struct BrickScratch {
+    std::vector<float> values;    // the gathered stored block
+    Brick brick;                  // kind, constant, raw payload (storage type)
+    std::vector<uint8_t> packed;  // codec output
+};
+
+/// One brick of the row being processed: its record and stored bytes until the row is written.
+struct BrickSlot {
+    BrickRecord record{};
+    std::vector<uint8_t> stored;  // payload as stored (capacity reused from row to row)
+};
+
+/// The streaming state of one level of detail.
+struct LevelState {
+    /// `readAhead`: room for the next row's B planes too (level 0 reads them while the
+    /// current row is processed).
+    LevelState(glm::ivec3 dims, const BrickingOptions& o, bool sparse, bool readAhead)
+        : layout(dims, o.brickSize, o.apron),
+          window(dims, layout.storedEdge() + (readAhead ? layout.brickSize : 0), sparse),
+          row(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)) {}
+    BrickLayout layout;
+    brk::PlaneWindow window;
+    std::optional<brk::Downsampler> downsampler;  // towards the next level, if any
+    LevelEntry entry{};
+    int nextRow = 0;
+    std::vector<BrickSlot> row;
+    BrkLevelInfo info;
+};
+
+class StreamedBricker {
+  public:
+    StreamedBricker(VolumeSource& source, const BrickingOptions& options, brk::OutputFile& out)
+        : source_(source),
+          options_(options),
+          out_(out),
+          desc_(source.desc()),
+          sparse_(source.sparse()),
+          stats_(desc_.type) {
+        planLevels();
+    }
+
+    BrickingResult run() {
+        readSource();
+        for (const LevelState& level : levels_)
+            BR_CHECK_EQ(level.nextRow, level.layout.gridDims().z);
+        uint64_t fileBytes = writeTrailer();
+        return {int(levels_.size()), fileBytes, sourceBytes()};
+    }
+
+  private:
+    uint64_t planeBytes() const {
+        return uint64_t(desc_.dims.x) * uint64_t(desc_.dims.y) * voxelTypeSize(desc_.type);
+    }
+    uint64_t sourceBytes() const { return planeBytes() * uint64_t(desc_.dims.z); }
+
+    /// Levels, their downsamplers and where their tables go in the index.
+    void planLevels() {
+        int count = brkLevelCount(desc_.dims, options_.brickSize, options_.maxLevels);
+        glm::ivec3 dims = desc_.dims;
+        for (int k = 0; k < count; ++k, dims = brk::halveDims(dims)) {
+            levels_.emplace_back(dims, options_, sparse_, k == 0);
+            if (k + 1 < count)
+                levels_.back().downsampler.emplace(dims, options_.lodFilter, desc_.type, sparse_);
+        }
+        uint64_t offset = indexOffset_ + levels_.size() * sizeof(LevelEntry);
+        for (LevelState& level : levels_) {
+            LevelEntry& e = level.entry;
+            RegionGrid grid(level.layout.volumeDims, options_.regionSize);
+            for (int a = 0; a < 3; ++a)
+                e.dims[a] = uint32_t(level.layout.volumeDims[a]),
+                e.regionDims[a] = uint32_t(grid.dims[a]);
+            e.brickCount = level.layout.brickCount();
+            e.regionCount = grid.minMax.size();
+            e.brickTableOffset = offset;
+            e.regionGridOffset = offset + e.brickCount * sizeof(BrickRecord);
+            offset = e.regionGridOffset + e.regionCount * brk::kRegionBytes;
+            level.info.dims = level.layout.volumeDims;
+        }
+        indexSize_ = offset - indexOffset_;
+        payloadOffset_ = nextPayload_ = alignUp(offset, options_.payloadAlignment);
+    }
+
+    /// Reads planes [z0, z0 + count) of level 0 into its ring (in pieces where it wraps) and
+    /// quantizes them once, so that classification, regions and the next level all see the
+    /// values the file stores.
+    void readPlanes(int z0, int count) {
+        brk::PlaneWindow& window = levels_[0].window;
+        BR_CHECK(window.hasRoomUpTo(z0 + count - 1));
+        for (int z = z0; z < z0 + count;) {
+            int n = std::min(z0 + count - z, window.contiguousFrom(z));
+            source_.readSlab(z, n, window.values(z), window.mask(z));
+            brk::quantize(desc_.type, window.values(z), size_t(n) * window.planeVoxels());
+            z += n;
+        }
+    }
+
+    /// Level 0: one slab per brick row, exactly the planes that row still needs. The next slab
+    /// is read on another thread while the current one goes through the cascade: reading
+    /// (I/O, conversion) and cutting then overlap, and the ring keeps both apart.
+    void readSource() {
+        const BrickLayout& layout = levels_[0].layout;
+        int rows = layout.gridDims().z, z0 = 0, count = brk::rowPlanesEnd(layout, 0);
+        readPlanes(z0, count);
+        for (int row = 0; row < rows; ++row) {
+            levels_[0].window.commit(count);
+            int nextZ0 = z0 + count;
+            int nextCount = row + 1 < rows ? brk::rowPlanesEnd(layout, row + 1) - nextZ0 : 0;
+            tbb::task_group readAhead;
+            if (nextCount > 0)
+                readAhead.run([this, nextZ0, nextCount] { readPlanes(nextZ0, nextCount); });
+            try {
+                // Isolated, so that this thread does not pick up the read itself.
+                tbb::this_task_arena::isolate([&] { planesArrived(0, z0, count); });
+            } catch (...) {
+                readAhead.wait();
+                throw;
+            }
+            readAhead.wait();
+            if (options_.progress)
+                options_.progress(uint64_t(nextZ0) * planeBytes(), sourceBytes());
+            z0 = nextZ0, count = nextCount;
+        }
+    }
+
+    /// Planes [z0, z0 + count) of level k are in its window: downsample them into level k+1
+    /// (recursively), then cut every brick row that has become complete.
+    void planesArrived(size_t k, int z0, int count) {
+        LevelState& level = levels_[k];
+        for (int z = z0; z < z0 + count && level.downsampler; ++z) {
+            const uint8_t* mask = sparse_ ? level.window.maskPlane(z) : nullptr;
+            if (!level.downsampler->push(z, level.window.plane(z), mask)) continue;
+            LevelState& next = levels_[k + 1];
+            size_t n = next.window.planeVoxels();
+            int coarseZ = next.window.zEnd();
+            BR_CHECK(next.window.hasRoomUpTo(coarseZ));
+            std::memcpy(next.window.values(coarseZ), level.downsampler->coarse(),
+                        n * sizeof(float));
+            if (sparse_) std::memcpy(next.window.mask(coarseZ), level.downsampler->coarseMask(), n);
+            next.window.commit(1);
+            planesArrived(k + 1, coarseZ, 1);
+        }
+        int rows = level.layout.gridDims().z;
+        while (level.nextRow < rows &&
+               level.window.zEnd() >= brk::rowPlanesEnd(level.layout, level.nextRow)) {
+            cutRow(k, level);
+            ++level.nextRow;
+            if (level.nextRow < rows)
+                level.window.dropBelow(brk::rowPlanesBegin(level.layout, level.nextRow));
+        }
+    }
+
+    void cutRow(size_t k, LevelState& level) {
+        const BrickLayout& layout = level.layout;
+        int bz = level.nextRow, gx = layout.gridDims().x;
+        glm::ivec3 rowDims(layout.volumeDims.x, layout.volumeDims.y,
+                           std::min(layout.brickSize, layout.volumeDims.z - bz * layout.brickSize));
+        RegionGrid rowGrid(rowDims, options_.regionSize);
+        tbb::parallel_for(size_t(0), level.row.size(), [&](size_t i) {
+            glm::ivec3 b(int(i % size_t(gx)), int(i / size_t(gx)), bz);
+            processBrick(k, level, b, level.row[i], rowGrid);
+        });
+        writeRow(level, bz, rowGrid);
+    }
+
+    /// Cut, classify, regions, statistics, encode and checksum one brick (any thread).
+    void processBrick(size_t k, const LevelState& level, glm::ivec3 b, BrickSlot& slot,
+                      RegionGrid& rowGrid) {
+        const BrickLayout& layout = level.layout;
+        BrickScratch& scratch = scratch_.local();
+        scratch.values.resize(layout.storedVoxels());
+        bool active = brk::gatherBrick(level.window, layout, b, scratch.values.data());
+        Brick& brick = scratch.brick;
+        brick.constant = 0.0f;
+        if (brk::allSameBits(scratch.values.data(), scratch.values.size())) {
+            brick.kind = active ? BrickKind::Constant : BrickKind::Empty;
+            brick.constant = scratch.values[0];
+        } else {
+            brick.kind = BrickKind::Data;
+            brick.payload.resize(scratch.values.size() *
+                                 voxelTypeSize(desc_.type));  // once: reused
+            encodeVoxels(desc_.type, scratch.values.data(), scratch.values.size(),
+                         brick.payload.data());
+        }
+        // Regions of this row only: the row grid's z starts at the row's first region plane.
+        accumulateBrickRegions(brick, {b.x, b.y, 0}, layout, desc_.type, rowGrid);
+        if (k == 0) addInteriorToStats(layout, b, brick, scratch.values);
+        encodeSlot(scratch, slot);
+    }
+
+    /// Level-0 interior voxels (not the apron, not past the volume) into the value statistics.
+    void addInteriorToStats(const BrickLayout& layout, glm::ivec3 b, const Brick& brick,
+                            const std::vector<float>& values) {
+        if (brick.kind == BrickKind::Empty) return;  // inactive voxels hold no data
+        glm::ivec3 size =
+            glm::min(glm::ivec3(layout.brickSize), layout.volumeDims - layout.brickOrigin(b));
+        if (brick.kind == BrickKind::Constant) {
+            stats_.addRepeated(brick.constant, size_t(size.x) * size_t(size.y) * size_t(size.z));
+            return;
+        }
+        size_t edge = size_t(layout.storedEdge()), a = size_t(layout.apron);
+        for (int z = 0; z < size.z; ++z)
+            for (int y = 0; y < size.y; ++y)
+                stats_.add(values.data() + ((size_t(z) + a) * edge + size_t(y) + a) * edge + a,
+                           size_t(size.x));
+    }
+
+    void encodeSlot(BrickScratch& scratch, BrickSlot& slot) {
+        const Brick& brick = scratch.brick;
+        BrickRecord& r = slot.record;
+        r = BrickRecord{};
+        r.kind = uint8_t(brick.kind);
+        r.constant = brick.constant;
+        slot.stored.clear();
+        if (brick.kind != BrickKind::Data) return;
+        size_t packed =
+            brk::encodePayload(options_.codec, options_.codecLevel, brick.payload.data(),
+                               brick.payload.size(), scratch.packed);
+        r.codec = uint8_t(packed > 0 ? options_.codec : brk::Codec::None);
+        const uint8_t* bytes = packed > 0 ? scratch.packed.data() : brick.payload.data();
+        r.storedSize = uint32_t(packed > 0 ? packed : brick.payload.size());
+        r.checksum = brk::checksum(bytes, r.storedSize);
+        slot.stored.assign(bytes, bytes + r.storedSize);
+    }
+
+    /// Payloads of the row in brick order, then its brick records and region planes in place.
+    void writeRow(LevelState& level, int bz, const RegionGrid& rowGrid) {
+        rowBytes_.clear();
+        uint64_t cursor = nextPayload_;
+        std::vector<BrickRecord> records(level.row.size());
+        for (size_t i = 0; i < level.row.size(); ++i) {
+            BrickSlot& slot = level.row[i];
+            records[i] = slot.record;
+            countBrick(level.info, slot);
+            if (slot.record.kind != uint8_t(BrickKind::Data)) continue;
+            records[i].payloadOffset = cursor;
+            rowBytes_.insert(rowBytes_.end(), slot.stored.begin(), slot.stored.end());
+            cursor = alignUp(cursor + slot.record.storedSize, options_.payloadAlignment);
+            rowBytes_.resize(size_t(cursor - nextPayload_), 0);
+        }
+        if (!rowBytes_.empty()) out_.writeAt(nextPayload_, rowBytes_.data(), rowBytes_.size());
+        nextPayload_ = cursor;
+        uint64_t firstBrick = uint64_t(bz) * records.size();
+        out_.writeAt(level.entry.brickTableOffset + firstBrick * sizeof(BrickRecord),
+                     records.data(), records.size() * sizeof(BrickRecord));
+        uint64_t regionsPerPlane = uint64_t(rowGrid.dims.x) * uint64_t(rowGrid.dims.y);
+        uint64_t firstRegion =
+            uint64_t(bz) * uint64_t(level.layout.brickSize / options_.regionSize) * regionsPerPlane;
+        static_assert(sizeof(glm::vec2) == brk::kRegionBytes);
+        out_.writeAt(level.entry.regionGridOffset + firstRegion * brk::kRegionBytes,
+                     rowGrid.minMax.data(), rowGrid.minMax.size() * brk::kRegionBytes);
+    }
+
+    static void countBrick(BrkLevelInfo& info, const BrickSlot& slot) {
+        switch (BrickKind(slot.record.kind)) {
+            case BrickKind::Empty:
+                ++info.emptyBricks;
+                break;
+            case BrickKind::Constant:
+                ++info.constantBricks;
+                break;
+            case BrickKind::Data:
+                ++info.dataBricks;
+                info.storedBytes += slot.record.storedSize;
+                break;
+        }
+    }
+
+    BrkMetadata metadata() const {
+        BrkMetadata m;
+        m.desc = desc_;
+        m.histogram = stats_.finish();
+        m.desc.valueMin = m.histogram.min, m.desc.valueMax = m.histogram.max;
+        m.brickSize = options_.brickSize, m.apron = options_.apron,
+        m.regionSize = options_.regionSize;
+        m.codec = options_.codec;
+        m.codecLevel = options_.codec == brk::Codec::Zstd ? options_.codecLevel : 0;
+        m.lodFilter = options_.lodFilter;
+        m.sparse = sparse_;
+        m.payloadAlignment = options_.payloadAlignment;
+        for (const LevelState& level : levels_) m.levels.push_back(level.info);
+        m.writer = std::string("brickray ") + version();
+        return m;
+    }
+
+    /// Metadata after the payloads, the level directory, then the header that seals it all.
+    uint64_t writeTrailer() {
+        std::string json = brk::metadataToJson(metadata());
+        uint64_t metadataOffset = nextPayload_;
+        out_.writeAt(metadataOffset, json.data(), json.size());
+        std::vector<LevelEntry> directory;
+        for (const LevelState& level : levels_) directory.push_back(level.entry);
+        out_.writeAt(indexOffset_, directory.data(), directory.size() * sizeof(LevelEntry));
+
+        brk::FileHeader h{};
+        std::memcpy(h.magic, brk::kMagic, sizeof(h.magic));
+        h.version = brk::kVersion;
+        h.headerSize = sizeof(brk::FileHeader);
+        h.indexOffset = indexOffset_, h.indexSize = indexSize_, h.indexChecksum = indexChecksum();
+        h.metadataOffset = metadataOffset, h.metadataSize = json.size();
+        h.metadataChecksum = brk::checksum(json.data(), json.size());
+        h.payloadOffset = payloadOffset_;
+        h.fileSize = metadataOffset + json.size();
+        h.levelCount = uint32_t(levels_.size());
+        h.payloadAlignment = options_.payloadAlignment;
+        h.headerChecksum = brk::checksum(&h, offsetof(brk::FileHeader, headerChecksum));
+        out_.writeAt(0, &h, sizeof(h));
+        return h.fileSize;
+    }
+
+    /// The index was written in pieces as rows completed, level by level interleaved; read it
+    /// back in order to checksum it (about 1/60 of the level-0 bytes of a u8 volume, and
+    /// normally still in the page cache).
+    uint64_t indexChecksum() {
+        brk::StreamingChecksum sum;
+        std::vector<uint8_t> chunk(1 << 20);
+        for (uint64_t at = 0; at < indexSize_; at += chunk.size()) {
+            size_t n = size_t(std::min<uint64_t>(chunk.size(), indexSize_ - at));
+            out_.readAt(indexOffset_ + at, chunk.data(), n);
+            sum.update(chunk.data(), n);
+        }
+        return sum.digest();
+    }
+
+    VolumeSource& source_;
+    const BrickingOptions& options_;
+    brk::OutputFile& out_;
+    VolumeDesc desc_;
+    bool sparse_;
+    brk::ValueStats stats_;
+    std::vector<LevelState> levels_;
+    tbb::enumerable_thread_specific<BrickScratch> scratch_;
+    const uint64_t indexOffset_ = sizeof(brk::FileHeader);
+    uint64_t indexSize_ = 0, payloadOffset_ = 0, nextPayload_ = 0;
+    std::vector<uint8_t> rowBytes_;
+};
+
+}  // namespace
+
+int brkLevelCount(glm::ivec3 dims, int brickSize, int maxLevels) {
+    int count = 1;
+    while (glm::any(glm::greaterThan(dims, glm::ivec3(brickSize))) &&
+           (maxLevels == 0 || count < maxLevels)) {
+        dims = brk::halveDims(dims);
+        ++count;
+    }
+    return count;
+}
+
+BrickingResult brickVolumeToFile(VolumeSource& source, const std::string& path,
+                                 const BrickingOptions& options) {
+    validate(options);
+    VolumeDesc desc = source.desc();
+    BrickLayout(desc.dims, options.brickSize, options.apron);  // throws for bad dims
+    brk::OutputFile out(path, options.overwrite);
+    StreamedBricker bricker(source, options, out);
+    BrickingResult result = bricker.run();
+    out.commit(options.syncToDisk);
+    return result;
+}
+
+}  // namespace brickray

@@ -1,0 +1,83 @@
+#include "codec.h"
+
+#include <cstring>
+#include <memory>
+
+#include <lz4.h>
+#include <zstd.h>
+
+namespace brickray::brk {
+namespace {
+
+struct ZstdContexts {
+    ZSTD_CCtx* compress = ZSTD_createCCtx();
+    ZSTD_DCtx* decompress = ZSTD_createDCtx();
+    ~ZstdContexts() {
+        ZSTD_freeCCtx(compress);
+        ZSTD_freeDCtx(decompress);
+    }
+};
+
+/// One context pair per thread: creating a zstd context per brick costs more than a small
+/// brick's compression.
+ZstdContexts& zstdContexts() {
+    thread_local ZstdContexts contexts;
+    return contexts;
+}
+
+void reserve(std::vector<uint8_t>& out, size_t bytes) {
+    if (out.size() < bytes) out.resize(bytes);
+}
+
+size_t encodeZstd(int level, const uint8_t* data, size_t size, std::vector<uint8_t>& out) {
+    reserve(out, ZSTD_compressBound(size));
+    size_t n =
+        ZSTD_compressCCtx(zstdContexts().compress, out.data(), out.size(), data, size, level);
+    return ZSTD_isError(n) || n >= size ? 0 : n;
+}
+
+size_t encodeLz4(const uint8_t* data, size_t size, std::vector<uint8_t>& out) {
+    reserve(out, size_t(LZ4_compressBound(int(size))));
+    int n = LZ4_compress_default(reinterpret_cast<const char*>(data),
+                                 reinterpret_cast<char*>(out.data()), int(size), int(out.size()));
+    return n <= 0 || size_t(n) >= size ? 0 : size_t(n);
+}
+
+}  // namespace
+
+size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size,
+                     std::vector<uint8_t>& out) {
+    switch (codec) {
+        case Codec::None:
+            return 0;
+        case Codec::Lz4:
+            return encodeLz4(data, size, out);
+        case Codec::Zstd:
+            return encodeZstd(level, data, size, out);
+    }
+    return 0;
+}
+
+bool decodePayload(Codec codec, const uint8_t* stored, size_t storedSize, uint8_t* out,
+                   size_t decodedSize) {
+    switch (codec) {
+        case Codec::None:
+            if (storedSize != decodedSize) return false;
+            std::memcpy(out, stored, decodedSize);
+            return true;
+        case Codec::Lz4: {
+            int n = LZ4_decompress_safe(reinterpret_cast<const char*>(stored),
+                                        reinterpret_cast<char*>(out), int(storedSize),
+                                        int(decodedSize));
+            return n >= 0 && size_t(n) == decodedSize;
+        }
+        case Codec::Zstd: {
+            size_t n = ZSTD_decompressDCtx(zstdContexts().decompress, out, decodedSize, stored,
+                                           storedSize);
+            return !ZSTD_isError(n) && n == decodedSize;
+        }
+    }
+    return false;
+}
+
+}  // namespace brickray::brk

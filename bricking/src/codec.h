@@ -1,0 +1,27 @@
+// Payload codecs of the .brk format. A brick is compressed on its own (no dictionary, no
+// shared state between bricks) so that any brick can be decoded alone, in any order, on any
+// thread. The frame formats are the libraries' own: LZ4 block format (no frame header; the
+// decoded size is known from the layout), zstd frame format (ZSTD_compress).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <brickray/bricking/brk_format.h>
+
+namespace brickray::brk {
+
+/// Encodes `size` bytes into `out` (grown to the codec's bound when too small, never shrunk,
+/// so that a reused buffer is not cleared for every brick) and returns the encoded size, or 0
+/// when the codec would not make the payload smaller: the caller then stores the raw bytes
+/// with Codec::None.
+size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size,
+                     std::vector<uint8_t>& out);
+
+/// Decodes `stored` into exactly `decodedSize` bytes of `out`; false when the data is corrupt
+/// or does not decode to that size.
+bool decodePayload(Codec codec, const uint8_t* stored, size_t storedSize, uint8_t* out,
+                   size_t decodedSize);
+
+}  // namespace brickray::brk

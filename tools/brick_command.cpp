@@ -1,0 +1,123 @@
+// brickray brick INPUT OUTPUT.brk: streams a volume (any reader, or gen:NAME[:SIZE]) into a
+// .brk file with levels of detail. Options map one to one onto BrickingOptions and, for raw
+// input, ReaderOptions.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <tbb/global_control.h>
+
+#include <brickray/bricking/brk_writer.h>
+#include <brickray/bricking/readers.h>
+#include <brickray/core/error.h>
+
+#include "commands.h"
+#include "progress.h"
+
+namespace brickray::tools {
+namespace {
+
+struct BrickCommandOptions {
+    std::string input, output;
+    std::string codec = "zstd", lodFilter = "max";
+    std::string dims, spacing, type, endian = "little", format;
+    size_t headerBytes = 0;
+    int threads = 0;
+    bool quiet = false;
+    BrickingOptions bricking;
+};
+
+/// "X,Y,Z" as three numbers; throws InputError naming the option.
+template <typename Vec>
+Vec parseTriple(const std::string& text, const char* option) {
+    double a, b, c;
+    char extra = 0;
+    if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &a, &b, &c, &extra) != 3)
+        throw InputError(std::string(option) + " '" + text + "': expected X,Y,Z");
+    return Vec(a, b, c);
+}
+
+ReaderOptions readerOptions(const BrickCommandOptions& o) {
+    ReaderOptions r;
+    r.format = o.format;
+    if (!o.dims.empty()) {
+        glm::dvec3 d = parseTriple<glm::dvec3>(o.dims, "--dims");
+        r.dims = glm::ivec3(d);
+        if (glm::dvec3(r.dims) != d)
+            throw InputError("--dims '" + o.dims + "': expected whole numbers");
+    }
+    if (!o.spacing.empty()) r.spacing = parseTriple<glm::dvec3>(o.spacing, "--spacing");
+    r.type = o.type;
+    r.endian = o.endian;
+    r.headerBytes = o.headerBytes;
+    return r;
+}
+
+int run(BrickCommandOptions& o) {
+    std::unique_ptr<tbb::global_control> threads;
+    if (o.threads > 0)
+        threads = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, size_t(o.threads));
+    o.bricking.codec = brk::parseCodec(o.codec);
+    o.bricking.lodFilter = brk::parseLodFilter(o.lodFilter);
+    std::unique_ptr<VolumeSource> source = openVolumeSource(o.input, readerOptions(o));
+    ProgressBar bar("bricking", !o.quiet);
+    o.bricking.progress = [&bar](uint64_t done, uint64_t total) { bar.update(done, total); };
+    auto start = std::chrono::steady_clock::now();
+    BrickingResult result = brickVolumeToFile(*source, o.output, o.bricking);
+    bar.finish();
+    double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!o.quiet)
+        std::printf("%s: %d levels, %s from %s of voxels in %.2f s (%.0f MB/s)\n", o.output.c_str(),
+                    result.levels, formatBytes(result.fileBytes).c_str(),
+                    formatBytes(result.sourceBytes).c_str(), seconds,
+                    double(result.sourceBytes) / seconds / 1e6);
+    return 0;
+}
+
+}  // namespace
+
+Command addBrickCommand(CLI::App& app) {
+    auto o = std::make_shared<BrickCommandOptions>();
+    CLI::App* cmd =
+        app.add_subcommand("brick", "Cut a volume into a .brk file with levels of detail");
+    cmd->add_option("INPUT", o->input,
+                    "volume file (raw, NRRD, NIfTI, MHD, TIFF, VDB) or gen:NAME[:SIZE]")
+        ->required();
+    cmd->add_option("OUTPUT", o->output, "the .brk file to write")->required();
+    BrickingOptions& b = o->bricking;
+    cmd->add_option("--brick-size", b.brickSize, "brick interior edge B in voxels")
+        ->capture_default_str();
+    cmd->add_option("--apron", b.apron, "apron A in voxels on each side (>= 1)")
+        ->capture_default_str();
+    cmd->add_option("--region", b.regionSize, "region edge R for min/max (power of two dividing B)")
+        ->capture_default_str();
+    cmd->add_option("--codec", o->codec, "payload codec: none, lz4 or zstd")->capture_default_str();
+    cmd->add_option("--zstd-level", b.codecLevel, "zstd compression level (1..19)")
+        ->capture_default_str();
+    cmd->add_option("--lod-filter", o->lodFilter, "level k+1 from level k: max or mean")
+        ->capture_default_str();
+    cmd->add_option("--levels", b.maxLevels, "at most this many levels (0: down to one brick)")
+        ->capture_default_str();
+    cmd->add_option("--align", b.payloadAlignment, "payload alignment in bytes (power of two)")
+        ->capture_default_str();
+    cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")
+        ->capture_default_str();
+    cmd->add_flag("--force", b.overwrite, "replace an existing OUTPUT");
+    cmd->add_flag("--quiet", o->quiet, "no progress bar and no summary");
+    cmd->add_flag(
+        "--no-sync", [o](int64_t) { o->bricking.syncToDisk = false; },
+        "skip fsync before the rename (faster; a crash soon after may lose the file)");
+    cmd->add_option("--format", o->format,
+                    "input format: raw, nrrd, nifti, mhd, tiff, vdb, gen (default: by content)");
+    cmd->add_option("--dims", o->dims, "raw: X,Y,Z voxels");
+    cmd->add_option("--type", o->type, "raw: u8, u16, i16 or f32");
+    cmd->add_option("--endian", o->endian, "raw: little or big")->capture_default_str();
+    cmd->add_option("--spacing", o->spacing, "raw: X,Y,Z voxel spacing");
+    cmd->add_option("--header-bytes", o->headerBytes, "raw: bytes to skip at the start");
+    return [o] { return run(*o); };
+}
+
+}  // namespace brickray::tools

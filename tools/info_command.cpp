@@ -1,0 +1,151 @@
+// brickray info FILE.brk [--json]: what a .brk file holds, per level (bricks by kind, stored
+// bytes and compression against the raw voxels) and the value histogram. Counts come from the
+// brick tables themselves, not from the metadata's summary, so info also shows what is there.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <brickray/bricking/brk_file.h>
+
+#include "commands.h"
+#include "progress.h"
+
+namespace brickray::tools {
+namespace {
+
+struct InfoOptions {
+    std::string path;
+    bool json = false;
+};
+
+struct LevelCounts {
+    uint64_t bricks = 0, data = 0, constant = 0, empty = 0, storedBytes = 0, rawBytes = 0;
+};
+
+LevelCounts countLevel(const BrkFile& file, int level) {
+    LevelCounts c;
+    const BrickLayout& layout = file.layout(level);
+    c.bricks = layout.brickCount();
+    c.rawBytes = uint64_t(file.desc(level).voxelCount()) * voxelTypeSize(file.metadata().desc.type);
+    for (size_t i = 0; i < c.bricks; ++i) {
+        const brk::BrickRecord& r = file.record(level, i);
+        c.data += r.kind == uint8_t(BrickKind::Data);
+        c.constant += r.kind == uint8_t(BrickKind::Constant);
+        c.empty += r.kind == uint8_t(BrickKind::Empty);
+        c.storedBytes += r.storedSize;
+    }
+    return c;
+}
+
+std::string dimsText(glm::ivec3 d) {
+    return std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z);
+}
+
+double ratio(const LevelCounts& c) {
+    return c.storedBytes > 0 ? double(c.rawBytes) / double(c.storedBytes) : 0.0;
+}
+
+/// 16 rows of 16 bins each, bar length on a log scale so that sparse volumes' rare values show.
+void printHistogram(const BrkHistogram& h) {
+    uint64_t total = 0, peak = 0;
+    std::vector<uint64_t> rows(16, 0);
+    for (size_t i = 0; i < h.counts.size(); ++i)
+        rows[i * 16 / h.counts.size()] += h.counts[i], total += h.counts[i];
+    for (uint64_t r : rows) peak = std::max(peak, r);
+    std::printf("histogram of level 0 (%llu voxels, log scale):\n",
+                static_cast<unsigned long long>(total));
+    double width = (h.max - h.min) / 16.0;
+    for (size_t r = 0; r < rows.size(); ++r) {
+        int length = rows[r] > 0 && peak > 1
+                         ? 1 + int(39.0 * std::log(double(rows[r])) / std::log(double(peak)))
+                         : (rows[r] > 0);
+        std::printf("  %10.4g .. %-10.4g %-40s %llu\n", h.min + double(r) * width,
+                    h.min + double(r + 1) * width, std::string(size_t(length), '#').c_str(),
+                    static_cast<unsigned long long>(rows[r]));
+    }
+}
+
+void printText(const BrkFile& file) {
+    const BrkMetadata& m = file.metadata();
+    const VolumeDesc& d = m.desc;
+    std::printf("%s (%s, written by %s)\n", file.path().c_str(),
+                formatBytes(file.header().fileSize).c_str(), m.writer.c_str());
+    std::printf("  source   %s\n", d.source.c_str());
+    std::printf("  volume   %s %s, spacing %g,%g,%g, origin %g,%g,%g\n", dimsText(d.dims).c_str(),
+                std::string(voxelTypeName(d.type)).c_str(), d.spacing.x, d.spacing.y, d.spacing.z,
+                d.origin.x, d.origin.y, d.origin.z);
+    std::printf("  values   [%g, %g]\n", d.valueMin, d.valueMax);
+    std::printf("  bricks   B=%d apron=%d region=%d, codec %s", m.brickSize, m.apron, m.regionSize,
+                std::string(brk::codecName(m.codec)).c_str());
+    if (m.codec == brk::Codec::Zstd) std::printf(" (level %d)", m.codecLevel);
+    std::printf(", lod filter %s%s\n", std::string(brk::lodFilterName(m.lodFilter)).c_str(),
+                m.sparse ? ", sparse" : "");
+    std::printf(
+        "  level  dims            bricks      data  constant     empty      stored   ratio\n");
+    for (int k = 0; k < file.levelCount(); ++k) {
+        LevelCounts c = countLevel(file, k);
+        std::printf(
+            "  %-5d  %-14s %7llu %9llu %9llu %9llu %11s %6.2fx\n", k,
+            dimsText(file.layout(k).volumeDims).c_str(), static_cast<unsigned long long>(c.bricks),
+            static_cast<unsigned long long>(c.data), static_cast<unsigned long long>(c.constant),
+            static_cast<unsigned long long>(c.empty), formatBytes(c.storedBytes).c_str(), ratio(c));
+    }
+    printHistogram(m.histogram);
+}
+
+void printJson(const BrkFile& file) {
+    const brk::FileHeader& h = file.header();
+    nlohmann::json j;
+    j["file"] = file.path();
+    j["file_bytes"] = h.fileSize;
+    j["format_version"] = h.version;
+    const BrkMetadata& m = file.metadata();
+    j["dims"] = {m.desc.dims.x, m.desc.dims.y, m.desc.dims.z};
+    j["type"] = std::string(voxelTypeName(m.desc.type));
+    j["spacing"] = {m.desc.spacing.x, m.desc.spacing.y, m.desc.spacing.z};
+    j["origin"] = {m.desc.origin.x, m.desc.origin.y, m.desc.origin.z};
+    j["value_range"] = {m.desc.valueMin, m.desc.valueMax};
+    j["source"] = m.desc.source;
+    j["brick_size"] = m.brickSize, j["apron"] = m.apron, j["region_size"] = m.regionSize;
+    j["codec"] = std::string(brk::codecName(m.codec)), j["codec_level"] = m.codecLevel;
+    j["lod_filter"] = std::string(brk::lodFilterName(m.lodFilter));
+    j["sparse"] = m.sparse;
+    j["histogram"] = {{"range", {m.histogram.min, m.histogram.max}},
+                      {"counts", m.histogram.counts}};
+    for (int k = 0; k < file.levelCount(); ++k) {
+        LevelCounts c = countLevel(file, k);
+        glm::ivec3 d = file.layout(k).volumeDims;
+        j["levels"].push_back({{"dims", {d.x, d.y, d.z}},
+                               {"bricks", c.bricks},
+                               {"data_bricks", c.data},
+                               {"constant_bricks", c.constant},
+                               {"empty_bricks", c.empty},
+                               {"stored_bytes", c.storedBytes},
+                               {"raw_bytes", c.rawBytes},
+                               {"compression_ratio", ratio(c)}});
+    }
+    std::printf("%s\n", j.dump(2).c_str());
+}
+
+}  // namespace
+
+Command addInfoCommand(CLI::App& app) {
+    auto o = std::make_shared<InfoOptions>();
+    CLI::App* cmd = app.add_subcommand("info", "Describe a .brk file: metadata, levels, histogram");
+    cmd->add_option("FILE", o->path, "the .brk file")->required();
+    cmd->add_flag("--json", o->json, "print a JSON object instead of text");
+    return [o] {
+        BrkFile file(o->path);
+        if (o->json)
+            printJson(file);
+        else
+            printText(file);
+        return 0;
+    };
+}
+
+}  // namespace brickray::tools
