@@ -7,6 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh
 brickray_install_packages
+# Real volumes from Debian's archive (no install); their tests skip if this cannot run.
+bash scripts/fetch_data.sh >&2 || echo "warning: could not fetch the real volumes; their tests will be skipped" >&2
 presets=("${@:-release asan}")
 # shellcheck disable=SC2206
 presets=(${presets[@]})

@@ -8,6 +8,8 @@
 #include <string>
 
 #include <brickray/bricking/bricker.h>
+#include <brickray/bricking/brk_file.h>
+#include <brickray/bricking/readers.h>
 #include <brickray/bricking/generators.h>
 #include <brickray/bricking/region_minmax.h>
 #include <brickray/core/error.h>
@@ -56,9 +58,45 @@ glm::vec3 parseColor(const std::string& s) {
     return {r, g, b};
 }
 
-DenseVolume loadVolume(const std::string& spec) {
-    if (spec.rfind("gen:", 0) == 0) return generateDense(*makeGeneratorFromSpec(spec));
-    throw InputError("--volume '" + spec + "': unsupported volume (expected gen:NAME[:SIZE])");
+/// The volume as the renderers need it: bricks (and their regions) for the GPU, the dense
+/// voxels for the reference renderer (read only when asked for).
+struct LoadedVolume {
+    VolumeDesc desc;
+    BrickedVolume bricked;
+    RegionGrid regions;
+    DenseVolume dense;
+};
+
+bool isBrkFile(const std::string& path) { return std::filesystem::path(path).extension() == ".brk"; }
+
+/// Reads any source openVolumeSource() knows (generators, raw, NRRD, NIfTI, MHD, TIFF, VDB).
+DenseVolume readWhole(const std::string& spec) {
+    std::unique_ptr<VolumeSource> source = openVolumeSource(spec);
+    VolumeDesc desc = source->desc();
+    DenseVolume volume(desc.dims, desc.type);
+    volume.desc() = desc;
+    source->readSlab(0, desc.dims.z, volume.values().data(), nullptr);
+    if (spec.rfind("gen:", 0) != 0) volume.updateValueRange();  // generators state a nominal range
+    return volume;
+}
+
+LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense) {
+    LoadedVolume v;
+    if (isBrkFile(spec)) {
+        // All bricks of level 0 resident (the residency manager streams them under a budget).
+        BrkFile file(spec);
+        v.desc = file.desc(0);
+        v.bricked = file.readBrickedVolume(0);
+        const RegionGrid& stored = file.regionGrid(0);
+        v.regions = stored.regionSize == regionSize ? stored : computeRegionMinMax(v.bricked, regionSize);
+        if (needDense) v.dense = file.readDense(0);
+        return v;
+    }
+    v.dense = readWhole(spec);
+    v.desc = v.dense.desc();
+    v.bricked = brickVolume(v.dense, brickSize, 1);
+    v.regions = computeRegionMinMax(v.bricked, regionSize);
+    return v;
 }
 
 void writeTextFile(const std::string& path, const std::string& text) {
@@ -92,20 +130,22 @@ int run(const RenderOptions& o) {
                          std::to_string(o.brickSize));
     glm::vec3 background = parseColor(o.background);
 
-    DenseVolume volume = loadVolume(o.volume);
-    Camera camera = !o.camera.empty()  ? Camera::parse(o.camera, volume.desc())
-                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, volume.desc())
-                                       : Camera::orbit(volume.desc(), 30.0, 20.0, 2.5);
+    LoadedVolume volume = loadVolume(o.volume, o.brickSize, o.region, o.reference);
+    if (volume.bricked.layout.brickSize % o.region != 0)
+        throw InputError(o.volume + ": --region " + std::to_string(o.region) + " must divide the file's brick size " +
+                         std::to_string(volume.bricked.layout.brickSize));
+    Camera camera = !o.camera.empty()  ? Camera::parse(o.camera, volume.desc)
+                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, volume.desc)
+                                       : Camera::orbit(volume.desc, 30.0, 20.0, 2.5);
     RenderStats stats;
     Image image;
     if (o.reference) {
-        image = renderReference(volume, camera, settings, {}, &stats);
+        image = renderReference(volume.dense, camera, settings, {}, &stats);
     } else {
         auto context = gl::Context::createHeadless(false);
-        BrickedVolume bricked = brickVolume(volume, o.brickSize, 1);
-        GpuBrickedVolume gpu = uploadAll(bricked, {usesHardwareFilter(settings.interpolation), 0});
-        GpuSkipMaps maps(ShaderLibrary(), computeRegionMinMax(bricked, settings.regionSize),
-                         bricked.layout.gridDims(), bricked.layout.brickSize);
+        GpuBrickedVolume gpu = uploadAll(volume.bricked, {usesHardwareFilter(settings.interpolation), 0});
+        GpuSkipMaps maps(ShaderLibrary(), volume.regions, volume.bricked.layout.gridDims(),
+                         volume.bricked.layout.brickSize);
         GpuRaycaster raycaster;
         image = raycaster.render(gpu, &maps, camera, settings, &stats);
     }
@@ -120,7 +160,7 @@ int run(const RenderOptions& o) {
 Command addRenderCommand(CLI::App& app) {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "Render one image of a volume");
-    cmd->add_option("--volume", o->volume, "gen:NAME[:SIZE] (shell, rock, vessels, sphere, ramp)")
+    cmd->add_option("--volume", o->volume, "FILE.brk, a volume file (raw needs brick first), or gen:NAME[:SIZE] (shell, rock, vessels, sphere, ramp)")
         ->capture_default_str();
     cmd->add_option("--tf", o->tf,
                     "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
