@@ -1,6 +1,10 @@
 // Known volumes and file encoders for the reader tests.
 #include "reader_test_files.h"
 
+#include <unistd.h>
+
+#include <cmath>
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -11,6 +15,9 @@
 #include <sstream>
 
 #include <zlib.h>
+
+#include <brickray/bricking/brk_file.h>
+#include <brickray/bricking/brk_writer.h>
 
 namespace brickray::test {
 namespace {
@@ -250,6 +257,30 @@ void expectSlabsEqual(VolumeSource& source, const std::vector<float>& expected) 
         }
         EXPECT_EQ(wrong, 0u) << desc.source;
     }
+    expectBrickRoundTrip(source, expected);
+}
+
+void expectBrickRoundTrip(VolumeSource& source, const std::vector<float>& expected) {
+    static int counter = 0;
+    std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                 ("brickray-roundtrip-" + std::to_string(::getpid()) + "-" +
+                                  std::to_string(counter++) + ".brk");
+    BrickingOptions options;
+    options.brickSize = 8;  // several bricks, and dims that are not multiples of B
+    options.regionSize = 4;
+    options.overwrite = true;
+    options.syncToDisk = false;
+    brickVolumeToFile(source, path.string(), options);
+    DenseVolume back = BrkFile(path.string()).readDense(0);
+    std::filesystem::remove(path);
+    ASSERT_EQ(back.values().size(), expected.size()) << source.desc().source;
+    size_t wrong = 0;
+    for (size_t i = 0; i < expected.size(); ++i) {
+        float a = back.values()[i], b = expected[i];
+        if (a == b || (std::isnan(a) && std::isnan(b))) continue;
+        if (wrong++ == 0) ADD_FAILURE() << source.desc().source << ": bricked voxel " << i << " is " << a << ", expected " << b;
+    }
+    EXPECT_EQ(wrong, 0u) << source.desc().source << " through brick and back";
 }
 
 void writeNifti(const std::string& path, const NiftiSpec& spec, const std::string& data) {

@@ -52,6 +52,10 @@ std::string zlibBytes(const std::string& bytes);
 /// Reads the whole source in one call, one plane at a time and in uneven slabs (2, 3, 1, ...),
 /// and checks each result voxel by voxel against `expected`.
 void expectSlabsEqual(VolumeSource& source, const std::vector<float>& expected);
+/// Bricks the source into a .brk file (B = 8) and checks that level 0 read back equals
+/// `expected` voxel for voxel: the round trip of every reader through the bricking tool.
+/// expectSlabsEqual() ends with it.
+void expectBrickRoundTrip(VolumeSource& source, const std::vector<float>& expected);
 
 /// Writes a NIfTI file (version 1 or 2, either byte order, gzip when the name ends in .gz)
 /// holding `data` with the given header fields; vox_offset 352 / 544.
