@@ -52,6 +52,23 @@ vec4 br_classify(float n) {
     return mix(br_tf[i], br_tf[i + 1], x - float(i));
 }
 
+#if BR_TF2D
+layout(std430, binding = BR_BIND_TF2D) readonly buffer BrTf2dBlock { vec4 br_tf2d[]; };
+
+/* Colour and opacity of a normalised sample with gradient magnitude gradLen (normalised units
+ * per voxel): bilinear interpolation of 4 table entries with float weights (not a filtered
+ * texture, whose 8-bit weights the reference could not mirror). */
+vec4 br_classify2D(float n, float gradLen) {
+    float x = clamp(n * br_p.tfMap.x + br_p.tfMap.y, 0.0, 1.0) * float(BR_TF2D_VALUES - 1);
+    float y = clamp(gradLen * br_p.tfMap.w, 0.0, 1.0) * float(BR_TF2D_GRADIENTS - 1);
+    int i = min(int(x), BR_TF2D_VALUES - 2), j = min(int(y), BR_TF2D_GRADIENTS - 2);
+    int row0 = j * BR_TF2D_VALUES + i, row1 = row0 + BR_TF2D_VALUES;
+    float fx = x - float(i);
+    vec4 lo = mix(br_tf2d[row0], br_tf2d[row0 + 1], fx), hi = mix(br_tf2d[row1], br_tf2d[row1 + 1], fx);
+    return mix(lo, hi, y - float(j));
+}
+#endif
+
 /* Trilinear blend of the 8 corner values c[k], k = x + 2y + 4z, at fraction f. */
 float br_trilinear(float c[8], vec3 f) {
     float x00 = mix(c[0], c[1], f.x), x10 = mix(c[2], c[3], f.x);

@@ -69,6 +69,11 @@ BR_CONST(int, BR_STAT_LANES, 64);
 /* Flags in BrRenderParams::skip.w. */
 BR_CONST(int, BR_FLAG_COUNT_EMPTY, 1); /* count samples in empty regions (costs a fetch each) */
 
+/* 2D transfer-function table (value x gradient magnitude), entry (i, j) at j * VALUES + i
+ * (TransferFunction2D in raycast/include/brickray/raycast/transfer_function_2d.h). */
+BR_CONST(int, BR_TF2D_VALUES, 256);
+BR_CONST(int, BR_TF2D_GRADIENTS, 128);
+
 /* Isosurface refinement: bisection steps between the two lattice samples around a crossing. */
 BR_CONST(int, BR_ISO_BISECTIONS, 12);
 
@@ -85,7 +90,8 @@ struct BrRenderParams {
     BR_VEC4 eyeBox;       /* eye in box coordinates; w: dt (world units) */
     BR_VEC4 invSpacing;   /* 1 / spacing per axis; w: step in voxels (opacity correction) */
     BR_VEC4 boxDims;      /* dims as floats; w: early-termination opacity (>= 1: off) */
-    BR_VEC4 tfMap;        /* x, y: tf coordinate = normalised sample * x + y; z: table size */
+    BR_VEC4 tfMap;        /* x, y: tf coordinate = normalised sample * x + y; z: table size;
+                           * w (BR_TF2D): gradient coordinate per normalised unit per voxel */
     BR_VEC4 atlasInvSize; /* 1 / atlas size in texels; w: unused */
     BR_IVEC4 imageSize;   /* x, y: width, height; z: interpolation mode */
     BR_IVEC4 volumeDims;  /* voxels per axis */
@@ -103,6 +109,7 @@ BR_CONST(int, BR_BIND_PARAMS, 0);      /* uniform block BrRenderParams */
 BR_CONST(int, BR_BIND_TF, 1);          /* storage: vec4 table[] */
 BR_CONST(int, BR_BIND_STATS, 2);       /* storage: uint counters[BR_STAT_COUNT * BR_STAT_LANES] */
 BR_CONST(int, BR_BIND_DEBUG, 3);       /* storage: test read-back */
+BR_CONST(int, BR_BIND_TF2D, 4);        /* storage: vec4 table2d[BR_TF2D_VALUES * BR_TF2D_GRADIENTS] */
 BR_CONST(int, BR_UNIT_ATLAS, 0);       /* sampler3D: brick pool atlas (or the dense volume) */
 BR_CONST(int, BR_UNIT_PAGE_TABLE, 1);  /* usampler3D: page table */
 BR_CONST(int, BR_UNIT_CONSTANTS, 2);   /* sampler3D: constant brick values */
@@ -134,6 +141,9 @@ static_assert(sizeof(BrRenderParams) == 17 * 16, "BrRenderParams must stay std14
 #endif
 #ifndef BR_COUNT_EMPTY
 #define BR_COUNT_EMPTY 0
+#endif
+#ifndef BR_TF2D
+#define BR_TF2D 0 /* 1: DVR classifies by (value, gradient magnitude) with the 2D table */
 #endif
 #endif
 #endif /* BR_SHARED_H */

@@ -116,7 +116,12 @@ void main() {
                 havePrev = true;
             }
 #else
+#if BR_TF2D
+            /* Box-unit gradient: the 2D table is over data units per voxel, whatever the spacing. */
+            vec4 s = br_classify2D(n, length(br_gradient(u)));
+#else
             vec4 s = br_classify(n);
+#endif
             skip.transparent = s.a == 0.0;
             if (s.a > 0.0 && depth == BR_INF) depth = float(i) * dt;
             br_composite(acc, s);

@@ -110,16 +110,22 @@ TEST_F(GlTest, EveryProjectShaderCompiles) {
                 for (SkipMethod method : {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy,
                                           SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso,
                                           SkipMethod::VoxelClassified})
-                    for (bool countEmpty : {false, true}) {
-                        if (dense && (method != SkipMethod::None || countEmpty)) continue;
-                        RenderSettings s;
-                        s.interpolation = interp;
-                        s.mode = mode;
-                        s.method = method;
-                        s.countEmptySamples = countEmpty;
-                        EXPECT_NO_THROW(lib.compute("raycast.comp", GpuRaycaster::variantDefines(dense, s)))
-                            << dense << " " << int(interp) << " " << int(mode) << " " << int(method);
-                    }
+                    for (bool countEmpty : {false, true})
+                        for (bool tf2d : {false, true}) {
+                            if (dense && (method != SkipMethod::None || countEmpty)) continue;
+                            // The 2D table is DVR only and has no voxel classification.
+                            if (tf2d && (mode != RenderMode::Dvr || method == SkipMethod::VoxelClassified))
+                                continue;
+                            RenderSettings s;
+                            s.interpolation = interp;
+                            s.mode = mode;
+                            s.method = method;
+                            s.countEmptySamples = countEmpty;
+                            if (tf2d) s.transferFunction2D = TransferFunction2D{};
+                            EXPECT_NO_THROW(lib.compute("raycast.comp", GpuRaycaster::variantDefines(dense, s)))
+                                << dense << " " << int(interp) << " " << int(mode) << " " << int(method) << " "
+                                << tf2d;
+                        }
     for (const char* dense : {"0", "1"})
         for (const char* interp : {"0", "1", "2"})
             EXPECT_NO_THROW(lib.compute("test_sample_probe.comp", {{"BR_DENSE", dense}, {"BR_INTERP", interp}}));

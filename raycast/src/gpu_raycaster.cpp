@@ -14,6 +14,7 @@ using shared::BrRenderParams;
 struct GpuRaycaster::Frame {
     BrRenderParams params;
     gl::Buffer table;
+    gl::Buffer table2d;  ///< BR_TF2D variants only
     int width, height;
 };
 
@@ -26,6 +27,18 @@ std::vector<glm::vec4> frameTable(const RenderSettings& s) {
     if (s.mode == RenderMode::Dvr)
         for (glm::vec4& e : table) e.a = float(1.0 - std::pow(1.0 - double(e.a), s.stepVoxels));
     return table;
+}
+
+/// The 2D table, step-corrected as frameTable() does.
+std::vector<glm::vec4> frameTable2D(const RenderSettings& s, const VolumeDesc& desc) {
+    std::vector<glm::vec4> table = s.transferFunction2D->sampleTable(gradientMax2D(*s.transferFunction2D, desc));
+    for (glm::vec4& e : table) e.a = float(1.0 - std::pow(1.0 - double(e.a), s.stepVoxels));
+    return table;
+}
+
+/// Data range of the table the frame classifies with.
+glm::dvec2 frameRange(const RenderSettings& s, const VolumeDesc& desc) {
+    return s.transferFunction2D ? transferRange2D(*s.transferFunction2D, desc) : transferRange(s.transferFunction, desc);
 }
 
 int interpolationMode(Interpolation i) {
@@ -70,10 +83,12 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing), float(s.stepVoxels * minSpacing));
     p.invSpacing = glm::vec4(glm::vec3(1.0 / desc.spacing), float(s.stepVoxels));
     p.boxDims = glm::vec4(glm::vec3(desc.dims), float(s.earlyTermination));
-    glm::dvec2 range = transferRange(s.transferFunction, desc);
+    glm::dvec2 range = frameRange(s, desc);
     double typeScale = normalisedScale(desc.type);
+    // The 2D gradient coordinate: normalised units per voxel to data units, over gradientMax.
+    double gradientCoord = s.transferFunction2D ? typeScale / gradientMax2D(*s.transferFunction2D, desc) : 0.0;
     p.tfMap = glm::vec4(float(typeScale / (range.y - range.x)), float(-range.x / (range.y - range.x)),
-                        float(TransferFunction::kTableSize), 0.f);
+                        float(TransferFunction::kTableSize), float(gradientCoord));
     p.imageSize = glm::ivec4(s.width, s.height, interpolationMode(s.interpolation), 0);
     p.volumeDims = glm::ivec4(desc.dims, 0);
     p.skip = glm::ivec4(methodCode(s.method), modeCode(s.mode), s.regionSize,
@@ -87,15 +102,24 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
 
 }  // namespace
 
+void GpuRaycaster::attachTable2D(Frame& frame, const VolumeDesc& desc, const RenderSettings& s) {
+    if (!s.transferFunction2D) return;
+    std::vector<glm::vec4> table = frameTable2D(s, desc);
+    frame.table2d = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
+}
+
 SkipMapRequest GpuRaycaster::skipRequest(const VolumeDesc& desc, const RenderSettings& s) {
     SkipMapRequest r;
     r.method = s.method;
     r.iso = s.mode == RenderMode::Iso;
     r.isoValue = float(s.isoValue);
-    r.table = frameTable(s);
-    glm::dvec2 range = transferRange(s.transferFunction, desc);
+    r.table = s.transferFunction2D ? frameTable2D(s, desc) : frameTable(s);
+    glm::dvec2 range = frameRange(s, desc);
     r.scale = float(1.0 / (range.y - range.x));
     r.offset = float(-range.x / (range.y - range.x));
+    r.tf2d = s.transferFunction2D.has_value();
+    // Tetrahedron offsets h = 0.5 voxel (modeParams.z): |g| <= sqrt(3) (max - min) / (2h).
+    if (r.tf2d) r.gradientBoundScale = float(std::sqrt(3.0) / (2.0 * 0.5) / gradientMax2D(*s.transferFunction2D, desc));
     return r;
 }
 
@@ -104,7 +128,8 @@ std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, cons
             {"BR_INTERP", std::to_string(interpolationMode(s.interpolation))},
             {"BR_MODE", std::to_string(modeCode(s.mode))},
             {"BR_METHOD", std::to_string(dense ? BR_METHOD_NONE : methodCode(s.method))},
-            {"BR_COUNT_EMPTY", !dense && s.countEmptySamples ? "1" : "0"}};
+            {"BR_COUNT_EMPTY", !dense && s.countEmptySamples ? "1" : "0"},
+            {"BR_TF2D", s.transferFunction2D && s.mode == RenderMode::Dvr ? "1" : "0"}};
 }
 
 const gl::ComputeProgram& GpuRaycaster::program(bool dense, const RenderSettings& settings) {
@@ -151,9 +176,10 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
         throw InputError("skipping and empty-sample counts need the volume's skip maps");
     if (maps && maps->regionSize() != settings.regionSize)
         throw InputError("the skip maps were built with another region size");
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width, settings.height};
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(), settings.width, settings.height};
     std::vector<glm::vec4> table = frameTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
+    attachTable2D(frame, volume.desc, settings);
     const BrickLayout& layout = volume.layout;
     frame.params.brick = glm::ivec4(layout.brickSize, layout.apron, layout.storedEdge(), 0);
     frame.params.gridDims = glm::ivec4(layout.gridDims(), 0);
@@ -177,11 +203,12 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
 
 Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera, const RenderSettings& settings,
                            RenderStats* stats, std::vector<float>* depth) {
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), settings.width, settings.height};
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(), settings.width, settings.height};
     frame.params.skip.x = BR_METHOD_NONE;
     frame.params.skip.w = 0;
     std::vector<glm::vec4> table = frameTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
+    attachTable2D(frame, volume.desc, settings);
     volume.texture.bindSampler(shared::BR_UNIT_ATLAS);
     bindSkipTextures(nullptr);
     return run(program(true, settings), frame, stats, depth);
@@ -192,6 +219,7 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
     params_.upload(0, sizeof(BrRenderParams), &frame.params);
     params_.bindUniform(shared::BR_BIND_PARAMS);
     frame.table.bindStorage(shared::BR_BIND_TF);
+    if (frame.table2d.size() > 0) frame.table2d.bindStorage(shared::BR_BIND_TF2D);
     stats_.clear();
     stats_.bindStorage(shared::BR_BIND_STATS);
     gl::Texture output({frame.width, frame.height, 0}, gl::Format::RGBA32F, false);

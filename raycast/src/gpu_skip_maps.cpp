@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include <brickray/core/error.h>
+#include <brickray/raycast/transfer_function_2d.h>
 
 namespace brickray {
 namespace {
@@ -41,14 +42,15 @@ size_t GpuSkipMaps::bytes() const {
 }
 
 void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
-    std::vector<uint32_t> prefix = alphaPrefixSum(request.table);
+    std::vector<uint32_t> prefix = request.tf2d ? alphaSummedArea(request.table) : alphaPrefixSum(request.table);
     gl::Buffer prefixBuffer(prefix.size() * sizeof(uint32_t), prefix.data());
     prefixBuffer.bindStorage(0);
     minMax_.bindSampler(3);  // BR_UNIT_MINMAX: units 0-2 hold the volume for voxel classification
     occupancy_.bindImage(0, true);
-    occupancyProgram_.setUniform("br_grid", glm::ivec4(regionDims_, request.iso ? 1 : 0));
-    occupancyProgram_.setUniform("br_map", glm::vec4(request.scale, request.offset, float(request.table.size()),
-                                                     request.isoValue));
+    int mode = request.iso ? 1 : request.tf2d ? 2 : 0;
+    occupancyProgram_.setUniform("br_grid", glm::ivec4(regionDims_, mode));
+    float w = request.tf2d ? request.gradientBoundScale : request.isoValue;
+    occupancyProgram_.setUniform("br_map", glm::vec4(request.scale, request.offset, float(request.table.size()), w));
     occupancyProgram_.dispatch(groups3(regionDims_));
     occupancy_.bindImage(0, false);
     brickOccupancy_.bindImage(1, true);

@@ -48,6 +48,20 @@ double trilinear(const DenseVolume& v, glm::dvec3 u) {
     return sum;
 }
 
+double sampleValue(const DenseVolume& v, glm::dvec3 u, Interpolation interp) {
+    return interp == Interpolation::Nearest ? double(v.clampedAt(glm::ivec3(glm::floor(u)))) : trilinear(v, u);
+}
+
+/// Tetrahedron gradient in box units from `sample` (a value at a box point), as br_gradient().
+template <class Sample>
+glm::dvec3 tetrahedronGradient(const Sample& sample, glm::dvec3 u, glm::dvec3 box) {
+    const double h = 0.5;
+    const glm::dvec3 k[4] = {{1, -1, -1}, {-1, -1, 1}, {-1, 1, -1}, {1, 1, 1}};
+    glm::dvec3 g(0.0);
+    for (const glm::dvec3& kk : k) g += kk * sample(glm::clamp(u + h * kk, glm::dvec3(0.0), box));
+    return g / (4.0 * h);
+}
+
 class Renderer {
   public:
     Renderer(const DenseVolume& v, const Camera& camera, const RenderSettings& s,
@@ -58,6 +72,7 @@ class Renderer {
             table_.push_back({e.r, e.g, e.b,
                               s.mode == RenderMode::Dvr ? 1.0 - std::pow(1.0 - double(e.a), s.stepVoxels) : e.a});
         range_ = transferRange(s.transferFunction, desc);
+        if (s.transferFunction2D) initTable2D(*s.transferFunction2D, desc);
         eyeBox_ = (camera.eye - desc.origin) / desc.spacing;
         dt_ = s.stepVoxels * std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
         if (!o.emptyBricks.empty()) grid_ = (desc.dims + o.brickSize - 1) / o.brickSize;
@@ -109,7 +124,7 @@ class Renderer {
                 havePrev = true;
                 continue;
             }
-            glm::dvec4 c = classify(v);
+            glm::dvec4 c = table2d_.empty() ? classify(v) : classify2D(v, u);
             if (c.a > 0.0 && std::isinf(depth)) depth = float(t);
             composite(acc, c);
             if (acc.a >= s.earlyTermination) break;
@@ -124,9 +139,24 @@ class Renderer {
 
   private:
     /// The sample at box point u (clamp-to-edge outside the box).
-    double value(glm::dvec3 u) const {
-        return settings_.interpolation == Interpolation::Nearest ? double(volume_.clampedAt(glm::ivec3(glm::floor(u))))
-                                                                 : trilinear(volume_, u);
+    double value(glm::dvec3 u) const { return sampleValue(volume_, u, settings_.interpolation); }
+
+    /// The step-corrected 2D table and its maps, as GpuRaycaster builds them.
+    void initTable2D(const TransferFunction2D& tf, const VolumeDesc& desc) {
+        double gradientMax = gradientMax2D(tf, desc);
+        for (glm::vec4 e : tf.sampleTable(gradientMax))
+            table2d_.push_back({e.r, e.g, e.b, 1.0 - std::pow(1.0 - double(e.a), settings_.stepVoxels)});
+        range_ = transferRange2D(tf, desc);
+        gradientCoord_ = 1.0 / gradientMax;
+    }
+
+    /// br_classify2D(): the gradient at u as the shader takes it (a sample in an Empty brick
+    /// reads 0, as br_sampleAt() leaves it), then the bilinear lookup.
+    glm::dvec4 classify2D(double v, glm::dvec3 u) const {
+        auto sample = [&](glm::dvec3 p) { return inEmptyBrick(p) ? 0.0 : value(p); };
+        double g = glm::length(tetrahedronGradient(sample, u, glm::dvec3(volume_.dims()))) * gradientCoord_;
+        if (std::isnan(g)) g = 0.0;  // a NaN neighbour: the shader's clamp() returns 0
+        return lookupTable2D(table2d_, (v - range_.x) / (range_.y - range_.x), g);
     }
 
     /// Bisection between lattice samples tA and tB, as br_refineCrossing() does.
@@ -143,12 +173,8 @@ class Renderer {
 
     /// Blinn-Phong with the tetrahedron gradient (h = 0.5 voxel), as br_shade() does.
     glm::dvec4 shade(glm::dvec3 u, glm::dvec3 dirWorld) const {
-        const double h = 0.5;
-        const glm::dvec3 k[4] = {{1, -1, -1}, {-1, -1, 1}, {-1, 1, -1}, {1, 1, 1}};
-        glm::dvec3 g(0.0);
-        for (const glm::dvec3& kk : k)
-            g += kk * value(glm::clamp(u + h * kk, glm::dvec3(0.0), glm::dvec3(volume_.dims())));
-        g = g / (4.0 * h) / volume_.desc().spacing;
+        auto sample = [&](glm::dvec3 p) { return value(p); };
+        glm::dvec3 g = tetrahedronGradient(sample, u, glm::dvec3(volume_.dims())) / volume_.desc().spacing;
         double len = glm::length(g);
         glm::dvec3 n = len > 0.0 ? g / len : -dirWorld;
         if (glm::dot(n, dirWorld) > 0.0) n = -n;
@@ -190,6 +216,8 @@ class Renderer {
     const ReferenceOptions& options_;
     CameraBasis basis_;
     std::vector<glm::dvec4> table_;
+    std::vector<glm::dvec4> table2d_;  ///< empty unless the settings have a 2D function
+    double gradientCoord_ = 0.0;       ///< gradient coordinate per data unit per voxel
     glm::dvec2 range_;
     glm::dvec3 eyeBox_;
     double dt_;
@@ -197,6 +225,15 @@ class Renderer {
 };
 
 }  // namespace
+
+double referenceSample(const DenseVolume& volume, glm::dvec3 u, Interpolation interpolation) {
+    return sampleValue(volume, u, interpolation);
+}
+
+glm::dvec3 referenceGradient(const DenseVolume& volume, glm::dvec3 u, Interpolation interpolation) {
+    auto sample = [&](glm::dvec3 p) { return sampleValue(volume, p, interpolation); };
+    return tetrahedronGradient(sample, u, glm::dvec3(volume.dims()));
+}
 
 Image renderReference(const DenseVolume& volume, const Camera& camera, const RenderSettings& settings,
                       const ReferenceOptions& options, RenderStats* stats, std::vector<float>* depth) {

@@ -38,6 +38,11 @@ void validate(const RenderSettings& s) {
     if (s.regionSize != 4 && s.regionSize != 8 && s.regionSize != 16)
         throw InputError("region size must be 4, 8 or 16");
     if (!std::isfinite(s.isoValue)) throw InputError("iso value must be a finite number");
+    if (s.transferFunction2D && s.mode != RenderMode::Dvr)
+        throw InputError("a 2D transfer function needs mode dvr");
+    // The per-voxel classification reads the 1D table; it has no 2D counterpart.
+    if (s.transferFunction2D && s.method == SkipMethod::VoxelClassified)
+        throw InputError("method voxel-classified does not support a 2D transfer function");
 }
 
 std::string statsJson(const RenderStats& s) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <brickray/core/error.h>
+#include <brickray/raycast/transfer_function_2d.h>
 
 namespace brickray {
 namespace {
@@ -98,6 +99,25 @@ std::vector<uint8_t> occupancyFromMinMax(const RegionGrid& grid, const std::vect
         if (!(mm.x <= mm.y)) continue;  // no value
         glm::ivec2 r = tableRange(mm.x * scale + offset, mm.y * scale + offset, size);
         occ[i] = prefix[size_t(r.y) + 1] - prefix[size_t(r.x)] > 0 ? 1 : 0;
+    }
+    return occ;
+}
+
+std::vector<uint8_t> occupancyFromMinMax2D(const RegionGrid& grid, const std::vector<uint32_t>& summedArea,
+                                           float scale, float offset, float gradientBoundScale) {
+    const int V = TransferFunction2D::kValues, G = TransferFunction2D::kGradients;
+    BR_CHECK_EQ(summedArea.size(), size_t(V + 1) * size_t(G + 1));
+    std::vector<uint8_t> occ(grid.minMax.size(), 0);
+    for (size_t i = 0; i < occ.size(); ++i) {
+        glm::vec2 mm = grid.minMax[i];
+        if (!(mm.x <= mm.y)) continue;  // no value
+        glm::ivec2 v = tableRange(mm.x * scale + offset, mm.y * scale + offset, V);
+        // Rows from 0: a region's samples may have any gradient from 0 up to the bound.
+        int g = tableRange(0.0f, (mm.y - mm.x) * gradientBoundScale, G).y;
+        size_t w = size_t(V) + 1, top = size_t(g + 1) * w;
+        uint32_t count = summedArea[top + size_t(v.y) + 1] - summedArea[top + size_t(v.x)] -
+                         summedArea[size_t(v.y) + 1] + summedArea[size_t(v.x)];
+        occ[i] = count > 0 ? 1 : 0;
     }
     return occ;
 }

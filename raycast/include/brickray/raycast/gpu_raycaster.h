@@ -49,6 +49,7 @@ public:
 private:
     struct Frame;
     Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats, std::vector<float>* depth);
+    static void attachTable2D(Frame& frame, const VolumeDesc& desc, const RenderSettings& settings);
     void bindSkipTextures(const GpuSkipMaps* maps) const;
     const gl::ComputeProgram& program(bool dense, const RenderSettings& settings);
 

@@ -24,6 +24,11 @@ struct SkipMapRequest {
     /// map from data values to its coordinate: c = v * scale + offset.
     std::vector<glm::vec4> table;
     float scale = 1.0f, offset = 0.0f;
+    /// True when `table` is a 2D table (TransferFunction2D::sampleTable, step-corrected).
+    bool tf2d = false;
+    /// 2D only: gradient coordinate of the bound per data unit of a region's max - min
+    /// (occupancyFromMinMax2D()).
+    float gradientBoundScale = 0.0f;
 };
 
 /// Skip maps of one volume level on the GPU.

@@ -28,4 +28,11 @@ Image renderReference(const DenseVolume& volume, const Camera& camera,
                       const RenderSettings& settings, const ReferenceOptions& options = {},
                       RenderStats* stats = nullptr, std::vector<float>* depth = nullptr);
 
+/// The sample at box point u (clamp-to-edge), data units, as the reference takes it.
+double referenceSample(const DenseVolume& volume, glm::dvec3 u, Interpolation interpolation);
+
+/// The tetrahedron gradient (offsets h = 0.5 voxel, positions clamped to the box) at box point
+/// u, in data units per voxel (box units), as br_gradient() computes it in the shader.
+glm::dvec3 referenceGradient(const DenseVolume& volume, glm::dvec3 u, Interpolation interpolation);
+
 }  // namespace brickray

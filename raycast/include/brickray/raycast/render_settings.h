@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -13,6 +14,7 @@
 #include <brickray/core/transfer_function.h>
 #include <brickray/core/volume.h>
 #include <brickray/raycast/skip_maps.h>
+#include <brickray/raycast/transfer_function_2d.h>
 
 namespace brickray {
 
@@ -45,6 +47,9 @@ struct RenderSettings {
     double stepVoxels = 0.5;  ///< lattice spacing in units of the smallest voxel spacing
     Interpolation interpolation = Interpolation::Linear;
     TransferFunction transferFunction;
+    /// When set (DVR only), classification is by (value, gradient magnitude) with this table
+    /// instead of transferFunction (which iso and MIP would use).
+    std::optional<TransferFunction2D> transferFunction2D;
     /// Early ray termination at this accumulated opacity; >= 1 turns it off (exact images).
     double earlyTermination = 1.0;
     RenderMode mode = RenderMode::Dvr;

@@ -42,6 +42,13 @@ glm::ivec2 tableRange(float cLo, float cHi, int tableSize);
 /// c = v * scale + offset (data units to transfer-function coordinates).
 std::vector<uint8_t> occupancyFromMinMax(const RegionGrid& grid, const std::vector<uint32_t>& prefix,
                                          float scale, float offset);
+/// Region occupancy for DVR with a 2D transfer function: region occupied iff alpha > 0
+/// anywhere in [c(min), c(max)] x [0, gBound] of the table, looked up in its summed-area table
+/// (alphaSummedArea() in transfer_function_2d.h). gBound = (max - min) * gradientBoundScale in
+/// gradient coordinates, with gradientBoundScale = sqrt(3) / (2h) / gradientMax: the bound on the
+/// tetrahedron gradient of any sample whose footprint lies in [min, max].
+std::vector<uint8_t> occupancyFromMinMax2D(const RegionGrid& grid, const std::vector<uint32_t>& summedArea,
+                                           float scale, float offset, float gradientBoundScale);
 /// Region occupancy for an isosurface at data value `iso`: min <= iso <= max.
 std::vector<uint8_t> occupancyForIso(const RegionGrid& grid, float iso);
 
