@@ -24,6 +24,7 @@ namespace {
 struct RenderOptions {
     std::string volume = "gen:vessels:256";
     std::string tf = "default";
+    std::string tf2d;
     std::string camera, orbit;
     std::string size = "512x512";
     double step = 0.5;
@@ -80,6 +81,7 @@ int run(const RenderOptions& o) {
     settings.stepVoxels = o.step;
     settings.interpolation = parseInterpolation(o.interp);
     settings.transferFunction = TransferFunction::parse(o.tf);
+    if (!o.tf2d.empty()) settings.transferFunction2D = TransferFunction2D::readJson(o.tf2d);
     settings.earlyTermination = o.ert;
     settings.method = parseSkipMethod(o.method);
     settings.mode = parseRenderMode(o.mode);
@@ -122,10 +124,16 @@ Command addRenderCommand(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("render", "Render one image of a volume");
     cmd->add_option("--volume", o->volume, "gen:NAME[:SIZE] (shell, rock, vessels, sphere, ramp)")
         ->capture_default_str();
-    cmd->add_option("--tf", o->tf,
+    auto* tf = cmd->add_option("--tf", o->tf,
                     "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
                     "default|bone|vessels; optional @LO,HI data range")
         ->capture_default_str();
+    // Exclusive with --tf: a frame classifies with one table, and saying both is a mistake.
+    cmd->add_option("--tf2d", o->tf2d,
+                    "2D transfer function (value x gradient magnitude) JSON file, DVR only: "
+                    "{\"widgets\":[{\"value\":[lo,hi],\"gradient\":[lo,hi],\"color\":[r,g,b],\"opacity\":a}],"
+                    "\"range\":[lo,hi],\"gradientMax\":G}")
+        ->excludes(tf);
     auto* camera =
         cmd->add_option("--camera", o->camera, "eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
     cmd->add_option("--orbit", o->orbit,
