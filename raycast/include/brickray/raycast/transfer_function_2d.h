@@ -51,7 +51,8 @@ class TransferFunction2D {
     std::vector<glm::vec4> sampleTable(double gradientMaxUsed) const;
 
     /// Reads `{"widgets":[{"value":[lo,hi],"gradient":[lo,hi],"color":[r,g,b],"opacity":a}],
-    /// "range":[lo,hi], "gradientMax":G}` ("range" and "gradientMax" optional). Throws IoError
+    /// "range":[lo,hi], "gradientMax":G}` ("gradient", default every magnitude, "range" and
+    /// "gradientMax" optional). Throws IoError
     /// when the file cannot be read or is not JSON, InputError naming the file for bad content.
     static TransferFunction2D readJson(const std::string& path);
 };
