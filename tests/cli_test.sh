@@ -34,7 +34,7 @@ expect_error() {  # expect_error PATTERN ARGS...
   printf '%s' "$err" | grep -q -- "$pattern" || fail "'$*' error '$err' lacks '$pattern'"
 }
 expect_error "unknown generator\|unknown volume\|nosuch" render --volume gen:nosuch --out "$out/x.png"
-expect_error "unsupported volume" render --volume /no/such/file.raw --out "$out/x.png"
+expect_error "no such file" render --volume /no/such/file.raw --out "$out/x.png"
 expect_error "size" render --volume gen:shell:16 --size 0x10 --out "$out/x.png"
 expect_error "step" render --volume gen:shell:16 --step -1 --out "$out/x.png"
 expect_error "interpolation" render --volume gen:shell:16 --interp cubic --out "$out/x.png"
