@@ -24,6 +24,13 @@ done
   fail "reference render to EXR"
 [ -s "$out/r.exr" ] || fail "no EXR written"
 
+# An isosurface to EXR carries its depth as a Z channel.
+"$brickray" render --volume gen:sphere:32 --size 33x33 --mode iso --iso 100 --out "$out/iso.exr" >/dev/null ||
+  fail "iso render to EXR"
+if command -v oiiotool >/dev/null; then
+  oiiotool --info -v "$out/iso.exr" 2>/dev/null | grep -q "R, G, B, A, Z" || fail "iso EXR has no Z channel"
+fi
+
 # Bad input: exit status, one line on stderr naming the problem, no image left behind.
 expect_error() {  # expect_error PATTERN ARGS...
   local pattern="$1"; shift

@@ -1,6 +1,9 @@
 // core/: the camera model and image output.
 #include <cmath>
 #include <filesystem>
+#include <limits>
+
+#include <OpenImageIO/imageio.h>
 
 #include <brickray/core/camera.h>
 #include <brickray/core/error.h>
@@ -94,6 +97,25 @@ TEST(Image, PngAndExrRoundTrip) {
     }
     // Row 0 of the file is row 0 of the image (the top).
     EXPECT_NEAR(png.pixels[6][0] * 255.0f, float(toRgba8(image.at(6, 0), background).r), 1e-3);
+}
+
+TEST(Image, ExrWithDepthHasAZChannel) {
+    Image image(3, 2);
+    image.at(1, 0) = glm::vec4(0.5f, 0.25f, 0.125f, 1.0f);
+    std::vector<float> depth = {1.5f, 2.25f, std::numeric_limits<float>::infinity(), 4.0f, 5.0f, 6.5f};
+    std::string path = test::outputDir() + "/depth.exr";
+    writeImageWithDepth(image, depth, path);
+    auto in = OIIO::ImageInput::open(path);
+    ASSERT_TRUE(in);
+    const OIIO::ImageSpec& spec = in->spec();
+    ASSERT_EQ(spec.nchannels, 5);
+    EXPECT_EQ(spec.channelnames[4], "Z");
+    std::vector<float> data(6 * 5);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 5, OIIO::TypeDesc::FLOAT, data.data()));
+    for (size_t i = 0; i < 6; ++i) EXPECT_EQ(data[5 * i + 4], depth[i]) << i;
+    EXPECT_EQ(data[5 * 1 + 0], 0.5f);
+    EXPECT_THROW(writeImageWithDepth(image, depth, test::outputDir() + "/depth.png"), IoError);
+    EXPECT_THROW(writeImageWithDepth(image, {1.0f}, path), IoError);
 }
 
 TEST(Image, FailedWriteLeavesNothing) {

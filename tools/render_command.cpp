@@ -70,17 +70,6 @@ struct LoadedVolume {
 
 bool isBrkFile(const std::string& path) { return std::filesystem::path(path).extension() == ".brk"; }
 
-/// Reads any source openVolumeSource() knows (generators, raw, NRRD, NIfTI, MHD, TIFF, VDB).
-DenseVolume readWhole(const std::string& spec) {
-    std::unique_ptr<VolumeSource> source = openVolumeSource(spec);
-    VolumeDesc desc = source->desc();
-    DenseVolume volume(desc.dims, desc.type);
-    volume.desc() = desc;
-    source->readSlab(0, desc.dims.z, volume.values().data(), nullptr);
-    if (spec.rfind("gen:", 0) != 0) volume.updateValueRange();  // generators state a nominal range
-    return volume;
-}
-
 LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense) {
     LoadedVolume v;
     if (isBrkFile(spec)) {
@@ -93,7 +82,7 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, 
         if (needDense) v.dense = file.readDense(0);
         return v;
     }
-    v.dense = readWhole(spec);
+    v.dense = readWholeVolume(spec);
     v.desc = v.dense.desc();
     v.bricked = brickVolume(v.dense, brickSize, 1);
     v.regions = computeRegionMinMax(v.bricked, regionSize);
@@ -141,17 +130,22 @@ int run(const RenderOptions& o) {
                                        : Camera::orbit(volume.desc, 30.0, 20.0, 2.5);
     RenderStats stats;
     Image image;
+    std::vector<float> depth;
     if (o.reference) {
-        image = renderReference(volume.dense, camera, settings, {}, &stats);
+        image = renderReference(volume.dense, camera, settings, {}, &stats, &depth);
     } else {
         auto context = gl::Context::createHeadless(false);
         GpuBrickedVolume gpu = uploadAll(volume.bricked, {usesHardwareFilter(settings.interpolation), 0});
         GpuSkipMaps maps(ShaderLibrary(), volume.regions, volume.bricked.layout.gridDims(),
                          volume.bricked.layout.brickSize);
         GpuRaycaster raycaster;
-        image = raycaster.render(gpu, &maps, camera, settings, &stats);
+        image = raycaster.render(gpu, &maps, camera, settings, &stats, &depth);
     }
-    writeImage(image, o.out, background);
+    // An isosurface written to EXR carries its depth (world distance from the eye) as Z.
+    bool withDepth = settings.mode == RenderMode::Iso &&
+                     std::filesystem::path(o.out).extension() == ".exr";
+    if (withDepth) writeImageWithDepth(image, depth, o.out);
+    else writeImage(image, o.out, background);
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
     std::printf("%s\n", std::filesystem::absolute(o.out).string().c_str());
     return 0;

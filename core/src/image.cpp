@@ -31,32 +31,20 @@ glm::u8vec4 toRgba8(glm::vec4 p, glm::vec3 background) {
     return {quantize(rgb.r), quantize(rgb.g), quantize(rgb.b), 255};
 }
 
-void writeImage(const Image& image, const std::string& path, glm::vec3 background) {
-    std::string ext = lowerExtension(path);
-    bool exr = ext == ".exr";
-    if (!exr && ext != ".png") throw IoError(path, "unsupported image format (use .png or .exr)");
+namespace {
+
+/// Opens the writer on a temporary beside `path`, runs `write`, then renames into place, so that a
+/// failure never leaves a file that looks whole.
+template <typename Write>
+void writeAtomically(const std::string& path, Write&& write) {
     std::filesystem::path parent = std::filesystem::path(path).parent_path();
     if (!parent.empty() && !std::filesystem::is_directory(parent))
         throw IoError(path, "output directory does not exist");
-
-    // The temporary keeps the real extension: OpenImageIO picks the writer from it.
-    std::string tmp =
-        (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
+    std::string ext = lowerExtension(path);
+    std::string tmp = (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw IoError(path, "cannot create an image writer: " + OIIO::geterror());
-    bool ok;
-    if (exr) {
-        OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
-        ok = out->open(tmp, spec) && out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-    } else {
-        std::vector<uint8_t> rgb(size_t(image.width) * size_t(image.height) * 3);
-        for (size_t i = 0; i < image.pixels.size(); ++i) {
-            glm::u8vec4 c = toRgba8(image.pixels[i], background);
-            rgb[3 * i + 0] = c.r, rgb[3 * i + 1] = c.g, rgb[3 * i + 2] = c.b;
-        }
-        OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-        ok = out->open(tmp, spec) && out->write_image(OIIO::TypeDesc::UINT8, rgb.data());
-    }
+    bool ok = write(*out, tmp);
     std::string err = ok ? std::string() : out->geterror();
     ok = out->close() && ok;
     if (!ok) {
@@ -69,6 +57,46 @@ void writeImage(const Image& image, const std::string& path, glm::vec3 backgroun
         std::filesystem::remove(tmp);
         throw IoError(path, "cannot rename the finished image into place: " + ec.message());
     }
+}
+
+}  // namespace
+
+void writeImageWithDepth(const Image& image, const std::vector<float>& depth, const std::string& path) {
+    if (lowerExtension(path) != ".exr") throw IoError(path, "a depth channel needs an .exr output");
+    if (depth.size() != image.pixels.size()) throw IoError(path, "depth has the wrong number of pixels");
+    std::vector<float> rgbaz(image.pixels.size() * 5);
+    for (size_t i = 0; i < image.pixels.size(); ++i) {
+        for (int c = 0; c < 4; ++c) rgbaz[5 * i + size_t(c)] = image.pixels[i][c];
+        rgbaz[5 * i + 4] = depth[i];
+    }
+    writeAtomically(path, [&](OIIO::ImageOutput& out, const std::string& tmp) {
+        OIIO::ImageSpec spec(image.width, image.height, 5, OIIO::TypeDesc::FLOAT);
+        spec.channelnames = {"R", "G", "B", "A", "Z"};
+        spec.alpha_channel = 3;
+        spec.z_channel = 4;
+        return out.open(tmp, spec) && out.write_image(OIIO::TypeDesc::FLOAT, rgbaz.data());
+    });
+}
+
+void writeImage(const Image& image, const std::string& path, glm::vec3 background) {
+    std::string ext = lowerExtension(path);
+    if (ext != ".exr" && ext != ".png") throw IoError(path, "unsupported image format (use .png or .exr)");
+    if (ext == ".exr") {
+        writeAtomically(path, [&](OIIO::ImageOutput& out, const std::string& tmp) {
+            OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
+            return out.open(tmp, spec) && out.write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+        });
+        return;
+    }
+    std::vector<uint8_t> rgb(size_t(image.width) * size_t(image.height) * 3);
+    for (size_t i = 0; i < image.pixels.size(); ++i) {
+        glm::u8vec4 c = toRgba8(image.pixels[i], background);
+        rgb[3 * i + 0] = c.r, rgb[3 * i + 1] = c.g, rgb[3 * i + 2] = c.b;
+    }
+    writeAtomically(path, [&](OIIO::ImageOutput& out, const std::string& tmp) {
+        OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+        return out.open(tmp, spec) && out.write_image(OIIO::TypeDesc::UINT8, rgb.data());
+    });
 }
 
 Image readImage(const std::string& path) {

@@ -28,6 +28,11 @@ struct Image {
 void writeImage(const Image& image, const std::string& path,
                 glm::vec3 background = glm::vec3(0.0f));
 
+/// Writes an EXR with channels R, G, B, A (premultiplied) and Z (`depth`, one float per pixel,
+/// world distance from the eye; infinity where nothing was hit). Throws IoError for a path that
+/// is not .exr or a depth of the wrong size.
+void writeImageWithDepth(const Image& image, const std::vector<float>& depth, const std::string& path);
+
 /// Reads an RGBA image (any format OpenImageIO reads) into floats. Throws IoError.
 Image readImage(const std::string& path);
 
