@@ -17,16 +17,6 @@ using namespace brickray;
 
 namespace {
 
-DenseVolume load(const std::string& spec) {
-    std::unique_ptr<VolumeSource> source = openVolumeSource(spec);
-    VolumeDesc desc = source->desc();
-    DenseVolume volume(desc.dims, desc.type);
-    volume.desc() = desc;
-    source->readSlab(0, desc.dims.z, volume.values().data(), nullptr);
-    volume.updateValueRange();
-    return volume;
-}
-
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
@@ -43,7 +33,7 @@ int main(int argc, char** argv) try {
     int imageSize = argc > 3 ? std::atoi(argv[3]) : 512;
     int rounds = argc > 4 ? std::atoi(argv[4]) : 3;
     auto context = gl::Context::createHeadless(false);
-    DenseVolume volume = load(spec);
+    DenseVolume volume = readWholeVolume(spec);
     BrickedVolume bricked = brickVolume(volume, 32, 1);
     GpuBrickedVolume gpu = uploadAll(bricked, {true, 0});
     GpuSkipMaps maps(ShaderLibrary(), computeRegionMinMax(bricked, 8), bricked.layout.gridDims(), 32);

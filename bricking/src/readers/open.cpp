@@ -135,4 +135,14 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
                      "' (use raw, nrrd, nifti, mhd, tiff, vdb or gen)");
 }
 
+DenseVolume readWholeVolume(const std::string& path, const ReaderOptions& options) {
+    std::unique_ptr<VolumeSource> source = openVolumeSource(path, options);
+    VolumeDesc desc = source->desc();
+    DenseVolume volume(desc.dims, desc.type);
+    volume.desc() = desc;
+    source->readSlab(0, desc.dims.z, volume.values().data(), nullptr);
+    if (path.rfind("gen:", 0) != 0) volume.updateValueRange();
+    return volume;
+}
+
 }  // namespace brickray

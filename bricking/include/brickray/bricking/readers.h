@@ -30,4 +30,9 @@ struct ReaderOptions {
 /// file and the problem, or InputError for bad options. Never modifies the input.
 std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path, const ReaderOptions& options = {});
 
+/// Reads a whole volume into memory (for renderers that need every voxel: the CPU reference, or
+/// volumes small enough to brick in memory). The value range is recomputed from the voxels for
+/// files; generators keep their nominal range.
+DenseVolume readWholeVolume(const std::string& path, const ReaderOptions& options = {});
+
 }  // namespace brickray
