@@ -72,8 +72,8 @@ VoxelType deliveredType(const DenseLayout& layout) {
 }
 
 void setNominalRange(VolumeDesc& desc, const DenseLayout& layout) {
-    // The bricker measures the real range while streaming; this is only a placeholder that
-    // is right for integer data mapped over its whole type.
+    // The nominal range until the bricker measures the real one while streaming; it is exact
+    // for integer data that spans its whole type.
     double low = 0.0, high = 1.0;
     switch (layout.type) {
         case StoredType::U8:
