@@ -99,7 +99,10 @@ std::vector<uint8_t> BrkFile::readAt(uint64_t offset, uint64_t size,
 
 void BrkFile::readHeader() {
     size_t magicBytes = size_t(std::min<uint64_t>(actualSize_, sizeof(brk::kMagic)));
-    if (std::memcmp(readAt(0, magicBytes, "the magic").data(), brk::kMagic, magicBytes) != 0)
+    // An empty file has no magic to compare (and memcmp of an empty vector's null data is
+    // undefined): it is reported as truncated by the header read below.
+    if (magicBytes > 0 &&
+        std::memcmp(readAt(0, magicBytes, "the magic").data(), brk::kMagic, magicBytes) != 0)
         throw IoError(path_, "bad magic (not a .brk file)");
     std::vector<uint8_t> bytes = readAt(0, sizeof(header_), "the header");
     std::memcpy(&header_, bytes.data(), sizeof(header_));
