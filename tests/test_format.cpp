@@ -82,8 +82,12 @@ DenseVolume makeVolume(glm::ivec3 dims, VoxelType type, uint32_t seed = 1) {
 }
 
 std::string outPath(const std::string& name) {
-    fs::create_directories(test::outputDir() + "/format");
-    std::string path = test::outputDir() + "/format/" + name;
+    // One folder per test: ctest runs tests in parallel processes, and two writing the same
+    // good.brk at once made each see the other's file appear.
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string dir = test::outputDir() + "/format/" + (info ? info->name() : "none");
+    fs::create_directories(dir);
+    std::string path = dir + "/" + name;
     fs::remove(path);
     return path;
 }
