@@ -6,5 +6,6 @@ brickray_library(raycast
     src/skip_maps.cpp
     src/gpu_skip_maps.cpp
     src/transfer_function_2d.cpp
+    src/streaming_render.cpp
   PUBLIC_DEPS brickray::residency brickray::bricking brickray::core
   PRIVATE_DEPS Threads::Threads nlohmann_json::nlohmann_json)

@@ -28,7 +28,13 @@ BR_CONST(BR_UINT, BR_PAGE_PAYLOAD_MASK, 0x3FFFFFFFu);
 BR_CONST(BR_UINT, BR_PAGE_EMPTY, 0u);     /* no data: the brick contributes nothing */
 BR_CONST(BR_UINT, BR_PAGE_CONSTANT, 1u);  /* payload: index into the constant-value texture */
 BR_CONST(BR_UINT, BR_PAGE_RESIDENT, 2u);  /* payload: slot coordinates, 10 bits per axis */
-BR_CONST(BR_UINT, BR_PAGE_MISSING, 3u);   /* not resident (residency issue) */
+BR_CONST(BR_UINT, BR_PAGE_MISSING, 3u);   /* not resident: payload is the brick's id (below) */
+/* A missing brick's payload: its global id (bricks of level 0 first, then level 1, ...) and a
+ * flag that the residency manager sets when the brick cannot be loaded (bad on disk). */
+BR_CONST(BR_UINT, BR_MISSING_ID_MASK, 0x1FFFFFFFu);
+BR_CONST(BR_UINT, BR_MISSING_BAD, 0x20000000u);
+/* Levels of detail a page table can describe (level k has voxels 2^k times larger). */
+BR_CONST(int, BR_MAX_LEVELS, 16);
 BR_CONST(BR_UINT, BR_SLOT_COORD_BITS, 10u);
 BR_CONST(BR_UINT, BR_SLOT_COORD_MASK, 0x3FFu);
 /* Width of the 2D layout of the constant-value texture. */
@@ -42,7 +48,8 @@ BR_CONST(int, BR_STAT_RAYS_HIT, 2);
 BR_CONST(int, BR_STAT_SAMPLES_EMPTY, 3); /* samples taken in regions the occupancy calls empty */
 BR_CONST(int, BR_STAT_MAP_READS, 4);     /* distance-map (or occupancy) reads */
 BR_CONST(int, BR_STAT_LEAPS, 5);         /* skips taken */
-BR_CONST(int, BR_STAT_COUNT, 6);
+BR_CONST(int, BR_STAT_COARSER, 6);       /* bricks entered that were drawn from a coarser level */
+BR_CONST(int, BR_STAT_COUNT, 7);
 BR_CONST(int, BR_STAT_LANES, 64);
 
 /* Variant selectors. Interpolation, skipping method and mode are compile-time choices of the
@@ -65,6 +72,10 @@ BR_CONST(int, BR_STAT_LANES, 64);
 #define BR_MODE_DVR 0
 #define BR_MODE_ISO 1
 #define BR_MODE_MIP 2
+
+/* BR_LOD (0 or 1): the bricked ray caster reads a page table per level of detail, picks each
+ * sample's level from its pixel footprint, draws missing bricks from the finest resident
+ * coarser level, and reports what it missed and what it used (residency feedback). */
 
 /* Flags in BrRenderParams::skip.w. */
 BR_CONST(int, BR_FLAG_COUNT_EMPTY, 1); /* count samples in empty regions (costs a fetch each) */
@@ -102,6 +113,12 @@ struct BrRenderParams {
     BR_IVEC4 octantStride; /* xyz: offset between octant maps in the stacked texture */
     BR_VEC4 modeParams;   /* x: iso value (normalised), y: normalised units per data unit, z: gradient offset (voxels) */
     BR_VEC4 light;        /* xyz: unit vector towards the light (world); w: specular exponent */
+    /* Levels of detail and residency feedback (BR_LOD variants only). */
+    BR_IVEC4 residency;   /* x: frame stamp (>= 1), y: request capacity, z: used capacity, w: levels */
+    BR_IVEC4 pool;        /* xy: slots per axis x and y; z: level shift added to every sample's level */
+    BR_VEC4 lodParams;    /* x: pixel footprint per unit t, in level-0 voxels (of the largest spacing); y: LOD bias */
+    BR_IVEC4 levelGrid[BR_MAX_LEVELS]; /* xyz: bricks per axis of level k; w: its first z in the page table */
+    BR_IVEC4 levelDims[BR_MAX_LEVELS]; /* xyz: voxels per axis of level k */
 };
 
 /* Bindings. */
@@ -110,6 +127,12 @@ BR_CONST(int, BR_BIND_TF, 1);          /* storage: vec4 table[] */
 BR_CONST(int, BR_BIND_STATS, 2);       /* storage: uint counters[BR_STAT_COUNT * BR_STAT_LANES] */
 BR_CONST(int, BR_BIND_DEBUG, 3);       /* storage: test read-back */
 BR_CONST(int, BR_BIND_TF2D, 4);        /* storage: vec4 table2d[BR_TF2D_VALUES * BR_TF2D_GRADIENTS] */
+/* Residency feedback: uint fb[2 + requests + used]: fb[0] requests appended, fb[1] used slots
+ * appended (both may exceed the capacities; only the first entries are stored), then the
+ * request list (missing-brick payloads) and the used list (slot indices). */
+BR_CONST(int, BR_BIND_FEEDBACK, 5);
+BR_CONST(int, BR_BIND_REQUEST_STAMPS, 6); /* storage: uint per brick id, the last frame it was requested */
+BR_CONST(int, BR_BIND_USED_STAMPS, 7);    /* storage: uint per slot, the last frame it was used */
 BR_CONST(int, BR_UNIT_ATLAS, 0);       /* sampler3D: brick pool atlas (or the dense volume) */
 BR_CONST(int, BR_UNIT_PAGE_TABLE, 1);  /* usampler3D: page table */
 BR_CONST(int, BR_UNIT_CONSTANTS, 2);   /* sampler3D: constant brick values */
@@ -122,7 +145,7 @@ BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
 BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
 
 #ifdef __cplusplus
-static_assert(sizeof(BrRenderParams) == 17 * 16, "BrRenderParams must stay std140-compatible");
+static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16, "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared
 #endif
 
@@ -141,6 +164,9 @@ static_assert(sizeof(BrRenderParams) == 17 * 16, "BrRenderParams must stay std14
 #endif
 #ifndef BR_COUNT_EMPTY
 #define BR_COUNT_EMPTY 0
+#endif
+#ifndef BR_LOD
+#define BR_LOD 0
 #endif
 #ifndef BR_TF2D
 #define BR_TF2D 0 /* 1: DVR classifies by (value, gradient magnitude) with the 2D table */

@@ -16,6 +16,7 @@ struct BrSkip {
 
 BrCursor br_beginRay() { return BrCursor(0u); }
 uint br_cursorBricks(BrCursor c) { return 0u; }
+uint br_cursorCoarser(BrCursor c) { return 0u; }
 BrSkip br_beginSkip(vec3 d) { return BrSkip(true, 0u, 0u); }
 bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, float mipMax) { return false; }
 bool br_inEmptyRegion(vec3 u) { return false; }

@@ -129,6 +129,7 @@ void main() {
 #endif
         }
         br_addStat(BR_STAT_BRICKS_ENTERED, br_cursorBricks(cursor));
+        br_addStat(BR_STAT_COARSER, br_cursorCoarser(cursor));
     }
 #if BR_MODE == BR_MODE_MIP
     if (mipMax > -BR_INF) {

@@ -111,8 +111,9 @@ TEST_F(GlTest, EveryProjectShaderCompiles) {
                                           SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso,
                                           SkipMethod::VoxelClassified})
                     for (bool countEmpty : {false, true})
-                        for (bool tf2d : {false, true}) {
-                            if (dense && (method != SkipMethod::None || countEmpty)) continue;
+                        for (bool tf2d : {false, true})
+                            for (bool lod : {false, true}) {
+                            if (dense && (method != SkipMethod::None || countEmpty || lod)) continue;
                             // The 2D table is DVR only and has no voxel classification.
                             if (tf2d && (mode != RenderMode::Dvr || method == SkipMethod::VoxelClassified))
                                 continue;
@@ -122,9 +123,9 @@ TEST_F(GlTest, EveryProjectShaderCompiles) {
                             s.method = method;
                             s.countEmptySamples = countEmpty;
                             if (tf2d) s.transferFunction2D = TransferFunction2D{};
-                            EXPECT_NO_THROW(lib.compute("raycast.comp", GpuRaycaster::variantDefines(dense, s)))
+                            EXPECT_NO_THROW(lib.compute("raycast.comp", GpuRaycaster::variantDefines(dense, s, lod)))
                                 << dense << " " << int(interp) << " " << int(mode) << " " << int(method) << " "
-                                << tf2d;
+                                << tf2d << " " << lod;
                         }
     for (const char* dense : {"0", "1"})
         for (const char* interp : {"0", "1", "2"})
@@ -143,7 +144,11 @@ TEST(SharedLayout, HostOffsets) {
     static_assert(offsetof(BrRenderParams, skip) == 192);
     static_assert(offsetof(BrRenderParams, octantStride) == 224);
     static_assert(offsetof(BrRenderParams, modeParams) == 240);
-    static_assert(sizeof(BrRenderParams) == 272);
+    static_assert(offsetof(BrRenderParams, residency) == 272);
+    static_assert(offsetof(BrRenderParams, lodParams) == 304);
+    static_assert(offsetof(BrRenderParams, levelGrid) == 320);
+    static_assert(offsetof(BrRenderParams, levelDims) == 320 + 16 * shared::BR_MAX_LEVELS);
+    static_assert(sizeof(BrRenderParams) == 320 + 32 * shared::BR_MAX_LEVELS);
     SUCCEED();
 }
 
@@ -152,9 +157,10 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
     BrRenderParams in{};
     float* f = reinterpret_cast<float*>(&in);
     int32_t* n = reinterpret_cast<int32_t*>(&in);
-    // Words 0-31 and 60-67 are vec4 members, 32-59 ivec4 members.
-    for (int i = 0; i < 68; ++i)
-        if (i < 32 || i >= 60) f[i] = 0.25f * float(i) - 3.0f;
+    // Words 0-31, 60-67 and 76-79 are vec4 members; 32-59, 68-75 and 80 on ivec4 members.
+    int words = int(sizeof in / 4);
+    for (int i = 0; i < words; ++i)
+        if (i < 32 || (i >= 60 && i < 68) || (i >= 76 && i < 80)) f[i] = 0.25f * float(i) - 3.0f;
         else n[i] = 1000 * i - 7;
     gl::Buffer params(sizeof in, &in);
     gl::Buffer out(sizeof(BrRenderParams) + 16);

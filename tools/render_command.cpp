@@ -17,6 +17,7 @@
 #include <brickray/core/image.h>
 #include <brickray/raycast/gpu_raycaster.h>
 #include <brickray/raycast/reference_renderer.h>
+#include <brickray/raycast/streaming_render.h>
 
 #include "commands.h"
 
@@ -41,6 +42,10 @@ struct RenderOptions {
     std::string mode = "dvr";
     double iso = 128.0;
     int region = 8;
+    double gpuBudget = 0;  // MiB; 0: every brick resident
+    double uploadBudget = 64, hostBudget = 0;
+    double lodBias = 1.0;
+    int maxFrames = 100;
 };
 
 glm::ivec2 parseSize(const std::string& s) {
@@ -101,6 +106,56 @@ void writeTextFile(const std::string& path, const std::string& text) {
     std::filesystem::rename(tmp, path);
 }
 
+void writeOutputs(const RenderOptions& o, const RenderSettings& settings, const Image& image,
+                  const std::vector<float>& depth, glm::vec3 background) {
+    // An isosurface written to EXR carries its depth (world distance from the eye) as Z.
+    bool withDepth = settings.mode == RenderMode::Iso && std::filesystem::path(o.out).extension() == ".exr";
+    if (withDepth) writeImageWithDepth(image, depth, o.out);
+    else writeImage(image, o.out, background);
+}
+
+uint64_t mebibytes(double mib, const char* option) {
+    if (!(mib >= 0) || mib > 1e9) throw InputError(std::string(option) + " must be a size in MiB");
+    return uint64_t(mib * double(1 << 20));
+}
+
+/// --gpu-budget: frames streamed from the .brk file until one is final (or --max-frames).
+int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 background) {
+    if (!isBrkFile(o.volume))
+        throw InputError(o.volume + ": --gpu-budget streams a .brk file; brick the volume first (brickray brick)");
+    if (o.maxFrames < 1) throw InputError("--max-frames must be at least 1");
+    if (!(o.lodBias > 0)) throw InputError("--lod-bias must be positive");
+    BrkFile file(o.volume);
+    auto context = gl::Context::createHeadless(false);
+    ResidencyOptions options;
+    options.gpuBudget = mebibytes(o.gpuBudget, "--gpu-budget");
+    options.uploadBudget = std::max<uint64_t>(mebibytes(o.uploadBudget, "--upload-budget"), 1);
+    options.hostBudget = mebibytes(o.hostBudget, "--host-budget");
+    options.linearFilter = usesHardwareFilter(settings.interpolation);
+    options.lodBias = o.lodBias;
+    StreamingVolume streaming = openStreaming(file, std::make_shared<BrkFileReader>(file), settings, options);
+    if (streaming.regionSize != settings.regionSize)
+        std::fprintf(stderr, "brickray: skip-map regions of %d voxels, so that the maps fit an eighth of the budget\n",
+                     streaming.regionSize);
+    settings.regionSize = streaming.regionSize;
+    const VolumeDesc& desc = file.desc(0);
+    Camera camera = !o.camera.empty() ? Camera::parse(o.camera, desc)
+                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, desc)
+                                       : Camera::orbit(desc, 30.0, 20.0, 2.5);
+    GpuRaycaster raycaster;
+    StreamedFrame frame = renderStreaming(*streaming.residency, raycaster, streaming.maps.get(), camera, settings, o.maxFrames);
+    if (!frame.final)
+        std::fprintf(stderr, "brickray: not final after %d frames: %s\n", frame.frames,
+                     frame.report.levelShift > 0
+                         ? ("the view's working set does not fit the budget; drawn " +
+                            std::to_string(frame.report.levelShift) + " level(s) coarser").c_str()
+                         : "bricks still missing (raise --max-frames or --upload-budget)");
+    writeOutputs(o, settings, frame.image, frame.depth, background);
+    if (!o.statsJson.empty()) writeTextFile(o.statsJson, streamedStatsJson(frame, *streaming.residency));
+    std::printf("%s\n", std::filesystem::absolute(o.out).string().c_str());
+    return 0;
+}
+
 int run(const RenderOptions& o) {
     RenderSettings settings;
     glm::ivec2 size = parseSize(o.size);
@@ -120,6 +175,7 @@ int run(const RenderOptions& o) {
         throw InputError("--region " + std::to_string(o.region) + " must divide --brick-size " +
                          std::to_string(o.brickSize));
     glm::vec3 background = parseColor(o.background);
+    if (o.gpuBudget > 0 && !o.reference) return runStreaming(o, settings, background);
 
     LoadedVolume volume = loadVolume(o.volume, o.brickSize, o.region, o.reference);
     if (volume.bricked.layout.brickSize % o.region != 0)
@@ -141,11 +197,7 @@ int run(const RenderOptions& o) {
         GpuRaycaster raycaster;
         image = raycaster.render(gpu, &maps, camera, settings, &stats, &depth);
     }
-    // An isosurface written to EXR carries its depth (world distance from the eye) as Z.
-    bool withDepth = settings.mode == RenderMode::Iso &&
-                     std::filesystem::path(o.out).extension() == ".exr";
-    if (withDepth) writeImageWithDepth(image, depth, o.out);
-    else writeImage(image, o.out, background);
+    writeOutputs(o, settings, image, depth, background);
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
     std::printf("%s\n", std::filesystem::absolute(o.out).string().c_str());
     return 0;
@@ -191,7 +243,18 @@ Command addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--mode", o->mode, "dvr, iso or mip")->capture_default_str();
     cmd->add_option("--iso", o->iso, "isosurface value in data units (--mode iso)")->capture_default_str();
-    cmd->add_option("--region", o->region, "skip-map region edge in voxels: 4, 8 or 16")->capture_default_str();
+    cmd->add_option("--region", o->region, "skip-map region edge in voxels: 4, 8, 16 or 32")->capture_default_str();
+    cmd->add_option("--gpu-budget", o->gpuBudget,
+                    "stream the .brk volume under this GPU memory budget in MiB (pool, page tables, skip maps, "
+                    "frame buffers); 0: every brick resident");
+    cmd->add_option("--upload-budget", o->uploadBudget, "MiB uploaded per frame while streaming")->capture_default_str();
+    cmd->add_option("--host-budget", o->hostBudget, "MiB of decoded bricks cached on the host while streaming")
+        ->capture_default_str();
+    cmd->add_option("--lod-bias", o->lodBias,
+                    "level of detail: a voxel may be this many pixel footprints large (larger: coarser, less data)")
+        ->capture_default_str();
+    cmd->add_option("--max-frames", o->maxFrames, "streaming: stop after this many frames if none is final")
+        ->capture_default_str();
     cmd->add_flag("--reference", o->reference, "render with the CPU reference renderer");
     return [o] { return run(*o); };
 }

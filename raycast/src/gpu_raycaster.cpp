@@ -123,8 +123,9 @@ SkipMapRequest GpuRaycaster::skipRequest(const VolumeDesc& desc, const RenderSet
     return r;
 }
 
-std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, const RenderSettings& s) {
+std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, const RenderSettings& s, bool lod) {
     return {{"BR_DENSE", dense ? "1" : "0"},
+            {"BR_LOD", !dense && lod ? "1" : "0"},
             {"BR_INTERP", std::to_string(interpolationMode(s.interpolation))},
             {"BR_MODE", std::to_string(modeCode(s.mode))},
             {"BR_METHOD", std::to_string(dense ? BR_METHOD_NONE : methodCode(s.method))},
@@ -132,8 +133,17 @@ std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, cons
             {"BR_TF2D", s.transferFunction2D && s.mode == RenderMode::Dvr ? "1" : "0"}};
 }
 
-const gl::ComputeProgram& GpuRaycaster::program(bool dense, const RenderSettings& settings) {
-    std::map<std::string, std::string> defines = variantDefines(dense, settings);
+size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
+    size_t pixels = size_t(s.width) * size_t(s.height);
+    size_t images = pixels * (gl::formatSize(gl::Format::RGBA32F) + gl::formatSize(gl::Format::R32F));
+    size_t tables = size_t(TransferFunction::kTableSize) * sizeof(glm::vec4);
+    if (s.transferFunction2D) tables += size_t(shared::BR_TF2D_VALUES * shared::BR_TF2D_GRADIENTS) * sizeof(glm::vec4);
+    size_t fixed = sizeof(BrRenderParams) + sizeof(uint32_t) * shared::BR_STAT_COUNT * shared::BR_STAT_LANES;
+    return images + tables + fixed;
+}
+
+const gl::ComputeProgram& GpuRaycaster::program(bool dense, const RenderSettings& settings, bool lod) {
+    std::map<std::string, std::string> defines = variantDefines(dense, settings, lod);
     std::string key;
     for (const auto& [name, value] : defines) key += name + "=" + value + ";";
     auto it = programs_.find(key);
@@ -185,6 +195,27 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     frame.params.gridDims = glm::ivec4(layout.gridDims(), 0);
     frame.params.atlasInvSize = glm::vec4(1.0f / glm::vec3(volume.pool->atlas().size()), 0.0f);
     frame.params.regionDims = glm::ivec4(maps ? maps->regionDims() : glm::ivec3(1), 0);
+    bool lod = !volume.levels.empty();
+    if (lod) {
+        const GpuFeedback& fb = *volume.feedback;
+        if (int(volume.levels.size()) > shared::BR_MAX_LEVELS) throw InputError("too many levels of detail");
+        frame.params.residency = glm::ivec4(int(fb.frame), fb.requestCapacity, fb.usedCapacity, int(volume.levels.size()));
+        glm::ivec3 slots = volume.pool->slotsPerAxis();
+        frame.params.pool = glm::ivec4(slots.x, slots.y, fb.levelShift, 0);
+        // A pixel at distance t spans 2 t tan(fov/2) / height world units; in voxels of the
+        // largest spacing, so that no level's voxel exceeds the footprint along any axis.
+        double maxSpacing = std::max(volume.desc.spacing.x, std::max(volume.desc.spacing.y, volume.desc.spacing.z));
+        double tanHalf = double(frame.params.camForward.w);
+        frame.params.lodParams = glm::vec4(float(2.0 * tanHalf / double(settings.height) / maxSpacing),
+                                           float(fb.lodBias), 0.0f, 0.0f);
+        for (size_t k = 0; k < volume.levels.size(); ++k) {
+            frame.params.levelGrid[k] = glm::ivec4(volume.levels[k].grid, volume.levels[k].pageZ);
+            frame.params.levelDims[k] = glm::ivec4(volume.levels[k].dims, 0);
+        }
+        fb.lists.bindStorage(shared::BR_BIND_FEEDBACK);
+        fb.requestStamps.bindStorage(shared::BR_BIND_REQUEST_STAMPS);
+        fb.usedStamps.bindStorage(shared::BR_BIND_USED_STAMPS);
+    }
     // Voxel classification reads the volume through the same bindings as the ray caster.
     params_.upload(0, sizeof(BrRenderParams), &frame.params);
     params_.bindUniform(shared::BR_BIND_PARAMS);
@@ -196,7 +227,7 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     // Known only once the octant maps exist (run() uploads the parameters again).
     frame.params.octantStride = glm::ivec4(maps ? maps->octantStride() : glm::ivec3(0), 0);
     bindSkipTextures(maps);
-    Image image = run(program(false, settings), frame, stats, depth);
+    Image image = run(program(false, settings, lod), frame, stats, depth);
     if (stats) stats->skipmapMs = rebuildMs;
     return image;
 }
@@ -254,6 +285,7 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
         stats->samplesEmpty = total(shared::BR_STAT_SAMPLES_EMPTY);
         stats->mapReads = total(shared::BR_STAT_MAP_READS);
         stats->leaps = total(shared::BR_STAT_LEAPS);
+        stats->bricksCoarser = total(shared::BR_STAT_COARSER);
     }
     return image;
 }

@@ -1,5 +1,6 @@
 #include <brickray/residency/brick_pool.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -58,6 +59,39 @@ BrickPool::BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFil
     atlas_ = gl::Texture(slotsPerAxis_ * slotEdge, atlasFormat(type), linearFilter);
 }
 
+namespace {
+int maxSlotsPerAxis(int slotEdge) {
+    return std::min(gl::max3DTextureSize() / slotEdge, int(BR_SLOT_COORD_MASK) + 1);
+}
+}  // namespace
+
+glm::ivec3 BrickPool::arrangeAtMost(size_t maxSlots, int slotEdge) {
+    int limit = maxSlotsPerAxis(slotEdge);
+    size_t cap = size_t(limit) * size_t(limit) * size_t(limit);
+    maxSlots = std::min(maxSlots, cap);
+    if (maxSlots < 1 || limit < 1) return glm::ivec3(0);
+    int sx = std::clamp(int(std::cbrt(double(maxSlots))), 1, limit);
+    while (size_t(sx + 1) * size_t(sx + 1) * size_t(sx + 1) <= maxSlots && sx + 1 <= limit) ++sx;
+    int sy = std::clamp(int(std::sqrt(double(maxSlots / size_t(sx)))), 1, limit);
+    while (size_t(sx) * size_t(sy + 1) * size_t(sy + 1) <= maxSlots && sy + 1 <= limit) ++sy;
+    int sz = std::clamp(int(maxSlots / (size_t(sx) * size_t(sy))), 1, limit);
+    return {sx, sy, sz};
+}
+
+BrickPool::BrickPool(glm::ivec3 slotsPerAxis, int slotEdge, VoxelType type, bool linearFilter)
+    : slotEdge_(slotEdge), slotsPerAxis_(slotsPerAxis) {
+    BR_CHECK(slotEdge > 0 && slotsPerAxis.x > 0 && slotsPerAxis.y > 0 && slotsPerAxis.z > 0);
+    if (glm::any(glm::greaterThan(slotsPerAxis, glm::ivec3(maxSlotsPerAxis(slotEdge)))))
+        throw GlError("a brick pool of " + std::to_string(slotsPerAxis.x) + "x" + std::to_string(slotsPerAxis.y) +
+                      "x" + std::to_string(slotsPerAxis.z) + " slots exceeds the 3D texture limit");
+    capacity_ = slotsPerAxis.x * slotsPerAxis.y * slotsPerAxis.z;
+    atlas_ = gl::Texture(slotsPerAxis_ * slotEdge, atlasFormat(type), linearFilter);
+}
+
+size_t BrickPool::slotBytes(int slotEdge, VoxelType type) {
+    return size_t(slotEdge) * size_t(slotEdge) * size_t(slotEdge) * gl::formatSize(atlasFormat(type));
+}
+
 glm::ivec3 BrickPool::slotCoord(int slot) const {
     BR_CHECK(slot >= 0 && slot < capacity_);
     int sx = slotsPerAxis_.x, sy = slotsPerAxis_.y;
@@ -96,6 +130,11 @@ uint32_t PageTable::emptyEntry() {
 uint32_t PageTable::constantEntry(uint32_t index) {
     BR_CHECK_LE(index, BR_PAGE_PAYLOAD_MASK);
     return (BR_PAGE_CONSTANT << BR_PAGE_KIND_SHIFT) | index;
+}
+
+uint32_t PageTable::missingEntry(uint32_t id, bool bad) {
+    BR_CHECK_LE(id, BR_MISSING_ID_MASK);
+    return (BR_PAGE_MISSING << BR_PAGE_KIND_SHIFT) | id | (bad ? BR_MISSING_BAD : 0u);
 }
 
 uint32_t PageTable::residentEntry(glm::ivec3 s) {

@@ -7,9 +7,74 @@
 #include <random>
 
 #include <br_shared.h>
+#include <brickray/core/error.h>
+
+#include "level_table.h"
 
 namespace brickray {
-namespace {
+namespace detail {
+
+std::vector<GpuLevel> planLevels(const BrkFile& file) {
+    if (file.levelCount() > shared::BR_MAX_LEVELS)
+        throw InputError(file.path() + ": " + std::to_string(file.levelCount()) + " levels of detail; at most " +
+                         std::to_string(shared::BR_MAX_LEVELS) + " are supported");
+    std::vector<GpuLevel> levels;
+    int z = 0;
+    uint64_t id = 0;
+    for (int k = 0; k < file.levelCount(); ++k) {
+        GpuLevel level;
+        level.dims = file.desc(k).dims;
+        level.grid = file.layout(k).gridDims();
+        level.pageZ = z;
+        level.firstId = uint32_t(id);
+        z += level.grid.z;
+        id += file.layout(k).brickCount();
+        levels.push_back(level);
+    }
+    if (id > shared::BR_MISSING_ID_MASK)
+        throw InputError(file.path() + ": " + std::to_string(id) + " bricks exceed the page table's brick ids");
+    return levels;
+}
+
+glm::ivec3 stackedPageDims(const std::vector<GpuLevel>& levels) {
+    glm::ivec3 dims(1, 1, 0);
+    for (const GpuLevel& l : levels) dims = {std::max(dims.x, l.grid.x), std::max(dims.y, l.grid.y), dims.z + l.grid.z};
+    return dims;
+}
+
+glm::ivec3 pageCoord(const GpuLevel& level, size_t index) {
+    size_t gx = size_t(level.grid.x), gy = size_t(level.grid.y);
+    return {int(index % gx), int((index / gx) % gy), int(index / (gx * gy)) + level.pageZ};
+}
+
+void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, PageTable& table,
+                    std::vector<float>& constants) {
+    std::map<uint32_t, uint32_t> constantIndex;  // float bits -> index
+    for (size_t k = 0; k < levels.size(); ++k) {
+        size_t count = file.layout(int(k)).brickCount();
+        for (size_t i = 0; i < count; ++i) {
+            const brk::BrickRecord& r = file.record(int(k), i);
+            glm::ivec3 p = pageCoord(levels[k], i);
+            if (BrickKind(r.kind) == BrickKind::Data) {
+                table.set(p, PageTable::missingEntry(levels[k].firstId + uint32_t(i)));
+            } else if (BrickKind(r.kind) == BrickKind::Constant) {
+                uint32_t bits;
+                std::memcpy(&bits, &r.constant, sizeof bits);
+                auto [it, added] = constantIndex.emplace(bits, uint32_t(constants.size()));
+                if (added) constants.push_back(r.constant);
+                table.set(p, PageTable::constantEntry(it->second));
+            } else {
+                table.set(p, PageTable::emptyEntry());
+            }
+        }
+    }
+}
+
+size_t constantsBytes(size_t count, VoxelType type) {
+    size_t width = size_t(shared::BR_CONSTANTS_WIDTH);
+    size_t height = std::max<size_t>(1, (count + width - 1) / width);
+    return width * height * gl::formatSize(atlasFormat(type));
+}
 
 /// Constant values, deduplicated by bit pattern, in a BR_CONSTANTS_WIDTH-wide texture of the
 /// atlas format, so that a constant sample goes through the same format conversion as a texel.
@@ -25,10 +90,58 @@ gl::Texture uploadConstants(const std::vector<float>& values, VoxelType type) {
     return tex;
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::uploadConstants;
+
+GpuFeedback::GpuFeedback(int requests, size_t brickIds, int slots)
+    : lists((2 + size_t(requests) + size_t(slots)) * sizeof(uint32_t)),
+      requestStamps(std::max<size_t>(brickIds, 1) * sizeof(uint32_t)),
+      usedStamps(size_t(std::max(slots, 1)) * sizeof(uint32_t)),
+      requestCapacity(requests),
+      usedCapacity(slots) {}
+
+void GpuFeedback::resetCounters() {
+    uint32_t zero[2] = {0, 0};
+    lists.upload(0, sizeof zero, zero);
+}
 
 size_t GpuBrickedVolume::gpuBytes() const {
-    return pool->bytes() + pageTable->bytes() + constants.bytes();
+    return pool->bytes() + pageTable->bytes() + constants.bytes() + (feedback ? feedback->bytes() : 0);
+}
+
+GpuBrickedVolume uploadAllLevels(const BrkFile& file, const UploadOptions& options, double lodBias) {
+    GpuBrickedVolume gpu;
+    gpu.desc = file.desc(0);
+    gpu.layout = file.layout(0);
+    gpu.levels = detail::planLevels(file);
+    size_t ids = 0, data = 0;
+    for (int k = 0; k < file.levelCount(); ++k) {
+        ids += file.layout(k).brickCount();
+        data += file.metadata().levels[size_t(k)].dataBricks;
+    }
+    gpu.pool = std::make_unique<BrickPool>(int(data), gpu.layout.storedEdge(), gpu.desc.type, options.linearFilter);
+    gpu.pageTable = std::make_unique<PageTable>(detail::stackedPageDims(gpu.levels));
+    std::vector<float> constants;
+    detail::initialEntries(file, gpu.levels, *gpu.pageTable, constants);
+    std::vector<int> slots(size_t(gpu.pool->capacity()));
+    std::iota(slots.begin(), slots.end(), 0);
+    if (options.slotShuffleSeed != 0) std::shuffle(slots.begin(), slots.end(), std::mt19937(options.slotShuffleSeed));
+    for (int k = 0; k < file.levelCount(); ++k)
+        for (size_t i = 0; i < file.layout(k).brickCount(); ++i) {
+            if (BrickKind(file.record(k, i).kind) != BrickKind::Data) continue;
+            Brick brick = file.readBrick(k, i);
+            int slot = slots[size_t(gpu.residentBricks++)];
+            gpu.pool->upload(slot, brick.payload.data());
+            gpu.pageTable->set(detail::pageCoord(gpu.levels[size_t(k)], i),
+                               PageTable::residentEntry(gpu.pool->slotCoord(slot)));
+        }
+    gpu.pageTable->sync();
+    gpu.constants = uploadConstants(constants, gpu.desc.type);
+    gpu.constantBricks = int(constants.size());
+    gpu.feedback = std::make_unique<GpuFeedback>(1024, ids, gpu.pool->capacity());
+    gpu.feedback->lodBias = lodBias;
+    return gpu;
 }
 
 GpuBrickedVolume uploadAll(const BrickedVolume& volume, const UploadOptions& options) {

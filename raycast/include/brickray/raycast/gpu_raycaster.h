@@ -27,7 +27,13 @@ public:
     explicit GpuRaycaster(const ShaderLibrary& shaders = ShaderLibrary());
 
     /// The preprocessor defines of the program variant a frame uses.
-    static std::map<std::string, std::string> variantDefines(bool dense, const RenderSettings& settings);
+    /// `lod`: a volume with levels of detail and residency feedback (GpuBrickedVolume::levels).
+    static std::map<std::string, std::string> variantDefines(bool dense, const RenderSettings& settings,
+                                                             bool lod = false);
+
+    /// GPU bytes a frame of these settings allocates (output and depth images, tables, stats):
+    /// what a memory budget must leave for frame buffers.
+    static size_t frameBytes(const RenderSettings& settings);
 
     /// Renders a bricked volume. `maps` (the skip maps of this volume, or null for method none)
     /// are rebuilt here when the transfer function, mode or method changed since their last
@@ -51,7 +57,7 @@ private:
     Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats, std::vector<float>* depth);
     static void attachTable2D(Frame& frame, const VolumeDesc& desc, const RenderSettings& settings);
     void bindSkipTextures(const GpuSkipMaps* maps) const;
-    const gl::ComputeProgram& program(bool dense, const RenderSettings& settings);
+    const gl::ComputeProgram& program(bool dense, const RenderSettings& settings, bool lod = false);
 
     ShaderLibrary shaders_;
     std::map<std::string, gl::ComputeProgram> programs_;  ///< by variant

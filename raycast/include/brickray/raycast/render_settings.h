@@ -69,6 +69,7 @@ struct RenderStats {
     uint64_t samplesEmpty = 0;   ///< samples taken in regions the occupancy calls empty
     uint64_t mapReads = 0;       ///< skip-map reads (distance map, occupancy, region max)
     uint64_t leaps = 0;          ///< skips taken
+    uint64_t bricksCoarser = 0;  ///< bricks entered that were drawn from a coarser level (missing)
     double skipmapMs = 0.0;      ///< skip-map rebuild time of this frame (0 when reused)
 };
 

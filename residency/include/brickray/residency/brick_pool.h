@@ -23,6 +23,14 @@ class BrickPool {
     /// atlas would exceed the GL 3D-texture size limit.
     BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFilter);
 
+    /// Slots per axis of the largest near-cubic pool of at most `maxSlots` slots (0 in every
+    /// axis when not even one fits the 3D-texture limit). A budgeted pool uses this.
+    static glm::ivec3 arrangeAtMost(size_t maxSlots, int slotEdge);
+    /// A pool of exactly `slotsPerAxis` slots per axis.
+    BrickPool(glm::ivec3 slotsPerAxis, int slotEdge, VoxelType type, bool linearFilter);
+    /// Bytes of one slot.
+    static size_t slotBytes(int slotEdge, VoxelType type);
+
     int capacity() const { return capacity_; }
     int slotEdge() const { return slotEdge_; }
     glm::ivec3 slotsPerAxis() const { return slotsPerAxis_; }
@@ -55,6 +63,8 @@ class PageTable {
     static uint32_t emptyEntry();
     static uint32_t constantEntry(uint32_t constantIndex);
     static uint32_t residentEntry(glm::ivec3 slotCoord);
+    /// A Data brick that is not resident: its id, and whether it is known bad (never requested).
+    static uint32_t missingEntry(uint32_t id, bool bad = false);
 
   private:
     glm::ivec3 gridDims_;

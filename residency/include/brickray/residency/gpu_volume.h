@@ -6,9 +6,34 @@
 #include <memory>
 
 #include <brickray/bricking/bricker.h>
+#include <brickray/bricking/brk_file.h>
 #include <brickray/residency/brick_pool.h>
 
 namespace brickray {
+
+/// One level of detail as the stacked page table holds it (level k: voxels 2^k times larger).
+struct GpuLevel {
+    glm::ivec3 dims{0};    ///< voxels per axis
+    glm::ivec3 grid{0};    ///< bricks per axis
+    int pageZ = 0;         ///< first z of the level in the stacked page table
+    uint32_t firstId = 0;  ///< global id of the level's brick 0 (ids run through all levels)
+};
+
+/// Residency feedback (br_shared.h BR_BIND_FEEDBACK): the request and used lists the shader
+/// appends to, and the stamps that keep each list free of duplicates within a frame.
+struct GpuFeedback {
+    gl::Buffer lists;          ///< uint [2 + requestCapacity + usedCapacity]
+    gl::Buffer requestStamps;  ///< uint per brick id
+    gl::Buffer usedStamps;     ///< uint per pool slot
+    int requestCapacity = 0, usedCapacity = 0;
+    uint32_t frame = 1;    ///< stamp of the frame being rendered (>= 1; stamps start at 0)
+    int levelShift = 0;    ///< added to every sample's level when the working set does not fit
+    double lodBias = 1.0;  ///< a voxel may be this many pixel footprints large
+    GpuFeedback(int requestCapacity, size_t brickIds, int slots);
+    size_t bytes() const { return lists.size() + requestStamps.size() + usedStamps.size(); }
+    /// Zeroes the list counters (before a frame).
+    void resetCounters();
+};
 
 /// Where the bricks of a BrickedVolume went on the GPU.
 struct GpuBrickedVolume {
@@ -20,6 +45,11 @@ struct GpuBrickedVolume {
     int residentBricks = 0;
     int constantBricks = 0;
     int emptyBricks = 0;
+    /// Levels of detail: empty for a single-level volume (page table of level 0 only). When
+    /// set, the page table stacks every level along z and `feedback` is set.
+    std::vector<GpuLevel> levels;
+    std::unique_ptr<GpuFeedback> feedback;
+    /// Bytes of GPU memory held: pool, page table, constants and feedback buffers.
     size_t gpuBytes() const;
 };
 
@@ -34,6 +64,11 @@ struct UploadOptions {
 /// The first-light residency: every Data brick gets a slot, every Constant brick a constant
 /// entry, Empty bricks an empty entry. Throws GlError when the pool cannot be allocated.
 GpuBrickedVolume uploadAll(const BrickedVolume& volume, const UploadOptions& options = {});
+
+/// Every brick of every level of `file` resident, with levels of detail and feedback buffers:
+/// what the residency manager's frames must converge to. Throws GlError when it cannot fit.
+GpuBrickedVolume uploadAllLevels(const BrkFile& file, const UploadOptions& options = {},
+                                 double lodBias = 1.0);
 
 /// A whole volume in one 3D texture (at most the GL 3D-texture limit per axis).
 struct GpuDenseVolume {

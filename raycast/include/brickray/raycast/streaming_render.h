@@ -1,0 +1,60 @@
+/// @file streaming_render.h
+/// Frames of a view rendered while its bricks stream in: each frame is drawn from what is
+/// resident, then the residency manager reads what it missed and loads it, until a frame is
+/// final (nothing missing at the wanted level), nothing more can change, or a frame limit.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include <brickray/raycast/gpu_raycaster.h>
+#include <brickray/residency/residency_manager.h>
+
+namespace brickray {
+
+/// The last frame of a streamed view.
+struct StreamedFrame {
+    Image image;
+    std::vector<float> depth;
+    RenderStats stats;       ///< of the last frame
+    ResidencyReport report;  ///< of the last frame
+    int frames = 0;          ///< frames rendered
+    bool final = false;      ///< the last frame was final
+};
+
+/// Called after every frame with its image and report; return false to stop early.
+using FrameCallback = std::function<bool(const Image&, const ResidencyReport&)>;
+
+/// Renders frames until one is final, the view has converged (the working set does not fit:
+/// coarser levels drawn, nothing left to load), or `maxFrames`. Loads are waited for between
+/// frames, so the number of frames does not depend on disk speed.
+StreamedFrame renderStreaming(ResidencyManager& residency, GpuRaycaster& raycaster,
+                              GpuSkipMaps* maps, const Camera& camera,
+                              const RenderSettings& settings, int maxFrames,
+                              const FrameCallback& onFrame = {});
+
+/// A .brk file streamed under a GPU budget: its skip maps and its residency manager.
+struct StreamingVolume {
+    std::unique_ptr<GpuSkipMaps> maps;
+    std::unique_ptr<ResidencyManager> residency;
+    int regionSize = 8;  ///< of the skip maps: render with settings.regionSize set to it
+};
+
+/// Builds the skip maps for `settings` from the file's stored level-0 regions, coarsened (up to
+/// the brick size) until they take at most an eighth of options.gpuBudget, then the manager,
+/// with the maps and the frame buffers of `settings` counted in options.otherGpuBytes.
+/// Throws InputError when settings.regionSize is finer than the file's regions or the budget is
+/// too small.
+StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const BrickReader>& reader,
+                              const RenderSettings& settings, ResidencyOptions options);
+
+/// statsJson() of the last frame with the residency report: frames, final, converged,
+/// bytes_read, bytes_uploaded, gpu_peak_bytes, gpu_budget_bytes, bricks_resident,
+/// bricks_coarser, level_shift, bad_bricks (totals over the manager's life where it says so).
+std::string streamedStatsJson(const StreamedFrame& frame, const ResidencyManager& residency);
+
+/// A region grid merged to a coarser region size (a power-of-two multiple of the grid's):
+/// each region's range is the union of the ranges it covers, so occupancy stays conservative.
+RegionGrid coarsenRegionGrid(const RegionGrid& grid, int regionSize);
+
+}  // namespace brickray

@@ -1,0 +1,138 @@
+/// @file residency_manager.h
+/// Ray-guided residency under a hard GPU memory budget (shared/DESIGN.md section 4). The pool
+/// holds as many slots as the budget leaves after everything else the frame needs; the shader
+/// reports the bricks it wanted and found missing and the slots it used; after each frame the
+/// manager reads both short lists, loads missing bricks on a thread pool, uploads at most the
+/// upload budget, and evicts the least recently used bricks that the last frame did not use.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <brickray/bricking/brk_file.h>
+#include <brickray/residency/gpu_volume.h>
+
+namespace brickray {
+
+/// Where bricks come from: thread-safe reads of one brick (checksum checked, decoded). Throws
+/// IoError on a failed read, a short read or a checksum mismatch.
+class BrickReader {
+  public:
+    virtual ~BrickReader() = default;
+    virtual Brick read(int level, size_t index) const = 0;
+};
+
+/// Reads through BrkFile::readBrick.
+class BrkFileReader : public BrickReader {
+  public:
+    explicit BrkFileReader(const BrkFile& file) : file_(file) {}
+    Brick read(int level, size_t index) const override { return file_.readBrick(level, index); }
+
+  private:
+    const BrkFile& file_;
+};
+
+/// What the manager may spend.
+struct ResidencyOptions {
+    uint64_t gpuBudget = 256ull << 20;    ///< bytes of GPU memory, everything accounted
+    uint64_t uploadBudget = 64ull << 20;  ///< bytes uploaded per frame
+    uint64_t hostBudget = 0;              ///< bytes of decoded bricks cached on the host (0: none)
+    /// GPU bytes the frame needs outside the manager (skip maps, frame buffers), accounted
+    /// against the same budget.
+    uint64_t otherGpuBytes = 0;
+    int loaderThreads = 2;
+    bool linearFilter = true;     ///< hardware trilinear filtering on the pool
+    double lodBias = 1.0;         ///< a voxel may be this many pixel footprints large
+    int requestCapacity = 16384;  ///< entries of the request list per frame
+};
+
+/// The result of one frame's feedback.
+struct ResidencyReport {
+    uint64_t frame = 0;
+    uint64_t requests = 0;       ///< distinct missing bricks the frame wanted (bad ones included)
+    uint64_t requestsBad = 0;    ///< of which known bad
+    uint64_t usedSlots = 0;      ///< distinct resident bricks the frame drew from
+    uint64_t bytesRead = 0;      ///< stored bytes read from the file after this frame
+    uint64_t bytesUploaded = 0;  ///< bytes uploaded after this frame
+    uint64_t loadsPending = 0;   ///< reads queued or in flight
+    uint64_t bricksResident = 0;
+    int levelShift = 0;  ///< levels added to every sample's level (working set did not fit)
+    /// No missing brick was wanted at the level the view asked for: the image is complete.
+    bool final = false;
+    /// Nothing more will change for this view: final, or the working set cannot fit and nothing
+    /// is left to load at the shifted level.
+    bool converged = false;
+};
+
+/// Totals over the manager's life.
+struct ResidencyTotals {
+    uint64_t frames = 0, bytesRead = 0, bytesUploaded = 0, bricksLoaded = 0, evictions = 0;
+    uint64_t badBricks = 0;
+    uint64_t gpuPeakBytes = 0;        ///< highest accounted bytes at any frame
+    std::vector<std::string> errors;  ///< one line per bad brick (brick, file, problem)
+};
+
+/// Streams the bricks of a .brk file into a budgeted GPU pool. Needs a current GL context.
+class ResidencyManager {
+  public:
+    /// Sizes the pool from the budget and loads the pinned coarse levels (every level from the
+    /// coarsest while they take at most a quarter of the slots). Throws InputError when the
+    /// budget cannot hold the fixed parts and the coarsest level.
+    ResidencyManager(const BrkFile& file, std::shared_ptr<const BrickReader> reader,
+                     const ResidencyOptions& options);
+    ~ResidencyManager();
+    ResidencyManager(const ResidencyManager&) = delete;
+    ResidencyManager& operator=(const ResidencyManager&) = delete;
+
+    /// The volume to render: pass it to GpuRaycaster::render between beginFrame and endFrame.
+    GpuBrickedVolume& volume() { return volume_; }
+    /// Starts a frame: a new stamp, empty feedback lists.
+    void beginFrame();
+    /// Reads the frame's feedback, schedules loads, uploads what is ready (at most the upload
+    /// budget), evicts and updates the page table. With `waitForLoads` it first waits for
+    /// the reads scheduled so far (the render command), otherwise it takes what has arrived
+    /// (a viewer that must stay interactive).
+    ResidencyReport endFrame(bool waitForLoads);
+
+    /// Back to the level of detail the view asks for (after the camera moved: a new view may fit).
+    void resetLevelShift() { volume_.feedback->levelShift = 0; }
+    /// GPU bytes accounted: pool, page table, constants, feedback buffers and otherGpuBytes.
+    uint64_t accountedBytes() const;
+    const ResidencyTotals& totals() const { return totals_; }
+    int capacity() const { return volume_.pool->capacity(); }
+    uint64_t budget() const { return options_.gpuBudget; }
+    int pinnedSlots() const { return pinned_; }
+    /// Data bricks of the levels kept resident from the start (coarsest first).
+    int pinnedLevels() const { return pinnedLevels_; }
+
+  private:
+    struct Loader;
+    struct Slot {
+        int64_t brick = -1;  ///< id held, or -1
+        uint64_t lastUsed = 0;
+        bool pinned = false;
+    };
+    void upload(uint32_t id, const Brick& brick, int slot);
+    int takeSlot(uint64_t frame);
+    void markBad(uint32_t id, const std::string& error);
+    std::pair<int, size_t> locate(uint32_t id) const;  ///< (level, index)
+
+    const BrkFile& file_;
+    std::shared_ptr<const BrickReader> reader_;
+    ResidencyOptions options_;
+    GpuBrickedVolume volume_;
+    std::vector<Slot> slots_;
+    std::vector<int> freeSlots_;
+    std::vector<int64_t> slotOf_;  ///< by brick id: slot, or -1
+    std::vector<uint8_t> state_;   ///< by brick id: 0 missing, 1 queued, 2 resident, 3 bad
+    int pinned_ = 0, pinnedLevels_ = 0;
+    std::unique_ptr<Loader> loader_;
+    struct HostCache;
+    std::unique_ptr<HostCache> cache_;
+    ResidencyTotals totals_;
+    bool tableDirty_ = false;
+};
+
+}  // namespace brickray

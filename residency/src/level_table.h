@@ -1,0 +1,33 @@
+// level_table.h (residency-internal): the stacked page table of a file's levels of detail, shared
+// by uploadAllLevels() and the residency manager.
+#pragma once
+
+#include <vector>
+
+#include <brickray/bricking/brk_file.h>
+#include <brickray/core/gl.h>
+#include <brickray/residency/gpu_volume.h>
+
+namespace brickray::detail {
+
+/// Every level of `file` with its place in the stacked page table and its first brick id.
+std::vector<GpuLevel> planLevels(const BrkFile& file);
+
+/// The stacked page table's size: the largest grid in x and y, all levels after each other in z.
+glm::ivec3 stackedPageDims(const std::vector<GpuLevel>& levels);
+
+/// Writes every brick's initial entry: Empty, Constant (its value appended to `constants`,
+/// deduplicated by bit pattern) or, for Data, Missing with the brick's id.
+void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, PageTable& table,
+                    std::vector<float>& constants);
+
+/// The constant values in a BR_CONSTANTS_WIDTH-wide texture of the atlas format.
+gl::Texture uploadConstants(const std::vector<float>& values, VoxelType type);
+
+/// Bytes uploadConstants() allocates for `count` values.
+size_t constantsBytes(size_t count, VoxelType type);
+
+/// The page-table coordinates of brick `index` of `level`.
+glm::ivec3 pageCoord(const GpuLevel& level, size_t index);
+
+}  // namespace brickray::detail

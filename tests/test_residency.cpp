@@ -1,0 +1,392 @@
+// The memory-budget tests: streamed frames under a GPU budget converge to the all-resident image,
+// never exceed the budget, degrade to coarser levels (without thrashing) when the view does not
+// fit, and survive bad bricks.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <br_shared.h>
+#include <brickray/bricking/brk_writer.h>
+#include <brickray/bricking/readers.h>
+#include <brickray/core/error.h>
+#include <brickray/raycast/streaming_render.h>
+#include <brickray/residency/residency_manager.h>
+
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Bricks a generated volume once per process into the test output folder.
+std::string brickedFile(const std::string& spec, int brickSize, const std::string& name,
+                        brk::LodFilter filter = brk::LodFilter::Mean) {
+    std::string dir = test::outputDir() + "/residency";
+    fs::create_directories(dir);
+    std::string path = dir + "/" + name + ".brk";
+    if (fs::exists(path)) return path;
+    std::unique_ptr<VolumeSource> source = openVolumeSource(spec);
+    BrickingOptions o;
+    o.brickSize = brickSize;
+    o.codec = brk::Codec::Lz4;
+    o.lodFilter = filter;
+    o.syncToDisk = false;
+    o.overwrite = true;
+    std::string tmp = path + ".building";
+    brickVolumeToFile(*source, tmp, o);
+    fs::rename(tmp, path);
+    return path;
+}
+
+RenderSettings settings(Interpolation interp, int size = 64) {
+    RenderSettings s;
+    s.width = s.height = size;
+    s.interpolation = interp;
+    s.stepVoxels = 0.5;
+    s.method = SkipMethod::Chebyshev;
+    s.transferFunction = TransferFunction::parse("ramp:0.15:0.8");
+    return s;
+}
+
+uint64_t mib(double m) {
+    return uint64_t(m * double(1 << 20));
+}
+
+class Residency : public test::GlTest {
+  protected:
+    void SetUp() override {
+        test::GlTest::SetUp();
+        path_ = brickedFile("gen:vessels:96", 16, "vessels96_b16");
+        file_ = std::make_unique<BrkFile>(path_);
+        raycasterPtr_ = std::make_unique<GpuRaycaster>();
+    }
+    /// A manager over the file with this budget (what the frame needs besides the pool too).
+    std::unique_ptr<ResidencyManager> manager(uint64_t budget, const RenderSettings& s,
+                                              double lodBias = 1.0,
+                                              std::shared_ptr<const BrickReader> reader = nullptr) {
+        ResidencyOptions o;
+        o.gpuBudget = budget;
+        o.otherGpuBytes = maps().bytes() + GpuRaycaster::frameBytes(s);
+        o.linearFilter = usesHardwareFilter(s.interpolation);
+        o.lodBias = lodBias;
+        o.uploadBudget = mib(4);
+        if (!reader) reader = std::make_shared<BrkFileReader>(*file_);
+        return std::make_unique<ResidencyManager>(*file_, reader, o);
+    }
+    GpuSkipMaps& maps() {
+        if (!maps_)
+            maps_ = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file_->regionGrid(0),
+                                                  file_->layout(0).gridDims(),
+                                                  file_->layout(0).brickSize);
+        return *maps_;
+    }
+    /// Every brick of every level resident: the image streaming must converge to.
+    Image allResident(const Camera& camera, const RenderSettings& s, double lodBias = 1.0) {
+        GpuBrickedVolume all =
+            uploadAllLevels(*file_, {usesHardwareFilter(s.interpolation), 0}, lodBias);
+        all.feedback->resetCounters();
+        return raycaster().render(all, &maps(), camera, s);
+    }
+    uint64_t dataBricks() const {
+        uint64_t n = 0;
+        for (const BrkLevelInfo& l : file_->metadata().levels) n += l.dataBricks;
+        return n;
+    }
+    uint64_t slotBytes() const {
+        return BrickPool::slotBytes(file_->layout(0).storedEdge(), file_->desc(0).type);
+    }
+
+    std::string path_;
+    std::unique_ptr<BrkFile> file_;
+    std::unique_ptr<GpuSkipMaps> maps_;
+    std::unique_ptr<GpuRaycaster> raycasterPtr_;  // needs the context SetUp makes current
+    GpuRaycaster& raycaster() { return *raycasterPtr_; }
+};
+
+TEST_F(Residency, LevelZeroThroughTheLodPathIsBitIdenticalToTheSingleLevelUpload) {
+    // A bias this small asks every sample for level 0: the LOD variant must then draw exactly
+    // what the tested single-level path draws.
+    Camera camera = Camera::orbit(file_->desc(0), 30, 20, 2.2);
+    for (Interpolation interp : {Interpolation::Nearest, Interpolation::LinearExact}) {
+        RenderSettings s = settings(interp);
+        GpuBrickedVolume single = uploadAll(file_->readBrickedVolume(0), {false, 0});
+        Image expected = raycaster().render(single, &maps(), camera, s);
+        Image lod = allResident(camera, s, 1e-6);
+        test::ImageDiff diff = test::compareImages(expected, lod);
+        EXPECT_EQ(diff.differing, 0u) << int(interp);
+        EXPECT_GT(test::coverage(expected), 0.05) << "the test view must show the volume";
+    }
+}
+
+TEST_F(Residency, EachLevelThroughTheLodPathIsBitIdenticalToThatLevelUploadedAlone) {
+    // A level shift of k draws every sample from level k: the same image as level k's own
+    // volume rendered on the same world lattice (step scaled by 2^-k; MIP, so that no opacity
+    // correction depends on the step; an explicit data range, since levels' ranges differ).
+    Camera camera = Camera::orbit(file_->desc(0), 30, 20, 2.2);
+    RenderSettings s = settings(Interpolation::Nearest);
+    s.mode = RenderMode::Mip;
+    s.method = SkipMethod::None;
+    s.transferFunction = TransferFunction::parse("ramp:0.1:0.9@0,255");
+    GpuBrickedVolume all = uploadAllLevels(*file_, {false, 0}, 1e-6);
+    ASSERT_GE(file_->levelCount(), 3);
+    RenderStats previous;
+    for (int k = 0; k < file_->levelCount(); ++k) {
+        all.feedback->levelShift = k;
+        all.feedback->resetCounters();
+        RenderStats stats;
+        Image lod = raycaster().render(all, nullptr, camera, s, &stats);
+        RenderSettings sk = s;
+        sk.stepVoxels = s.stepVoxels / double(1 << k);
+        BrickedVolume level = file_->readBrickedVolume(k);
+        GpuBrickedVolume alone = uploadAll(level, {false, 0});
+        Image expected = raycaster().render(alone, camera, sk);
+        EXPECT_EQ(test::compareImages(expected, lod).differing, 0u) << "level " << k;
+        EXPECT_GT(test::coverage(expected), 0.05) << "level " << k;
+        if (k > 0) {
+            EXPECT_LT(stats.bricksEntered, previous.bricksEntered) << "level " << k;
+        }
+        previous = stats;
+    }
+}
+
+TEST_F(Residency, FinalFrameEqualsTheAllResidentImage) {
+    Camera camera = Camera::orbit(file_->desc(0), 40, 25, 2.0);
+    for (Interpolation interp : {Interpolation::Nearest, Interpolation::Linear}) {
+        RenderSettings s = settings(interp);
+        std::unique_ptr<ResidencyManager> m = manager(mib(64), s);
+        StreamedFrame f = renderStreaming(*m, raycaster(), &maps(), camera, s, 50);
+        ASSERT_TRUE(f.final) << "frames " << f.frames;
+        EXPECT_GT(f.frames, 1) << "the first frame cannot have had every brick resident";
+        Image expected = allResident(camera, s);
+        test::ImageDiff diff = test::compareImages(expected, f.image);
+        if (interp == Interpolation::Nearest) {
+            EXPECT_EQ(diff.differing, 0u);
+        } else {
+            EXPECT_LE(diff.maxAbs, 2.0);
+        }
+        if (diff.differing != 0 && interp == Interpolation::Nearest)
+            test::writeComparison("residency_final", expected, f.image);
+        EXPECT_LE(m->totals().gpuPeakBytes, mib(64));
+        EXPECT_EQ(f.report.levelShift, 0);
+    }
+}
+
+TEST_F(Residency, AccountedMemoryNeverExceedsTheBudgetOnARandomPath) {
+    RenderSettings s = settings(Interpolation::Linear, 48);
+    uint64_t fixedGuess = mib(1.5);
+    std::vector<uint64_t> budgets = {fixedGuess + 24 * slotBytes(), fixedGuess + 200 * slotBytes(),
+                                     fixedGuess + (dataBricks() + 16) * slotBytes()};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> az(0, 360), el(-60, 60), dist(0.6, 2.5);
+    for (uint64_t budget : budgets) {
+        std::unique_ptr<ResidencyManager> m;
+        try {
+            m = manager(budget, s);
+        } catch (const InputError& e) {
+            ADD_FAILURE() << "budget " << budget << ": " << e.what();
+            continue;
+        }
+        for (int frame = 0; frame < 200; ++frame) {
+            // A new view every 5 frames, so that some views converge and some are cut short.
+            static Camera camera;
+            if (frame % 5 == 0) {
+                camera = Camera::orbit(file_->desc(0), az(rng), el(rng), dist(rng));
+                m->resetLevelShift();
+            }
+            m->beginFrame();
+            raycaster().render(m->volume(), &maps(), camera, s);
+            ResidencyReport r = m->endFrame(frame % 2 == 0);
+            // Independently of the manager's own sum: every GPU object the frame holds.
+            const GpuBrickedVolume& v = m->volume();
+            uint64_t held = v.pool->bytes() + v.pageTable->bytes() + v.constants.bytes() +
+                            v.feedback->bytes() + maps().bytes() + GpuRaycaster::frameBytes(s);
+            ASSERT_LE(held, budget) << "frame " << frame;
+            ASSERT_EQ(held, m->accountedBytes());
+            ASSERT_LE(r.bricksResident, uint64_t(m->capacity()));
+        }
+        EXPECT_LE(m->totals().gpuPeakBytes, budget);
+        EXPECT_GT(m->totals().bricksLoaded, 0u);
+    }
+}
+
+TEST_F(Residency, TooSmallABudgetDrawsCoarserLevelsWithoutThrashing) {
+    Camera camera = Camera::orbit(file_->desc(0), 40, 25, 1.6);
+    RenderSettings s = settings(Interpolation::Linear);
+    Image full = allResident(camera, s);
+    // Room for the pinned coarse levels and a handful of bricks only.
+    std::unique_ptr<ResidencyManager> probe = manager(mib(64), s);
+    uint64_t fixed = probe->accountedBytes() - probe->volume().pool->bytes();
+    uint64_t budget = fixed + uint64_t(probe->pinnedSlots() + 12) * (slotBytes() + 8);
+    probe.reset();
+    std::unique_ptr<ResidencyManager> m = manager(budget, s);
+    std::vector<uint64_t> readPerFrame;
+    StreamedFrame f = renderStreaming(*m, raycaster(), &maps(), camera, s, 40,
+                                      [&](const Image&, const ResidencyReport& r) {
+                                          readPerFrame.push_back(r.bytesRead);
+                                          return true;
+                                      });
+    EXPECT_FALSE(f.final);
+    EXPECT_TRUE(f.report.converged)
+        << "frames " << f.frames << ": the view must settle, not thrash";
+    EXPECT_LT(f.frames, 40);
+    EXPECT_GT(f.report.levelShift, 0) << "the report says coarser levels were drawn";
+    for (uint64_t bytes : readPerFrame) EXPECT_LE(bytes, uint64_t(m->capacity()) * slotBytes());
+    EXPECT_LE(m->totals().gpuPeakBytes, budget);
+    // What it converged to is exactly the all-resident view one shift coarser...
+    GpuBrickedVolume all = uploadAllLevels(*file_, {true, 0}, 1.0);
+    all.feedback->levelShift = f.report.levelShift;
+    Image coarser = raycaster().render(all, &maps(), camera, s);
+    EXPECT_LE(test::compareImages(coarser, f.image).maxAbs, 2.0);
+    // ...which for thin vessels averaged over 2^3 voxels is a dimmer picture of the full view.
+    test::ImageDiff diff = test::compareImages(full, f.image);
+    EXPECT_GT(diff.psnr, 12.0) << "level shift " << f.report.levelShift;
+    if (diff.psnr <= 12.0) test::writeComparison("residency_too_small", full, f.image);
+    EXPECT_GT(test::coverage(f.image), 0.05);
+}
+
+TEST_F(Residency, ABudgetBelowTheFixedPartsIsAClearError) {
+    RenderSettings s = settings(Interpolation::Linear);
+    try {
+        manager(mib(0.1), s);
+        FAIL() << "a 0.1 MiB budget was accepted";
+    } catch (const InputError& e) {
+        std::string what = e.what();
+        EXPECT_NE(what.find(path_), std::string::npos) << what;
+        EXPECT_NE(what.find("needs at least"), std::string::npos) << what;
+    }
+}
+
+/// The real reader, failing on purpose at chosen bricks.
+class FaultyReader : public BrickReader {
+  public:
+    FaultyReader(const BrkFile& file, std::vector<std::pair<int, size_t>> failRead,
+                 std::vector<std::pair<int, size_t>> shortRead)
+        : real_(file), failRead_(std::move(failRead)), shortRead_(std::move(shortRead)) {}
+    Brick read(int level, size_t index) const override {
+        std::pair<int, size_t> key(level, index);
+        if (std::find(failRead_.begin(), failRead_.end(), key) != failRead_.end())
+            throw IoError("faulty.brk", "read failed (EIO) at level " + std::to_string(level));
+        Brick b = real_.read(level, index);
+        if (std::find(shortRead_.begin(), shortRead_.end(), key) != shortRead_.end())
+            throw IoError("faulty.brk", "short read: " + std::to_string(b.payload.size() / 2) +
+                                            " of " + std::to_string(b.payload.size()) + " bytes");
+        return b;
+    }
+
+  private:
+    BrkFileReader real_;
+    std::vector<std::pair<int, size_t>> failRead_, shortRead_;
+};
+
+TEST_F(Residency, BadBricksAreReportedOnceAndDrawnCoarser) {
+    Camera camera = Camera::orbit(file_->desc(0), 40, 25, 2.0);
+    RenderSettings s = settings(Interpolation::Nearest);
+    // Random Data bricks of level 0: some fail to read, some read short.
+    std::vector<size_t> data;
+    for (size_t i = 0; i < file_->layout(0).brickCount(); ++i)
+        if (BrickKind(file_->record(0, i).kind) == BrickKind::Data) data.push_back(i);
+    std::mt19937 rng(3);
+    std::shuffle(data.begin(), data.end(), rng);
+    ASSERT_GT(data.size(), 20u);
+    std::vector<std::pair<int, size_t>> failRead, shortRead;
+    for (size_t k = 0; k < 6; ++k) failRead.emplace_back(0, data[k]);
+    for (size_t k = 6; k < 12; ++k) shortRead.emplace_back(0, data[k]);
+    auto reader = std::make_shared<FaultyReader>(*file_, failRead, shortRead);
+    std::unique_ptr<ResidencyManager> m = manager(mib(64), s, 1e-6, reader);
+    StreamedFrame f = renderStreaming(*m, raycaster(), &maps(), camera, s, 50);
+    EXPECT_TRUE(f.final) << "bad bricks must not keep the view from finishing";
+    EXPECT_GT(m->totals().badBricks, 0u);
+    EXPECT_EQ(m->totals().errors.size(), m->totals().badBricks)
+        << "each bad brick is reported once";
+    for (const std::string& e : m->totals().errors) {
+        EXPECT_NE(e.find(path_), std::string::npos) << e;
+        EXPECT_NE(e.find("brick ("), std::string::npos) << e;
+    }
+    EXPECT_GT(f.stats.bricksCoarser, 0u) << "bad bricks are drawn from a coarser level";
+    EXPECT_GT(test::coverage(f.image), 0.05);
+}
+
+TEST_F(Residency, FlippedBitsOnDiskAreCaughtByTheChecksum) {
+    // A copy of the file with a bit flipped in the payload of several Data bricks.
+    std::string copy = test::outputDir() + "/residency/flipped.brk";
+    fs::copy_file(path_, copy, fs::copy_options::overwrite_existing);
+    std::vector<size_t> data;
+    for (size_t i = 0; i < file_->layout(0).brickCount(); ++i)
+        if (BrickKind(file_->record(0, i).kind) == BrickKind::Data) data.push_back(i);
+    {
+        std::fstream io(copy, std::ios::in | std::ios::out | std::ios::binary);
+        for (size_t k = 0; k < data.size(); k += 5) {
+            const brk::BrickRecord& r = file_->record(0, data[k]);
+            uint64_t at = r.payloadOffset + r.storedSize / 2;
+            io.seekg(std::streamoff(at));
+            char c = 0;
+            io.read(&c, 1);
+            c = char(c ^ 0x10);
+            io.seekp(std::streamoff(at));
+            io.write(&c, 1);
+        }
+    }
+    BrkFile flipped(copy);
+    RenderSettings s = settings(Interpolation::Nearest);
+    ResidencyOptions o;
+    o.gpuBudget = mib(64);
+    o.otherGpuBytes = maps().bytes() + GpuRaycaster::frameBytes(s);
+    o.linearFilter = false;
+    o.lodBias = 1e-6;
+    ResidencyManager m(flipped, std::make_shared<BrkFileReader>(flipped), o);
+    StreamedFrame f = renderStreaming(m, raycaster(), &maps(),
+                                      Camera::orbit(flipped.desc(0), 40, 25, 2.0), s, 50);
+    EXPECT_TRUE(f.final);
+    EXPECT_GT(m.totals().badBricks, 0u);
+    ASSERT_FALSE(m.totals().errors.empty());
+    EXPECT_NE(m.totals().errors[0].find("checksum"), std::string::npos) << m.totals().errors[0];
+}
+
+TEST(ResidencyLarge, SixteenTimesMoreBricksThanSlotsRendersTheFittingView) {
+    test::context();
+    // 4096 level-0 bricks of 8^3; a pool of a sixteenth of them; a close view of one corner.
+    std::string path = brickedFile("gen:rock:128", 8, "rock128_b8");
+    BrkFile file(path);
+    uint64_t bricks = file.layout(0).brickCount();
+    RenderSettings s = settings(Interpolation::Nearest, 48);
+    s.transferFunction = TransferFunction::parse("ramp:0.3:0.9");
+    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0), file.layout(0).gridDims(),
+                     file.layout(0).brickSize);
+    ResidencyOptions o;
+    uint64_t slot = BrickPool::slotBytes(file.layout(0).storedEdge(), file.desc(0).type) + 8;
+    o.otherGpuBytes = maps.bytes() + GpuRaycaster::frameBytes(s);
+    o.linearFilter = false;
+    o.lodBias = 1.0;
+    // Measure the fixed parts with a generous budget, then size the pool to bricks / 16.
+    o.gpuBudget = mib(256);
+    uint64_t fixed;
+    {
+        ResidencyManager probe(file, std::make_shared<BrkFileReader>(file), o);
+        fixed = probe.accountedBytes() - probe.volume().pool->bytes() -
+                uint64_t(probe.capacity()) * 8;  // the per-slot feedback words
+    }
+    o.gpuBudget = fixed + (bricks / 16) * slot;
+    ResidencyManager m(file, std::make_shared<BrkFileReader>(file), o);
+    EXPECT_LE(uint64_t(m.capacity()) * 16, bricks);
+    GpuRaycaster raycaster;
+    // Opaque enough that rays terminate early: the view needs the bricks near one corner.
+    s.earlyTermination = 0.9;
+    Camera camera;
+    camera.eye = file.desc(0).origin + glm::dvec3(-10, -12, -15);
+    camera.center = file.desc(0).center();
+    camera.up = {0, 1, 0};
+    camera.fovDegrees = 20;
+    StreamedFrame f = renderStreaming(m, raycaster, &maps, camera, s, 60);
+    ASSERT_TRUE(f.final) << "frames " << f.frames << " shift " << f.report.levelShift;
+    GpuBrickedVolume all = uploadAllLevels(file, {false, 0}, 1.0);
+    Image expected = raycaster.render(all, &maps, camera, s);
+    EXPECT_EQ(test::compareImages(expected, f.image).differing, 0u);
+    EXPECT_GT(test::coverage(expected), 0.05);
+    EXPECT_LE(m.totals().gpuPeakBytes, o.gpuBudget);
+}
+
+}  // namespace
+}  // namespace brickray
