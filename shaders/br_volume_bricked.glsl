@@ -107,7 +107,10 @@ void br_enterLod(inout BrCursor c, vec3 u, int want) {
     while ((entry >> BR_PAGE_KIND_SHIFT) == BR_PAGE_MISSING) {
         if (level == want) br_request(entry & BR_PAGE_PAYLOAD_MASK);
         if (level + 1 >= br_p.residency.w) {
+            /* Nothing at any level: draw the wanted brick as empty (and skip only it). */
             entry = BR_PAGE_EMPTY << BR_PAGE_KIND_SHIFT;
+            level = want;
+            b = c.brick;
             break;
         }
         ++level;

@@ -4,7 +4,10 @@
 
 #include <functional>
 
+#include <string>
+
 #include <CLI/CLI.hpp>
+#include <glm/glm.hpp>
 
 namespace brickray::tools {
 
@@ -16,6 +19,9 @@ Command addRenderCommand(CLI::App& app);
 Command addBrickCommand(CLI::App& app);
 /// `brickray info`: describe a .brk file.
 Command addInfoCommand(CLI::App& app);
+/// Parses "WxH" (--size); throws InputError.
+glm::ivec2 parseImageSize(const std::string& text);
+
 /// `brickray verify`: check every checksum, apron, region and level of a .brk file.
 Command addVerifyCommand(CLI::App& app);
 

@@ -10,6 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include <brickray/bricking/brk_file.h>
+#include <brickray/core/error.h>
+#include <brickray/core/gl.h>
+#include <brickray/raycast/gpu_raycaster.h>
+#include <brickray/raycast/streaming_render.h>
 
 #include "commands.h"
 #include "progress.h"
@@ -20,6 +24,11 @@ namespace {
 struct InfoOptions {
     std::string path;
     bool json = false;
+    // --working-set: the view whose bricks are counted.
+    bool workingSet = false;
+    std::string camera, orbit, size = "512x512", tf = "default", method = "chebyshev", mode = "dvr";
+    double step = 0.5, iso = 128.0, lodBias = 1.0;
+    int region = 8;
 };
 
 struct LevelCounts {
@@ -131,6 +140,56 @@ void printJson(const BrkFile& file) {
     std::printf("%s\n", j.dump(2).c_str());
 }
 
+/// The bricks and bytes one view needs per level, measured by the GPU ray caster's own requests.
+int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
+    RenderSettings s;
+    glm::ivec2 size = parseImageSize(o.size);
+    s.width = size.x, s.height = size.y;
+    s.stepVoxels = o.step;
+    s.transferFunction = TransferFunction::parse(o.tf);
+    s.method = parseSkipMethod(o.method);
+    s.mode = parseRenderMode(o.mode);
+    s.isoValue = o.iso;
+    s.regionSize = std::max(o.region, file.regionGrid(0).regionSize);
+    validate(s);
+    if (!(o.lodBias > 0)) throw InputError("--lod-bias must be positive");
+    const VolumeDesc& desc = file.desc(0);
+    Camera camera = !o.camera.empty()  ? Camera::parse(o.camera, desc)
+                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, desc)
+                                       : Camera::orbit(desc, 30.0, 20.0, 2.5);
+    auto context = gl::Context::createHeadless(false);
+    GpuSkipMaps maps(ShaderLibrary(), coarsenRegionGrid(file.regionGrid(0), s.regionSize),
+                     file.layout(0).gridDims(), file.layout(0).brickSize);
+    GpuRaycaster raycaster;
+    WorkingSet ws = measureWorkingSet(file, raycaster, &maps, camera, s, o.lodBias);
+    if (o.json) {
+        nlohmann::json j;
+        j["file"] = file.path();
+        j["image"] = {s.width, s.height};
+        j["lod_bias"] = o.lodBias;
+        for (const WorkingSetLevel& l : ws.levels)
+            j["levels"].push_back({{"bricks", l.bricks},
+                                   {"stored_bytes", l.storedBytes},
+                                   {"slot_bytes", l.slotBytes}});
+        j["total"] = {{"bricks", ws.total.bricks},
+                      {"stored_bytes", ws.total.storedBytes},
+                      {"slot_bytes", ws.total.slotBytes}};
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::printf("%s: working set of a %dx%d view (lod bias %g, method %s)\n", file.path().c_str(),
+                s.width, s.height, o.lodBias, o.method.c_str());
+    std::printf("  level    bricks      stored   in the pool\n");
+    for (size_t k = 0; k < ws.levels.size(); ++k)
+        std::printf("  %-5zu %9llu %11s %13s\n", k,
+                    static_cast<unsigned long long>(ws.levels[k].bricks),
+                    formatBytes(ws.levels[k].storedBytes).c_str(),
+                    formatBytes(ws.levels[k].slotBytes).c_str());
+    std::printf("  total %9llu %11s %13s\n", static_cast<unsigned long long>(ws.total.bricks),
+                formatBytes(ws.total.storedBytes).c_str(), formatBytes(ws.total.slotBytes).c_str());
+    return 0;
+}
+
 }  // namespace
 
 Command addInfoCommand(CLI::App& app) {
@@ -138,8 +197,29 @@ Command addInfoCommand(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("info", "Describe a .brk file: metadata, levels, histogram");
     cmd->add_option("FILE", o->path, "the .brk file")->required();
     cmd->add_flag("--json", o->json, "print a JSON object instead of text");
+    cmd->add_flag("--working-set", o->workingSet,
+                  "print the bricks and bytes one view needs at each level (a GPU frame with "
+                  "nothing resident)");
+    auto* camera = cmd->add_option("--camera", o->camera,
+                                   "--working-set view: eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
+    cmd->add_option("--orbit", o->orbit, "--working-set view: AZ,EL,DIST")->excludes(camera);
+    cmd->add_option("--size", o->size, "--working-set image size WxH")->capture_default_str();
+    cmd->add_option("--tf", o->tf, "--working-set transfer function (as render --tf)")
+        ->capture_default_str();
+    cmd->add_option("--step", o->step, "--working-set sample spacing in voxels")
+        ->capture_default_str();
+    cmd->add_option("--method", o->method, "--working-set skipping method")->capture_default_str();
+    cmd->add_option("--mode", o->mode, "--working-set mode: dvr, iso or mip")
+        ->capture_default_str();
+    cmd->add_option("--iso", o->iso, "--working-set isosurface value")->capture_default_str();
+    cmd->add_option("--region", o->region, "--working-set skip-map region edge")
+        ->capture_default_str();
+    cmd->add_option("--lod-bias", o->lodBias,
+                    "--working-set level-of-detail bias (as render --lod-bias)")
+        ->capture_default_str();
     return [o] {
         BrkFile file(o->path);
+        if (o->workingSet) return printWorkingSet(file, *o);
         if (o->json)
             printJson(file);
         else

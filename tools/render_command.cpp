@@ -48,13 +48,17 @@ struct RenderOptions {
     int maxFrames = 100;
 };
 
-glm::ivec2 parseSize(const std::string& s) {
+}  // namespace
+
+glm::ivec2 parseImageSize(const std::string& s) {
     int w = 0, h = 0;
     char x = 0, extra = 0;
     if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 1 || h < 1)
         throw InputError("--size '" + s + "': expected WxH, e.g. 512x512");
     return {w, h};
 }
+
+namespace {
 
 glm::vec3 parseColor(const std::string& s) {
     float r, g, b;
@@ -158,7 +162,7 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
 
 int run(const RenderOptions& o) {
     RenderSettings settings;
-    glm::ivec2 size = parseSize(o.size);
+    glm::ivec2 size = parseImageSize(o.size);
     settings.width = size.x, settings.height = size.y;
     settings.stepVoxels = o.step;
     settings.interpolation = parseInterpolation(o.interp);

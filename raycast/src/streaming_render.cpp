@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include <br_shared.h>
 #include <brickray/core/error.h>
 
 namespace brickray {
@@ -68,6 +69,41 @@ std::string streamedStatsJson(const StreamedFrame& f, const ResidencyManager& re
             ", \"bad_bricks\": " + std::to_string(t.badBricks) +
             ", \"pool_slots\": " + std::to_string(residency.capacity()) + "}";
     return json;
+}
+
+WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSkipMaps* maps,
+                             const Camera& camera, const RenderSettings& settings, double lodBias,
+                             int levelShift) {
+    GpuBrickedVolume none =
+        uploadNoneResident(file, usesHardwareFilter(settings.interpolation), lodBias);
+    GpuFeedback& fb = *none.feedback;
+    fb.levelShift = levelShift;
+    fb.resetCounters();
+    raycaster.render(none, maps, camera, settings);
+    uint32_t count = 0;
+    fb.lists.download(0, sizeof count, &count);
+    count = std::min<uint32_t>(count, uint32_t(fb.requestCapacity));
+    std::vector<uint32_t> ids(count);
+    if (count > 0) fb.lists.download(2 * sizeof(uint32_t), count * sizeof(uint32_t), ids.data());
+    WorkingSet ws;
+    ws.levels.resize(size_t(file.levelCount()));
+    uint64_t slot = BrickPool::slotBytes(file.layout(0).storedEdge(), file.desc(0).type);
+    for (uint32_t payload : ids) {
+        uint32_t id = payload & shared::BR_MISSING_ID_MASK;
+        int level = 0;
+        for (size_t k = 1; k < none.levels.size(); ++k)
+            if (none.levels[k].firstId <= id) level = int(k);
+        WorkingSetLevel& l = ws.levels[size_t(level)];
+        ++l.bricks;
+        l.storedBytes += file.record(level, id - none.levels[size_t(level)].firstId).storedSize;
+        l.slotBytes += slot;
+    }
+    for (const WorkingSetLevel& l : ws.levels) {
+        ws.total.bricks += l.bricks;
+        ws.total.storedBytes += l.storedBytes;
+        ws.total.slotBytes += l.slotBytes;
+    }
+    return ws;
 }
 
 RegionGrid coarsenRegionGrid(const RegionGrid& grid, int regionSize) {

@@ -185,6 +185,24 @@ GpuBrickedVolume uploadAll(const BrickedVolume& volume, const UploadOptions& opt
     return gpu;
 }
 
+GpuBrickedVolume uploadNoneResident(const BrkFile& file, bool linearFilter, double lodBias) {
+    GpuBrickedVolume gpu;
+    gpu.desc = file.desc(0);
+    gpu.layout = file.layout(0);
+    gpu.levels = detail::planLevels(file);
+    size_t ids = 0;
+    for (int k = 0; k < file.levelCount(); ++k) ids += file.layout(k).brickCount();
+    gpu.pool = std::make_unique<BrickPool>(glm::ivec3(1), gpu.layout.storedEdge(), gpu.desc.type, linearFilter);
+    gpu.pageTable = std::make_unique<PageTable>(detail::stackedPageDims(gpu.levels));
+    std::vector<float> constants;
+    detail::initialEntries(file, gpu.levels, *gpu.pageTable, constants);
+    gpu.pageTable->sync();
+    gpu.constants = uploadConstants(constants, gpu.desc.type);
+    gpu.feedback = std::make_unique<GpuFeedback>(int(std::max<size_t>(ids, 1)), ids, 1);
+    gpu.feedback->lodBias = lodBias;
+    return gpu;
+}
+
 GpuDenseVolume uploadDense(const DenseVolume& volume, bool linearFilter) {
     GpuDenseVolume gpu;
     gpu.desc = volume.desc();

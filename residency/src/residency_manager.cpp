@@ -329,6 +329,20 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     std::stable_sort(wanted.begin(), wanted.end(),
                      [&](uint32_t a, uint32_t b) { return locate(a).first > locate(b).first; });
 
+    // The view's working set does not fit when what it drew from unpinned slots plus what it
+    // still wants exceeds the unpinned slots: then every later frame asks for one level
+    // coarser, before reading bricks of a level that could never be resident together. The
+    // shift only grows for a view (resetLevelShift), so residency cannot oscillate.
+    uint64_t usedUnpinned = 0;
+    for (uint32_t k = 0; k < nUsed; ++k)
+        usedUnpinned += !slots_[lists[size_t(fb.requestCapacity) + k]].pinned;
+    uint64_t loadable = report.requests - report.requestsBad;
+    bool tooLarge = loadable > 0 && loadable + usedUnpinned > uint64_t(capacity() - pinned_);
+    if (tooLarge && fb.levelShift + 1 < int(volume_.levels.size())) {
+        ++fb.levelShift;
+        wanted.clear();
+    }
+
     // Slots a load may take: free ones, and those the frame did not use.
     uint64_t available = freeSlots_.size();
     for (const Slot& s : slots_)
@@ -340,7 +354,6 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     uint64_t inFlight = loader_->pending();
     uint64_t canQueue = std::min(available, perFrame);
     canQueue = canQueue > inFlight ? canQueue - inFlight : 0;
-    bool starved = wanted.size() > available;
     std::vector<Loader::Result> ready;
     for (uint32_t id : wanted) {
         if (canQueue == 0) break;
@@ -377,10 +390,6 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
         volume_.pageTable->sync();
         tableDirty_ = false;
     }
-
-    // The view's working set does not fit: every later frame asks for one level coarser.
-    bool stuck = starved && report.requests > report.requestsBad;
-    if (stuck && available == 0 && fb.levelShift + 1 < int(volume_.levels.size())) ++fb.levelShift;
 
     report.bytesRead = totals_.bytesRead - readBefore;
     report.bytesUploaded = totals_.bytesUploaded - uploadedBefore;

@@ -53,6 +53,22 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
 /// bricks_coarser, level_shift, bad_bricks (totals over the manager's life where it says so).
 std::string streamedStatsJson(const StreamedFrame& frame, const ResidencyManager& residency);
 
+/// Bricks and bytes a view needs at one level of detail.
+struct WorkingSetLevel {
+    uint64_t bricks = 0;
+    uint64_t storedBytes = 0;  ///< as stored in the file (what a load reads)
+    uint64_t slotBytes = 0;    ///< decoded, with aprons (what the pool holds)
+};
+/// What a view needs: the Data bricks its samples want at the levels they want, with nothing
+/// resident (so no ray terminates early: exact with early termination off, an upper bound with it).
+struct WorkingSet {
+    std::vector<WorkingSetLevel> levels;
+    WorkingSetLevel total;
+};
+/// `levelShift`: as the manager's when a view does not fit.
+WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSkipMaps* maps, const Camera& camera,
+                             const RenderSettings& settings, double lodBias, int levelShift = 0);
+
 /// A region grid merged to a coarser region size (a power-of-two multiple of the grid's):
 /// each region's range is the union of the ranges it covers, so occupancy stays conservative.
 RegionGrid coarsenRegionGrid(const RegionGrid& grid, int regionSize);
