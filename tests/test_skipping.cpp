@@ -1,7 +1,7 @@
 // Empty-space skipping is lossless: every method but voxel-classified gives images bit-identical
 // to method none, in every mode, on many volumes, cameras and transfer functions, and where
 // methods usually fail. Voxel-classified loses a band-pass interface that min/max keeps. The
-// isosurface of an analytic sphere lands where geometry says.
+// isosurface of an analytic sphere lands where geometry says, seen from inside and outside.
 #include <cmath>
 
 #include <brickray/bricking/bricker.h>
@@ -267,46 +267,119 @@ TEST_F(GlTest, NanVoxelsAndExtremeTransferFunctions) {
 }
 
 // ---- Isosurface of an analytic sphere ---------------------------------------------------
+//
+// v = R - |p - c| sampled at the voxel centres of an f32 volume, c a voxel centre, R = 13. The
+// trilinear interpolant limits the depth, not the refinement (12 bisections of a 0.5-voxel step
+// land within 6e-5 voxel of the interpolant's exact root): interpolating the convex |p - c|
+// overestimates it by up to sum_i (1 - n_i^2) / (8R) = 1/(4R) = 0.019 voxel, so the surface the
+// ray caster sees lies inside the sphere by delta <= 0.02 voxel. At incidence theta that moves
+// the depth by delta / cos(theta), and a ray that grazes the seen surface where delta is largest
+// meets the true sphere sqrt(2 R delta) ~ 0.7 voxel earlier, whatever R is. A ray eps inside
+// that tangent errs by sqrt(2R (delta + eps)) - sqrt(2R eps) > 0.05 voxel while eps < 200 R
+// delta^2 (12.5 / R voxel): a ring around the silhouette holding about 80 / p^2 rays at a pixel
+// spacing of p voxels, for any R. Seen from outside (101 x 101 below, p = 0.48) 240 of 2877 hit
+// pixels are off by more than 0.05 voxel, worst 0.47 voxel at 87.5 degrees. So depth along the
+// ray is held to 0.05 voxel at every pixel of six 90-degree views from the sphere's centre, where
+// every ray meets the surface head-on (measured worst 0.0192 voxel); from outside, at every hit
+// pixel the hit point lies within 0.05 voxel of the sphere (measured 0.0192), and the depth
+// within 0.05 voxel where the ray meets the surface within 60 degrees of the normal (0.033).
 
-TEST_F(GlTest, IsosurfaceDepthOfAnAnalyticSphere) {
-    // v = R - |p - c|: the surface v = 0 is the sphere of radius R; c is a voxel centre.
-    const int n = 41;
-    const double radius = 13.0;
-    const glm::dvec3 centre(20.5);
-    DenseVolume v(glm::ivec3(n), VoxelType::F32);
-    for (int z = 0; z < n; ++z)
-        for (int y = 0; y < n; ++y)
-            for (int x = 0; x < n; ++x)
-                v.at(x, y, z) = float(radius - glm::length(glm::dvec3(x, y, z) + 0.5 - centre));
-    v.updateValueRange();
-    Scene scene(std::move(v), 16, 8, false);
-    Camera camera = Camera::orbit(scene.volume.desc(), 0, 0, 2.0);  // centre ray exactly along -x
-    RenderSettings s = baseSettings(101, 101, "default", RenderMode::Iso, 0.0);
+/// The sphere volume and the analytic depth of its surface along a ray.
+struct AnalyticSphere {
+    static constexpr int kDims = 41;
+    static constexpr double kRadius = 13.0;
+    const glm::dvec3 centre{20.5};  ///< a voxel centre
+
+    DenseVolume volume() const {
+        DenseVolume v(glm::ivec3(kDims), VoxelType::F32);
+        for (int z = 0; z < kDims; ++z)
+            for (int y = 0; y < kDims; ++y)
+                for (int x = 0; x < kDims; ++x)
+                    v.at(x, y, z) =
+                        float(kRadius - glm::length(glm::dvec3(x, y, z) + 0.5 - centre));
+        v.updateValueRange();
+        return v;
+    }
+    /// First t >= 0 where eye + t d (d a unit vector) meets the sphere; NaN when it misses.
+    /// cosIncidence: |cos| of the angle between the ray and the normal there.
+    double depth(const glm::dvec3& eye, const glm::dvec3& d, double* cosIncidence = nullptr) const {
+        glm::dvec3 oc = eye - centre;
+        double b = glm::dot(oc, d), disc = b * b - (glm::dot(oc, oc) - kRadius * kRadius);
+        if (disc < 0.0) return std::nan("");
+        if (cosIncidence) *cosIncidence = std::sqrt(disc) / kRadius;
+        double near = -b - std::sqrt(disc);
+        return near >= 0.0 ? near : -b + std::sqrt(disc);
+    }
+};
+
+RenderSettings sphereSettings(int size, SkipMethod method) {
+    RenderSettings s = baseSettings(size, size, "default", RenderMode::Iso, 0.0);
     s.interpolation = Interpolation::LinearExact;
+    s.method = method;
+    return s;
+}
+
+TEST_F(GlTest, IsosurfaceDepthOfAnAnalyticSphereFromItsCentre) {
+    const AnalyticSphere sphere;
+    Scene scene(sphere.volume(), 16, 8, false);
+    const int size = 101;  // odd: the centre pixel looks exactly along an axis
+    const glm::dvec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
     for (SkipMethod m : {SkipMethod::None, SkipMethod::Chebyshev}) {
-        s.method = m;
+        double worst = 0.0;
+        for (const glm::dvec3& axis : axes) {
+            Camera camera;
+            camera.eye = sphere.centre;
+            camera.center = sphere.centre + axis;
+            camera.up = axis.z != 0.0 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+            camera.fovDegrees = 90.0;  // six views see the whole sphere
+            std::vector<float> depth;
+            Image image = scene.render(camera, sphereSettings(size, m), nullptr, &depth);
+            // The centre ray runs along a line of voxel centres, where trilinear is exact.
+            EXPECT_NEAR(depth[size_t(size / 2) * size + size / 2], AnalyticSphere::kRadius, 1e-3)
+                << skipMethodName(m) << " towards " << axis.x << "," << axis.y << "," << axis.z;
+            for (int y = 0; y < size; ++y)
+                for (int x = 0; x < size; ++x) {
+                    float got = depth[size_t(y) * size + size_t(x)];
+                    ASSERT_TRUE(std::isfinite(got))
+                        << "every ray from inside meets the sphere: " << x << "," << y;
+                    double expected =
+                        sphere.depth(camera.eye, camera.rayDirection(x, y, size, size));
+                    worst = std::max(worst, std::abs(double(got) - expected));
+                    EXPECT_NEAR(image.at(x, y).a, 1.0f, 1e-6);
+                }
+        }
+        EXPECT_LE(worst, 0.05) << skipMethodName(m);
+    }
+}
+
+TEST_F(GlTest, IsosurfaceDepthOfAnAnalyticSphereFromOutside) {
+    const AnalyticSphere sphere;
+    Scene scene(sphere.volume(), 16, 8, false);
+    Camera camera = Camera::orbit(scene.volume.desc(), 0, 0, 2.0);  // centre ray exactly along -x
+    const int size = 101;
+    for (SkipMethod m : {SkipMethod::None, SkipMethod::Chebyshev}) {
         std::vector<float> depth;
-        Image image = scene.render(camera, s, nullptr, &depth);
-        double expectedCentre = camera.eye.x - (centre.x + radius);
-        EXPECT_NEAR(depth[50 * 101 + 50], expectedCentre, 1e-3) << skipMethodName(m);
+        Image image = scene.render(camera, sphereSettings(size, m), nullptr, &depth);
+        double expectedCentre = camera.eye.x - (sphere.centre.x + AnalyticSphere::kRadius);
+        EXPECT_NEAR(depth[size_t(size / 2) * size + size / 2], expectedCentre, 1e-3)
+            << skipMethodName(m);
         size_t hits = 0;
         double worstSurface = 0.0, worstDepth = 0.0;
-        for (int y = 0; y < 101; ++y)
-            for (int x = 0; x < 101; ++x) {
-                glm::dvec3 d = camera.rayDirection(x, y, 101, 101);
-                glm::dvec3 oc = camera.eye - centre;
-                double b = glm::dot(oc, d), disc = b * b - (glm::dot(oc, oc) - radius * radius);
-                float got = depth[size_t(y) * 101 + size_t(x)];
-                if (disc < 0.5) continue;  // skip rays that only graze the silhouette
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                float got = depth[size_t(y) * size + size_t(x)];
+                if (!std::isfinite(got)) continue;
                 ++hits;
-                ASSERT_TRUE(std::isfinite(got)) << x << "," << y;
-                // The hit point's distance from the sphere, everywhere it is hit; and the depth
-                // along the ray where it meets the surface within 60 degrees of the normal
-                // (towards the silhouette a field error of e moves the depth by e / cos).
+                glm::dvec3 d = camera.rayDirection(x, y, size, size);
+                double cosIncidence = 0.0, expected = sphere.depth(camera.eye, d, &cosIncidence);
+                // The seen surface lies inside the sphere: a ray the sphere misses is never hit.
+                ASSERT_TRUE(std::isfinite(expected))
+                    << "hit outside the sphere at " << x << "," << y;
                 glm::dvec3 p = camera.eye + double(got) * d;
-                worstSurface = std::max(worstSurface, std::abs(glm::length(p - centre) - radius));
-                if (std::sqrt(disc) / radius >= 0.5)
-                    worstDepth = std::max(worstDepth, std::abs(double(got) - (-b - std::sqrt(disc))));
+                worstSurface = std::max(worstSurface, std::abs(glm::length(p - sphere.centre) -
+                                                               AnalyticSphere::kRadius));
+                if (cosIncidence >= 0.5)
+                    worstDepth = std::max(worstDepth, std::abs(double(got) - expected));
                 EXPECT_NEAR(image.at(x, y).a, 1.0f, 1e-6);
             }
         EXPECT_GT(hits, 1000u);
