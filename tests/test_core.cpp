@@ -1,6 +1,7 @@
 // core/: the camera model and image output.
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include <OpenImageIO/imageio.h>
@@ -70,6 +71,122 @@ TEST(Camera, RejectsBadSpecs) {
         EXPECT_THROW(Camera::parse(spec, d), InputError) << spec;
     for (const char* spec : {"1,2", "1,2,0", "1,2,-3", "a,b,c", "1,2,3,4"})
         EXPECT_THROW(Camera::parseOrbit(spec, d), InputError) << spec;
+}
+
+CameraPath::Keyframe keyframe(double time, glm::dvec3 eye, glm::dvec3 center, glm::dvec3 up,
+                              double fov) {
+    Camera c;
+    c.eye = eye, c.center = center, c.up = up, c.fovDegrees = fov;
+    return {time, c};
+}
+
+void expectSameCamera(const Camera& a, const Camera& b) {
+    EXPECT_EQ(a.eye, b.eye);
+    EXPECT_EQ(a.center, b.center);
+    EXPECT_EQ(a.up, b.up);
+    EXPECT_EQ(a.fovDegrees, b.fovDegrees);
+}
+
+TEST(CameraPath, PassesThroughEveryKeyframeExactly) {
+    CameraPath path({keyframe(0, {10, 0, 0}, {0, 0, 0}, {0, 0, 1}, 30),
+                     keyframe(0.3, {0, 10, 0}, {1, 1, 1}, {0, 0, 1}, 40),
+                     keyframe(2, {-10, 0, 3}, {0, 2, 0}, {0, 0, 1}, 20)});
+    for (const CameraPath::Keyframe& k : path.keyframes())
+        expectSameCamera(path.at(k.time), k.camera);
+    // Outside the span: the first and the last keyframe.
+    expectSameCamera(path.at(-5), path.keyframes().front().camera);
+    expectSameCamera(path.at(7), path.keyframes().back().camera);
+}
+
+TEST(CameraPath, InterpolatesLinearlyBetweenKeyframes) {
+    CameraPath path({keyframe(1, {10, 0, 0}, {0, 0, 0}, {0, 0, 2}, 30),
+                     keyframe(3, {0, 10, 4}, {2, 2, 2}, {0, 1, 1}, 50)});
+    Camera mid = path.at(2);
+    EXPECT_NEAR(glm::length(mid.eye - glm::dvec3(5, 5, 2)), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(mid.center - glm::dvec3(1, 1, 1)), 0.0, 1e-12);
+    EXPECT_NEAR(mid.fovDegrees, 40.0, 1e-12);
+    // Up: the mean of the two unit ups, normalised.
+    glm::dvec3 up = glm::normalize(glm::dvec3(0, 0, 1) + glm::normalize(glm::dvec3(0, 1, 1)));
+    EXPECT_NEAR(glm::length(mid.up - up), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(path.at(1.5).eye - glm::dvec3(7.5, 2.5, 1)), 0.0, 1e-12);
+}
+
+TEST(CameraPath, SamplesFramesEvenlyFromFirstToLastTime) {
+    CameraPath path({keyframe(2, {10, 0, 0}, {0, 0, 0}, {0, 0, 1}, 30),
+                     keyframe(6, {0, 10, 0}, {0, 0, 0}, {0, 0, 1}, 30)});
+    std::vector<Camera> frames = path.sample(5);
+    ASSERT_EQ(frames.size(), 5u);
+    expectSameCamera(frames.front(), path.at(2));
+    expectSameCamera(frames.back(), path.at(6));
+    for (int i = 0; i < 5; ++i)
+        EXPECT_NEAR(glm::length(frames[size_t(i)].eye - path.at(2 + i).eye), 0.0, 1e-12) << i;
+    ASSERT_EQ(path.sample(1).size(), 1u);
+    expectSameCamera(path.sample(1)[0], path.at(2));
+    EXPECT_THROW(path.sample(0), InputError);
+    CameraPath still({keyframe(0, {10, 0, 0}, {0, 0, 0}, {0, 0, 1}, 30)});
+    for (const Camera& c : still.sample(3)) expectSameCamera(c, still.keyframes()[0].camera);
+}
+
+/// Writes `json` to a file of its own and returns the error message reading it gives.
+std::string cameraPathError(const std::string& name, const std::string& json) {
+    std::string dir = test::outputDir() + "/camera-path";
+    std::filesystem::create_directories(dir);
+    std::string path = dir + "/" + name + ".json";
+    std::ofstream(path) << json;
+    try {
+        CameraPath::readJson(path);
+    } catch (const InputError& e) {
+        std::string message = e.what();
+        EXPECT_NE(message.find(path), std::string::npos) << message;
+        return message;
+    }
+    ADD_FAILURE() << name << ": no InputError";
+    return "";
+}
+
+TEST(CameraPath, ReadsJsonAndNamesTheFileAndTheProblem) {
+    std::string dir = test::outputDir() + "/camera-path";
+    std::filesystem::create_directories(dir);
+    std::string good = dir + "/good.json";
+    std::ofstream(good) << R"({"keyframes":[
+        {"time":0,"eye":[10,0,0],"center":[0,0,0],"up":[0,0,1],"fov":30},
+        {"time":1,"eye":[0,10,0],"center":[0,0,0],"up":[0,0,1]}]})";
+    CameraPath path = CameraPath::readJson(good);
+    ASSERT_EQ(path.keyframes().size(), 2u);
+    EXPECT_EQ(path.keyframes()[1].camera.eye, glm::dvec3(0, 10, 0));
+    EXPECT_EQ(path.keyframes()[1].camera.fovDegrees, 30.0);  // the default
+    const std::string k0 = R"("time":0,"eye":[10,0,0],"center":[0,0,0],"up":[0,0,1])";
+    struct Case {
+        const char* name;
+        std::string json, expected;
+    } cases[] = {
+        {"no-keyframes", R"({"frames":[]})", "missing \"keyframes\""},
+        {"empty", R"({"keyframes":[]})", "at least 1 keyframe"},
+        {"missing-eye", R"({"keyframes":[{"time":0,"center":[0,0,0],"up":[0,0,1]}]})",
+         "keyframe 0: missing \"eye\""},
+        {"missing-time",
+         "{\"keyframes\":[{" + k0 + "},{\"eye\":[1,1,1],\"center\":[0,0,0],\"up\":[0,0,1]}]}",
+         "keyframe 1: missing \"time\""},
+        {"not-increasing", "{\"keyframes\":[{" + k0 + "},{" + k0 + "}]}", "times must increase"},
+        {"zero-up", R"({"keyframes":[{"time":0,"eye":[10,0,0],"center":[0,0,0],"up":[0,0,0]}]})",
+         "degenerate \"up\""},
+        {"parallel-up",
+         R"({"keyframes":[{"time":0,"eye":[10,0,0],"center":[0,0,0],"up":[1,0,0]}]})",
+         "keyframe 0: camera up vector is parallel"},
+        {"opposite-up",
+         "{\"keyframes\":[{" + k0 +
+             R"(},{"time":1,"eye":[10,0,0],"center":[0,0,0],"up":[0,0,-1]}]})",
+         "keyframe 1: degenerate \"up\""},
+        {"short-eye", R"({"keyframes":[{"time":0,"eye":[10,0],"center":[0,0,0],"up":[0,0,1]}]})",
+         "\"eye\": expected an array of 3 numbers"},
+        {"bad-fov", "{\"keyframes\":[{" + k0 + ",\"fov\":\"wide\"}]}",
+         "\"fov\": expected a finite number"},
+    };
+    for (const Case& c : cases) {
+        std::string message = cameraPathError(c.name, c.json);
+        EXPECT_NE(message.find(c.expected), std::string::npos) << c.name << ": " << message;
+    }
+    EXPECT_THROW(CameraPath::readJson(dir + "/no-such-file.json"), IoError);
 }
 
 TEST(Image, PngAndExrRoundTrip) {

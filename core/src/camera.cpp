@@ -1,9 +1,14 @@
 #include <brickray/core/camera.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <brickray/core/error.h>
 
@@ -113,6 +118,128 @@ Camera Camera::parse(std::string_view spec, const VolumeDesc& volume) {
     }
     cameraBasis(c);  // validate
     return c;
+}
+
+// ---- CameraPath -------------------------------------------------------------------------
+
+namespace {
+
+using nlohmann::json;
+
+std::string formatTime(double t) {
+    std::ostringstream out;
+    out << t;
+    return out.str();
+}
+
+[[noreturn]] void pathError(const std::string& source, const std::string& what) {
+    throw InputError(source + ": " + what);
+}
+
+glm::dvec3 jsonVec3(const json& j, const std::string& source, const std::string& what) {
+    if (!j.is_array() || j.size() != 3)
+        pathError(source, what + ": expected an array of 3 numbers");
+    glm::dvec3 v;
+    for (int i = 0; i < 3; ++i) {
+        if (!j[i].is_number() || !std::isfinite(j[i].get<double>()))
+            pathError(source, what + ": expected finite numbers");
+        v[i] = j[i].get<double>();
+    }
+    return v;
+}
+
+double jsonNumber(const json& j, const std::string& source, const std::string& what) {
+    if (!j.is_number() || !std::isfinite(j.get<double>()))
+        pathError(source, what + ": expected a finite number");
+    return j.get<double>();
+}
+
+CameraPath::Keyframe readKeyframe(const json& k, const std::string& source, size_t index) {
+    std::string what = "keyframe " + std::to_string(index);
+    if (!k.is_object()) pathError(source, what + ": expected an object");
+    for (const char* key : {"time", "eye", "center", "up"})
+        if (!k.contains(key)) pathError(source, what + ": missing \"" + key + "\"");
+    CameraPath::Keyframe out;
+    out.time = jsonNumber(k["time"], source, what + " \"time\"");
+    out.camera.eye = jsonVec3(k["eye"], source, what + " \"eye\"");
+    out.camera.center = jsonVec3(k["center"], source, what + " \"center\"");
+    out.camera.up = jsonVec3(k["up"], source, what + " \"up\"");
+    if (k.contains("fov")) out.camera.fovDegrees = jsonNumber(k["fov"], source, what + " \"fov\"");
+    return out;
+}
+
+/// Linear interpolation of two keyframes' cameras at fraction s in [0, 1]; up normalised.
+Camera lerpCamera(const Camera& a, const Camera& b, double s) {
+    Camera c;
+    c.eye = glm::mix(a.eye, b.eye, s);
+    c.center = glm::mix(a.center, b.center, s);
+    glm::dvec3 up = glm::mix(glm::normalize(a.up), glm::normalize(b.up), s);
+    c.up = glm::length(up) > 0.0 ? glm::normalize(up) : up;
+    c.fovDegrees = glm::mix(a.fovDegrees, b.fovDegrees, s);
+    return c;
+}
+
+}  // namespace
+
+CameraPath::CameraPath(std::vector<Keyframe> keyframes, const std::string& source)
+    : keyframes_(std::move(keyframes)) {
+    if (keyframes_.empty()) pathError(source, "needs at least 1 keyframe");
+    for (size_t i = 0; i < keyframes_.size(); ++i) {
+        const Keyframe& k = keyframes_[i];
+        std::string what = "keyframe " + std::to_string(i);
+        if (i > 0 && !(k.time > keyframes_[i - 1].time))
+            pathError(source, what + ": time " + formatTime(k.time) +
+                                  " is not after the previous keyframe's " +
+                                  formatTime(keyframes_[i - 1].time) + " (times must increase)");
+        if (glm::length(k.camera.up) == 0.0) pathError(source, what + ": degenerate \"up\" (zero)");
+        try {
+            cameraBasis(k.camera);
+        } catch (const InputError& e) {
+            pathError(source, what + ": " + e.what());
+        }
+        // Opposite up vectors of neighbours would pass through zero half-way.
+        if (i > 0 && glm::dot(glm::normalize(k.camera.up),
+                              glm::normalize(keyframes_[i - 1].camera.up)) < -0.999)
+            pathError(source, what + ": degenerate \"up\" (opposite to the previous keyframe's)");
+    }
+}
+
+CameraPath CameraPath::readJson(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path, "cannot open camera path");
+    json doc;
+    try {
+        doc = json::parse(in);
+    } catch (const json::parse_error& e) {
+        throw IoError(path, std::string("invalid JSON: ") + e.what());
+    }
+    if (!doc.is_object() || !doc.contains("keyframes") || !doc["keyframes"].is_array())
+        pathError(path, "missing \"keyframes\" array");
+    std::vector<Keyframe> keyframes;
+    for (const json& k : doc["keyframes"])
+        keyframes.push_back(readKeyframe(k, path, keyframes.size()));
+    return CameraPath(std::move(keyframes), path);
+}
+
+Camera CameraPath::at(double time) const {
+    if (!(time > keyframes_.front().time)) return keyframes_.front().camera;
+    if (!(time < keyframes_.back().time)) return keyframes_.back().camera;
+    // The first keyframe after `time`; its predecessor is at or before it.
+    auto next = std::upper_bound(keyframes_.begin(), keyframes_.end(), time,
+                                 [](double t, const Keyframe& k) { return t < k.time; });
+    const Keyframe& a = *(next - 1);
+    if (time == a.time) return a.camera;
+    return lerpCamera(a.camera, next->camera, (time - a.time) / (next->time - a.time));
+}
+
+std::vector<Camera> CameraPath::sample(int frames) const {
+    if (frames < 1)
+        throw InputError("camera path: frames must be at least 1, not " + std::to_string(frames));
+    double t0 = keyframes_.front().time, t1 = keyframes_.back().time;
+    std::vector<Camera> cameras;
+    for (int i = 0; i < frames; ++i)
+        cameras.push_back(at(frames == 1 ? t0 : t0 + (t1 - t0) * double(i) / double(frames - 1)));
+    return cameras;
 }
 
 }  // namespace brickray

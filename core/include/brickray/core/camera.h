@@ -4,7 +4,9 @@
 /// t_i = i * dt: a ray's samples depend on the camera alone, never on what the ray crosses.
 #pragma once
 
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -42,5 +44,36 @@ struct CameraBasis {
 };
 /// Throws InputError when eye == center or up is parallel to the view direction.
 CameraBasis cameraBasis(const Camera& camera);
+
+/// A camera animation: keyframes at increasing times, read from JSON
+///   {"keyframes": [{"time": 0, "eye": [x,y,z], "center": [x,y,z], "up": [x,y,z], "fov": 30}, ...]}
+/// ("fov" optional, 30 degrees). Between keyframes eye, center, up and fov are interpolated
+/// linearly (up then normalised): the path passes through every keyframe exactly and never
+/// overshoots, so an eye placed outside the volume at both ends of a segment cannot swing into
+/// it as a spline's would. A smooth curve takes more keyframes.
+class CameraPath {
+  public:
+    struct Keyframe {
+        double time = 0.0;
+        Camera camera;
+    };
+
+    /// Throws InputError (prefixed with `source`, e.g. the file name) when there is no keyframe,
+    /// times do not increase, or a keyframe's (or an interpolated) up vector is degenerate.
+    explicit CameraPath(std::vector<Keyframe> keyframes, const std::string& source = "camera path");
+    /// Reads the JSON above. Throws IoError (cannot open, invalid JSON) or InputError naming
+    /// the file and the problem.
+    static CameraPath readJson(const std::string& path);
+
+    const std::vector<Keyframe>& keyframes() const { return keyframes_; }
+    /// The camera at `time`; times outside the keyframes' span clamp to the first or last.
+    Camera at(double time) const;
+    /// `frames` cameras (frames >= 1) at times evenly spaced from the first keyframe's to the
+    /// last's, both included (one frame: the first keyframe). Throws InputError for frames < 1.
+    std::vector<Camera> sample(int frames) const;
+
+  private:
+    std::vector<Keyframe> keyframes_;
+};
 
 }  // namespace brickray
