@@ -31,6 +31,21 @@ if command -v oiiotool >/dev/null; then
   oiiotool --info -v "$out/iso.exr" 2>/dev/null | grep -q "R, G, B, A, Z" || fail "iso EXR has no Z channel"
 fi
 
+# Frame sequences: an orbit and a camera path render numbered images from one upload.
+printed=$("$brickray" render --volume gen:shell:24 --size 32x32 --orbit-frames 3 --orbit 0,20,2 \
+  --out "$out/orbit-%04d.png") || fail "render --orbit-frames exited non-zero"
+[ "$(printf '%s\n' "$printed" | wc -l)" -eq 3 ] || fail "--orbit-frames 3 printed '$printed'"
+for f in 0 1 2; do [ -s "$out/orbit-000$f.png" ] || fail "--orbit-frames wrote no orbit-000$f.png"; done
+for pair in 01 12 02; do
+  a=${pair:0:1} b=${pair:1:1}
+  cmp -s "$out/orbit-000$a.png" "$out/orbit-000$b.png" && fail "orbit frames $a and $b are the same image"
+done
+echo '{"keyframes":[{"time":0,"eye":[60,12,12],"center":[12,12,12],"up":[0,0,1],"fov":30},
+  {"time":2,"eye":[12,60,12],"center":[12,12,12],"up":[0,0,1],"fov":40}]}' > "$out/path.json"
+"$brickray" render --volume gen:shell:24 --size 16x16 --camera-path "$out/path.json" --frames 2 \
+  --mode iso --iso 100 --out "$out/path-%02d.exr" >/dev/null || fail "render --camera-path failed"
+[ -s "$out/path-00.exr" ] && [ -s "$out/path-01.exr" ] || fail "--camera-path wrote no path-0N.exr"
+
 # Bad input: exit status, one line on stderr naming the problem, no image left behind.
 expect_error() {  # expect_error PATTERN ARGS...
   local pattern="$1"; shift
@@ -63,6 +78,13 @@ expect_error "orbit" render --volume gen:shell:16 --orbit 1,2 --out "$out/x.png"
 expect_error "directory does not exist" render --volume gen:shell:16 --size 8x8 --out "$out/nodir/x.png"
 expect_error "format" render --volume gen:shell:16 --size 8x8 --out "$out/x.bmp"
 expect_error "error" render --no-such-option
+expect_error "frame-number pattern" render --volume gen:shell:16 --size 8x8 --orbit-frames 2 --out "$out/x.png"
+expect_error "frame-number pattern" render --volume gen:shell:16 --size 8x8 --camera-path "$out/path.json" \
+  --frames 3 --out "$out/x.png"
+echo '{"keyframes":[{"time":0,"center":[0,0,0],"up":[0,0,1]}]}' > "$out/nopath.json"
+expect_error "nopath.json: keyframe 0: missing \"eye\"" render --volume gen:shell:16 --size 8x8 \
+  --camera-path "$out/nopath.json" --frames 2 --out "$out/x-%04d.png"
+expect_error "frames" render --volume gen:shell:16 --size 8x8 --camera-path "$out/path.json" --out "$out/x.png"
 [ -e "$out/x.png" ] && fail "a failed render left $out/x.png"
 ls "$out" | grep -q tmp && fail "a temporary file was left behind: $(ls "$out")"
 

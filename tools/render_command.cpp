@@ -1,10 +1,13 @@
 // brickray render: builds the volume, bricks it in memory, uploads every brick and renders one
-// frame with the GPU ray caster (or the CPU reference with --reference).
+// frame with the GPU ray caster (or the CPU reference with --reference); or a sequence of
+// frames (--camera-path, --orbit-frames) from the one upload, to numbered images.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <regex>
 #include <string>
 
 #include <brickray/bricking/bricker.h>
@@ -28,6 +31,8 @@ struct RenderOptions {
     std::string tf = "default";
     std::string tf2d;
     std::string camera, orbit;
+    std::string cameraPath;
+    int frames = 0, orbitFrames = 0;
     std::string size = "512x512";
     double step = 0.5;
     std::string interp = "linear";
@@ -101,6 +106,42 @@ void writeTextFile(const std::string& path, const std::string& text) {
     std::filesystem::rename(tmp, path);
 }
 
+/// The cameras of the frames to render: a camera path sampled into --frames, a full azimuth
+/// orbit of --orbit-frames from the --orbit start (or the default), or one camera.
+std::vector<Camera> frameCameras(const RenderOptions& o, const VolumeDesc& desc) {
+    if (!o.cameraPath.empty()) return CameraPath::readJson(o.cameraPath).sample(o.frames);
+    Camera start = !o.camera.empty()  ? Camera::parse(o.camera, desc)
+                   : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, desc)
+                                      : Camera::orbit(desc, 30.0, 20.0, 2.5);
+    if (o.orbitFrames == 0) return {start};  // --orbit-frames excludes --camera
+    // Recover azimuth, elevation and distance of the orbit camera (its centre is the volume's).
+    glm::dvec3 ext = desc.extent(), off = start.eye - start.center;
+    double largest = std::max(ext.x, std::max(ext.y, ext.z)), r = glm::length(off);
+    const double degrees = 180.0 / 3.14159265358979323846;
+    double az = std::atan2(off.y, off.x) * degrees, el = std::asin(off.z / r) * degrees;
+    std::vector<Camera> cameras;
+    for (int i = 0; i < o.orbitFrames; ++i)
+        cameras.push_back(Camera::orbit(desc, az + 360.0 * i / o.orbitFrames, el, r / largest));
+    return cameras;
+}
+
+/// --out for frame `frame`: its %0Nd pattern replaced by the number. More than one frame needs
+/// the pattern, so that frames do not overwrite each other.
+std::string framePath(const std::string& out, int frame, int frames) {
+    static const std::regex pattern("%0[1-9][0-9]*d");
+    std::smatch m;
+    if (!std::regex_search(out, m, pattern)) {
+        if (frames > 1)
+            throw InputError("--out '" + out +
+                             "' needs a frame-number pattern such as %04d to write " +
+                             std::to_string(frames) + " frames");
+        return out;
+    }
+    char number[32];
+    std::snprintf(number, sizeof number, m.str().c_str(), frame);
+    return m.prefix().str() + number + m.suffix().str();
+}
+
 int run(const RenderOptions& o) {
     RenderSettings settings;
     glm::ivec2 size = parseSize(o.size);
@@ -125,29 +166,40 @@ int run(const RenderOptions& o) {
     if (volume.bricked.layout.brickSize % o.region != 0)
         throw InputError(o.volume + ": --region " + std::to_string(o.region) + " must divide the file's brick size " +
                          std::to_string(volume.bricked.layout.brickSize));
-    Camera camera = !o.camera.empty()  ? Camera::parse(o.camera, volume.desc)
-                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, volume.desc)
-                                       : Camera::orbit(volume.desc, 30.0, 20.0, 2.5);
-    RenderStats stats;
-    Image image;
+    std::vector<Camera> cameras = frameCameras(o, volume.desc);
+    const int frames = int(cameras.size());
+    framePath(o.out, 0, frames);  // reject a missing pattern before rendering
+    RenderStats stats;            // of the last frame
+    auto writeFrame = [&](int f, const Image& image, const std::vector<float>& depth) {
+        std::string out = framePath(o.out, f, frames);
+        // An isosurface written to EXR carries its depth (world distance from the eye) as Z.
+        bool withDepth =
+            settings.mode == RenderMode::Iso && std::filesystem::path(out).extension() == ".exr";
+        if (withDepth)
+            writeImageWithDepth(image, depth, out);
+        else
+            writeImage(image, out, background);
+        std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
+    };
     std::vector<float> depth;
     if (o.reference) {
-        image = renderReference(volume.dense, camera, settings, {}, &stats, &depth);
+        for (int f = 0; f < frames; ++f)
+            writeFrame(
+                f, renderReference(volume.dense, cameras[size_t(f)], settings, {}, &stats, &depth),
+                depth);
     } else {
+        // One upload and one set of skip maps serve every frame.
         auto context = gl::Context::createHeadless(false);
         GpuBrickedVolume gpu = uploadAll(volume.bricked, {usesHardwareFilter(settings.interpolation), 0});
         GpuSkipMaps maps(ShaderLibrary(), volume.regions, volume.bricked.layout.gridDims(),
                          volume.bricked.layout.brickSize);
         GpuRaycaster raycaster;
-        image = raycaster.render(gpu, &maps, camera, settings, &stats, &depth);
+        for (int f = 0; f < frames; ++f)
+            writeFrame(f,
+                       raycaster.render(gpu, &maps, cameras[size_t(f)], settings, &stats, &depth),
+                       depth);
     }
-    // An isosurface written to EXR carries its depth (world distance from the eye) as Z.
-    bool withDepth = settings.mode == RenderMode::Iso &&
-                     std::filesystem::path(o.out).extension() == ".exr";
-    if (withDepth) writeImageWithDepth(image, depth, o.out);
-    else writeImage(image, o.out, background);
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
-    std::printf("%s\n", std::filesystem::absolute(o.out).string().c_str());
     return 0;
 }
 
@@ -170,16 +222,37 @@ Command addRenderCommand(CLI::App& app) {
         ->excludes(tf);
     auto* camera =
         cmd->add_option("--camera", o->camera, "eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
-    cmd->add_option("--orbit", o->orbit,
-                    "AZ,EL,DIST: degrees, and distance in units of the largest extent")
-        ->excludes(camera);
+    auto* orbit =
+        cmd->add_option("--orbit", o->orbit,
+                        "AZ,EL,DIST: degrees, and distance in units of the largest extent")
+            ->excludes(camera);
+    auto* path =
+        cmd->add_option("--camera-path", o->cameraPath,
+                        "camera keyframes JSON {\"keyframes\":[{\"time\":T,\"eye\":[x,y,z],"
+                        "\"center\":[x,y,z],\"up\":[x,y,z],\"fov\":DEG},...]}, interpolated "
+                        "linearly; renders --frames frames from the first time to the last")
+            ->excludes(camera)
+            ->excludes(orbit);
+    cmd->add_option("--frames", o->frames, "number of frames of --camera-path (--out needs %04d)")
+        ->check(CLI::Range(1, 1000000))
+        ->needs(path);
+    path->needs("--frames");
+    cmd->add_option(
+           "--orbit-frames", o->orbitFrames,
+           "render N frames of a full 360-degree azimuth orbit from the --orbit (or default) "
+           "camera; --out needs a frame-number pattern such as %04d")
+        ->check(CLI::Range(1, 1000000))
+        ->excludes(camera)
+        ->excludes(path);
     cmd->add_option("--size", o->size, "image size WxH")->capture_default_str();
     cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
     cmd->add_option("--interp", o->interp,
                     "linear (hardware trilinear), linear-exact (shader trilinear) or nearest")
         ->capture_default_str();
-    cmd->add_option("--out", o->out, "output image (.png or .exr)")->capture_default_str();
-    cmd->add_option("--stats-json", o->statsJson, "write frame statistics as a JSON object");
+    cmd->add_option("--out", o->out, "output image (.png or .exr); %04d (any %0Nd) numbers frames")
+        ->capture_default_str();
+    cmd->add_option("--stats-json", o->statsJson,
+                    "write frame statistics (of the last frame) as a JSON object");
     cmd->add_option("--background", o->background, "PNG background colour R,G,B")
         ->capture_default_str();
     cmd->add_option("--brick-size", o->brickSize, "brick interior edge in voxels")
