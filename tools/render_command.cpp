@@ -1,16 +1,19 @@
 // brickray render: builds the volume, bricks it in memory, uploads every brick and renders one
-// frame with the GPU ray caster (or the CPU reference with --reference).
+// frame with the GPU ray caster (or the CPU reference with --reference); or a sequence of
+// frames (--camera-path, --orbit-frames) from the one upload, to numbered images.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <regex>
 #include <string>
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/brk_file.h>
-#include <brickray/bricking/readers.h>
 #include <brickray/bricking/generators.h>
+#include <brickray/bricking/readers.h>
 #include <brickray/bricking/region_minmax.h>
 #include <brickray/core/error.h>
 #include <brickray/core/gl.h>
@@ -29,6 +32,8 @@ struct RenderOptions {
     std::string tf = "default";
     std::string tf2d;
     std::string camera, orbit;
+    std::string cameraPath;
+    int frames = 0, orbitFrames = 0;
     std::string size = "512x512";
     double step = 0.5;
     std::string interp = "linear";
@@ -77,7 +82,9 @@ struct LoadedVolume {
     DenseVolume dense;
 };
 
-bool isBrkFile(const std::string& path) { return std::filesystem::path(path).extension() == ".brk"; }
+bool isBrkFile(const std::string& path) {
+    return std::filesystem::path(path).extension() == ".brk";
+}
 
 LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense) {
     LoadedVolume v;
@@ -87,7 +94,8 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, 
         v.desc = file.desc(0);
         v.bricked = file.readBrickedVolume(0);
         const RegionGrid& stored = file.regionGrid(0);
-        v.regions = stored.regionSize == regionSize ? stored : computeRegionMinMax(v.bricked, regionSize);
+        v.regions =
+            stored.regionSize == regionSize ? stored : computeRegionMinMax(v.bricked, regionSize);
         if (needDense) v.dense = file.readDense(0);
         return v;
     }
@@ -110,12 +118,51 @@ void writeTextFile(const std::string& path, const std::string& text) {
     std::filesystem::rename(tmp, path);
 }
 
-void writeOutputs(const RenderOptions& o, const RenderSettings& settings, const Image& image,
+/// The cameras of the frames to render: a camera path sampled into --frames, a full azimuth
+/// orbit of --orbit-frames from the --orbit start (or the default), or one camera.
+std::vector<Camera> frameCameras(const RenderOptions& o, const VolumeDesc& desc) {
+    if (!o.cameraPath.empty()) return CameraPath::readJson(o.cameraPath).sample(o.frames);
+    Camera start = !o.camera.empty()  ? Camera::parse(o.camera, desc)
+                   : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, desc)
+                                      : Camera::orbit(desc, 30.0, 20.0, 2.5);
+    if (o.orbitFrames == 0) return {start};  // --orbit-frames excludes --camera
+    // Recover azimuth, elevation and distance of the orbit camera (its centre is the volume's).
+    glm::dvec3 ext = desc.extent(), off = start.eye - start.center;
+    double largest = std::max(ext.x, std::max(ext.y, ext.z)), r = glm::length(off);
+    const double degrees = 180.0 / 3.14159265358979323846;
+    double az = std::atan2(off.y, off.x) * degrees, el = std::asin(off.z / r) * degrees;
+    std::vector<Camera> cameras;
+    for (int i = 0; i < o.orbitFrames; ++i)
+        cameras.push_back(Camera::orbit(desc, az + 360.0 * i / o.orbitFrames, el, r / largest));
+    return cameras;
+}
+
+/// --out for frame `frame`: its %0Nd pattern replaced by the number. More than one frame needs
+/// the pattern, so that frames do not overwrite each other.
+std::string framePath(const std::string& out, int frame, int frames) {
+    static const std::regex pattern("%0[1-9][0-9]*d");
+    std::smatch m;
+    if (!std::regex_search(out, m, pattern)) {
+        if (frames > 1)
+            throw InputError("--out '" + out +
+                             "' needs a frame-number pattern such as %04d to write " +
+                             std::to_string(frames) + " frames");
+        return out;
+    }
+    char number[32];
+    std::snprintf(number, sizeof number, m.str().c_str(), frame);
+    return m.prefix().str() + number + m.suffix().str();
+}
+
+void writeOutputs(const std::string& out, const RenderSettings& settings, const Image& image,
                   const std::vector<float>& depth, glm::vec3 background) {
     // An isosurface written to EXR carries its depth (world distance from the eye) as Z.
-    bool withDepth = settings.mode == RenderMode::Iso && std::filesystem::path(o.out).extension() == ".exr";
-    if (withDepth) writeImageWithDepth(image, depth, o.out);
-    else writeImage(image, o.out, background);
+    bool withDepth =
+        settings.mode == RenderMode::Iso && std::filesystem::path(out).extension() == ".exr";
+    if (withDepth)
+        writeImageWithDepth(image, depth, out);
+    else
+        writeImage(image, out, background);
 }
 
 uint64_t mebibytes(double mib, const char* option) {
@@ -126,7 +173,9 @@ uint64_t mebibytes(double mib, const char* option) {
 /// --gpu-budget: frames streamed from the .brk file until one is final (or --max-frames).
 int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 background) {
     if (!isBrkFile(o.volume))
-        throw InputError(o.volume + ": --gpu-budget streams a .brk file; brick the volume first (brickray brick)");
+        throw InputError(
+            o.volume +
+            ": --gpu-budget streams a .brk file; brick the volume first (brickray brick)");
     if (o.maxFrames < 1) throw InputError("--max-frames must be at least 1");
     if (!(o.lodBias > 0)) throw InputError("--lod-bias must be positive");
     BrkFile file(o.volume);
@@ -137,26 +186,37 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
     options.hostBudget = mebibytes(o.hostBudget, "--host-budget");
     options.linearFilter = usesHardwareFilter(settings.interpolation);
     options.lodBias = o.lodBias;
-    StreamingVolume streaming = openStreaming(file, std::make_shared<BrkFileReader>(file), settings, options);
+    StreamingVolume streaming =
+        openStreaming(file, std::make_shared<BrkFileReader>(file), settings, options);
     if (streaming.regionSize != settings.regionSize)
-        std::fprintf(stderr, "brickray: skip-map regions of %d voxels, so that the maps fit an eighth of the budget\n",
+        std::fprintf(stderr,
+                     "brickray: skip-map regions of %d voxels, so that the maps fit an eighth of "
+                     "the budget\n",
                      streaming.regionSize);
     settings.regionSize = streaming.regionSize;
-    const VolumeDesc& desc = file.desc(0);
-    Camera camera = !o.camera.empty() ? Camera::parse(o.camera, desc)
-                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, desc)
-                                       : Camera::orbit(desc, 30.0, 20.0, 2.5);
+    std::vector<Camera> cameras = frameCameras(o, file.desc(0));
+    const int frames = int(cameras.size());
+    framePath(o.out, 0, frames);  // reject a missing pattern before rendering
     GpuRaycaster raycaster;
-    StreamedFrame frame = renderStreaming(*streaming.residency, raycaster, streaming.maps.get(), camera, settings, o.maxFrames);
-    if (!frame.final)
-        std::fprintf(stderr, "brickray: not final after %d frames: %s\n", frame.frames,
-                     frame.report.levelShift > 0
-                         ? ("the view's working set does not fit the budget; drawn " +
-                            std::to_string(frame.report.levelShift) + " level(s) coarser").c_str()
-                         : "bricks still missing (raise --max-frames or --upload-budget)");
-    writeOutputs(o, settings, frame.image, frame.depth, background);
-    if (!o.statsJson.empty()) writeTextFile(o.statsJson, streamedStatsJson(frame, *streaming.residency));
-    std::printf("%s\n", std::filesystem::absolute(o.out).string().c_str());
+    StreamedFrame frame;
+    for (int f = 0; f < frames; ++f) {
+        // Each view streams until it is final; a new view may fit where the last did not.
+        streaming.residency->resetLevelShift();
+        frame = renderStreaming(*streaming.residency, raycaster, streaming.maps.get(),
+                                cameras[size_t(f)], settings, o.maxFrames);
+        if (!frame.final)
+            std::fprintf(stderr, "brickray: not final after %d frames: %s\n", frame.frames,
+                         frame.report.levelShift > 0
+                             ? ("the view's working set does not fit the budget; drawn " +
+                                std::to_string(frame.report.levelShift) + " level(s) coarser")
+                                   .c_str()
+                             : "bricks still missing (raise --max-frames or --upload-budget)");
+        std::string out = framePath(o.out, f, frames);
+        writeOutputs(out, settings, frame.image, frame.depth, background);
+        std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
+    }
+    if (!o.statsJson.empty())
+        writeTextFile(o.statsJson, streamedStatsJson(frame, *streaming.residency));
     return 0;
 }
 
@@ -183,27 +243,38 @@ int run(const RenderOptions& o) {
 
     LoadedVolume volume = loadVolume(o.volume, o.brickSize, o.region, o.reference);
     if (volume.bricked.layout.brickSize % o.region != 0)
-        throw InputError(o.volume + ": --region " + std::to_string(o.region) + " must divide the file's brick size " +
+        throw InputError(o.volume + ": --region " + std::to_string(o.region) +
+                         " must divide the file's brick size " +
                          std::to_string(volume.bricked.layout.brickSize));
-    Camera camera = !o.camera.empty()  ? Camera::parse(o.camera, volume.desc)
-                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, volume.desc)
-                                       : Camera::orbit(volume.desc, 30.0, 20.0, 2.5);
-    RenderStats stats;
-    Image image;
+    std::vector<Camera> cameras = frameCameras(o, volume.desc);
+    const int frames = int(cameras.size());
+    framePath(o.out, 0, frames);  // reject a missing pattern before rendering
+    RenderStats stats;            // of the last frame
+    auto writeFrame = [&](int f, const Image& image, const std::vector<float>& depth) {
+        std::string out = framePath(o.out, f, frames);
+        writeOutputs(out, settings, image, depth, background);
+        std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
+    };
     std::vector<float> depth;
     if (o.reference) {
-        image = renderReference(volume.dense, camera, settings, {}, &stats, &depth);
+        for (int f = 0; f < frames; ++f)
+            writeFrame(
+                f, renderReference(volume.dense, cameras[size_t(f)], settings, {}, &stats, &depth),
+                depth);
     } else {
+        // One upload and one set of skip maps serve every frame.
         auto context = gl::Context::createHeadless(false);
-        GpuBrickedVolume gpu = uploadAll(volume.bricked, {usesHardwareFilter(settings.interpolation), 0});
+        GpuBrickedVolume gpu =
+            uploadAll(volume.bricked, {usesHardwareFilter(settings.interpolation), 0});
         GpuSkipMaps maps(ShaderLibrary(), volume.regions, volume.bricked.layout.gridDims(),
                          volume.bricked.layout.brickSize);
         GpuRaycaster raycaster;
-        image = raycaster.render(gpu, &maps, camera, settings, &stats, &depth);
+        for (int f = 0; f < frames; ++f)
+            writeFrame(f,
+                       raycaster.render(gpu, &maps, cameras[size_t(f)], settings, &stats, &depth),
+                       depth);
     }
-    writeOutputs(o, settings, image, depth, background);
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
-    std::printf("%s\n", std::filesystem::absolute(o.out).string().c_str());
     return 0;
 }
 
@@ -212,30 +283,55 @@ int run(const RenderOptions& o) {
 Command addRenderCommand(CLI::App& app) {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "Render one image of a volume");
-    cmd->add_option("--volume", o->volume, "FILE.brk, a volume file (raw needs brick first), or gen:NAME[:SIZE] (shell, rock, vessels, sphere, ramp)")
+    cmd->add_option("--volume", o->volume,
+                    "FILE.brk, a volume file (raw needs brick first), or gen:NAME[:SIZE] (shell, "
+                    "rock, vessels, sphere, ramp)")
         ->capture_default_str();
-    auto* tf = cmd->add_option("--tf", o->tf,
-                    "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
-                    "default|bone|vessels; optional @LO,HI data range")
-        ->capture_default_str();
+    auto* tf =
+        cmd->add_option("--tf", o->tf,
+                        "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
+                        "default|bone|vessels; optional @LO,HI data range")
+            ->capture_default_str();
     // Exclusive with --tf: a frame classifies with one table, and saying both is a mistake.
     cmd->add_option("--tf2d", o->tf2d,
                     "2D transfer function (value x gradient magnitude) JSON file, DVR only: "
-                    "{\"widgets\":[{\"value\":[lo,hi],\"gradient\":[lo,hi],\"color\":[r,g,b],\"opacity\":a}],"
+                    "{\"widgets\":[{\"value\":[lo,hi],\"gradient\":[lo,hi],\"color\":[r,g,b],"
+                    "\"opacity\":a}],"
                     "\"range\":[lo,hi],\"gradientMax\":G}")
         ->excludes(tf);
     auto* camera =
         cmd->add_option("--camera", o->camera, "eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
-    cmd->add_option("--orbit", o->orbit,
-                    "AZ,EL,DIST: degrees, and distance in units of the largest extent")
-        ->excludes(camera);
+    auto* orbit =
+        cmd->add_option("--orbit", o->orbit,
+                        "AZ,EL,DIST: degrees, and distance in units of the largest extent")
+            ->excludes(camera);
+    auto* path =
+        cmd->add_option("--camera-path", o->cameraPath,
+                        "camera keyframes JSON {\"keyframes\":[{\"time\":T,\"eye\":[x,y,z],"
+                        "\"center\":[x,y,z],\"up\":[x,y,z],\"fov\":DEG},...]}, interpolated "
+                        "linearly; renders --frames frames from the first time to the last")
+            ->excludes(camera)
+            ->excludes(orbit);
+    cmd->add_option("--frames", o->frames, "number of frames of --camera-path (--out needs %04d)")
+        ->check(CLI::Range(1, 1000000))
+        ->needs(path);
+    path->needs("--frames");
+    cmd->add_option(
+           "--orbit-frames", o->orbitFrames,
+           "render N frames of a full 360-degree azimuth orbit from the --orbit (or default) "
+           "camera; --out needs a frame-number pattern such as %04d")
+        ->check(CLI::Range(1, 1000000))
+        ->excludes(camera)
+        ->excludes(path);
     cmd->add_option("--size", o->size, "image size WxH")->capture_default_str();
     cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
     cmd->add_option("--interp", o->interp,
                     "linear (hardware trilinear), linear-exact (shader trilinear) or nearest")
         ->capture_default_str();
-    cmd->add_option("--out", o->out, "output image (.png or .exr)")->capture_default_str();
-    cmd->add_option("--stats-json", o->statsJson, "write frame statistics as a JSON object");
+    cmd->add_option("--out", o->out, "output image (.png or .exr); %04d (any %0Nd) numbers frames")
+        ->capture_default_str();
+    cmd->add_option("--stats-json", o->statsJson,
+                    "write frame statistics (of the last frame) as a JSON object");
     cmd->add_option("--background", o->background, "PNG background colour R,G,B")
         ->capture_default_str();
     cmd->add_option("--brick-size", o->brickSize, "brick interior edge in voxels")
@@ -243,21 +339,29 @@ Command addRenderCommand(CLI::App& app) {
     cmd->add_option("--ert", o->ert, "early ray termination opacity (1 = off)")
         ->capture_default_str();
     cmd->add_option("--method", o->method,
-                    "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, voxel-classified")
+                    "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, "
+                    "voxel-classified")
         ->capture_default_str();
     cmd->add_option("--mode", o->mode, "dvr, iso or mip")->capture_default_str();
-    cmd->add_option("--iso", o->iso, "isosurface value in data units (--mode iso)")->capture_default_str();
-    cmd->add_option("--region", o->region, "skip-map region edge in voxels: 4, 8, 16 or 32")->capture_default_str();
-    cmd->add_option("--gpu-budget", o->gpuBudget,
-                    "stream the .brk volume under this GPU memory budget in MiB (pool, page tables, skip maps, "
-                    "frame buffers); 0: every brick resident");
-    cmd->add_option("--upload-budget", o->uploadBudget, "MiB uploaded per frame while streaming")->capture_default_str();
-    cmd->add_option("--host-budget", o->hostBudget, "MiB of decoded bricks cached on the host while streaming")
+    cmd->add_option("--iso", o->iso, "isosurface value in data units (--mode iso)")
+        ->capture_default_str();
+    cmd->add_option("--region", o->region, "skip-map region edge in voxels: 4, 8, 16 or 32")
+        ->capture_default_str();
+    cmd->add_option(
+        "--gpu-budget", o->gpuBudget,
+        "stream the .brk volume under this GPU memory budget in MiB (pool, page tables, skip maps, "
+        "frame buffers); 0: every brick resident");
+    cmd->add_option("--upload-budget", o->uploadBudget, "MiB uploaded per frame while streaming")
+        ->capture_default_str();
+    cmd->add_option("--host-budget", o->hostBudget,
+                    "MiB of decoded bricks cached on the host while streaming")
         ->capture_default_str();
     cmd->add_option("--lod-bias", o->lodBias,
-                    "level of detail: a voxel may be this many pixel footprints large (larger: coarser, less data)")
+                    "level of detail: a voxel may be this many pixel footprints large (larger: "
+                    "coarser, less data)")
         ->capture_default_str();
-    cmd->add_option("--max-frames", o->maxFrames, "streaming: stop after this many frames if none is final")
+    cmd->add_option("--max-frames", o->maxFrames,
+                    "streaming: stop after this many frames if none is final")
         ->capture_default_str();
     cmd->add_flag("--reference", o->reference, "render with the CPU reference renderer");
     return [o] { return run(*o); };
