@@ -247,6 +247,50 @@ TEST_F(Residency, TooSmallABudgetDrawsCoarserLevelsWithoutThrashing) {
     EXPECT_GT(test::coverage(f.image), 0.05);
 }
 
+TEST_F(Residency, TheHostCacheServesBricksTheGpuEvicted) {
+    // Two close views of opposite corners, a pool that holds one view's bricks but not both:
+    // going back to the first view reloads its bricks, from the host cache when it has one.
+    RenderSettings s = settings(Interpolation::Nearest, 48);
+    auto corner = [&](glm::dvec3 at, glm::dvec3 from) {
+        Camera c;
+        c.center = file_->desc(0).origin + at;
+        c.eye = c.center + from;
+        c.up = {0, 1, 0};
+        c.fovDegrees = 25;
+        return c;
+    };
+    Camera a = corner({20, 20, 20}, {-40, -30, -50}), b = corner({76, 76, 76}, {40, 30, 50});
+    WorkingSet wa = measureWorkingSet(*file_, raycaster(), &maps(), a, s, 1e-6);
+    WorkingSet wb = measureWorkingSet(*file_, raycaster(), &maps(), b, s, 1e-6);
+    ASSERT_GT(wa.levels[0].bricks, 4u);
+    ASSERT_GT(wb.levels[0].bricks, 4u);
+    std::unique_ptr<ResidencyManager> probe = manager(mib(64), s, 1e-6);
+    uint64_t fixed = probe->accountedBytes() - probe->volume().pool->bytes() - uint64_t(probe->capacity()) * 8;
+    uint64_t pinned = uint64_t(probe->pinnedSlots());
+    probe.reset();
+    uint64_t slots = pinned + std::max(wa.total.bricks, wb.total.bricks) + 2;
+    ASSERT_LT(slots, pinned + wa.total.bricks + wb.total.bricks) << "the views must not fit together";
+    uint64_t reread[2];
+    for (int cached = 0; cached < 2; ++cached) {
+        ResidencyOptions o;
+        o.gpuBudget = fixed + slots * (slotBytes() + 8);
+        o.otherGpuBytes = maps().bytes() + GpuRaycaster::frameBytes(s);
+        o.linearFilter = false;
+        o.lodBias = 1e-6;
+        o.hostBudget = cached ? mib(32) : 0;
+        ResidencyManager m(*file_, std::make_shared<BrkFileReader>(*file_), o);
+        ASSERT_TRUE(renderStreaming(m, raycaster(), &maps(), a, s, 30).final);
+        ASSERT_TRUE(renderStreaming(m, raycaster(), &maps(), b, s, 30).final);
+        uint64_t before = m.totals().bytesRead;
+        StreamedFrame back = renderStreaming(m, raycaster(), &maps(), a, s, 30);
+        ASSERT_TRUE(back.final);
+        reread[cached] = m.totals().bytesRead - before;
+        EXPECT_GT(m.totals().evictions, 0u);
+    }
+    EXPECT_GT(reread[0], 0u) << "without a cache the first view's evicted bricks are read again";
+    EXPECT_EQ(reread[1], 0u) << "with one they come from host memory";
+}
+
 TEST_F(Residency, ABudgetBelowTheFixedPartsIsAClearError) {
     RenderSettings s = settings(Interpolation::Linear);
     try {
