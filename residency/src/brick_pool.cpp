@@ -67,15 +67,25 @@ int maxSlotsPerAxis(int slotEdge) {
 
 glm::ivec3 BrickPool::arrangeAtMost(size_t maxSlots, int slotEdge) {
     int limit = maxSlotsPerAxis(slotEdge);
-    size_t cap = size_t(limit) * size_t(limit) * size_t(limit);
-    maxSlots = std::min(maxSlots, cap);
     if (maxSlots < 1 || limit < 1) return glm::ivec3(0);
-    int sx = std::clamp(int(std::cbrt(double(maxSlots))), 1, limit);
-    while (size_t(sx + 1) * size_t(sx + 1) * size_t(sx + 1) <= maxSlots && sx + 1 <= limit) ++sx;
-    int sy = std::clamp(int(std::sqrt(double(maxSlots / size_t(sx)))), 1, limit);
-    while (size_t(sx) * size_t(sy + 1) * size_t(sy + 1) <= maxSlots && sy + 1 <= limit) ++sy;
-    int sz = std::clamp(int(maxSlots / (size_t(sx) * size_t(sy))), 1, limit);
-    return {sx, sy, sz};
+    // The most slots that fit, and among those the most cubic arrangement (limit <= 1024 per
+    // axis, so this is at most 10^6 cheap steps, usually a few thousand).
+    glm::ivec3 best(0);
+    size_t bestCount = 0;
+    int bestSpread = 0;
+    for (int x = 1; x <= limit; ++x)
+        for (int y = 1; y <= x; ++y) {
+            size_t z = std::min(size_t(limit), maxSlots / (size_t(x) * size_t(y)));
+            if (z < 1) break;
+            size_t count = size_t(x) * size_t(y) * z;
+            int spread = std::max(x, int(z)) - std::min(y, int(z));
+            if (count > bestCount || (count == bestCount && spread < bestSpread)) {
+                best = {x, y, int(z)};
+                bestCount = count;
+                bestSpread = spread;
+            }
+        }
+    return best;
 }
 
 BrickPool::BrickPool(glm::ivec3 slotsPerAxis, int slotEdge, VoxelType type, bool linearFilter)
