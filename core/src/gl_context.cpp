@@ -1,8 +1,11 @@
 // Headless GL through EGL: Mesa's surfaceless platform first (no X, no devices needed; llvmpipe
 // on these machines), then the EGL device platform (picks an NVIDIA GPU where there is one).
-// BRICKRAY_EGL_PLATFORM=device|surfaceless forces one of them.
+// BRICKRAY_EGL_PLATFORM=device|surfaceless forces one of them. The windowed path adopts a
+// context a window toolkit made current (GLX or EGL; libepoxy dispatches to either), owning
+// nothing.
 #include <brickray/core/gl.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
@@ -17,6 +20,7 @@ namespace brickray::gl {
 struct Context::Egl {
     EGLDisplay display = EGL_NO_DISPLAY;
     EGLContext context = EGL_NO_CONTEXT;
+    bool owned = true;  ///< false for an adopted (window) context: its toolkit destroys it
     std::mutex mutex;
     std::vector<std::string> debugErrors;
 };
@@ -91,6 +95,13 @@ void GLAPIENTRY debugCallback(GLenum source, GLenum type, GLuint, GLenum severit
     egl->debugErrors.emplace_back(message);
 }
 
+void installDebugCallback(Context::Egl* egl) {
+    if (!epoxy_has_gl_extension("GL_KHR_debug")) return;
+    glEnable(GL_DEBUG_OUTPUT);
+    glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+    glDebugMessageCallback(debugCallback, egl);
+}
+
 }  // namespace
 
 std::unique_ptr<Context> Context::createHeadless(bool debug) {
@@ -128,16 +139,55 @@ std::unique_ptr<Context> Context::createHeadless(bool debug) {
                                                      "EGL_EXT_platform_device is available")
                                        : reasons) +
                       "); install libegl-mesa0 and libgl1-mesa-dri for llvmpipe");
-    if (debug && epoxy_has_gl_extension("GL_KHR_debug")) {
-        glEnable(GL_DEBUG_OUTPUT);
-        glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
-        glDebugMessageCallback(debugCallback, ctx->egl_.get());
-    }
+    if (debug) installDebugCallback(ctx->egl_.get());
     return ctx;
+}
+
+std::unique_ptr<Context> Context::adoptCurrent(const std::string& platform, bool debug) {
+    // libepoxy answers 0 when no context is current, and 45 for GL 4.5.
+    int version = epoxy_gl_version();
+    if (version == 0) throw GlError(platform + ": no OpenGL context is current on this thread");
+    if (version < 45 || !epoxy_has_gl_extension("GL_ARB_compute_shader"))
+        throw GlError(platform + ": the window's OpenGL context is " +
+                      std::to_string(version / 10) + "." + std::to_string(version % 10) +
+                      ", brickray needs 4.5 core");
+    std::unique_ptr<Context> ctx(new Context);
+    ctx->egl_ = std::make_unique<Egl>();
+    ctx->egl_->owned = false;
+    ctx->platform_ = platform;
+    if (debug) installDebugCallback(ctx->egl_.get());
+    return ctx;
+}
+
+void Context::clearWindow(int width, int height, glm::vec4 color) const {
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, width, height);
+    glClearColor(color.r, color.g, color.b, color.a);
+    glClear(GL_COLOR_BUFFER_BIT);
+}
+
+std::vector<uint8_t> Context::readWindowPixels(int width, int height) const {
+    std::vector<uint8_t> rows(size_t(width) * size_t(height) * 4);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+    // GL's row 0 is the bottom; images here start at the top.
+    size_t stride = size_t(width) * 4;
+    for (int y = 0; y < height / 2; ++y)
+        std::swap_ranges(rows.begin() + std::ptrdiff_t(size_t(y) * stride),
+                         rows.begin() + std::ptrdiff_t(size_t(y + 1) * stride),
+                         rows.begin() + std::ptrdiff_t(size_t(height - 1 - y) * stride));
+    return rows;
 }
 
 Context::~Context() {
     if (!egl_) return;
+    if (!egl_->owned) {
+        // The window's context outlives this object: it must not call back into freed state.
+        if (epoxy_has_gl_extension("GL_KHR_debug")) glDebugMessageCallback(nullptr, nullptr);
+        return;
+    }
     if (egl_->context != EGL_NO_CONTEXT) {
         eglMakeCurrent(egl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         eglDestroyContext(egl_->display, egl_->context);

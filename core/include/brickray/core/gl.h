@@ -1,7 +1,7 @@
 /// @file gl.h
-/// The only place OpenGL is spoken: a headless GL 4.5 context through EGL and typed RAII
-/// handles for the few object kinds brickray uses (buffers, textures, compute programs).
-/// Stage interfaces use these types, never raw GLuint or GL enums.
+/// The only place OpenGL is spoken: a headless GL 4.5 context through EGL (or a window's context,
+/// adopted), and typed RAII handles for the few object kinds brickray uses (buffers, textures,
+/// compute programs). Stage interfaces use these types, never raw GLuint or GL enums.
 #pragma once
 
 #include <cstddef>
@@ -14,26 +14,41 @@
 
 namespace brickray::gl {
 
-/// A headless OpenGL 4.5 core context, current on the creating thread for its lifetime.
+/// An OpenGL 4.5 core context, current on the creating thread for its lifetime: a headless one
+/// through EGL, or the context of a window that a window toolkit created (the viewer's).
 class Context {
   public:
     /// Tries the Mesa surfaceless platform, then the EGL device platform. Throws GlError that
     /// says what is missing when neither gives a GL 4.5 context. With `debug`, KHR_debug
     /// messages of high/medium severity (errors) are collected, see takeDebugErrors().
     static std::unique_ptr<Context> createHeadless(bool debug = true);
+    /// The windowed path: wraps the context that a window toolkit (the viewer's GLFW window) has
+    /// made current on this thread. The window owns that context, so destroying this object
+    /// leaves it alone; core itself knows nothing of windows. `platform` names the toolkit
+    /// ("glfw"). Throws GlError when no context is current or it is older than GL 4.5. `debug`
+    /// as for createHeadless() (the context must have been created with the debug flag).
+    static std::unique_ptr<Context> adoptCurrent(const std::string& platform, bool debug = true);
     ~Context();
     Context(const Context&) = delete;
     Context& operator=(const Context&) = delete;
 
     std::string renderer() const;  ///< GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
     std::string version() const;   ///< GL_VERSION
-    std::string platform() const { return platform_; }  ///< "surfaceless" or "device"
+    /// "surfaceless" or "device" (headless), or the toolkit given to adoptCurrent()
+    std::string platform() const { return platform_; }
 
     /// GL errors reported through KHR_debug since the last call; clears the list.
     std::vector<std::string> takeDebugErrors();
 
     /// Waits until the GPU has finished all submitted work.
     void finish();
+
+    /// Binds the default framebuffer (the window), sets the viewport to width x height and clears
+    /// it to `color`: the start of a window's frame.
+    void clearWindow(int width, int height, glm::vec4 color) const;
+    /// Reads width x height pixels of the default framebuffer's back buffer (a window's picture
+    /// before it is swapped) as RGBA8, row 0 at the top.
+    std::vector<uint8_t> readWindowPixels(int width, int height) const;
 
     struct Egl;  ///< EGL state (opaque)
 
