@@ -1,0 +1,56 @@
+// Moved out of render_command.cpp unchanged, so that `view` reads its inputs as `render` does.
+#include "render_inputs.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include <brickray/bricking/brk_file.h>
+#include <brickray/bricking/readers.h>
+#include <brickray/core/error.h>
+
+namespace brickray::tools {
+namespace {
+
+bool isBrkFile(const std::string& path) {
+    return std::filesystem::path(path).extension() == ".brk";
+}
+
+}  // namespace
+
+glm::ivec2 parseSize(const std::string& s) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 1 || h < 1)
+        throw InputError("--size '" + s + "': expected WxH, e.g. 512x512");
+    return {w, h};
+}
+
+glm::vec3 parseColor(const std::string& s) {
+    float r, g, b;
+    char extra = 0;
+    if (std::sscanf(s.c_str(), "%f,%f,%f%c", &r, &g, &b, &extra) != 3)
+        throw InputError("--background '" + s + "': expected R,G,B in [0,1]");
+    return {r, g, b};
+}
+
+LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense) {
+    LoadedVolume v;
+    if (isBrkFile(spec)) {
+        // All bricks of level 0 resident (the residency manager streams them under a budget).
+        BrkFile file(spec);
+        v.desc = file.desc(0);
+        v.bricked = file.readBrickedVolume(0);
+        const RegionGrid& stored = file.regionGrid(0);
+        v.regions =
+            stored.regionSize == regionSize ? stored : computeRegionMinMax(v.bricked, regionSize);
+        if (needDense) v.dense = file.readDense(0);
+        return v;
+    }
+    v.dense = readWholeVolume(spec);
+    v.desc = v.dense.desc();
+    v.bricked = brickVolume(v.dense, brickSize, 1);
+    v.regions = computeRegionMinMax(v.bricked, regionSize);
+    return v;
+}
+
+}  // namespace brickray::tools

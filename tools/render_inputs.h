@@ -1,0 +1,33 @@
+// What `brickray render` and `brickray view` read alike: the volume (a .brk file, level 0, every
+// brick; any format the readers know; or a gen: volume) and the --size and --background values.
+#pragma once
+
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include <brickray/bricking/bricker.h>
+#include <brickray/bricking/region_minmax.h>
+#include <brickray/core/volume.h>
+
+namespace brickray::tools {
+
+/// The volume as the renderers need it: bricks (and their regions) for the GPU, the dense
+/// voxels for the reference renderer (read only when asked for).
+struct LoadedVolume {
+    VolumeDesc desc;
+    BrickedVolume bricked;
+    RegionGrid regions;
+    DenseVolume dense;
+};
+
+/// Parses --size "WxH"; throws InputError.
+glm::ivec2 parseSize(const std::string& s);
+/// Parses --background "R,G,B"; throws InputError.
+glm::vec3 parseColor(const std::string& s);
+
+/// Loads `spec`; bricks other sources at `brickSize` with a 1-voxel apron. Throws InputError or
+/// IoError naming the file.
+LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense);
+
+}  // namespace brickray::tools
