@@ -21,6 +21,10 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# The viewer (viewer/ only): GLFW windows and Dear ImGui (Debian's static libimgui with its GLFW
+# and OpenGL 3 backends).
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 if(BRICKRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -35,6 +39,7 @@ add_subdirectory(core)
 add_subdirectory(bricking)
 add_subdirectory(residency)
 add_subdirectory(raycast)
+add_subdirectory(viewer)
 add_subdirectory(tools)
 add_subdirectory(examples)
 add_subdirectory(bench)

@@ -10,6 +10,8 @@ BRICKRAY_PACKAGES=(
   libopenimageio-dev                                             # PNG / EXR / TIFF
   libzstd-dev liblz4-dev libxxhash-dev zlib1g-dev libtbb-dev      # bricking: codecs, checksums, threads
   libopenvdb-dev libboost-iostreams-dev                          # OpenVDB input (boost: undeclared dependency)
+  libglfw3-dev libimgui-dev libstb-dev                           # brickray view (imgui needs stb)
+  xvfb xauth                                                     # the viewer's test: xvfb-run
   libgtest-dev                                                   # tests
 )
 

@@ -16,6 +16,8 @@ Command addRenderCommand(CLI::App& app);
 Command addBrickCommand(CLI::App& app);
 /// `brickray info`: describe a .brk file.
 Command addInfoCommand(CLI::App& app);
+/// `brickray view`: the interactive viewer (GLFW window, Dear ImGui panel, scripts).
+Command addViewCommand(CLI::App& app);
 /// `brickray verify`: check every checksum, apron, region and level of a .brk file.
 Command addVerifyCommand(CLI::App& app);
 

@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
         {"render", brickray::tools::addRenderCommand(app)},
         {"brick", brickray::tools::addBrickCommand(app)},
         {"info", brickray::tools::addInfoCommand(app)},
-        {"verify", brickray::tools::addVerifyCommand(app)}};
+        {"verify", brickray::tools::addVerifyCommand(app)},
+        {"view", brickray::tools::addViewCommand(app)}};
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

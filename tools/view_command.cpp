@@ -1,0 +1,113 @@
+// brickray view: loads the volume as `render` does (render_inputs.h), opens the viewer's window
+// and hands the volume to it through the one ViewVolume it renders from. Today that is every
+// brick resident (makeResidentVolume); the residency manager's streaming volume replaces it here.
+#include <memory>
+#include <string>
+
+#include <brickray/core/error.h>
+#include <brickray/viewer/viewer.h>
+
+#include "commands.h"
+#include "render_inputs.h"
+
+namespace brickray::tools {
+namespace {
+
+struct ViewOptions {
+    std::string volume = "gen:vessels:256";
+    std::string tf = "default";
+    std::string size = "1280x800";
+    std::string screenshot, script;
+    std::string method = "chebyshev";
+    std::string mode = "dvr";
+    std::string background = "0.08,0.08,0.1";
+    double step = 0.5;
+    double iso = 128.0;
+    int region = 8;
+    int brickSize = 32;
+    int coarse = 4;
+    double budgetMiB = 2048.0;
+    double lodBias = 0.0;
+    bool debugGl = false;
+};
+
+viewer::ViewerSettings settingsFrom(const ViewOptions& o) {
+    viewer::ViewerSettings s;
+    RenderSettings& r = s.render;
+    r.stepVoxels = o.step;
+    r.transferFunction = TransferFunction::parse(o.tf);
+    r.method = parseSkipMethod(o.method);
+    r.mode = parseRenderMode(o.mode);
+    r.isoValue = o.iso;
+    r.regionSize = o.region;
+    validate(r);
+    s.background = parseColor(o.background);
+    if (o.coarse < 1)
+        throw InputError("--coarse " + std::to_string(o.coarse) + ": expected 1 or more");
+    s.coarseScale = o.coarse;
+    if (!(o.budgetMiB > 0.0)) throw InputError("--gpu-budget: expected MiB > 0");
+    s.gpuBudgetBytes = size_t(o.budgetMiB * double(1 << 20));
+    s.lodBias = o.lodBias;
+    return s;
+}
+
+int run(const ViewOptions& o) {
+    // Everything that can be wrong with the input is found before a window opens.
+    viewer::ViewerOptions options;
+    options.windowSize = parseSize(o.size);
+    options.screenshot = o.screenshot;
+    options.debugGl = o.debugGl;
+    if (!o.script.empty()) options.script = viewer::readScript(o.script);
+    viewer::ViewerSettings settings = settingsFrom(o);
+    LoadedVolume loaded = loadVolume(o.volume, o.brickSize, o.region, false);
+    if (loaded.bricked.layout.brickSize % o.region != 0)
+        throw InputError(o.volume + ": --region " + std::to_string(o.region) +
+                         " must divide the file's brick size " +
+                         std::to_string(loaded.bricked.layout.brickSize));
+    loaded.dense = DenseVolume();  // the viewer renders from the bricks alone
+
+    viewer::Window window(options);
+    std::unique_ptr<viewer::ViewVolume> volume =
+        viewer::makeResidentVolume(std::move(loaded.bricked), std::move(loaded.regions));
+    return viewer::runViewer(window, *volume, std::move(settings), options);
+}
+
+}  // namespace
+
+Command addViewCommand(CLI::App& app) {
+    auto o = std::make_shared<ViewOptions>();
+    CLI::App* cmd = app.add_subcommand("view", "Interactive viewer (a window; xvfb-run for none)");
+    cmd->add_option("volume", o->volume, "FILE.brk, a volume file, or gen:NAME[:SIZE]")
+        ->capture_default_str();
+    cmd->add_option("--volume", o->volume, "the same, as an option (as for render)");
+    cmd->add_option("--tf", o->tf, "initial transfer function (as for render)")
+        ->capture_default_str();
+    cmd->add_option("--size", o->size, "window size WxH")->capture_default_str();
+    cmd->add_option("--screenshot", o->screenshot,
+                    "PNG of the rendered volume, written when the script ends (without --script: "
+                    "once the first frame is final, then exit); S/F12 number files beside it");
+    cmd->add_option("--script", o->script, "JSON actions run one per frame; exit 0 after the last");
+    cmd->add_option("--method", o->method, "empty-space skipping (as for render)")
+        ->capture_default_str();
+    cmd->add_option("--mode", o->mode, "dvr, iso or mip")->capture_default_str();
+    cmd->add_option("--iso", o->iso, "isosurface value in data units")->capture_default_str();
+    cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
+    cmd->add_option("--region", o->region, "skip-map region edge: 4, 8 or 16")
+        ->capture_default_str();
+    cmd->add_option("--brick-size", o->brickSize, "brick edge for volumes that are not .brk")
+        ->capture_default_str();
+    cmd->add_option("--background", o->background, "background colour R,G,B")
+        ->capture_default_str();
+    cmd->add_option("--coarse", o->coarse, "resolution divisor of frames while the view changes")
+        ->capture_default_str();
+    cmd->add_option("--gpu-budget", o->budgetMiB,
+                    "GPU memory for bricks, MiB (used once residency streams)")
+        ->capture_default_str();
+    cmd->add_option("--lod-bias", o->lodBias,
+                    "levels of detail coarser than the screen asks (used once residency streams)")
+        ->capture_default_str();
+    cmd->add_flag("--debug-gl", o->debugGl, "a GL debug context; any GL error ends the viewer");
+    return [o] { return run(*o); };
+}
+
+}  // namespace brickray::tools
