@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# brickray view driven by a script under Xvfb, as a person would not: two screenshots (before
+# and after an orbit and a transfer-function change) exist, are not black and differ; the
+# window screenshot holds the panel; bad scripts fail with one line naming the file and action.
+# Fails (never skips) when Xvfb is missing: scripts/setup.sh installs xvfb and xauth.
+set -u
+brickray="$1"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+command -v xvfb-run >/dev/null || { echo "FAIL: xvfb-run not found (apt-get install xvfb xauth)"; exit 1; }
+python=$(command -v python3 || command -v /usr/bin/python3) || { echo "FAIL: python3 not found"; exit 1; }
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+
+view() {  # view ARGS...: the viewer in a fresh virtual display
+  xvfb-run -a -s "-screen 0 800x600x24" "$brickray" view "$@"
+}
+
+# PNG statistics with the standard library alone: "W H MEAN" of an 8-bit RGB(A) PNG, or, with
+# two files, the fraction of bytes that differ.
+pngstat() {
+  "$python" - "$@" <<'PY'
+import struct, sys, zlib
+def read(path):
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", path + ": not a PNG"
+    pos, idat = 8, b""
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR": w, h, depth, color = struct.unpack(">IIBB", body[:10])
+        if kind == b"IDAT": idat += body
+        pos += 12 + n
+    assert depth == 8 and color in (2, 6), path + ": expected 8-bit RGB or RGBA"
+    bpp = 3 if color == 2 else 4
+    raw, stride, rows, prev = zlib.decompress(idat), w * bpp, [], bytearray(w * bpp)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+            if f == 1: line[i] = (line[i] + a) & 255
+            elif f == 2: line[i] = (line[i] + b) & 255
+            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c; pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(bytes(line)); prev = line
+    return w, h, b"".join(rows)
+if len(sys.argv) == 2:
+    w, h, px = read(sys.argv[1]); print(w, h, sum(px) / len(px))
+else:
+    (w1, h1, a), (w2, h2, b) = read(sys.argv[1]), read(sys.argv[2])
+    print(1.0 if (w1, h1) != (w2, h2) else sum(x != y for x, y in zip(a, b)) / len(a))
+PY
+}
+
+cat > "$out/script.json" <<JSON
+{"actions":[{"wait":"final"},{"screenshot":"$out/a.png"},
+            {"orbit":[70,15]},{"zoom":1.3},{"pan":[0.05,0]},{"tf":"ramp:0.3:0.9"},
+            {"wait":"final"},{"screenshot":"$out/b.png"},{"screenshot":"$out/window.png","window":true},
+            {"mode":"iso","iso":120},{"method":"chebyshev-aniso"},{"wait":"final"}]}
+JSON
+printed=$(view gen:vessels:64 --size 320x240 --script "$out/script.json" --screenshot "$out/end.png" --debug-gl) ||
+  fail "scripted view exited non-zero"
+for f in a b window end; do [ -s "$out/$f.png" ] || fail "no $f.png written"; done
+[ "$(printf '%s\n' "$printed" | head -1)" = "$out/a.png" ] || fail "view printed '$printed', not the screenshot paths"
+if [ -s "$out/a.png" ] && [ -s "$out/b.png" ]; then
+  for f in a b end; do
+    read -r w h mean <<<"$(pngstat "$out/$f.png")"
+    [ "$w $h" = "320 240" ] || fail "$f.png is ${w}x$h, not the window's 320x240"
+    # The background is 0.08 (20/255); a volume in view lifts the mean well above it.
+    "$python" -c "import sys; sys.exit(0 if $mean > 24 else 1)" || fail "$f.png looks black (mean $mean)"
+  done
+  # The first final frame is the one `brickray render` makes of the default view, bit for bit.
+  "$brickray" render --volume gen:vessels:64 --size 320x240 --out "$out/render.png" >/dev/null &&
+    cmp -s "$out/render.png" "$out/a.png" || fail "a.png differs from brickray render's image of the same view"
+  diff=$(pngstat "$out/a.png" "$out/b.png")
+  "$python" -c "import sys; sys.exit(0 if $diff > 0.05 else 1)" || fail "a.png and b.png barely differ ($diff)"
+  diff=$(pngstat "$out/b.png" "$out/window.png")
+  "$python" -c "import sys; sys.exit(0 if $diff > 0.05 else 1)" || fail "the window screenshot shows no panel ($diff)"
+fi
+
+# Bad scripts: non-zero exit, one line naming the file and the action.
+expect_error() {  # expect_error PATTERN JSON
+  local pattern="$1" err status
+  printf '%s\n' "$2" > "$out/bad.json"
+  err=$(view gen:vessels:32 --size 64x64 --script "$out/bad.json" 2>&1 >/dev/null); status=$?
+  [ $status -ne 0 ] || fail "script '$2' exited 0"
+  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "script '$2' printed more than one line: $err"
+  printf '%s' "$err" | grep -q -- "$pattern" || fail "script '$2': error '$err' lacks '$pattern'"
+}
+expect_error "bad.json: action 1: \"orbit\": expected \[number, number\]" '{"actions":[{"zoom":1.2},{"orbit":"left"}]}'
+expect_error "bad.json: action 0: unknown key \"spin\"" '{"actions":[{"spin":3}]}'
+expect_error "bad.json: action 2: .*transfer function" '{"actions":[{"wait":1},{"zoom":2},{"tf":"wobble"}]}'
+expect_error "bad.json: action 1: .*no/such/dir" '{"actions":[{"wait":"final"},{"screenshot":"/no/such/dir/x.png"}]}'
+expect_error "bad.json: .*JSON" '{"actions":['
+
+[ $failures -eq 0 ] && echo "view: all checks passed"
+exit $((failures > 0))
