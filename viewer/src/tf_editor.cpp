@@ -73,17 +73,43 @@ void drawValueHistogram(const Canvas& c, const VolumeDesc& desc, const VolumeHis
     }
 }
 
-int pickPoint(const Canvas& c, const std::vector<ImVec2>& points) {
+int pickPoint(const std::vector<ImVec2>& points) {
     ImVec2 m = ImGui::GetIO().MousePos;
     for (size_t i = 0; i < points.size(); ++i)
         if (std::hypot(points[i].x - m.x, points[i].y - m.y) <= kPickRadius) return int(i);
-    (void)c;
     return -1;
 }
 
-/// Keeps point i between its neighbours so that the list stays sorted by x.
-double clampBetween(double x, double lo, double hi) {
-    return std::clamp(x, lo, hi);
+/// Clicks and drags on the last item over points sorted by x (opacity points, colour stops):
+/// a left click picks point `hit` or, off every point, inserts make() in order; a right click
+/// removes `hit` (one point always stays); a drag moves the picked point with move(point, x),
+/// x kept between its neighbours so that the list stays sorted. Returns true on a change.
+template <typename Point, typename Make, typename Move>
+bool editSortedPoints(std::vector<Point>& points, int hit, double mouseX, int& selected,
+                      int& dragging, Make&& make, Move&& move) {
+    bool changed = false;
+    if (ImGui::IsItemClicked(ImGuiMouseButton_Left)) {
+        if (hit < 0) {
+            auto at = std::lower_bound(points.begin(), points.end(), mouseX,
+                                       [](const Point& p, double x) { return p.x < x; });
+            hit = int(points.insert(at, make()) - points.begin());
+            changed = true;
+        }
+        selected = dragging = hit;
+    }
+    if (ImGui::IsItemClicked(ImGuiMouseButton_Right) && hit >= 0 && points.size() > 1) {
+        points.erase(points.begin() + hit);
+        selected = dragging = -1;
+        changed = true;
+    }
+    if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) dragging = -1;
+    if (dragging >= 0 && dragging < int(points.size()) && ImGui::IsItemActive()) {
+        size_t d = size_t(dragging);
+        double lo = d > 0 ? points[d - 1].x : 0.0;
+        double hi = d + 1 < points.size() ? points[d + 1].x : 1.0;
+        changed |= move(points[d], std::clamp(mouseX, lo, hi));
+    }
+    return changed;
 }
 
 bool editOpacityCurve(TransferFunction& tf, const Canvas& c, TfEditorState& s) {
@@ -95,38 +121,17 @@ bool editOpacityCurve(TransferFunction& tf, const Canvas& c, TfEditorState& s) {
         draw->AddCircleFilled(pts[i], int(i) == s.selectedOpacity ? 5.0f : 4.0f,
                               int(i) == s.selectedOpacity ? IM_COL32(255, 255, 255, 255)
                                                           : IM_COL32(240, 200, 80, 255));
-    bool changed = false;
     glm::dvec2 m = c.fromScreen(ImGui::GetIO().MousePos);
-    if (ImGui::IsItemClicked(ImGuiMouseButton_Left)) {
-        int hit = pickPoint(c, pts);
-        if (hit < 0) {  // a click on the curve's empty space adds a point there
-            auto at = std::lower_bound(tf.opacities.begin(), tf.opacities.end(), m.x,
-                                       [](const OpacityPoint& p, double x) { return p.x < x; });
-            hit = int(tf.opacities.insert(at, OpacityPoint{m.x, m.y}) - tf.opacities.begin());
-            changed = true;
-        }
-        s.selectedOpacity = s.draggingOpacity = hit;
-    }
-    if (ImGui::IsItemClicked(ImGuiMouseButton_Right)) {
-        int hit = pickPoint(c, pts);
-        if (hit >= 0 && tf.opacities.size() > 1) {
-            tf.opacities.erase(tf.opacities.begin() + hit);
-            s.selectedOpacity = -1;
-            changed = true;
-        }
-    }
-    if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) s.draggingOpacity = -1;
-    int d = s.draggingOpacity;
-    if (d >= 0 && d < int(tf.opacities.size()) && ImGui::IsItemActive()) {
-        double lo = d > 0 ? tf.opacities[size_t(d) - 1].x : 0.0;
-        double hi = d + 1 < int(tf.opacities.size()) ? tf.opacities[size_t(d) + 1].x : 1.0;
-        OpacityPoint next{clampBetween(m.x, lo, hi), m.y};
-        if (next.x != tf.opacities[size_t(d)].x || next.alpha != tf.opacities[size_t(d)].alpha) {
-            tf.opacities[size_t(d)] = next;
-            changed = true;
-        }
-    }
-    return changed;
+    return editSortedPoints(
+        tf.opacities, pickPoint(pts), m.x, s.selectedOpacity, s.draggingOpacity,
+        [&] {
+            return OpacityPoint{m.x, m.y};
+        },
+        [&](OpacityPoint& p, double x) {
+            bool moved = p.x != x || p.alpha != m.y;
+            p = {x, m.y};
+            return moved;
+        });
 }
 
 bool editColorStops(TransferFunction& tf, TfEditorState& s) {
@@ -148,41 +153,20 @@ bool editColorStops(TransferFunction& tf, TfEditorState& s) {
                       selected ? IM_COL32(255, 255, 255, 255) : IM_COL32(0, 0, 0, 255), 0.0f, 0,
                       2.0f);
     }
-    bool changed = false;
     double mx = c.fromScreen(ImGui::GetIO().MousePos).x;
-    auto pickStop = [&] {
-        for (size_t i = 0; i < marks.size(); ++i)
-            if (std::abs(marks[i].x - ImGui::GetIO().MousePos.x) <= kPickRadius) return int(i);
-        return -1;
-    };
-    if (ImGui::IsItemClicked(ImGuiMouseButton_Left)) {
-        int hit = pickStop();
-        if (hit < 0) {
-            glm::dvec3 rgb = glm::dvec3(tf.evaluate(mx));
-            auto at = std::lower_bound(tf.colors.begin(), tf.colors.end(), mx,
-                                       [](const ColorPoint& p, double x) { return p.x < x; });
-            hit = int(tf.colors.insert(at, ColorPoint{mx, rgb}) - tf.colors.begin());
-            changed = true;
-        }
-        s.selectedColor = s.draggingColor = hit;
-    }
-    if (ImGui::IsItemClicked(ImGuiMouseButton_Right)) {
-        int hit = pickStop();
-        if (hit >= 0 && tf.colors.size() > 1) {
-            tf.colors.erase(tf.colors.begin() + hit);
-            s.selectedColor = -1;
-            changed = true;
-        }
-    }
-    if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) s.draggingColor = -1;
-    int d = s.draggingColor;
-    if (d >= 0 && d < int(tf.colors.size()) && ImGui::IsItemActive()) {
-        double lo = d > 0 ? tf.colors[size_t(d) - 1].x : 0.0;
-        double hi = d + 1 < int(tf.colors.size()) ? tf.colors[size_t(d) + 1].x : 1.0;
-        double x = clampBetween(mx, lo, hi);
-        changed |= x != tf.colors[size_t(d)].x;
-        tf.colors[size_t(d)].x = x;
-    }
+    int hit = -1;
+    for (size_t i = 0; i < marks.size(); ++i)
+        if (std::abs(marks[i].x - ImGui::GetIO().MousePos.x) <= kPickRadius) hit = int(i);
+    bool changed = editSortedPoints(
+        tf.colors, hit, mx, s.selectedColor, s.draggingColor,
+        [&] {
+            return ColorPoint{mx, glm::dvec3(tf.evaluate(mx))};
+        },
+        [&](ColorPoint& p, double x) {
+            bool moved = p.x != x;
+            p.x = x;
+            return moved;
+        });
     if (s.selectedColor >= 0 && s.selectedColor < int(tf.colors.size())) {
         glm::dvec3& rgb = tf.colors[size_t(s.selectedColor)].rgb;
         float col[3] = {float(rgb.r), float(rgb.g), float(rgb.b)};

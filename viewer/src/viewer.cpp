@@ -27,6 +27,9 @@ namespace {
 constexpr double kOrbitDegreesPerPixel = 0.4;
 constexpr double kZoomPerWheelStep = 1.1;
 constexpr double kIdleWaitSeconds = 0.25;
+/// The full frame waits until the view has rested this long, so that a run of wheel steps or
+/// key presses does not stall on a full frame after each.
+constexpr double kRestSeconds = 0.15;
 
 /// The rendered image composited over the background (alpha 1), as it is shown and saved.
 std::vector<glm::vec4> composite(const Image& image, glm::vec3 background) {
@@ -47,10 +50,10 @@ class ViewerLoop {
 
     int run() {
         while (!window_.shouldClose()) {
-            window_.beginFrame(idle() ? kIdleWaitSeconds : 0.0);
+            window_.beginFrame(idle() ? kIdleWaitSeconds : resting() ? 0.02 : 0.0);
             handleInput();
             if (!runScript()) break;
-            if (volume_.update(camera_.camera(volume_.desc()), settings_)) ++version_;
+            if (volume_.update(camera_.camera(volume_.desc()), settings_)) touch();
             renderIfNeeded();
             drawFrame();
             checkGlErrors();
@@ -62,6 +65,14 @@ class ViewerLoop {
     bool final() const { return renderedVersion_ == version_ && renderedFull_; }
     /// Nothing to do until the next event: a person's viewer sleeps instead of spinning.
     bool idle() const { return final() && !options_.script && options_.screenshot.empty(); }
+    /// A coarse image of the current view is shown and the full one waits for the rest time.
+    bool resting() const { return renderedVersion_ == version_ && !renderedFull_; }
+
+    /// Every change of view or settings: the next frame is coarse, the full one waits.
+    void touch() {
+        ++version_;
+        lastChangeSeconds_ = ImGui::GetTime();
+    }
 
     void handleInput() {
         ImGuiIO& io = ImGui::GetIO();
@@ -94,7 +105,7 @@ class ViewerLoop {
     template <typename Change>
     void changeCamera(Change&& change) {
         change();
-        ++version_;
+        touch();
     }
 
     /// Runs the next script action (one per frame). Returns false when the viewer should exit.
@@ -147,7 +158,7 @@ class ViewerLoop {
         }
         if (a.orbit || a.zoom || a.pan || a.reset || a.fit || a.tf || a.tf2d || a.mode || a.iso ||
             a.method || a.step || a.region)
-            ++version_;
+            touch();
         // The image shown now: after a "wait": "final", the full-resolution one.
         if (a.screenshot) writeScreenshot(*a.screenshot, a.screenshotWindow);
         return true;
@@ -215,7 +226,7 @@ class ViewerLoop {
                 reinterpret_cast<ImTextureID>(intptr_t(texture_.name())), ImVec2(0, 0),
                 io.DisplaySize);
         glm::vec3 background = settings_.background;
-        if (drawPanel(settings_, volume_, panel_)) ++version_;
+        if (drawPanel(settings_, volume_, panel_)) touch();
         if (settings_.background != background) upload();
         hud_.residency = volume_.status();
         hud_.budgetBytes = settings_.gpuBudgetBytes;
@@ -279,6 +290,7 @@ class ViewerLoop {
     gl::Texture texture_;
     Image image_;
     uint64_t version_ = 1, renderedVersion_ = 0;
+    double lastChangeSeconds_ = -1.0;
     bool renderedFull_ = false, viewDragging_ = false;
     size_t nextAction_ = 0;
     int waitedFrames_ = 0, shotCount_ = 0;
