@@ -176,6 +176,11 @@ class ViewerLoop {
     }
 
     void renderIfNeeded() {
+        glm::ivec2 windowSize = window_.framebufferSize();
+        if (windowSize != windowSize_) {  // a resized window gets images of its new size
+            windowSize_ = windowSize;
+            touch();
+        }
         bool interacting = viewDragging_ || ImGui::IsAnyItemActive();
         int coarse = std::max(settings_.coarseScale, 1);
         if (renderedVersion_ != version_)
@@ -291,6 +296,7 @@ class ViewerLoop {
     Image image_;
     uint64_t version_ = 1, renderedVersion_ = 0;
     double lastChangeSeconds_ = -1.0;
+    glm::ivec2 windowSize_{0};
     bool renderedFull_ = false, viewDragging_ = false;
     size_t nextAction_ = 0;
     int waitedFrames_ = 0, shotCount_ = 0;
