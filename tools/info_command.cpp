@@ -16,6 +16,7 @@
 #include <brickray/raycast/streaming_render.h>
 
 #include "commands.h"
+#include "render_inputs.h"
 #include "progress.h"
 
 namespace brickray::tools {
@@ -143,7 +144,7 @@ void printJson(const BrkFile& file) {
 /// The bricks and bytes one view needs per level, measured by the GPU ray caster's own requests.
 int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
     RenderSettings s;
-    glm::ivec2 size = parseImageSize(o.size);
+    glm::ivec2 size = parseSize(o.size);
     s.width = size.x, s.height = size.y;
     s.stepVoxels = o.step;
     s.transferFunction = TransferFunction::parse(o.tf);
