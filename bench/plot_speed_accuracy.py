@@ -1,0 +1,78 @@
+#!/usr/bin/python3
+"""Charts bench_accuracy's CSV: GPU frame time (x, log) against PSNR to the CPU reference (y),
+one point per method x step x early-termination threshold, with the Pareto front (no other
+point is both faster and more accurate) drawn and labelled.
+usage: bench/plot_speed_accuracy.py ACCURACY.csv OUT.png"""
+import csv
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.lines  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+
+METHOD_COLORS = {"none": "#444444", "bricks": "#1f77b4", "occupancy": "#2ca02c", "chebyshev": "#d62728",
+                 "chebyshev-aniso": "#9467bd", "voxel-classified": "#ff7f0e"}
+STEP_MARKERS = {0.25: "o", 0.5: "s", 1.0: "^", 2.0: "D"}
+ERT_FILL = {1.0: "full", 0.99: "left", 0.95: "none"}
+
+
+def pareto(points):
+    """Indices of the points no other point beats in both time (lower) and PSNR (higher)."""
+    front, best = [], float("-inf")
+    for i in sorted(range(len(points)), key=lambda i: (points[i][0], -points[i][1])):
+        if points[i][1] > best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    with open(sys.argv[1]) as f:
+        lines = f.readlines()
+    header = [line[1:].strip() for line in lines if line.startswith("#")]
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+    if not rows:
+        sys.exit(f"{sys.argv[1]}: no rows")
+    pts = [(float(r["median_ms"]), float(r["psnr_db"])) for r in rows]
+    fig, ax = plt.subplots(figsize=(10, 6.5))
+    for r, (x, y) in zip(rows, pts):
+        step, ert = float(r["step"]), float(r["ert"])
+        ax.plot(x, y, linestyle="none", marker=STEP_MARKERS.get(step, "x"), markersize=8,
+                color=METHOD_COLORS.get(r["method"], "k"), fillstyle=ERT_FILL.get(ert, "full"),
+                markerfacecoloralt="white", alpha=0.9)
+    front = pareto(pts)
+    fx, fy = [pts[i][0] for i in front], [pts[i][1] for i in front]
+    ax.plot(fx, fy, "k--", drawstyle="steps-post", linewidth=1, zorder=0)
+    ax.plot(fx, fy, "o", markersize=15, markerfacecolor="none", markeredgecolor="k", linewidth=1)
+    for i in front:
+        r = rows[i]
+        ax.annotate(f'{r["method"]} s{float(r["step"]):g} e{float(r["ert"]):g}', pts[i], textcoords="offset points",
+                    xytext=(8, -3), fontsize=7)
+    handles = [matplotlib.lines.Line2D([], [], color=c, marker="o", linestyle="none", label=m)
+               for m, c in METHOD_COLORS.items()]
+    handles += [matplotlib.lines.Line2D([], [], color="k", marker=mk, linestyle="none", label=f"step {s:g} voxel")
+                for s, mk in STEP_MARKERS.items()]
+    handles += [matplotlib.lines.Line2D([], [], color="k", marker="o", fillstyle=fs, markerfacecoloralt="white",
+                                        linestyle="none", label="no early termination" if e == 1 else f"ert {e:g}")
+                for e, fs in ERT_FILL.items()]
+    handles.append(matplotlib.lines.Line2D([], [], color="k", linestyle="--", marker="o", markerfacecolor="none",
+                                           markersize=10, label="Pareto front"))
+    ax.legend(handles=handles, fontsize=8, loc="lower right", ncol=2)
+    ax.set(xscale="log", xlabel="GPU frame time, median (ms, log scale)",
+           ylabel="PSNR to the CPU reference at step 0.125 (dB, RGBA premultiplied)",
+           title=f'Speed against accuracy: {rows[0]["dataset"]}')
+    ax.grid(True, which="both", alpha=0.3)
+    if header:
+        fig.text(0.01, 0.005, header[0], fontsize=7, color="#555555")
+    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    fig.savefig(sys.argv[2], dpi=110)
+    print(f"# front: {', '.join(rows[i]['method'] + ' s' + rows[i]['step'] + ' e' + rows[i]['ert'] for i in front)}",
+          file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
