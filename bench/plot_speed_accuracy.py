@@ -38,7 +38,7 @@ def main():
     if not rows:
         sys.exit(f"{sys.argv[1]}: no rows")
     pts = [(float(r["median_ms"]), float(r["psnr_db"])) for r in rows]
-    fig, ax = plt.subplots(figsize=(10, 6.5))
+    fig, ax = plt.subplots(figsize=(12, 6.5))
     for r, (x, y) in zip(rows, pts):
         step, ert = float(r["step"]), float(r["ert"])
         ax.plot(x, y, linestyle="none", marker=STEP_MARKERS.get(step, "x"), markersize=8,
@@ -61,7 +61,7 @@ def main():
                 for e, fs in ERT_FILL.items()]
     handles.append(matplotlib.lines.Line2D([], [], color="k", linestyle="--", marker="o", markerfacecolor="none",
                                            markersize=10, label="Pareto front"))
-    ax.legend(handles=handles, fontsize=8, loc="lower right", ncol=2)
+    ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set(xscale="log", xlabel="GPU frame time, median (ms, log scale)",
            ylabel="PSNR to the CPU reference at step 0.125 (dB, RGBA premultiplied)",
            title=f'Speed against accuracy: {rows[0]["dataset"]}')
