@@ -26,8 +26,8 @@ def main():
     for r, b in zip(rows, budget):
         label = f'{r["frames"]} frames' + ("" if r["final"] == "1" else f', shift {r["level_shift"]}')
         ax.annotate(label, (b, float(r["seconds"])), textcoords="offset points", xytext=(4, 4), fontsize=8)
-    ax.set(xscale="log", xlabel="GPU budget (MiB)", ylabel="seconds to the first final frame",
-           title="Time to a final frame (cold start)")
+    ax.set(xscale="log", xlabel="GPU budget (MiB)", ylabel="seconds to a final (or converged) frame",
+           title="Cold start to a final frame")
     ax = axes[1]
     ax.plot(budget, [float(r["read_ratio"]) for r in rows], "o-")
     ax.axhline(1.5, color="r", linestyle="--", label="target 1.5")
