@@ -61,7 +61,13 @@ Window::~Window() {
     }
     impl_->context.reset();
     glfwDestroyWindow(impl_->window);
+#if defined(__SANITIZE_ADDRESS__)
+    // glfwTerminate unloads libGL, and LeakSanitizer then reports the driver's allocations in
+    // "<unknown module>", where no suppression can name them. Under the sanitizers the libraries
+    // stay loaded, so the driver's leaks carry their library names (tests/lsan.supp).
+#else
     glfwTerminate();
+#endif
 }
 
 bool Window::Impl::shouldClose() const {
