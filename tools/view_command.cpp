@@ -1,9 +1,11 @@
 // brickray view: loads the volume as `render` does (render_inputs.h), opens the viewer's window
 // and hands the volume to it through the one ViewVolume it renders from. Today that is every
 // brick resident (makeResidentVolume); the residency manager's streaming volume replaces it here.
+#include <filesystem>
 #include <memory>
 #include <string>
 
+#include <brickray/bricking/brk_file.h>
 #include <brickray/core/error.h>
 #include <brickray/viewer/viewer.h>
 
@@ -59,6 +61,13 @@ int run(const ViewOptions& o) {
     options.debugGl = o.debugGl;
     if (!o.script.empty()) options.script = viewer::readScript(o.script);
     viewer::ViewerSettings settings = settingsFrom(o);
+    if (std::filesystem::path(o.volume).extension() == ".brk") {
+        // A .brk file streams under --gpu-budget at the level of detail the view needs.
+        BrkFile(o.volume);  // a bad file is reported before a window opens
+        viewer::Window window(options);
+        std::unique_ptr<viewer::ViewVolume> volume = viewer::makeStreamingVolume(o.volume, options.windowSize);
+        return viewer::runViewer(window, *volume, std::move(settings), options);
+    }
     LoadedVolume loaded = loadVolume(o.volume, o.brickSize, o.region, false);
     if (loaded.bricked.layout.brickSize % o.region != 0)
         throw InputError(o.volume + ": --region " + std::to_string(o.region) +
@@ -92,7 +101,7 @@ Command addViewCommand(CLI::App& app) {
     cmd->add_option("--mode", o->mode, "dvr, iso or mip")->capture_default_str();
     cmd->add_option("--iso", o->iso, "isosurface value in data units")->capture_default_str();
     cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
-    cmd->add_option("--region", o->region, "skip-map region edge: 4, 8 or 16")
+    cmd->add_option("--region", o->region, "skip-map region edge: 4, 8, 16 or 32")
         ->capture_default_str();
     cmd->add_option("--brick-size", o->brickSize, "brick edge for volumes that are not .brk")
         ->capture_default_str();
@@ -101,7 +110,7 @@ Command addViewCommand(CLI::App& app) {
     cmd->add_option("--coarse", o->coarse, "resolution divisor of frames while the view changes")
         ->capture_default_str();
     cmd->add_option("--gpu-budget", o->budgetMiB,
-                    "GPU memory for bricks, MiB (used once residency streams)")
+                    "GPU memory budget in MiB for a streamed .brk file (pool, page tables, skip maps, frame buffers)")
         ->capture_default_str();
     cmd->add_option("--lod-bias", o->lodBias,
                     "levels of detail coarser than the screen asks (used once residency streams)")

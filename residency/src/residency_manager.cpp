@@ -20,13 +20,16 @@ namespace {
 enum : uint8_t { kMissing = 0, kQueued = 1, kResident = 2, kBad = 3 };
 }  // namespace
 
+/// A finished read.
+struct ResidencyManager::LoadResult {
+    uint32_t id;
+    Brick brick;
+    std::string error;  ///< empty on success
+};
+
 /// Reads bricks on worker threads: ids in, decoded bricks (or the error) out.
 struct ResidencyManager::Loader {
-    struct Result {
-        uint32_t id;
-        Brick brick;
-        std::string error;  ///< empty on success
-    };
+    using Result = LoadResult;
     Loader(const ResidencyManager& owner, int threads) : owner_(owner) {
         for (int t = 0; t < std::max(threads, 1); ++t) workers_.emplace_back([this] { work(); });
     }
@@ -196,7 +199,7 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
                 state_[id] = kQueued;
                 loader_->push(id);
             }
-    for (Loader::Result& r : loader_->take(true)) {
+    for (LoadResult& r : loader_->take(true)) {
         auto [level, index] = locate(r.id);
         totals_.bytesRead += file.record(level, index).storedSize;
         if (!r.error.empty()) {
@@ -295,6 +298,42 @@ void ResidencyManager::markBad(uint32_t id, const std::string& error) {
     tableDirty_ = true;
 }
 
+uint64_t ResidencyManager::uploadArrived(std::vector<LoadResult> ready, bool waitForLoads) {
+    // Upload what has arrived, within the upload budget; the rest waits for the next frame.
+    // A slot is never taken from a brick the last frame drew from.
+    uint64_t frame = volume_.feedback->frame;
+    uint64_t slotBytes = BrickPool::slotBytes(volume_.pool->slotEdge(), volume_.desc.type);
+    for (LoadResult& r : loader_->take(waitForLoads)) ready.push_back(std::move(r));
+    uint64_t uploaded = 0;
+    for (LoadResult& r : ready) {
+        if (!r.error.empty()) {
+            markBad(r.id, r.error);
+            continue;
+        }
+        if (cache_) cache_->insert(r.id, r.brick);
+        int slot = uploaded + slotBytes <= options_.uploadBudget ? takeSlot(frame) : -1;
+        if (slot < 0) {
+            state_[r.id] = kMissing;  // asked for again when a later frame still wants it
+            continue;
+        }
+        upload(r.id, r.brick, slot);
+        uploaded += slotBytes;
+    }
+    if (tableDirty_) {
+        volume_.pageTable->sync();
+        tableDirty_ = false;
+    }
+    return uploaded;
+}
+
+uint64_t ResidencyManager::uploadArrivedLoads() {
+    uint64_t before = totals_.bytesUploaded;
+    uploadArrived({}, false);
+    return totals_.bytesUploaded - before;
+}
+
+uint64_t ResidencyManager::loadsPending() const { return loader_->pending(); }
+
 ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     GpuFeedback& fb = *volume_.feedback;
     uint64_t frame = fb.frame;
@@ -354,7 +393,7 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     uint64_t inFlight = loader_->pending();
     uint64_t canQueue = std::min(available, perFrame);
     canQueue = canQueue > inFlight ? canQueue - inFlight : 0;
-    std::vector<Loader::Result> ready;
+    std::vector<LoadResult> ready;
     for (uint32_t id : wanted) {
         if (canQueue == 0) break;
         const Brick* cached = cache_ ? cache_->find(id) : nullptr;
@@ -369,27 +408,7 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
         --canQueue;
     }
 
-    // Upload what has arrived, within the upload budget; the rest waits for the next frame.
-    for (Loader::Result& r : loader_->take(waitForLoads)) ready.push_back(std::move(r));
-    uint64_t uploaded = 0;
-    for (Loader::Result& r : ready) {
-        if (!r.error.empty()) {
-            markBad(r.id, r.error);
-            continue;
-        }
-        if (cache_) cache_->insert(r.id, r.brick);
-        int slot = uploaded + slotBytes <= options_.uploadBudget ? takeSlot(frame) : -1;
-        if (slot < 0) {
-            state_[r.id] = kMissing;  // asked for again when a later frame still wants it
-            continue;
-        }
-        upload(r.id, r.brick, slot);
-        uploaded += slotBytes;
-    }
-    if (tableDirty_) {
-        volume_.pageTable->sync();
-        tableDirty_ = false;
-    }
+    uploadArrived(std::move(ready), waitForLoads);
 
     report.bytesRead = totals_.bytesRead - readBefore;
     report.bytesUploaded = totals_.bytesUploaded - uploadedBefore;

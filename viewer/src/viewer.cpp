@@ -197,6 +197,7 @@ class ViewerLoop {
             Camera camera = camera_.camera(volume_.desc());
             image_ = raycaster_.render(volume_.gpu(), &volume_.skipMaps(r.regionSize), camera, r,
                                        &stats);
+            volume_.afterRender();
             panel_.renderError.clear();
         } catch (const InputError& e) {
             // A setting the renderer refuses (e.g. voxel-classified with a 2D function): say so

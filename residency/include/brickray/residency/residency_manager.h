@@ -98,6 +98,11 @@ class ResidencyManager {
 
     /// Back to the level of detail the view asks for (after the camera moved: a new view may fit).
     void resetLevelShift() { volume_.feedback->levelShift = 0; }
+    /// Uploads reads that have finished since the last frame (an interactive viewer calls this
+    /// while it waits, then renders again when something arrived). Returns bytes uploaded.
+    uint64_t uploadArrivedLoads();
+    /// Reads queued or in flight.
+    uint64_t loadsPending() const;
     /// GPU bytes accounted: pool, page table, constants, feedback buffers and otherGpuBytes.
     uint64_t accountedBytes() const;
     const ResidencyTotals& totals() const { return totals_; }
@@ -109,12 +114,14 @@ class ResidencyManager {
 
   private:
     struct Loader;
+    struct LoadResult;
     struct Slot {
         int64_t brick = -1;  ///< id held, or -1
         uint64_t lastUsed = 0;
         bool pinned = false;
     };
     void upload(uint32_t id, const Brick& brick, int slot);
+    uint64_t uploadArrived(std::vector<LoadResult> ready, bool waitForLoads);
     int takeSlot(uint64_t frame);
     void markBad(uint32_t id, const std::string& error);
     std::pair<int, size_t> locate(uint32_t id) const;  ///< (level, index)

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <brickray/bricking/bricker.h>
@@ -51,6 +52,9 @@ class ViewVolume {
     virtual bool update(const Camera& camera, const ViewerSettings& settings) = 0;
     /// The volume to ray cast this frame.
     virtual const GpuBrickedVolume& gpu() const = 0;
+    /// Called after each frame rendered from gpu(): a streaming volume reads what the frame
+    /// found missing and used.
+    virtual void afterRender() {}
     /// Skip maps at `regionSize` (4, 8 or 16, dividing the brick size), built on first use.
     virtual GpuSkipMaps& skipMaps(int regionSize) = 0;
     virtual ResidencyStatus status() const = 0;
@@ -61,6 +65,11 @@ class ViewVolume {
 /// region min/max at some region size (reused when asked for that size; other sizes are computed
 /// from the bricks). Needs a current GL context.
 std::unique_ptr<ViewVolume> makeResidentVolume(BrickedVolume bricked, RegionGrid regions);
+
+/// A .brk file streamed under ViewerSettings::gpuBudgetBytes by the residency manager, at the
+/// level of detail each pixel needs (ViewerSettings::lodBias levels coarser); a budget or bias
+/// change starts a new manager. Needs a current GL context.
+std::unique_ptr<ViewVolume> makeStreamingVolume(const std::string& brkPath, glm::ivec2 windowSize);
 
 /// The histograms of a bricked volume (interior voxels; subsampled for large volumes).
 VolumeHistograms computeHistograms(const BrickedVolume& volume);

@@ -22,11 +22,12 @@ struct ViewerSettings {
     /// rendered at 1/coarseScale of the window's resolution, then once at full resolution.
     int coarseScale = 4;
 
-    // Residency. Stored, shown and edited, and handed to ViewVolume::update() every frame; they
-    // take effect once the residency manager (streaming under a budget) lands. Until then every
-    // brick of level 0 is resident whatever the budget says.
-    size_t gpuBudgetBytes = size_t(2) << 30;  ///< GPU memory the brick pool may use
-    double lodBias = 0.0;  ///< levels of detail added to the screen-space choice (> 0: coarser)
+    // Residency, handed to ViewVolume::update() every frame: a streamed .brk file (brickray view
+    // FILE.brk --gpu-budget MiB) lives within them; an all-resident volume ignores them.
+    size_t gpuBudgetBytes = size_t(2) << 30;  ///< GPU memory everything of the view may use
+    /// Levels of detail added to the screen-space choice (> 0: coarser; the residency
+    /// manager's factor is 2^lodBias).
+    double lodBias = 0.0;
 };
 
 }  // namespace brickray::viewer

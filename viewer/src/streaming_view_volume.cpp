@@ -1,0 +1,122 @@
+// The streaming volume: a .brk file under the viewer's GPU budget through the residency manager.
+// Each rendered frame's feedback is read right after it (afterRender), and reads that finish
+// while the viewer waits are uploaded in update(), which then asks for a new frame: coarser
+// levels first, finer ones as they arrive (progressive refinement).
+#include <brickray/viewer/view_volume.h>
+
+#include <cmath>
+#include <map>
+
+#include <brickray/core/error.h>
+#include <brickray/core/shader.h>
+#include <brickray/raycast/gpu_raycaster.h>
+#include <brickray/raycast/streaming_render.h>
+
+namespace brickray::viewer {
+namespace {
+
+bool sameCamera(const Camera& a, const Camera& b) {
+    return a.eye == b.eye && a.center == b.center && a.up == b.up && a.fovDegrees == b.fovDegrees;
+}
+
+class StreamingViewVolume final : public ViewVolume {
+  public:
+    StreamingViewVolume(const std::string& path, glm::ivec2 windowSize)
+        : file_(path), desc_(file_.desc(0)), windowSize_(windowSize) {
+        // Histograms from the finest level of at most 2^24 voxels: for the eye, not statistics.
+        int level = 0;
+        while (level + 1 < file_.levelCount() && file_.desc(level).voxelCount() > (size_t(1) << 24)) ++level;
+        histograms_ = computeHistograms(file_.readBrickedVolume(level));
+    }
+
+    const VolumeDesc& desc() const override { return desc_; }
+
+    bool update(const Camera& camera, const ViewerSettings& settings) override {
+        double bias = std::exp2(settings.lodBias);  // the panel's bias is in levels
+        if (!residency_ || settings.gpuBudgetBytes != budget_ || bias != lodBias_) {
+            budget_ = settings.gpuBudgetBytes;
+            lodBias_ = bias;
+            ResidencyOptions o;
+            o.gpuBudget = budget_;
+            o.lodBias = bias;
+            o.linearFilter = usesHardwareFilter(settings.render.interpolation);
+            // Every skip map the viewer may build, at its largest (octant maps), and the
+            // full-resolution frame buffers, counted against the same budget.
+            RenderSettings full = settings.render;
+            full.width = windowSize_.x, full.height = windowSize_.y;
+            o.otherGpuBytes = GpuRaycaster::frameBytes(full) + mapsBytesBound();
+            residency_.reset();
+            residency_ = std::make_unique<ResidencyManager>(file_, std::make_shared<BrkFileReader>(file_), o);
+            residency_->beginFrame();
+            return true;
+        }
+        if (!sameCamera(camera, lastCamera_)) residency_->resetLevelShift();
+        lastCamera_ = camera;
+        return residency_->uploadArrivedLoads() > 0;
+    }
+
+    void afterRender() override {
+        if (!residency_) return;
+        report_ = residency_->endFrame(false);
+        residency_->beginFrame();
+    }
+
+    const GpuBrickedVolume& gpu() const override { return residency_->volume(); }
+
+    GpuSkipMaps& skipMaps(int regionSize) override {
+        int stored = file_.regionGrid(0).regionSize;
+        if (regionSize < stored)
+            throw InputError(file_.path() + ": regions of " + std::to_string(regionSize) +
+                             " voxels are finer than the file's (" + std::to_string(stored) + ")");
+        auto it = maps_.find(regionSize);
+        if (it == maps_.end())
+            it = maps_
+                     .emplace(std::piecewise_construct, std::forward_as_tuple(regionSize),
+                              std::forward_as_tuple(ShaderLibrary(), coarsenRegionGrid(file_.regionGrid(0), regionSize),
+                                                    file_.layout(0).gridDims(), file_.layout(0).brickSize))
+                     .first;
+        return it->second;
+    }
+
+    ResidencyStatus status() const override {
+        ResidencyStatus s;
+        if (!residency_) return s;
+        s.residentBricks = size_t(residency_->volume().residentBricks);
+        s.dataBricks = size_t(residency_->capacity());  // the HUD shows resident against the pool
+        s.residentBytes = size_t(residency_->accountedBytes());
+        s.outstandingRequests = size_t(report_.requests - report_.requestsBad + residency_->loadsPending());
+        return s;
+    }
+    const VolumeHistograms& histograms() const override { return histograms_; }
+
+  private:
+    /// The octant maps of every region size the file allows (4^3 of 8 maps per region count).
+    uint64_t mapsBytesBound() const {
+        uint64_t total = 0;
+        for (int r = file_.regionGrid(0).regionSize; r <= file_.layout(0).brickSize; r *= 2) {
+            glm::ivec3 d = (file_.desc(0).dims + r - 1) / r;
+            uint64_t regions = uint64_t(d.x) * uint64_t(d.y) * uint64_t(d.z);
+            total += regions * (8 + 30);  // min/max (RG32F) + occupancy, distance, scratch and octant maps (R8)
+        }
+        return total;
+    }
+
+    BrkFile file_;
+    VolumeDesc desc_;
+    glm::ivec2 windowSize_;
+    std::unique_ptr<ResidencyManager> residency_;
+    uint64_t budget_ = 0;
+    double lodBias_ = 1.0;
+    Camera lastCamera_;
+    ResidencyReport report_;
+    std::map<int, GpuSkipMaps> maps_;
+    VolumeHistograms histograms_;
+};
+
+}  // namespace
+
+std::unique_ptr<ViewVolume> makeStreamingVolume(const std::string& brkPath, glm::ivec2 windowSize) {
+    return std::make_unique<StreamingViewVolume>(brkPath, windowSize);
+}
+
+}  // namespace brickray::viewer
