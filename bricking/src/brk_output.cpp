@@ -1,10 +1,13 @@
 #include "brk_output.h"
 
 #include <fcntl.h>
+#include <limits.h>
 #include <stdio.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -70,6 +73,31 @@ void OutputFile::writeAt(uint64_t offset, const void* data, size_t size) {
                                      std::to_string(offset) + ": " + errnoText());
         }
         bytes += n, offset += uint64_t(n), size -= size_t(n);
+    }
+}
+
+void OutputFile::writeGatherAt(uint64_t offset,
+                               const std::vector<std::pair<const void*, size_t>>& pieces) {
+    std::vector<iovec> vectors;
+    for (size_t first = 0; first < pieces.size();) {
+        // At most IOV_MAX pieces per call; a short write resumes with plain writes.
+        size_t count = std::min<size_t>(pieces.size() - first, IOV_MAX);
+        vectors.clear();
+        for (size_t i = first; i < first + count; ++i)
+            vectors.push_back({const_cast<void*>(pieces[i].first), pieces[i].second});
+        ssize_t n = ::pwritev(fd_, vectors.data(), int(count), off_t(offset));
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) n = 0;  // writeAt reports the error
+        size_t done = size_t(n);
+        for (size_t i = first; i < first + count; ++i) {
+            size_t size = pieces[i].second, skip = std::min(done, size);
+            if (skip < size)
+                writeAt(offset + skip, static_cast<const char*>(pieces[i].first) + skip,
+                        size - skip);
+            done -= skip;
+            offset += size;
+        }
+        first += count;
     }
 }
 
@@ -164,6 +192,36 @@ void ValueStats::add(const float* values, size_t count) {
     }
 }
 
+template <typename T>
+void ValueStats::addIntegers(const T* values, size_t count, size_t offset) {
+    BR_CHECK(type_ != VoxelType::F32);
+    // The range follows from the buckets in finish(); four interleaved sets of counters keep
+    // runs of one value (the background) from waiting on the same counter.
+    Local& l = local();
+    if constexpr (sizeof(T) == 1) {
+        if (l.lanes.empty()) l.lanes.assign(3 * 256, 0);
+        uint64_t* lane[4] = {l.buckets.data(), &l.lanes[0], &l.lanes[256], &l.lanes[512]};
+        size_t i = 0;
+        for (; i + 4 <= count; i += 4)
+            for (size_t k = 0; k < 4; ++k) ++lane[k][values[i + k]];
+        for (; i < count; ++i) ++lane[0][values[i]];
+    } else {
+        for (size_t i = 0; i < count; ++i)
+            ++l.buckets[size_t(int64_t(values[i]) + int64_t(offset))];
+    }
+    l.integerCounts = true;
+}
+
+void ValueStats::add(const uint8_t* values, size_t count) {
+    addIntegers(values, count, 0);
+}
+void ValueStats::add(const uint16_t* values, size_t count) {
+    addIntegers(values, count, 0);
+}
+void ValueStats::add(const int16_t* values, size_t count) {
+    addIntegers(values, count, 32768);
+}
+
 void ValueStats::addRepeated(float value, size_t count) {
     if (!std::isfinite(value) || count == 0) return;
     Local& l = local();
@@ -174,17 +232,38 @@ void ValueStats::addRepeated(float value, size_t count) {
 BrkHistogram ValueStats::finish() const {
     BrkHistogram h;
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    for (const Local& l : locals_) lo = std::min(lo, l.lo), hi = std::max(hi, l.hi);
+    std::vector<std::vector<uint64_t>> buckets;
+    for (const Local& l : locals_) {
+        buckets.push_back(l.buckets);
+        for (size_t i = 0; i < l.lanes.size(); ++i) buckets.back()[i % 256] += l.lanes[i];
+    }
+    size_t n = 0;
+    for (const Local& l : locals_) {
+        const std::vector<uint64_t>& counts = buckets[n++];
+        lo = std::min(lo, l.lo), hi = std::max(hi, l.hi);
+        if (!l.integerCounts) continue;
+        // Counted without tracking the range: the lowest and highest non-empty buckets.
+        for (size_t b = 0; b < counts.size(); ++b)
+            if (counts[b] != 0) {
+                lo = std::min(lo, float(bucketValue(b)));
+                break;
+            }
+        for (size_t b = counts.size(); b-- > 0;)
+            if (counts[b] != 0) {
+                hi = std::max(hi, float(bucketValue(b)));
+                break;
+            }
+    }
     h.counts.assign(kHistogramBins, 0);
     if (lo > hi) return h;  // no finite value: range (0, 0), all bins zero
     h.min = lo, h.max = hi;
     double width = (double(hi) - double(lo)) / kHistogramBins;
-    for (const Local& l : locals_)
-        for (size_t b = 0; b < l.buckets.size(); ++b) {
-            if (l.buckets[b] == 0) continue;
+    for (const std::vector<uint64_t>& counts : buckets)
+        for (size_t b = 0; b < counts.size(); ++b) {
+            if (counts[b] == 0) continue;
             double v = std::clamp(bucketValue(b), h.min, h.max);
             int bin = width > 0 ? int((v - h.min) / width) : 0;
-            h.counts[size_t(std::clamp(bin, 0, kHistogramBins - 1))] += l.buckets[b];
+            h.counts[size_t(std::clamp(bin, 0, kHistogramBins - 1))] += counts[b];
         }
     return h;
 }

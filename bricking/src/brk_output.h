@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -27,6 +28,8 @@ class OutputFile {
     OutputFile& operator=(const OutputFile&) = delete;
 
     void writeAt(uint64_t offset, const void* data, size_t size);
+    /// Writes the pieces one after the other from `offset` (pwritev: no copy into one buffer).
+    void writeGatherAt(uint64_t offset, const std::vector<std::pair<const void*, size_t>>& pieces);
     void readAt(uint64_t offset, void* data, size_t size);
     /// fsync (if sync), close and rename onto the final path.
     void commit(bool sync);
@@ -48,6 +51,10 @@ class ValueStats {
   public:
     explicit ValueStats(VoxelType type);
     void add(const float* values, size_t count);
+    /// Voxels in the storage type (level-0 values as stored: the hot path of the writer).
+    void add(const uint8_t* values, size_t count);
+    void add(const uint16_t* values, size_t count);
+    void add(const int16_t* values, size_t count);
     void addRepeated(float value, size_t count);
     /// The range (0, 0 when no finite value was seen) and kHistogramBins bins over it.
     BrkHistogram finish() const;
@@ -55,9 +62,13 @@ class ValueStats {
   private:
     struct Local {
         std::vector<uint64_t> buckets;
+        std::vector<uint64_t> lanes;  // u8: three more sets of 256 counters (summed at the end)
         float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        bool integerCounts = false;  // buckets filled without tracking lo and hi
     };
     Local& local();
+    template <typename T>
+    void addIntegers(const T* values, size_t count, size_t offset);
     size_t bucketOf(float v) const;
     double bucketValue(size_t bucket) const;
 

@@ -6,12 +6,15 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include <brickray/bricking/brick_layout.h>
+#include <brickray/bricking/bricker.h>
 #include <brickray/bricking/brk_format.h>
+#include <brickray/bricking/region_minmax.h>
 #include <brickray/core/volume.h>
 
 namespace brickray::brk {
@@ -29,24 +32,30 @@ int rowPlanesBegin(const BrickLayout& layout, int brickRow);
 int rowPlanesEnd(const BrickLayout& layout, int brickRow);
 
 /// The z-planes [zBegin(), zEnd()) of one level in a ring of `capacityPlanes` planes of X*Y
-/// values (and of active flags for sparse sources), appended in increasing z and dropped once
-/// no brick row needs them. A ring, not a shifting buffer, so that planes can be appended
-/// (e.g. read ahead on another thread) while the planes in use stay where they are.
+/// voxels of type T (and of active flags for sparse sources), appended in increasing z and
+/// dropped once no brick row needs them. A ring, not a shifting buffer, so that planes can be
+/// appended (e.g. read ahead on another thread) while the planes in use stay where they are.
+/// The writer keeps voxels in their storage type (1 to 4 bytes); verify keeps floats.
+template <typename T>
 class PlaneWindow {
   public:
-    PlaneWindow(glm::ivec3 dims, int capacityPlanes, bool withMask);
+    PlaneWindow(glm::ivec3 dims, int capacityPlanes, bool withMask)
+        : dims_(dims), planeVoxels_(size_t(dims.x) * size_t(dims.y)), capacity_(capacityPlanes) {
+        values_.resize(size_t(capacity_) * planeVoxels_);
+        if (withMask) mask_.resize(values_.size());
+    }
 
     glm::ivec3 dims() const { return dims_; }
     int zBegin() const { return zBegin_; }
     int zEnd() const { return zEnd_; }
     bool hasMask() const { return !mask_.empty(); }
     size_t planeVoxels() const { return planeVoxels_; }
-    const float* plane(int z) const { return values_.data() + slot(z) * planeVoxels_; }
+    const T* plane(int z) const { return values_.data() + slot(z) * planeVoxels_; }
     const uint8_t* maskPlane(int z) const { return mask_.data() + slot(z) * planeVoxels_; }
     /// Room for plane z >= zEnd() (the ring must have space for it); commit() makes planes
     /// part of the window. Consecutive planes are contiguous until the ring wraps:
     /// contiguousFrom(z) says how many.
-    float* values(int z) { return values_.data() + slot(z) * planeVoxels_; }
+    T* values(int z) { return values_.data() + slot(z) * planeVoxels_; }
     uint8_t* mask(int z) { return mask_.empty() ? nullptr : mask_.data() + slot(z) * planeVoxels_; }
     int contiguousFrom(int z) const { return capacity_ - int(slot(z)); }
     bool hasRoomUpTo(int zLast) const { return zLast - zBegin_ < capacity_; }
@@ -61,22 +70,35 @@ class PlaneWindow {
     size_t planeVoxels_;
     int capacity_;
     int zBegin_ = 0, zEnd_ = 0;
-    std::vector<float> values_;
+    std::vector<T> values_;
     std::vector<uint8_t> mask_;
 };
 
-/// Writes the storedEdge()^3 values of brick b (x fastest) from the window, clamping
+/// Writes the storedEdge()^3 voxels of brick b (x fastest) from the window, clamping
 /// coordinates to the volume; the window must hold rowPlanesBegin..End of b's row. Returns
-/// whether any stored voxel is active (true without a mask).
-bool gatherBrick(const PlaneWindow& window, const BrickLayout& layout, glm::ivec3 b, float* out);
+/// whether any stored voxel is active (true without a mask). T: uint8_t, uint16_t, int16_t,
+/// float.
+template <typename T>
+bool gatherBrick(const PlaneWindow<T>& window, const BrickLayout& layout, glm::ivec3 b, T* out);
 
 /// True when all `count` values have the bits of the first (NaN compares by bits).
-bool allSameBits(const float* values, size_t count);
+template <typename T>
+bool allSameBits(const T* values, size_t count);
+
+/// Writes the regions of one brick (its stored voxels, in the storage type T; float for f32)
+/// into `grid`, exactly what accumulateBrickRegions() writes for the brick. `stored` is only
+/// read for Data bricks.
+template <typename T>
+void accumulateStoredRegions(BrickKind kind, float constant, const T* stored, glm::ivec3 b,
+                             const BrickLayout& layout, RegionGrid& grid);
 
 /// Level k planes in, level k+1 planes out. Voxel (i,j,k) of level k+1 filters the level-k
 /// voxels {2i,2i+1} x {2j,2j+1} x {2k,2k+1} that lie inside level k (the block is cropped at
 /// an odd border), ignoring NaN (all NaN gives NaN); mean = float(double sum in z,y,x order /
-/// count). The result is quantized to the storage type. Active flags are OR'ed.
+/// count). The result is quantized to the storage type `type`. Active flags are OR'ed.
+/// T is the type the planes hold: the storage type itself (integer sums are exact, so they
+/// are taken in integers; the result is what the float computation gives), or float.
+template <typename T>
 class Downsampler {
   public:
     Downsampler(glm::ivec3 fineDims, LodFilter filter, VoxelType type, bool withMask);
@@ -84,22 +106,24 @@ class Downsampler {
     glm::ivec3 coarseDims() const { return coarseDims_; }
     /// Feeds fine plane z (in increasing order). Returns true when coarse plane z / 2 is
     /// complete; it is then in coarse() / coarseMask() until the next push.
-    bool push(int z, const float* plane, const uint8_t* mask);
-    const float* coarse() const { return out_.data(); }
+    bool push(int z, const T* plane, const uint8_t* mask);
+    const T* coarse() const { return out_.data(); }
     const uint8_t* coarseMask() const { return outMask_.data(); }
 
   private:
-    void accumulateRow(int cy, const float* plane, const uint8_t* mask);
-    void emitRow(int cy);
+    static constexpr bool kFloat = std::is_floating_point_v<T>;
+    void accumulateRow(int cy, const T* plane, const uint8_t* mask);
+    void emitRow(int cy, int planes);
 
     glm::ivec3 fineDims_, coarseDims_;
     LodFilter filter_;
     VoxelType type_;
-    std::vector<double> sum_;     // mean: running sum per coarse voxel
-    std::vector<float> max_;      // max: running max per coarse voxel
-    std::vector<uint8_t> count_;  // non-NaN values seen
+    std::vector<double> sum_;     // float mean: running sum per coarse voxel
+    std::vector<float> max_;      // float max: running max per coarse voxel
+    std::vector<uint8_t> count_;  // float: non-NaN values seen
+    std::vector<int32_t> acc_;    // integer types: running sum or max per coarse voxel
     std::vector<uint8_t> active_;
-    std::vector<float> out_;
+    std::vector<T> out_;
     std::vector<uint8_t> outMask_;
 };
 

@@ -2,7 +2,9 @@
 /// verifyBrkFile: re-derives everything the writer derived, from the file alone, in bounded
 /// memory. Each level's interiors are streamed plane by plane from its bricks (one brick row
 /// decoded at a time, payload checksums checked by readBrick); the planes go through the same
-/// PlaneWindow / gatherBrick / Downsampler code as the writer, so that
+/// PlaneWindow / gatherBrick / Downsampler code as the writer, but in float (the formulation
+/// FORMAT.md states; the writer keeps the storage type, so this also checks that they agree), so
+/// that
 ///  - every stored brick is compared voxel by voxel with the block recut from its neighbours'
 ///    interiors (the apron, clamped at the border),
 ///  - every region min/max is recomputed from the stored brick,
@@ -134,8 +136,8 @@ class Verifier {
             : layout(l), reader(file, k), window(l.volumeDims, l.storedEdge(), false) {}
         BrickLayout layout;
         LevelPlaneReader reader;
-        brk::PlaneWindow window;
-        std::optional<brk::Downsampler> downsampler;
+        brk::PlaneWindow<float> window;
+        std::optional<brk::Downsampler<float>> downsampler;
         int nextRow = 0;
     };
 

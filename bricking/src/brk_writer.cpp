@@ -17,10 +17,11 @@
 #include <cstring>
 #include <optional>
 
+#include <future>
+#include <utility>
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-#include <tbb/task_group.h>
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/region_minmax.h>
@@ -59,20 +60,17 @@ void validate(const BrickingOptions& o) {
     if (o.maxLevels < 0) throw InputError("maximum level count must not be negative");
 }
 
-/// Per-thread working buffers of one brick, reused from brick to brick (allocated once).
-struct BrickScratch {
-    std::vector<float> values;    // the gathered stored block
-    Brick brick;                  // kind, constant, raw payload (storage type)
-    std::vector<uint8_t> packed;  // codec output
-};
-
 /// One brick of the row being processed: its record and stored bytes until the row is written.
 struct BrickSlot {
     BrickRecord record{};
-    std::vector<uint8_t> stored;  // payload as stored (capacity reused from row to row)
+    /// Payload as stored in its first record.storedSize bytes; never shrinks, so that it is
+    /// allocated (and zeroed) once, not per row. With codec none the brick is gathered here
+    /// directly, as voxels of the storage type.
+    std::vector<uint8_t> stored;
 };
 
-/// The streaming state of one level of detail.
+/// The streaming state of one level of detail. T: the storage type (float for f32).
+template <typename T>
 struct LevelState {
     /// `readAhead`: room for the next row's B planes too (level 0 reads them while the
     /// current row is processed).
@@ -81,14 +79,18 @@ struct LevelState {
           window(dims, layout.storedEdge() + (readAhead ? layout.brickSize : 0), sparse),
           row(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)) {}
     BrickLayout layout;
-    brk::PlaneWindow window;
-    std::optional<brk::Downsampler> downsampler;  // towards the next level, if any
+    brk::PlaneWindow<T> window;
+    std::optional<brk::Downsampler<T>> downsampler;  // towards the next level, if any
     LevelEntry entry{};
     int nextRow = 0;
     std::vector<BrickSlot> row;
     BrkLevelInfo info;
 };
 
+/// Voxels stay in their storage type T from the source to the file: nothing is converted to
+/// float and back (integer min/max, sums and comparisons are exact, so this gives the bytes
+/// the float formulation of FORMAT.md gives, which bricker.cpp and verify still use).
+template <typename T>
 class StreamedBricker {
   public:
     StreamedBricker(VolumeSource& source, const BrickingOptions& options, brk::OutputFile& out)
@@ -103,7 +105,7 @@ class StreamedBricker {
 
     BrickingResult run() {
         readSource();
-        for (const LevelState& level : levels_)
+        for (const LevelState<T>& level : levels_)
             BR_CHECK_EQ(level.nextRow, level.layout.gridDims().z);
         uint64_t fileBytes = writeTrailer();
         return {int(levels_.size()), fileBytes, sourceBytes()};
@@ -125,7 +127,7 @@ class StreamedBricker {
                 levels_.back().downsampler.emplace(dims, options_.lodFilter, desc_.type, sparse_);
         }
         uint64_t offset = indexOffset_ + levels_.size() * sizeof(LevelEntry);
-        for (LevelState& level : levels_) {
+        for (LevelState<T>& level : levels_) {
             LevelEntry& e = level.entry;
             RegionGrid grid(level.layout.volumeDims, options_.regionSize);
             for (int a = 0; a < 3; ++a)
@@ -142,16 +144,25 @@ class StreamedBricker {
         payloadOffset_ = nextPayload_ = alignUp(offset, options_.payloadAlignment);
     }
 
-    /// Reads planes [z0, z0 + count) of level 0 into its ring (in pieces where it wraps) and
-    /// quantizes them once, so that classification, regions and the next level all see the
-    /// values the file stores.
+    /// Reads planes [z0, z0 + count) of level 0 into its ring (in pieces where it wraps), in
+    /// the storage type: straight from the source where it can (one read per piece), else as
+    /// floats through a staging buffer of a few MiB, encoded (rounded and clamped) once, so
+    /// that classification, regions and the next level all see the values the file stores.
     void readPlanes(int z0, int count) {
-        brk::PlaneWindow& window = levels_[0].window;
+        brk::PlaneWindow<T>& window = levels_[0].window;
         BR_CHECK(window.hasRoomUpTo(z0 + count - 1));
+        const size_t plane = window.planeVoxels();
         for (int z = z0; z < z0 + count;) {
             int n = std::min(z0 + count - z, window.contiguousFrom(z));
-            source_.readSlab(z, n, window.values(z), window.mask(z));
-            brk::quantize(desc_.type, window.values(z), size_t(n) * window.planeVoxels());
+            if (!sparse_ && source_.readStoredSlab(z, n, window.values(z))) {
+                z += n;
+                continue;
+            }
+            n = std::min(n, std::max(1, int(kStagingBytes / (plane * sizeof(float)))));
+            staging_.resize(size_t(n) * plane);
+            source_.readSlab(z, n, staging_.data(), window.mask(z));
+            encodeVoxels(desc_.type, staging_.data(), staging_.size(),
+                         reinterpret_cast<uint8_t*>(window.values(z)));
             z += n;
         }
     }
@@ -167,17 +178,20 @@ class StreamedBricker {
             levels_[0].window.commit(count);
             int nextZ0 = z0 + count;
             int nextCount = row + 1 < rows ? brk::rowPlanesEnd(layout, row + 1) - nextZ0 : 0;
-            tbb::task_group readAhead;
+            // A thread of its own, not a TBB worker: while it waits for the disk, both cores
+            // stay with the bricks.
+            std::future<void> readAhead;
             if (nextCount > 0)
-                readAhead.run([this, nextZ0, nextCount] { readPlanes(nextZ0, nextCount); });
+                readAhead = std::async(std::launch::async, [this, nextZ0, nextCount] {
+                    readPlanes(nextZ0, nextCount);
+                });
             try {
-                // Isolated, so that this thread does not pick up the read itself.
-                tbb::this_task_arena::isolate([&] { planesArrived(0, z0, count); });
+                planesArrived(0, z0, count);
             } catch (...) {
-                readAhead.wait();
+                if (readAhead.valid()) readAhead.wait();
                 throw;
             }
-            readAhead.wait();
+            if (readAhead.valid()) readAhead.get();
             if (options_.progress)
                 options_.progress(uint64_t(nextZ0) * planeBytes(), sourceBytes());
             z0 = nextZ0, count = nextCount;
@@ -187,16 +201,15 @@ class StreamedBricker {
     /// Planes [z0, z0 + count) of level k are in its window: downsample them into level k+1
     /// (recursively), then cut every brick row that has become complete.
     void planesArrived(size_t k, int z0, int count) {
-        LevelState& level = levels_[k];
+        LevelState<T>& level = levels_[k];
         for (int z = z0; z < z0 + count && level.downsampler; ++z) {
             const uint8_t* mask = sparse_ ? level.window.maskPlane(z) : nullptr;
             if (!level.downsampler->push(z, level.window.plane(z), mask)) continue;
-            LevelState& next = levels_[k + 1];
+            LevelState<T>& next = levels_[k + 1];
             size_t n = next.window.planeVoxels();
             int coarseZ = next.window.zEnd();
             BR_CHECK(next.window.hasRoomUpTo(coarseZ));
-            std::memcpy(next.window.values(coarseZ), level.downsampler->coarse(),
-                        n * sizeof(float));
+            std::memcpy(next.window.values(coarseZ), level.downsampler->coarse(), n * sizeof(T));
             if (sparse_) std::memcpy(next.window.mask(coarseZ), level.downsampler->coarseMask(), n);
             next.window.commit(1);
             planesArrived(k + 1, coarseZ, 1);
@@ -211,7 +224,7 @@ class StreamedBricker {
         }
     }
 
-    void cutRow(size_t k, LevelState& level) {
+    void cutRow(size_t k, LevelState<T>& level) {
         const BrickLayout& layout = level.layout;
         int bz = level.nextRow, gx = layout.gridDims().x;
         glm::ivec3 rowDims(layout.volumeDims.x, layout.volumeDims.y,
@@ -225,68 +238,66 @@ class StreamedBricker {
     }
 
     /// Cut, classify, regions, statistics, encode and checksum one brick (any thread).
-    void processBrick(size_t k, const LevelState& level, glm::ivec3 b, BrickSlot& slot,
+    void processBrick(size_t k, const LevelState<T>& level, glm::ivec3 b, BrickSlot& slot,
                       RegionGrid& rowGrid) {
         const BrickLayout& layout = level.layout;
-        BrickScratch& scratch = scratch_.local();
-        scratch.values.resize(layout.storedVoxels());
-        bool active = brk::gatherBrick(level.window, layout, b, scratch.values.data());
-        Brick& brick = scratch.brick;
-        brick.constant = 0.0f;
-        if (brk::allSameBits(scratch.values.data(), scratch.values.size())) {
-            brick.kind = active ? BrickKind::Constant : BrickKind::Empty;
-            brick.constant = scratch.values[0];
-        } else {
-            brick.kind = BrickKind::Data;
-            brick.payload.resize(scratch.values.size() *
-                                 voxelTypeSize(desc_.type));  // once: reused
-            encodeVoxels(desc_.type, scratch.values.data(), scratch.values.size(),
-                         brick.payload.data());
+        const size_t count = layout.storedVoxels(), bytes = count * sizeof(T);
+        const bool raw = options_.codec == brk::Codec::None;
+        std::vector<T>& scratch = scratch_.local();
+        if (raw && slot.stored.size() < bytes) slot.stored.resize(bytes);
+        if (!raw) scratch.resize(count);
+        // The stored buffer of a brick is new[]-allocated, so aligned for any voxel type.
+        T* voxels = raw ? reinterpret_cast<T*>(slot.stored.data()) : scratch.data();
+        bool active = brk::gatherBrick(level.window, layout, b, voxels);
+
+        BrickRecord& r = slot.record;
+        r = BrickRecord{};
+        BrickKind kind = BrickKind::Data;
+        if (brk::allSameBits(voxels, count)) {
+            kind = active ? BrickKind::Constant : BrickKind::Empty;
+            r.constant = float(voxels[0]);
         }
+        r.kind = uint8_t(kind);
         // Regions of this row only: the row grid's z starts at the row's first region plane.
-        accumulateBrickRegions(brick, {b.x, b.y, 0}, layout, desc_.type, rowGrid);
-        if (k == 0) addInteriorToStats(layout, b, brick, scratch.values);
-        encodeSlot(scratch, slot);
+        brk::accumulateStoredRegions(kind, r.constant, voxels, {b.x, b.y, 0}, layout, rowGrid);
+        if (k == 0) addInteriorToStats(layout, b, kind, r.constant, voxels);
+        if (kind != BrickKind::Data) return;
+
+        const auto* voxelBytes = reinterpret_cast<const uint8_t*>(voxels);
+        size_t packed = raw ? 0
+                            : brk::encodePayload(options_.codec, options_.codecLevel, voxelBytes,
+                                                 bytes, slot.stored);
+        if (!raw && packed == 0) {
+            if (slot.stored.size() < bytes) slot.stored.resize(bytes);
+            std::memcpy(slot.stored.data(), voxelBytes, bytes);
+        }
+        r.codec = uint8_t(packed > 0 ? options_.codec : brk::Codec::None);
+        r.storedSize = uint32_t(packed > 0 ? packed : bytes);
+        r.checksum = brk::checksum(slot.stored.data(), r.storedSize);
     }
 
     /// Level-0 interior voxels (not the apron, not past the volume) into the value statistics.
-    void addInteriorToStats(const BrickLayout& layout, glm::ivec3 b, const Brick& brick,
-                            const std::vector<float>& values) {
-        if (brick.kind == BrickKind::Empty) return;  // inactive voxels hold no data
+    void addInteriorToStats(const BrickLayout& layout, glm::ivec3 b, BrickKind kind, float constant,
+                            const T* voxels) {
+        if (kind == BrickKind::Empty) return;  // inactive voxels hold no data
         glm::ivec3 size =
             glm::min(glm::ivec3(layout.brickSize), layout.volumeDims - layout.brickOrigin(b));
-        if (brick.kind == BrickKind::Constant) {
-            stats_.addRepeated(brick.constant, size_t(size.x) * size_t(size.y) * size_t(size.z));
+        if (kind == BrickKind::Constant) {
+            stats_.addRepeated(constant, size_t(size.x) * size_t(size.y) * size_t(size.z));
             return;
         }
         size_t edge = size_t(layout.storedEdge()), a = size_t(layout.apron);
         for (int z = 0; z < size.z; ++z)
             for (int y = 0; y < size.y; ++y)
-                stats_.add(values.data() + ((size_t(z) + a) * edge + size_t(y) + a) * edge + a,
+                stats_.add(voxels + ((size_t(z) + a) * edge + size_t(y) + a) * edge + a,
                            size_t(size.x));
     }
 
-    void encodeSlot(BrickScratch& scratch, BrickSlot& slot) {
-        const Brick& brick = scratch.brick;
-        BrickRecord& r = slot.record;
-        r = BrickRecord{};
-        r.kind = uint8_t(brick.kind);
-        r.constant = brick.constant;
-        slot.stored.clear();
-        if (brick.kind != BrickKind::Data) return;
-        size_t packed =
-            brk::encodePayload(options_.codec, options_.codecLevel, brick.payload.data(),
-                               brick.payload.size(), scratch.packed);
-        r.codec = uint8_t(packed > 0 ? options_.codec : brk::Codec::None);
-        const uint8_t* bytes = packed > 0 ? scratch.packed.data() : brick.payload.data();
-        r.storedSize = uint32_t(packed > 0 ? packed : brick.payload.size());
-        r.checksum = brk::checksum(bytes, r.storedSize);
-        slot.stored.assign(bytes, bytes + r.storedSize);
-    }
-
     /// Payloads of the row in brick order, then its brick records and region planes in place.
-    void writeRow(LevelState& level, int bz, const RegionGrid& rowGrid) {
-        rowBytes_.clear();
+    /// The payloads go out with one gathering write (no copy into a row buffer), the
+    /// alignment padding taken from a block of zeros.
+    void writeRow(LevelState<T>& level, int bz, const RegionGrid& rowGrid) {
+        pieces_.clear();
         uint64_t cursor = nextPayload_;
         std::vector<BrickRecord> records(level.row.size());
         for (size_t i = 0; i < level.row.size(); ++i) {
@@ -295,11 +306,16 @@ class StreamedBricker {
             countBrick(level.info, slot);
             if (slot.record.kind != uint8_t(BrickKind::Data)) continue;
             records[i].payloadOffset = cursor;
-            rowBytes_.insert(rowBytes_.end(), slot.stored.begin(), slot.stored.end());
-            cursor = alignUp(cursor + slot.record.storedSize, options_.payloadAlignment);
-            rowBytes_.resize(size_t(cursor - nextPayload_), 0);
+            pieces_.emplace_back(slot.stored.data(), size_t(slot.record.storedSize));
+            uint64_t end = cursor + slot.record.storedSize;
+            cursor = alignUp(end, options_.payloadAlignment);
+            for (uint64_t pad = cursor - end; pad > 0;) {
+                size_t n = size_t(std::min<uint64_t>(pad, zeros_.size()));
+                pieces_.emplace_back(zeros_.data(), n);
+                pad -= n;
+            }
         }
-        if (!rowBytes_.empty()) out_.writeAt(nextPayload_, rowBytes_.data(), rowBytes_.size());
+        if (!pieces_.empty()) out_.writeGatherAt(nextPayload_, pieces_);
         nextPayload_ = cursor;
         uint64_t firstBrick = uint64_t(bz) * records.size();
         out_.writeAt(level.entry.brickTableOffset + firstBrick * sizeof(BrickRecord),
@@ -339,7 +355,7 @@ class StreamedBricker {
         m.lodFilter = options_.lodFilter;
         m.sparse = sparse_;
         m.payloadAlignment = options_.payloadAlignment;
-        for (const LevelState& level : levels_) m.levels.push_back(level.info);
+        for (const LevelState<T>& level : levels_) m.levels.push_back(level.info);
         m.writer = std::string("brickray ") + version();
         return m;
     }
@@ -350,7 +366,7 @@ class StreamedBricker {
         uint64_t metadataOffset = nextPayload_;
         out_.writeAt(metadataOffset, json.data(), json.size());
         std::vector<LevelEntry> directory;
-        for (const LevelState& level : levels_) directory.push_back(level.entry);
+        for (const LevelState<T>& level : levels_) directory.push_back(level.entry);
         out_.writeAt(indexOffset_, directory.data(), directory.size() * sizeof(LevelEntry));
 
         brk::FileHeader h{};
@@ -389,11 +405,17 @@ class StreamedBricker {
     VolumeDesc desc_;
     bool sparse_;
     brk::ValueStats stats_;
-    std::vector<LevelState> levels_;
-    tbb::enumerable_thread_specific<BrickScratch> scratch_;
+    std::vector<LevelState<T>> levels_;
+    /// Per thread: the gathered stored block of a brick to be compressed (reused).
+    tbb::enumerable_thread_specific<std::vector<T>> scratch_;
+    /// Float voxels of sources that cannot deliver the storage type (readPlanes()).
+    static constexpr size_t kStagingBytes = size_t(4) << 20;
+    std::vector<float> staging_;
     const uint64_t indexOffset_ = sizeof(brk::FileHeader);
     uint64_t indexSize_ = 0, payloadOffset_ = 0, nextPayload_ = 0;
-    std::vector<uint8_t> rowBytes_;
+    std::vector<std::pair<const void*, size_t>> pieces_;
+    const std::vector<uint8_t> zeros_ =
+        std::vector<uint8_t>(std::min<size_t>(options_.payloadAlignment, size_t(1) << 16), 0);
 };
 
 }  // namespace
@@ -414,8 +436,21 @@ BrickingResult brickVolumeToFile(VolumeSource& source, const std::string& path,
     VolumeDesc desc = source.desc();
     BrickLayout(desc.dims, options.brickSize, options.apron);  // throws for bad dims
     brk::OutputFile out(path, options.overwrite);
-    StreamedBricker bricker(source, options, out);
-    BrickingResult result = bricker.run();
+    BrickingResult result;
+    switch (desc.type) {
+        case VoxelType::U8:
+            result = StreamedBricker<uint8_t>(source, options, out).run();
+            break;
+        case VoxelType::U16:
+            result = StreamedBricker<uint16_t>(source, options, out).run();
+            break;
+        case VoxelType::I16:
+            result = StreamedBricker<int16_t>(source, options, out).run();
+            break;
+        case VoxelType::F32:
+            result = StreamedBricker<float>(source, options, out).run();
+            break;
+    }
     out.commit(options.syncToDisk);
     return result;
 }

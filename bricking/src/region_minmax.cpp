@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include <brickray/core/error.h>
+
+#include "brk_stream.h"
 
 namespace brickray {
 namespace {
@@ -25,37 +29,164 @@ RegionGrid::RegionGrid(glm::ivec3 volumeDims, int r) : regionSize(r) {
     minMax.assign(size_t(dims.x) * size_t(dims.y) * size_t(dims.z), glm::vec2(kInf, -kInf));
 }
 
-void accumulateBrickRegions(const Brick& brick, glm::ivec3 b, const BrickLayout& layout, VoxelType type,
-                            RegionGrid& grid) {
-    int R = grid.regionSize, B = layout.brickSize, A = layout.apron, edge = layout.storedEdge();
-    BR_CHECK_EQ(B % R, 0);
-    BR_CHECK_GE(A, 1);
-    int perBrick = B / R;
-    for (int rz = 0; rz < perBrick; ++rz)
-        for (int ry = 0; ry < perBrick; ++ry)
-            for (int rx = 0; rx < perBrick; ++rx) {
-                glm::ivec3 r = b * perBrick + glm::ivec3(rx, ry, rz);
-                if (glm::any(glm::greaterThanEqual(r, grid.dims))) continue;
-                glm::vec2 mm(kInf, -kInf);
-                if (brick.kind == BrickKind::Constant) include(mm, brick.constant);
-                if (brick.kind == BrickKind::Data) {
-                    // Stored index of voxel v (interior index relative to the brick) is v + A.
-                    glm::ivec3 lo = glm::ivec3(rx, ry, rz) * R - 1 + A, hi = lo + R + 1;
-                    for (int z = lo.z; z <= hi.z; ++z)
-                        for (int y = lo.y; y <= hi.y; ++y)
-                            for (int x = lo.x; x <= hi.x; ++x)
-                                include(mm, decodeVoxel(type, brick.payload.data(),
-                                                        (size_t(z) * size_t(edge) + size_t(y)) * size_t(edge) +
-                                                            size_t(x)));
+namespace brk {
+namespace {
+
+/// Float voxels: NaN is skipped and the order of comparisons (z, y, x) decides the sign of a
+/// zero extreme, so every region reads its (R+2)^3 voxels in that order.
+void floatRegion(const float* stored, glm::ivec3 lo, int R, size_t edge, glm::vec2& mm) {
+    glm::ivec3 hi = lo + R + 1;
+    for (int z = lo.z; z <= hi.z; ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+            for (int x = lo.x; x <= hi.x; ++x)
+                include(mm, stored[(size_t(z) * edge + size_t(y)) * edge + size_t(x)]);
+}
+
+/// Integer voxels: min and max are exact and order-free, so they are taken separably: over
+/// the (R+2) planes of a region layer (whole planes, element by element: vectorised), then
+/// over the rows of each region row, then along x.
+template <typename T>
+class IntegerRegions {
+  public:
+    /// Starts on a brick's stored block (buffers are reused from brick to brick).
+    void reset(const T* stored, int edge) {
+        stored_ = stored, edge_ = size_t(edge);
+        zMin_.resize(edge_ * edge_), zMax_.resize(edge_ * edge_);
+        yMin_.resize(edge_), yMax_.resize(edge_);
+    }
+    /// Stored planes [z0, z0 + n) reduced into the layer buffers.
+    void reduceLayer(int z0, int n) {
+        const size_t plane = edge_ * edge_;
+        const T* first = stored_ + size_t(z0) * plane;
+        std::copy(first, first + plane, zMin_.begin());
+        std::copy(first, first + plane, zMax_.begin());
+        for (int z = 1; z < n; ++z) {
+            const T* p = first + size_t(z) * plane;
+            for (size_t i = 0; i < plane; ++i)
+                zMin_[i] = std::min(zMin_[i], p[i]), zMax_[i] = std::max(zMax_[i], p[i]);
+        }
+    }
+    /// Layer rows [y0, y0 + n) reduced into the row buffers.
+    void reduceRows(int y0, int n) {
+        const T* mn = zMin_.data() + size_t(y0) * edge_;
+        const T* mx = zMax_.data() + size_t(y0) * edge_;
+        std::copy(mn, mn + edge_, yMin_.begin());
+        std::copy(mx, mx + edge_, yMax_.begin());
+        for (int y = 1; y < n; ++y)
+            for (size_t i = 0; i < edge_; ++i)
+                yMin_[i] = std::min(yMin_[i], mn[size_t(y) * edge_ + i]),
+                yMax_[i] = std::max(yMax_[i], mx[size_t(y) * edge_ + i]);
+    }
+    /// min/max of row entries [x0, x0 + n).
+    glm::vec2 reduceX(int x0, int n) const {
+        T mn = yMin_[size_t(x0)], mx = yMax_[size_t(x0)];
+        for (size_t x = size_t(x0) + 1; x < size_t(x0 + n); ++x)
+            mn = std::min(mn, yMin_[x]), mx = std::max(mx, yMax_[x]);
+        return {float(mn), float(mx)};
+    }
+
+  private:
+    const T* stored_ = nullptr;
+    size_t edge_ = 0;
+    std::vector<T> zMin_, zMax_, yMin_, yMax_;
+};
+
+template <typename T>
+void dataRegions(const T* stored, glm::ivec3 b, const BrickLayout& layout, RegionGrid& grid) {
+    const int R = grid.regionSize, A = layout.apron, perBrick = layout.brickSize / R;
+    // Regions of this brick inside the grid (edge bricks have fewer).
+    const glm::ivec3 count = glm::clamp(grid.dims - b * perBrick, 0, perBrick);
+    // Stored index of interior voxel v is v + A; region r reads r*R - 1 .. r*R + R.
+    if constexpr (std::is_floating_point_v<T>) {
+        for (int rz = 0; rz < count.z; ++rz)
+            for (int ry = 0; ry < count.y; ++ry)
+                for (int rx = 0; rx < count.x; ++rx) {
+                    glm::vec2 mm(kInf, -kInf);
+                    floatRegion(stored, glm::ivec3(rx, ry, rz) * R - 1 + A, R,
+                                size_t(layout.storedEdge()), mm);
+                    grid.minMax[grid.index(b * perBrick + glm::ivec3(rx, ry, rz))] = mm;
                 }
-                grid.minMax[grid.index(r)] = mm;
+    } else {
+        thread_local IntegerRegions<T> regions;
+        regions.reset(stored, layout.storedEdge());
+        for (int rz = 0; rz < count.z; ++rz) {
+            regions.reduceLayer(rz * R - 1 + A, R + 2);
+            for (int ry = 0; ry < count.y; ++ry) {
+                regions.reduceRows(ry * R - 1 + A, R + 2);
+                for (int rx = 0; rx < count.x; ++rx)
+                    grid.minMax[grid.index(b * perBrick + glm::ivec3(rx, ry, rz))] =
+                        regions.reduceX(rx * R - 1 + A, R + 2);
             }
+        }
+    }
+}
+
+}  // namespace
+
+template <typename T>
+void accumulateStoredRegions(BrickKind kind, float constant, const T* stored, glm::ivec3 b,
+                             const BrickLayout& layout, RegionGrid& grid) {
+    const int R = grid.regionSize, B = layout.brickSize;
+    BR_CHECK_EQ(B % R, 0);
+    BR_CHECK_GE(layout.apron, 1);
+    if (kind == BrickKind::Data) return dataRegions(stored, b, layout, grid);
+    glm::vec2 mm(kInf, -kInf);
+    if (kind == BrickKind::Constant) include(mm, constant);
+    const int perBrick = B / R;
+    const glm::ivec3 count = glm::clamp(grid.dims - b * perBrick, 0, perBrick);
+    for (int rz = 0; rz < count.z; ++rz)
+        for (int ry = 0; ry < count.y; ++ry)
+            for (int rx = 0; rx < count.x; ++rx)
+                grid.minMax[grid.index(b * perBrick + glm::ivec3(rx, ry, rz))] = mm;
+}
+
+template void accumulateStoredRegions<uint8_t>(BrickKind, float, const uint8_t*, glm::ivec3,
+                                               const BrickLayout&, RegionGrid&);
+template void accumulateStoredRegions<uint16_t>(BrickKind, float, const uint16_t*, glm::ivec3,
+                                                const BrickLayout&, RegionGrid&);
+template void accumulateStoredRegions<int16_t>(BrickKind, float, const int16_t*, glm::ivec3,
+                                               const BrickLayout&, RegionGrid&);
+template void accumulateStoredRegions<float>(BrickKind, float, const float*, glm::ivec3,
+                                             const BrickLayout&, RegionGrid&);
+
+}  // namespace brk
+
+namespace {
+
+/// A payload's voxels as T (memcpy: the payload is bytes).
+template <typename T>
+void accumulatePayloadRegions(const Brick& brick, glm::ivec3 b, const BrickLayout& layout,
+                              RegionGrid& grid) {
+    thread_local std::vector<T> typed;
+    if (brick.kind == BrickKind::Data) {
+        BR_CHECK_EQ(brick.payload.size(), layout.storedVoxels() * sizeof(T));
+        typed.resize(layout.storedVoxels());
+        std::memcpy(typed.data(), brick.payload.data(), brick.payload.size());
+    }
+    brk::accumulateStoredRegions<T>(brick.kind, brick.constant, typed.data(), b, layout, grid);
+}
+
+}  // namespace
+
+void accumulateBrickRegions(const Brick& brick, glm::ivec3 b, const BrickLayout& layout,
+                            VoxelType type, RegionGrid& grid) {
+    switch (type) {
+        case VoxelType::U8:
+            return accumulatePayloadRegions<uint8_t>(brick, b, layout, grid);
+        case VoxelType::U16:
+            return accumulatePayloadRegions<uint16_t>(brick, b, layout, grid);
+        case VoxelType::I16:
+            return accumulatePayloadRegions<int16_t>(brick, b, layout, grid);
+        case VoxelType::F32:
+            return accumulatePayloadRegions<float>(brick, b, layout, grid);
+    }
 }
 
 RegionGrid computeRegionMinMax(const BrickedVolume& volume, int regionSize) {
     RegionGrid grid(volume.layout.volumeDims, regionSize);
     for (size_t i = 0; i < volume.bricks.size(); ++i)
-        accumulateBrickRegions(volume.bricks[i], volume.layout.brickCoord(i), volume.layout, volume.desc.type, grid);
+        accumulateBrickRegions(volume.bricks[i], volume.layout.brickCoord(i), volume.layout,
+                               volume.desc.type, grid);
     return grid;
 }
 

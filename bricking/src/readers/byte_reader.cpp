@@ -61,8 +61,10 @@ class FileHandle {
 
 class PlainReader final : public ByteReader {
   public:
-    PlainReader(const std::string& path, uint64_t start)
-        : path_(path), file_(path), start_(start) {}
+    PlainReader(const std::string& path, uint64_t start) : path_(path), file_(path), start_(start) {
+        // Slabs are read in increasing z: a larger read-ahead window (a hint only).
+        ::posix_fadvise(file_.fd(), 0, 0, POSIX_FADV_SEQUENTIAL);
+    }
 
     void read(uint64_t offset, void* destination, size_t bytes) override {
         auto* out = static_cast<uint8_t*>(destination);

@@ -114,6 +114,21 @@ void DenseFileSource::readSlab(int z0, int count, float* values, uint8_t* /*acti
     }
 }
 
+bool DenseFileSource::readStoredSlab(int z0, int count, void* voxels) {
+    BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
+    // Stored as delivered: the same type (not f64, not scaled), so that readSlab() would
+    // give exactly these values as floats.
+    if (layout_.scaled || layout_.type == StoredType::F64) return false;
+    const size_t bytes = size_t(count) * planeBytes_.size();
+    reader_->read(layout_.dataOffset + uint64_t(z0) * planeBytes_.size(), voxels, bytes);
+    const size_t size = storedTypeSize(layout_.type);
+    if (layout_.bigEndian != (std::endian::native == std::endian::big) && size > 1) {
+        auto* p = static_cast<uint8_t*>(voxels);
+        for (size_t i = 0; i < bytes; i += size) std::reverse(p + i, p + i + size);
+    }
+    return true;
+}
+
 void DenseFileSource::convertPlane(float* values) const {
     const bool swap = layout_.bigEndian != (std::endian::native == std::endian::big);
     const size_t n = size_t(desc_.dims.x) * size_t(desc_.dims.y);

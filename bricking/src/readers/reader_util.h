@@ -83,6 +83,8 @@ class DenseFileSource final : public VolumeSource {
     DenseFileSource(VolumeDesc desc, DenseLayout layout, std::unique_ptr<ByteReader> reader);
     VolumeDesc desc() const override { return desc_; }
     void readSlab(int z0, int count, float* values, uint8_t* active) override;
+    /// Unscaled u8, u16, i16 and f32 files: one read of the slab's bytes (swapped if needed).
+    bool readStoredSlab(int z0, int count, void* voxels) override;
 
   private:
     void convertPlane(float* values) const;

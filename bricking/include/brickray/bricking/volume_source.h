@@ -14,7 +14,7 @@ namespace brickray {
 
 /// A volume read slab by slab.
 class VolumeSource {
-public:
+  public:
     virtual ~VolumeSource() = default;
     /// dims, spacing, origin, type; valueMin/valueMax may be nominal until the data is read.
     virtual VolumeDesc desc() const = 0;
@@ -24,6 +24,11 @@ public:
     /// order; a reader may make other orders slower but not wrong. Throws IoError naming the
     /// file and what is wrong (short file, corrupt data).
     virtual void readSlab(int z0, int count, float* values, uint8_t* active) = 0;
+    /// The same voxels in the storage type desc().type (native byte order), for sources that
+    /// hold them so: exactly what readSlab() then encodeVoxels() would give, without the
+    /// detour through float. Returns false, writing nothing, where the source cannot (the
+    /// default; then readSlab() is used). Only for sources that are not sparse().
+    virtual bool readStoredSlab(int /*z0*/, int /*count*/, void* /*voxels*/) { return false; }
     /// True for sources with inactive voxels (OpenVDB grids): bricks with no active voxel
     /// become Empty bricks.
     virtual bool sparse() const { return false; }
