@@ -25,6 +25,7 @@
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/generators.h>
+#include <brickray/bricking/readers.h>
 #include <brickray/bricking/region_minmax.h>
 #include <brickray/core/error.h>
 
@@ -299,6 +300,62 @@ TEST_F(Format, ApronsAndRegionsMatchBruteForce) {
     }
 }
 
+// The writer keeps voxels in their storage type (integer min/max, sums in integers); the
+// dense oracle works in float. Every type, both filters, a brick size the dims do not divide.
+TEST_F(Format, NativeTypedRegionsEqualBruteForceForEveryType) {
+    for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::I16, VoxelType::F32})
+        for (brk::LodFilter filter : {brk::LodFilter::Max, brk::LodFilter::Mean}) {
+            SCOPED_TRACE(std::string(voxelTypeName(type)) + " " +
+                         std::string(brk::lodFilterName(filter)));
+            DenseVolume v = makeVolume({45, 37, 29}, type, 13);
+            BrickingOptions o;
+            o.brickSize = 16, o.regionSize = 4, o.lodFilter = filter, o.codec = brk::Codec::None;
+            std::string path = brickToFile(v, "native.brk", o);
+            expectLevelsRoundTrip(v, path, filter);
+            BrkFile file(path);
+            for (int k = 0; k < file.levelCount(); ++k) {
+                RegionGrid expected = computeRegionMinMaxDense(file.readDense(k), 4);
+                const RegionGrid& actual = file.regionGrid(k);
+                ASSERT_EQ(expected.dims, actual.dims);
+                for (size_t i = 0; i < expected.minMax.size(); ++i)
+                    ASSERT_TRUE(sameBits(expected.minMax[i].x, actual.minMax[i].x) &&
+                                sameBits(expected.minMax[i].y, actual.minMax[i].y))
+                        << "level " << k << " region " << i;
+            }
+        }
+}
+
+// Raw files are read straight into the storage type (no float detour): the same bytes as the
+// float path, in either byte order.
+TEST_F(Format, RawFilesReadNativelyGiveTheFloatPathsBytes) {
+    for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::I16, VoxelType::F32})
+        for (bool big : {false, true}) {
+            SCOPED_TRACE(std::string(voxelTypeName(type)) + (big ? " big" : " little"));
+            DenseVolume v = makeVolume({45, 37, 29}, type, 17);
+            std::vector<uint8_t> bytes(v.values().size() * voxelTypeSize(type));
+            encodeVoxels(type, v.values().data(), v.values().size(), bytes.data());
+            size_t size = voxelTypeSize(type);
+            if (big)
+                for (size_t i = 0; i < bytes.size(); i += size)
+                    std::reverse(bytes.begin() + long(i), bytes.begin() + long(i + size));
+            std::string raw = outPath("volume.raw");
+            std::ofstream(raw, std::ios::binary)
+                .write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
+            ReaderOptions ro;
+            ro.format = "raw", ro.dims = v.dims(), ro.type = std::string(voxelTypeName(type));
+            ro.endian = big ? "big" : "little";
+            std::unique_ptr<VolumeSource> source = openVolumeSource(raw, ro);
+            BrickingOptions o;
+            o.brickSize = 16, o.codec = brk::Codec::Zstd, o.syncToDisk = false;
+            std::string fromFile = outPath("native_raw.brk");
+            brickVolumeToFile(*source, fromFile, o);
+            // The float path, with the source description the raw reader gives.
+            v.desc().source = source->desc().source;
+            std::string fromFloats = brickToFile(v, "float_path.brk", o);
+            EXPECT_TRUE(readAll(fromFile) == readAll(fromFloats));
+        }
+}
+
 TEST_F(Format, SameBytesWhateverTheThreads) {
     DenseVolume v = makeVolume({70, 45, 61}, VoxelType::U8, 9);
     BrickingOptions o;
@@ -508,13 +565,14 @@ long peakRssKiB(std::vector<std::string> args) {
 
 /// The bound of docs/FORMAT.md for a u8 volume with X*Y planes, B=32, A=1, 4 KiB alignment.
 double boundBytes(glm::ivec3 dims, int levels) {
-    const double B = 32, E = 34, ts = 1, align = 4096;
-    double total = 16.0 * 1024 * 1024 + 2 * (E * E * E * (4 + 2 * ts) + 2 * 1024 * 1024);
+    // docs/FORMAT.md, "Memory bound of the streamed writer", for u8 (s = 1), no mask, 2 threads.
+    const double B = 32, E = 34, s = 1, page = 4096, MiB = 1024 * 1024;
+    double total = 16 * MiB + 4 * MiB + 2 * (E * E * E * (4 + 2 * s) + 2 * MiB);
     glm::dvec2 plane(dims.x, dims.y);
     for (int k = 0; k < levels; ++k, plane = glm::ceil(plane / 2.0)) {
         double P = plane.x * plane.y, N = std::ceil(plane.x / B) * std::ceil(plane.y / B);
-        total += (E + (k == 0 ? B : 0)) * P * 4 + 3.25 * P +
-                 2 * N * std::ceil(E * E * E * ts / align) * align + N * 64;
+        total += (E + (k == 0 ? B : 0)) * P * s + 2 * MiB + 3.25 * P +
+                 2 * N * std::ceil((1.01 * E * E * E * s + 64) / page) * page + N * 64;
     }
     return total;
 }

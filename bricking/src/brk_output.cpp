@@ -55,9 +55,11 @@ OutputFile::OutputFile(const std::string& path, bool overwrite)
         throw IoError(path, "cannot create a temporary file in '" + folder + "': " + errnoText());
     tmp_ = name.data();
     ::fchmod(fd_, 0644);  // mkstemp makes 0600; a volume file is for everyone to read
+    directFd_ = ::open(tmp_.c_str(), O_WRONLY | O_DIRECT | O_CLOEXEC);  // -1: buffered only
 }
 
 OutputFile::~OutputFile() {
+    if (directFd_ >= 0) ::close(directFd_);
     if (fd_ >= 0) ::close(fd_);
     if (!committed_ && !tmp_.empty()) ::unlink(tmp_.c_str());
 }
@@ -78,6 +80,15 @@ void OutputFile::writeAt(uint64_t offset, const void* data, size_t size) {
 
 void OutputFile::writeGatherAt(uint64_t offset,
                                const std::vector<std::pair<const void*, size_t>>& pieces) {
+    auto aligned = [](uint64_t v) { return v % kDirectAlignment == 0; };
+    bool direct = directFd_ >= 0 && aligned(offset);
+    for (const auto& [data, size] : pieces)
+        direct = direct && aligned(reinterpret_cast<uintptr_t>(data)) && aligned(size);
+    writeGather(direct ? directFd_ : fd_, offset, pieces);
+}
+
+void OutputFile::writeGather(int fd, uint64_t offset,
+                             const std::vector<std::pair<const void*, size_t>>& pieces) {
     std::vector<iovec> vectors;
     for (size_t first = 0; first < pieces.size();) {
         // At most IOV_MAX pieces per call; a short write resumes with plain writes.
@@ -85,9 +96,9 @@ void OutputFile::writeGatherAt(uint64_t offset,
         vectors.clear();
         for (size_t i = first; i < first + count; ++i)
             vectors.push_back({const_cast<void*>(pieces[i].first), pieces[i].second});
-        ssize_t n = ::pwritev(fd_, vectors.data(), int(count), off_t(offset));
+        ssize_t n = ::pwritev(fd, vectors.data(), int(count), off_t(offset));
         if (n < 0 && errno == EINTR) continue;
-        if (n < 0) n = 0;  // writeAt reports the error
+        if (n < 0) n = 0;  // writeAt (buffered) finishes the pieces or reports the error
         size_t done = size_t(n);
         for (size_t i = first; i < first + count; ++i) {
             size_t size = pieces[i].second, skip = std::min(done, size);
@@ -117,6 +128,7 @@ void OutputFile::readAt(uint64_t offset, void* data, size_t size) {
 void OutputFile::commit(bool sync) {
     // ENOSPC can surface only at fsync or close on some file systems: both are checked.
     if (sync && ::fsync(fd_) != 0) throw IoError(path_, "cannot flush to disk: " + errnoText());
+    if (directFd_ >= 0) ::close(directFd_), directFd_ = -1;
     int fd = fd_;
     fd_ = -1;
     if (::close(fd) != 0) throw IoError(path_, "cannot close: " + errnoText());
@@ -193,13 +205,10 @@ void ValueStats::add(const float* values, size_t count) {
 }
 
 template <typename T>
-void ValueStats::addIntegers(const T* values, size_t count, size_t offset) {
-    BR_CHECK(type_ != VoxelType::F32);
+void ValueStats::addIntegers(Local& l, const T* values, size_t count, size_t offset) {
     // The range follows from the buckets in finish(); four interleaved sets of counters keep
     // runs of one value (the background) from waiting on the same counter.
-    Local& l = local();
     if constexpr (sizeof(T) == 1) {
-        if (l.lanes.empty()) l.lanes.assign(3 * 256, 0);
         uint64_t* lane[4] = {l.buckets.data(), &l.lanes[0], &l.lanes[256], &l.lanes[512]};
         size_t i = 0;
         for (; i + 4 <= count; i += 4)
@@ -209,17 +218,34 @@ void ValueStats::addIntegers(const T* values, size_t count, size_t offset) {
         for (size_t i = 0; i < count; ++i)
             ++l.buckets[size_t(int64_t(values[i]) + int64_t(offset))];
     }
-    l.integerCounts = true;
 }
 
-void ValueStats::add(const uint8_t* values, size_t count) {
-    addIntegers(values, count, 0);
+template <typename T>
+void ValueStats::addIntegerBlock(const T* block, size_t edge, size_t first, glm::ivec3 size,
+                                 size_t offset) {
+    BR_CHECK(type_ != VoxelType::F32);
+    Local& l = local();
+    if (sizeof(T) == 1 && l.lanes.empty()) l.lanes.assign(3 * 256, 0);
+    l.integerCounts = true;
+    for (int z = 0; z < size.z; ++z)
+        for (int y = 0; y < size.y; ++y)
+            addIntegers(l, block + first + (size_t(z) * edge + size_t(y)) * edge, size_t(size.x),
+                        offset);
 }
-void ValueStats::add(const uint16_t* values, size_t count) {
-    addIntegers(values, count, 0);
+
+void ValueStats::addBlock(const uint8_t* block, size_t edge, size_t first, glm::ivec3 size) {
+    addIntegerBlock(block, edge, first, size, 0);
 }
-void ValueStats::add(const int16_t* values, size_t count) {
-    addIntegers(values, count, 32768);
+void ValueStats::addBlock(const uint16_t* block, size_t edge, size_t first, glm::ivec3 size) {
+    addIntegerBlock(block, edge, first, size, 0);
+}
+void ValueStats::addBlock(const int16_t* block, size_t edge, size_t first, glm::ivec3 size) {
+    addIntegerBlock(block, edge, first, size, 32768);
+}
+void ValueStats::addBlock(const float* block, size_t edge, size_t first, glm::ivec3 size) {
+    for (int z = 0; z < size.z; ++z)
+        for (int y = 0; y < size.y; ++y)
+            add(block + first + (size_t(z) * edge + size_t(y)) * edge, size_t(size.x));
 }
 
 void ValueStats::addRepeated(float value, size_t count) {

@@ -29,7 +29,11 @@ class OutputFile {
 
     void writeAt(uint64_t offset, const void* data, size_t size);
     /// Writes the pieces one after the other from `offset` (pwritev: no copy into one buffer).
+    /// Where the offset and every piece's address and size are multiples of kDirectAlignment,
+    /// the write bypasses the page cache (O_DIRECT, where the file system allows it): copying
+    /// into the page cache cost more CPU than all of the bricking of a u8 volume.
     void writeGatherAt(uint64_t offset, const std::vector<std::pair<const void*, size_t>>& pieces);
+    static constexpr size_t kDirectAlignment = 4096;
     void readAt(uint64_t offset, void* data, size_t size);
     /// fsync (if sync), close and rename onto the final path.
     void commit(bool sync);
@@ -38,7 +42,11 @@ class OutputFile {
 
   private:
     std::string path_, tmp_;
+    void writeGather(int fd, uint64_t offset,
+                     const std::vector<std::pair<const void*, size_t>>& pieces);
+
     int fd_ = -1;
+    int directFd_ = -1;  // the temporary opened again with O_DIRECT (-1: not supported)
     bool overwrite_;
     bool committed_ = false;
 };
@@ -52,9 +60,12 @@ class ValueStats {
     explicit ValueStats(VoxelType type);
     void add(const float* values, size_t count);
     /// Voxels in the storage type (level-0 values as stored: the hot path of the writer).
-    void add(const uint8_t* values, size_t count);
-    void add(const uint16_t* values, size_t count);
-    void add(const int16_t* values, size_t count);
+    /// The box `size` of a block of edge^3 voxels starting at index `first` (x fastest), in
+    /// the storage type: the interior of a stored brick, the hot path of the writer.
+    void addBlock(const uint8_t* block, size_t edge, size_t first, glm::ivec3 size);
+    void addBlock(const uint16_t* block, size_t edge, size_t first, glm::ivec3 size);
+    void addBlock(const int16_t* block, size_t edge, size_t first, glm::ivec3 size);
+    void addBlock(const float* block, size_t edge, size_t first, glm::ivec3 size);
     void addRepeated(float value, size_t count);
     /// The range (0, 0 when no finite value was seen) and kHistogramBins bins over it.
     BrkHistogram finish() const;
@@ -68,7 +79,9 @@ class ValueStats {
     };
     Local& local();
     template <typename T>
-    void addIntegers(const T* values, size_t count, size_t offset);
+    void addIntegers(Local& l, const T* values, size_t count, size_t offset);
+    template <typename T>
+    void addIntegerBlock(const T* block, size_t edge, size_t first, glm::ivec3 size, size_t offset);
     size_t bucketOf(float v) const;
     double bucketValue(size_t bucket) const;
 

@@ -78,7 +78,10 @@ bool gatherBrick(const PlaneWindow<T>& window, const BrickLayout& layout, glm::i
             const size_t row = size_t(std::clamp(start.y + y, 0, dims.y - 1)) * size_t(dims.x);
             const T* from = plane + row;
             std::fill(out, out + x0, from[0]);
-            std::memcpy(out + x0, from + (start.x + x0), inside * sizeof(T));
+            // A loop, not memcpy: rows are a few dozen bytes, shorter than a call's overhead.
+            const T* __restrict in = from + (start.x + x0);
+            T* __restrict to = out + x0;
+            for (size_t x = 0; x < inside; ++x) to[x] = in[x];
             std::fill(out + x1, out + edge, from[dims.x - 1]);
             if (mask && !active)
                 for (int x = 0; x < edge; ++x)

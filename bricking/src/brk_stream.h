@@ -17,6 +17,8 @@
 #include <brickray/bricking/region_minmax.h>
 #include <brickray/core/volume.h>
 
+#include "large_buffer.h"
+
 namespace brickray::brk {
 
 /// ceil(dims / 2) per axis: the dims of the next level.
@@ -41,8 +43,8 @@ class PlaneWindow {
   public:
     PlaneWindow(glm::ivec3 dims, int capacityPlanes, bool withMask)
         : dims_(dims), planeVoxels_(size_t(dims.x) * size_t(dims.y)), capacity_(capacityPlanes) {
-        values_.resize(size_t(capacity_) * planeVoxels_);
-        if (withMask) mask_.resize(values_.size());
+        values_.reserve(size_t(capacity_) * planeVoxels_);  // not zeroed: written before read
+        if (withMask) mask_.resize(size_t(capacity_) * planeVoxels_);
     }
 
     glm::ivec3 dims() const { return dims_; }
@@ -70,7 +72,7 @@ class PlaneWindow {
     size_t planeVoxels_;
     int capacity_;
     int zBegin_ = 0, zEnd_ = 0;
-    std::vector<T> values_;
+    LargeBuffer<T> values_;
     std::vector<uint8_t> mask_;
 };
 

@@ -33,6 +33,7 @@
 #include "brk_stream.h"
 #include "checksum.h"
 #include "codec.h"
+#include "large_buffer.h"
 
 namespace brickray {
 namespace {
@@ -63,10 +64,10 @@ void validate(const BrickingOptions& o) {
 /// One brick of the row being processed: its record and stored bytes until the row is written.
 struct BrickSlot {
     BrickRecord record{};
-    /// Payload as stored in its first record.storedSize bytes; never shrinks, so that it is
-    /// allocated (and zeroed) once, not per row. With codec none the brick is gathered here
-    /// directly, as voxels of the storage type.
-    std::vector<uint8_t> stored;
+    /// Payload as stored in its first record.storedSize bytes, then zeros up to a multiple of
+    /// the direct-I/O alignment. Page-aligned and never shrunk, so allocated once, not per row.
+    /// With codec none the brick is gathered here directly, as voxels of the storage type.
+    brk::LargeBuffer<uint8_t> stored{brk::OutputFile::kDirectAlignment};
 };
 
 /// The streaming state of one level of detail. T: the storage type (float for f32).
@@ -77,13 +78,16 @@ struct LevelState {
     LevelState(glm::ivec3 dims, const BrickingOptions& o, bool sparse, bool readAhead)
         : layout(dims, o.brickSize, o.apron),
           window(dims, layout.storedEdge() + (readAhead ? layout.brickSize : 0), sparse),
-          row(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)) {}
+          rows{std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)),
+               std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y))} {}
     BrickLayout layout;
     brk::PlaneWindow<T> window;
     std::optional<brk::Downsampler<T>> downsampler;  // towards the next level, if any
     LevelEntry entry{};
     int nextRow = 0;
-    std::vector<BrickSlot> row;
+    /// Brick rows alternate between two sets of slots: one is cut while the previous one is
+    /// still being written (writeRow()).
+    std::vector<BrickSlot> rows[2];
     BrkLevelInfo info;
 };
 
@@ -100,11 +104,13 @@ class StreamedBricker {
           desc_(source.desc()),
           sparse_(source.sparse()),
           stats_(desc_.type) {
+        std::memset(zeros_.data(), 0, kZeroBytes);
         planLevels();
     }
 
     BrickingResult run() {
         readSource();
+        finishPayloadWrite();
         for (const LevelState<T>& level : levels_)
             BR_CHECK_EQ(level.nextRow, level.layout.gridDims().z);
         uint64_t fileBytes = writeTrailer();
@@ -230,9 +236,10 @@ class StreamedBricker {
         glm::ivec3 rowDims(layout.volumeDims.x, layout.volumeDims.y,
                            std::min(layout.brickSize, layout.volumeDims.z - bz * layout.brickSize));
         RegionGrid rowGrid(rowDims, options_.regionSize);
-        tbb::parallel_for(size_t(0), level.row.size(), [&](size_t i) {
+        std::vector<BrickSlot>& row = level.rows[bz % 2];
+        tbb::parallel_for(size_t(0), row.size(), [&](size_t i) {
             glm::ivec3 b(int(i % size_t(gx)), int(i / size_t(gx)), bz);
-            processBrick(k, level, b, level.row[i], rowGrid);
+            processBrick(k, level, b, row[i], rowGrid);
         });
         writeRow(level, bz, rowGrid);
     }
@@ -244,7 +251,7 @@ class StreamedBricker {
         const size_t count = layout.storedVoxels(), bytes = count * sizeof(T);
         const bool raw = options_.codec == brk::Codec::None;
         std::vector<T>& scratch = scratch_.local();
-        if (raw && slot.stored.size() < bytes) slot.stored.resize(bytes);
+        slot.stored.reserve(alignUp(brk::encodeBound(options_.codec, bytes), kDirect));
         if (!raw) scratch.resize(count);
         // The stored buffer of a brick is new[]-allocated, so aligned for any voxel type.
         T* voxels = raw ? reinterpret_cast<T*>(slot.stored.data()) : scratch.data();
@@ -266,14 +273,13 @@ class StreamedBricker {
         const auto* voxelBytes = reinterpret_cast<const uint8_t*>(voxels);
         size_t packed = raw ? 0
                             : brk::encodePayload(options_.codec, options_.codecLevel, voxelBytes,
-                                                 bytes, slot.stored);
-        if (!raw && packed == 0) {
-            if (slot.stored.size() < bytes) slot.stored.resize(bytes);
-            std::memcpy(slot.stored.data(), voxelBytes, bytes);
-        }
+                                                 bytes, slot.stored.data());
+        if (!raw && packed == 0) std::memcpy(slot.stored.data(), voxelBytes, bytes);
         r.codec = uint8_t(packed > 0 ? options_.codec : brk::Codec::None);
         r.storedSize = uint32_t(packed > 0 ? packed : bytes);
         r.checksum = brk::checksum(slot.stored.data(), r.storedSize);
+        std::memset(slot.stored.data() + r.storedSize, 0,
+                    alignUp(r.storedSize, kDirect) - r.storedSize);
     }
 
     /// Level-0 interior voxels (not the apron, not past the volume) into the value statistics.
@@ -287,35 +293,41 @@ class StreamedBricker {
             return;
         }
         size_t edge = size_t(layout.storedEdge()), a = size_t(layout.apron);
-        for (int z = 0; z < size.z; ++z)
-            for (int y = 0; y < size.y; ++y)
-                stats_.add(voxels + ((size_t(z) + a) * edge + size_t(y) + a) * edge + a,
-                           size_t(size.x));
+        stats_.addBlock(voxels, edge, (a * edge + a) * edge + a, size);
     }
 
     /// Payloads of the row in brick order, then its brick records and region planes in place.
-    /// The payloads go out with one gathering write (no copy into a row buffer), the
-    /// alignment padding taken from a block of zeros.
+    /// The payloads go out with one gathering write (no copy into a row buffer; padding from
+    /// a block of zeros) on a thread of its own, while the next row is cut into the other set
+    /// of slots; records and region planes are written here. One payload write at a time.
     void writeRow(LevelState<T>& level, int bz, const RegionGrid& rowGrid) {
-        pieces_.clear();
+        std::vector<BrickSlot>& row = level.rows[bz % 2];
+        std::vector<std::pair<const void*, size_t>> pieces;
         uint64_t cursor = nextPayload_;
-        std::vector<BrickRecord> records(level.row.size());
-        for (size_t i = 0; i < level.row.size(); ++i) {
-            BrickSlot& slot = level.row[i];
+        std::vector<BrickRecord> records(row.size());
+        for (size_t i = 0; i < row.size(); ++i) {
+            BrickSlot& slot = row[i];
             records[i] = slot.record;
             countBrick(level.info, slot);
             if (slot.record.kind != uint8_t(BrickKind::Data)) continue;
             records[i].payloadOffset = cursor;
-            pieces_.emplace_back(slot.stored.data(), size_t(slot.record.storedSize));
-            uint64_t end = cursor + slot.record.storedSize;
-            cursor = alignUp(end, options_.payloadAlignment);
-            for (uint64_t pad = cursor - end; pad > 0;) {
-                size_t n = size_t(std::min<uint64_t>(pad, zeros_.size()));
-                pieces_.emplace_back(zeros_.data(), n);
+            uint64_t next = alignUp(cursor + slot.record.storedSize, options_.payloadAlignment);
+            // The slot's own zero tail first (whole direct-I/O blocks), then the zero block.
+            size_t own =
+                size_t(std::min<uint64_t>(next - cursor, alignUp(slot.record.storedSize, kDirect)));
+            pieces.emplace_back(slot.stored.data(), own);
+            for (uint64_t pad = next - cursor - own; pad > 0;) {
+                size_t n = size_t(std::min<uint64_t>(pad, kZeroBytes));
+                pieces.emplace_back(zeros_.data(), n);
                 pad -= n;
             }
+            cursor = next;
         }
-        if (!pieces_.empty()) out_.writeGatherAt(nextPayload_, pieces_);
+        finishPayloadWrite();  // the other set of slots is free again after this
+        if (!pieces.empty())
+            payloadWrite_ = std::async(
+                std::launch::async,
+                [this, at = nextPayload_, p = std::move(pieces)] { out_.writeGatherAt(at, p); });
         nextPayload_ = cursor;
         uint64_t firstBrick = uint64_t(bz) * records.size();
         out_.writeAt(level.entry.brickTableOffset + firstBrick * sizeof(BrickRecord),
@@ -326,6 +338,10 @@ class StreamedBricker {
         static_assert(sizeof(glm::vec2) == brk::kRegionBytes);
         out_.writeAt(level.entry.regionGridOffset + firstRegion * brk::kRegionBytes,
                      rowGrid.minMax.data(), rowGrid.minMax.size() * brk::kRegionBytes);
+    }
+
+    void finishPayloadWrite() {
+        if (payloadWrite_.valid()) payloadWrite_.get();  // rethrows the write's IoError
     }
 
     static void countBrick(BrkLevelInfo& info, const BrickSlot& slot) {
@@ -413,9 +429,10 @@ class StreamedBricker {
     std::vector<float> staging_;
     const uint64_t indexOffset_ = sizeof(brk::FileHeader);
     uint64_t indexSize_ = 0, payloadOffset_ = 0, nextPayload_ = 0;
-    std::vector<std::pair<const void*, size_t>> pieces_;
-    const std::vector<uint8_t> zeros_ =
-        std::vector<uint8_t>(std::min<size_t>(options_.payloadAlignment, size_t(1) << 16), 0);
+    static constexpr size_t kDirect = brk::OutputFile::kDirectAlignment;
+    static constexpr size_t kZeroBytes = size_t(64) << 10;
+    brk::LargeBuffer<uint8_t> zeros_{kZeroBytes, kDirect};
+    std::future<void> payloadWrite_;  // last: waited for (destroyed) before the slots
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "codec.h"
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 
@@ -25,28 +26,33 @@ ZstdContexts& zstdContexts() {
     return contexts;
 }
 
-void reserve(std::vector<uint8_t>& out, size_t bytes) {
-    if (out.size() < bytes) out.resize(bytes);
-}
-
-size_t encodeZstd(int level, const uint8_t* data, size_t size, std::vector<uint8_t>& out) {
-    reserve(out, ZSTD_compressBound(size));
-    size_t n =
-        ZSTD_compressCCtx(zstdContexts().compress, out.data(), out.size(), data, size, level);
+size_t encodeZstd(int level, const uint8_t* data, size_t size, uint8_t* out) {
+    size_t n = ZSTD_compressCCtx(zstdContexts().compress, out, ZSTD_compressBound(size), data, size,
+                                 level);
     return ZSTD_isError(n) || n >= size ? 0 : n;
 }
 
-size_t encodeLz4(const uint8_t* data, size_t size, std::vector<uint8_t>& out) {
-    reserve(out, size_t(LZ4_compressBound(int(size))));
-    int n = LZ4_compress_default(reinterpret_cast<const char*>(data),
-                                 reinterpret_cast<char*>(out.data()), int(size), int(out.size()));
+size_t encodeLz4(const uint8_t* data, size_t size, uint8_t* out) {
+    int n = LZ4_compress_default(reinterpret_cast<const char*>(data), reinterpret_cast<char*>(out),
+                                 int(size), LZ4_compressBound(int(size)));
     return n <= 0 || size_t(n) >= size ? 0 : size_t(n);
 }
 
 }  // namespace
 
-size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size,
-                     std::vector<uint8_t>& out) {
+size_t encodeBound(Codec codec, size_t size) {
+    switch (codec) {
+        case Codec::None:
+            break;
+        case Codec::Lz4:
+            return std::max(size, size_t(LZ4_compressBound(int(size))));
+        case Codec::Zstd:
+            return std::max(size, ZSTD_compressBound(size));
+    }
+    return size;
+}
+
+size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size, uint8_t* out) {
     switch (codec) {
         case Codec::None:
             return 0;

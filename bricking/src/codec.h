@@ -12,12 +12,13 @@
 
 namespace brickray::brk {
 
-/// Encodes `size` bytes into `out` (grown to the codec's bound when too small, never shrunk,
-/// so that a reused buffer is not cleared for every brick) and returns the encoded size, or 0
-/// when the codec would not make the payload smaller: the caller then stores the raw bytes
-/// with Codec::None.
-size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size,
-                     std::vector<uint8_t>& out);
+/// Bytes encodePayload() may write for `size` bytes of input (at least `size`).
+size_t encodeBound(Codec codec, size_t size);
+
+/// Encodes `size` bytes into `out` (room for encodeBound(codec, size) bytes) and returns the
+/// encoded size, or 0 when the codec would not make the payload smaller: the caller then
+/// stores the raw bytes with Codec::None.
+size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size, uint8_t* out);
 
 /// Decodes `stored` into exactly `decodedSize` bytes of `out`; false when the data is corrupt
 /// or does not decode to that size.

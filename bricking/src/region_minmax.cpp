@@ -57,25 +57,13 @@ class IntegerRegions {
     /// Stored planes [z0, z0 + n) reduced into the layer buffers.
     void reduceLayer(int z0, int n) {
         const size_t plane = edge_ * edge_;
-        const T* first = stored_ + size_t(z0) * plane;
-        std::copy(first, first + plane, zMin_.begin());
-        std::copy(first, first + plane, zMax_.begin());
-        for (int z = 1; z < n; ++z) {
-            const T* p = first + size_t(z) * plane;
-            for (size_t i = 0; i < plane; ++i)
-                zMin_[i] = std::min(zMin_[i], p[i]), zMax_[i] = std::max(zMax_[i], p[i]);
-        }
+        reduceRuns(stored_ + size_t(z0) * plane, stored_ + size_t(z0) * plane, plane, n,
+                   zMin_.data(), zMax_.data());
     }
     /// Layer rows [y0, y0 + n) reduced into the row buffers.
     void reduceRows(int y0, int n) {
-        const T* mn = zMin_.data() + size_t(y0) * edge_;
-        const T* mx = zMax_.data() + size_t(y0) * edge_;
-        std::copy(mn, mn + edge_, yMin_.begin());
-        std::copy(mx, mx + edge_, yMax_.begin());
-        for (int y = 1; y < n; ++y)
-            for (size_t i = 0; i < edge_; ++i)
-                yMin_[i] = std::min(yMin_[i], mn[size_t(y) * edge_ + i]),
-                yMax_[i] = std::max(yMax_[i], mx[size_t(y) * edge_ + i]);
+        const size_t at = size_t(y0) * edge_;
+        reduceRuns(zMin_.data() + at, zMax_.data() + at, edge_, n, yMin_.data(), yMax_.data());
     }
     /// min/max of row entries [x0, x0 + n).
     glm::vec2 reduceX(int x0, int n) const {
@@ -86,6 +74,23 @@ class IntegerRegions {
     }
 
   private:
+    /// Element-wise min over n runs of `length` values starting at `mins` (max: at `maxs`),
+    /// one after the other. Local restrict pointers, so that the compiler vectorises it (the
+    /// members would be reloaded through the thread_local on every element).
+    static void reduceRuns(const T* mins, const T* maxs, size_t length, int n, T* __restrict outMin,
+                           T* __restrict outMax) {
+        std::copy(mins, mins + length, outMin);
+        std::copy(maxs, maxs + length, outMax);
+        for (int k = 1; k < n; ++k) {
+            const T* __restrict mn = mins + size_t(k) * length;
+            const T* __restrict mx = maxs + size_t(k) * length;
+            for (size_t i = 0; i < length; ++i) {
+                outMin[i] = std::min(outMin[i], mn[i]);
+                outMax[i] = std::max(outMax[i], mx[i]);
+            }
+        }
+    }
+
     const T* stored_ = nullptr;
     size_t edge_ = 0;
     std::vector<T> zMin_, zMax_, yMin_, yMax_;
