@@ -16,6 +16,8 @@ mkdir -p "$work"
 cd "$work"
 echo "# bench_bricking: ${gib} GiB per volume in $work ($(nproc) cores)"
 df -h "$work" | tail -1 | awk '{print "# free space: " $4}'
+# Other work on the machine makes the bricking runs CPU-starved (reads are not): say how much.
+echo "# load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 cat > rawgen.c <<'CEOF'
 #include <math.h>
@@ -90,6 +92,7 @@ for type in u8 u16; do
     "$zstd_s" "$(echo "$size / $zstd_s / 1000000" | bc -l)" "$(echo "$zstd_s / $cat_s" | bc -l)" "$zstd_rss" "$(echo "$zstd_bytes / $size" | bc -l)")")
   rm -f out_none.brk out_zstd.brk
 done
+echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "| volume | size | read (cat) | brick --codec none | brick --codec zstd |"
 echo "|---|---|---|---|---|"
 printf '%s\n' "${results[@]}"
