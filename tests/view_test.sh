@@ -81,6 +81,22 @@ if [ -s "$out/a.png" ] && [ -s "$out/b.png" ]; then
   "$python" -c "import sys; sys.exit(0 if $diff > 0.05 else 1)" || fail "the window screenshot shows no panel ($diff)"
 fi
 
+# A .brk file streams under a small budget: the final frame (nothing left to stream in) is the
+# all-resident render of the same view, within hardware filtering (bricks land in other slots).
+"$brickray" brick gen:vessels:64 "$out/v.brk" --brick-size 16 --quiet || fail "brick for the streamed view"
+printf '%s\n' '{"actions":[{"wait":"final"},{"screenshot":"'"$out/s.png"'"}]}' > "$out/stream.json"
+view "$out/v.brk" --gpu-budget 4 --size 320x240 --script "$out/stream.json" >/dev/null ||
+  fail "streamed view exited non-zero"
+if [ -s "$out/s.png" ]; then
+  "$brickray" render --volume "$out/v.brk" --size 320x240 --out "$out/s_render.png" >/dev/null
+  diff=$(pngstat "$out/s.png" "$out/s_render.png")
+  # Filtering moves a few channels by 1/255 at most; a wrong level or a missing brick moves many.
+  "$python" -c "import sys; sys.exit(0 if $diff < 0.002 else 1)" ||
+    fail "the streamed final frame differs from the all-resident render ($diff of bytes)"
+else
+  fail "the streamed view wrote no screenshot"
+fi
+
 # Bad scripts: non-zero exit, one line naming the file and the action.
 expect_error() {  # expect_error PATTERN JSON
   local pattern="$1" err status

@@ -25,7 +25,8 @@ class StreamingViewVolume final : public ViewVolume {
         : file_(path), desc_(file_.desc(0)), windowSize_(windowSize) {
         // Histograms from the finest level of at most 2^24 voxels: for the eye, not statistics.
         int level = 0;
-        while (level + 1 < file_.levelCount() && file_.desc(level).voxelCount() > (size_t(1) << 24)) ++level;
+        while (level + 1 < file_.levelCount() && file_.desc(level).voxelCount() > (size_t(1) << 24))
+            ++level;
         histograms_ = computeHistograms(file_.readBrickedVolume(level));
     }
 
@@ -46,7 +47,8 @@ class StreamingViewVolume final : public ViewVolume {
             full.width = windowSize_.x, full.height = windowSize_.y;
             o.otherGpuBytes = GpuRaycaster::frameBytes(full) + mapsBytesBound();
             residency_.reset();
-            residency_ = std::make_unique<ResidencyManager>(file_, std::make_shared<BrkFileReader>(file_), o);
+            residency_ = std::make_unique<ResidencyManager>(
+                file_, std::make_shared<BrkFileReader>(file_), o);
             residency_->beginFrame();
             return true;
         }
@@ -71,9 +73,11 @@ class StreamingViewVolume final : public ViewVolume {
         auto it = maps_.find(regionSize);
         if (it == maps_.end())
             it = maps_
-                     .emplace(std::piecewise_construct, std::forward_as_tuple(regionSize),
-                              std::forward_as_tuple(ShaderLibrary(), coarsenRegionGrid(file_.regionGrid(0), regionSize),
-                                                    file_.layout(0).gridDims(), file_.layout(0).brickSize))
+                     .emplace(
+                         std::piecewise_construct, std::forward_as_tuple(regionSize),
+                         std::forward_as_tuple(
+                             ShaderLibrary(), coarsenRegionGrid(file_.regionGrid(0), regionSize),
+                             file_.layout(0).gridDims(), file_.layout(0).brickSize))
                      .first;
         return it->second;
     }
@@ -84,7 +88,8 @@ class StreamingViewVolume final : public ViewVolume {
         s.residentBricks = size_t(residency_->volume().residentBricks);
         s.dataBricks = size_t(residency_->capacity());  // the HUD shows resident against the pool
         s.residentBytes = size_t(residency_->accountedBytes());
-        s.outstandingRequests = size_t(report_.requests - report_.requestsBad + residency_->loadsPending());
+        s.outstandingRequests =
+            size_t(report_.requests - report_.requestsBad + residency_->loadsPending());
         return s;
     }
     const VolumeHistograms& histograms() const override { return histograms_; }
@@ -96,7 +101,9 @@ class StreamingViewVolume final : public ViewVolume {
         for (int r = file_.regionGrid(0).regionSize; r <= file_.layout(0).brickSize; r *= 2) {
             glm::ivec3 d = (file_.desc(0).dims + r - 1) / r;
             uint64_t regions = uint64_t(d.x) * uint64_t(d.y) * uint64_t(d.z);
-            total += regions * (8 + 30);  // min/max (RG32F) + occupancy, distance, scratch and octant maps (R8)
+            total +=
+                regions *
+                (8 + 30);  // min/max (RG32F) + occupancy, distance, scratch and octant maps (R8)
         }
         return total;
     }

@@ -62,7 +62,10 @@ class ViewerLoop {
     }
 
   private:
-    bool final() const { return renderedVersion_ == version_ && renderedFull_; }
+    /// The full-resolution image of the current view, with nothing it wants still streaming in.
+    bool final() const {
+        return renderedVersion_ == version_ && renderedFull_ && volume_.status().outstandingRequests == 0;
+    }
     /// Nothing to do until the next event: a person's viewer sleeps instead of spinning.
     bool idle() const { return final() && !options_.script && options_.screenshot.empty(); }
     /// A coarse image of the current view is shown and the full one waits for the rest time.
