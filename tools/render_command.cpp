@@ -1,13 +1,13 @@
 // brickray render: builds the volume, bricks it in memory, uploads every brick and renders one
 // frame with the GPU ray caster (or the CPU reference with --reference); or a sequence of
 // frames (--camera-path, --orbit-frames) from the one upload, to numbered images.
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <string>
 
 #include <brickray/bricking/bricker.h>
@@ -90,18 +90,20 @@ std::vector<Camera> frameCameras(const RenderOptions& o, const VolumeDesc& desc)
 /// --out for frame `frame`: its %0Nd pattern replaced by the number. More than one frame needs
 /// the pattern, so that frames do not overwrite each other.
 std::string framePath(const std::string& out, int frame, int frames) {
-    static const std::regex pattern("%0[1-9][0-9]*d");
-    std::smatch m;
-    if (!std::regex_search(out, m, pattern)) {
-        if (frames > 1)
-            throw InputError("--out '" + out +
-                             "' needs a frame-number pattern such as %04d to write " +
-                             std::to_string(frames) + " frames");
-        return out;
+    // The first "%0" followed by digits (the first not 0) and "d" (no std::regex: GCC 12 warns
+    // inside it at -O1, and warnings are errors).
+    for (size_t start = out.find("%0"); start != std::string::npos; start = out.find("%0", start + 1)) {
+        size_t end = start + 2;
+        while (end < out.size() && std::isdigit(static_cast<unsigned char>(out[end]))) ++end;
+        if (end == start + 2 || out[start + 2] == '0' || end >= out.size() || out[end] != 'd') continue;
+        char number[32];
+        std::snprintf(number, sizeof number, out.substr(start, end + 1 - start).c_str(), frame);
+        return out.substr(0, start) + number + out.substr(end + 1);
     }
-    char number[32];
-    std::snprintf(number, sizeof number, m.str().c_str(), frame);
-    return m.prefix().str() + number + m.suffix().str();
+    if (frames > 1)
+        throw InputError("--out '" + out + "' needs a frame-number pattern such as %04d to write " +
+                         std::to_string(frames) + " frames");
+    return out;
 }
 
 void writeOutputs(const std::string& out, const RenderSettings& settings, const Image& image,
