@@ -66,6 +66,17 @@ echo '{"keyframes":[{"time":0,"eye":[60,12,12],"center":[12,12,12],"up":[0,0,1],
 "$brickray" render --volume gen:shell:24 --size 16x16 --camera-path "$out/path.json" --frames 2 \
   --mode iso --iso 100 --out "$out/path-%02d.exr" >/dev/null || fail "render --camera-path failed"
 [ -s "$out/path-00.exr" ] && [ -s "$out/path-01.exr" ] || fail "--camera-path wrote no path-0N.exr"
+# Three frames of the path: the first and last are single renders of their keyframes.
+"$brickray" render --volume gen:shell:24 --size 24x24 --camera-path "$out/path.json" --frames 3 \
+  --out "$out/kf-%02d.png" >/dev/null || fail "render --camera-path --frames 3"
+n=$(ls "$out" | grep -c '^kf-')
+[ "$n" -eq 3 ] || fail "--frames 3 wrote $n frames"
+"$brickray" render --volume gen:shell:24 --size 24x24 --camera eye=60,12,12,center=12,12,12,up=0,0,1,fov=30 \
+  --out "$out/kf-first.png" >/dev/null && cmp -s "$out/kf-00.png" "$out/kf-first.png" ||
+  fail "the path's first frame is not the render of its first keyframe"
+"$brickray" render --volume gen:shell:24 --size 24x24 --camera eye=12,60,12,center=12,12,12,up=0,0,1,fov=40 \
+  --out "$out/kf-last.png" >/dev/null && cmp -s "$out/kf-02.png" "$out/kf-last.png" ||
+  fail "the path's last frame is not the render of its last keyframe"
 
 # Bad input: exit status, one line on stderr naming the problem, no image left behind.
 expect_error() {  # expect_error PATTERN ARGS...

@@ -81,6 +81,16 @@ if [ -s "$out/a.png" ] && [ -s "$out/b.png" ]; then
   "$python" -c "import sys; sys.exit(0 if $diff > 0.05 else 1)" || fail "the window screenshot shows no panel ($diff)"
 fi
 
+# Open, orbit, edit the transfer function, wait for a final frame, screenshot, with the panel
+# hidden: the image is `brickray render`'s of the same camera (orbit 30+70, 20+15 at the default
+# distance) and transfer function, bit for bit.
+printf '%s\n' '{"actions":[{"orbit":[70,15]},{"tf":"ramp:0.3:0.9"},{"wait":"final"},{"screenshot":"'"$out/c.png"'"}]}' \
+  > "$out/edit.json"
+view gen:vessels:64 --size 320x240 --no-ui --script "$out/edit.json" >/dev/null || fail "--no-ui scripted view"
+"$brickray" render --volume gen:vessels:64 --size 320x240 --orbit 100,35,2.5 --tf ramp:0.3:0.9 \
+  --out "$out/c_render.png" >/dev/null || fail "render of the edited view"
+cmp -s "$out/c.png" "$out/c_render.png" || fail "the edited view differs from render --orbit 100,35,2.5 --tf ramp:0.3:0.9"
+
 # A .brk file streams under a small budget: the final frame (nothing left to stream in) is the
 # all-resident render of the same view, within hardware filtering (bricks land in other slots).
 "$brickray" brick gen:vessels:64 "$out/v.brk" --brick-size 16 --quiet || fail "brick for the streamed view"

@@ -31,6 +31,7 @@ struct ViewOptions {
     double budgetMiB = 2048.0;
     double lodBias = 0.0;
     bool debugGl = false;
+    bool noUi = false;
 };
 
 viewer::ViewerSettings settingsFrom(const ViewOptions& o) {
@@ -59,6 +60,7 @@ int run(const ViewOptions& o) {
     options.windowSize = parseSize(o.size);
     options.screenshot = o.screenshot;
     options.debugGl = o.debugGl;
+    options.showUi = !o.noUi;
     if (!o.script.empty()) options.script = viewer::readScript(o.script);
     viewer::ViewerSettings settings = settingsFrom(o);
     if (std::filesystem::path(o.volume).extension() == ".brk") {
@@ -115,6 +117,7 @@ Command addViewCommand(CLI::App& app) {
     cmd->add_option("--lod-bias", o->lodBias,
                     "levels of detail coarser than the screen asks (used once residency streams)")
         ->capture_default_str();
+    cmd->add_flag("--no-ui", o->noUi, "hide the panel and the HUD: the window shows the volume image alone");
     cmd->add_flag("--debug-gl", o->debugGl, "a GL debug context; any GL error ends the viewer");
     return [o] { return run(*o); };
 }

@@ -235,12 +235,12 @@ class ViewerLoop {
                 reinterpret_cast<ImTextureID>(intptr_t(texture_.name())), ImVec2(0, 0),
                 io.DisplaySize);
         glm::vec3 background = settings_.background;
-        if (drawPanel(settings_, volume_, panel_)) touch();
+        if (options_.showUi && drawPanel(settings_, volume_, panel_)) touch();
         if (settings_.background != background) upload();
         hud_.residency = volume_.status();
         hud_.budgetBytes = settings_.gpuBudgetBytes;
         hud_.final = final() && hud_.residency.outstandingRequests == 0;
-        drawHud(hud_);
+        if (options_.showUi) drawHud(hud_);
         std::vector<uint8_t> capture;
         window_.endFrame(settings_.background, windowShot_.empty() ? nullptr : &capture);
         if (!windowShot_.empty()) writeWindow(capture);

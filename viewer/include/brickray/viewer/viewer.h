@@ -24,6 +24,7 @@ struct ViewerOptions {
     std::string screenshot;
     std::optional<Script> script;  ///< actions run one per frame; the viewer exits after them
     bool debugGl = false;          ///< a GL debug context; KHR_debug errors end the viewer
+    bool showUi = true;            ///< the panel and the HUD (--no-ui: the volume image alone)
 };
 
 /// The viewer's window: GLFW with a GL 4.5 core context (current on the creating thread for its
