@@ -115,7 +115,7 @@ Command addViewCommand(CLI::App& app) {
                     "GPU memory budget in MiB for a streamed .brk file (pool, page tables, skip maps, frame buffers)")
         ->capture_default_str();
     cmd->add_option("--lod-bias", o->lodBias,
-                    "levels of detail coarser than the screen asks (used once residency streams)")
+                    "levels of detail coarser than the pixel footprint asks (a streamed .brk file)")
         ->capture_default_str();
     cmd->add_flag("--no-ui", o->noUi, "hide the panel and the HUD: the window shows the volume image alone");
     cmd->add_flag("--debug-gl", o->debugGl, "a GL debug context; any GL error ends the viewer");
