@@ -83,8 +83,8 @@ bool transferFunctionControls(ViewerSettings& s, ViewVolume& volume, PanelState&
     return changed;
 }
 
-// Stored and handed to ViewVolume::update() every frame; they take effect once the residency
-// manager lands (until then every brick is resident).
+// Handed to ViewVolume::update() every frame: a streamed .brk file gets a new residency manager
+// when either changes; an all-resident volume ignores them.
 bool residencyControls(ViewerSettings& s) {
     bool changed = false;
     int budgetMiB = int(s.gpuBudgetBytes >> 20);
