@@ -16,5 +16,12 @@ for preset in "${presets[@]}"; do
   echo "== $preset: build" >&2
   brickray_build "$preset"
   echo "== $preset: test" >&2
-  ctest --preset "$preset" -j "$(nproc)"
+  if [ "$preset" = asan ]; then
+    # LeakSanitizer's tracer thread now and then crashes while llvmpipe's threads exit
+    # ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error") after a test
+    # has passed; a real leak or error fails the rerun too, so one rerun is allowed.
+    ctest --preset "$preset" -j "$(nproc)" --repeat until-pass:2
+  else
+    ctest --preset "$preset" -j "$(nproc)"
+  fi
 done
