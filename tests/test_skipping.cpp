@@ -368,10 +368,16 @@ TEST_F(GlTest, IsosurfaceDepthOfAnAnalyticSphereFromOutside) {
         for (int y = 0; y < size; ++y)
             for (int x = 0; x < size; ++x) {
                 float got = depth[size_t(y) * size + size_t(x)];
-                if (!std::isfinite(got)) continue;
-                ++hits;
                 glm::dvec3 d = camera.rayDirection(x, y, size, size);
                 double cosIncidence = 0.0, expected = sphere.depth(camera.eye, d, &cosIncidence);
+                // A ray that meets the sphere clearly (its chord's half-length R cos > 0.7 voxel,
+                // well beyond the 0.02-voxel field error) must be hit.
+                double halfChord = AnalyticSphere::kRadius * cosIncidence;
+                if (std::isfinite(expected) && halfChord * halfChord >= 0.5) {
+                    ASSERT_TRUE(std::isfinite(got)) << "missed a clear hit at " << x << "," << y;
+                }
+                if (!std::isfinite(got)) continue;
+                ++hits;
                 // The seen surface lies inside the sphere: a ray the sphere misses is never hit.
                 ASSERT_TRUE(std::isfinite(expected))
                     << "hit outside the sphere at " << x << "," << y;

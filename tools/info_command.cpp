@@ -155,9 +155,7 @@ int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
     validate(s);
     if (!(o.lodBias > 0)) throw InputError("--lod-bias must be positive");
     const VolumeDesc& desc = file.desc(0);
-    Camera camera = !o.camera.empty()  ? Camera::parse(o.camera, desc)
-                    : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, desc)
-                                       : Camera::orbit(desc, 30.0, 20.0, 2.5);
+    Camera camera = parseCamera(o.camera, o.orbit, desc);
     auto context = gl::Context::createHeadless(false);
     GpuSkipMaps maps(ShaderLibrary(), coarsenRegionGrid(file.regionGrid(0), s.regionSize),
                      file.layout(0).gridDims(), file.layout(0).brickSize);

@@ -72,9 +72,7 @@ void writeTextFile(const std::string& path, const std::string& text) {
 /// orbit of --orbit-frames from the --orbit start (or the default), or one camera.
 std::vector<Camera> frameCameras(const RenderOptions& o, const VolumeDesc& desc) {
     if (!o.cameraPath.empty()) return CameraPath::readJson(o.cameraPath).sample(o.frames);
-    Camera start = !o.camera.empty()  ? Camera::parse(o.camera, desc)
-                   : !o.orbit.empty() ? Camera::parseOrbit(o.orbit, desc)
-                                      : Camera::orbit(desc, 30.0, 20.0, 2.5);
+    Camera start = parseCamera(o.camera, o.orbit, desc);
     if (o.orbitFrames == 0) return {start};  // --orbit-frames excludes --camera
     // Recover azimuth, elevation and distance of the orbit camera (its centre is the volume's).
     glm::dvec3 ext = desc.extent(), off = start.eye - start.center;

@@ -25,6 +25,12 @@ glm::ivec2 parseSize(const std::string& s) {
     return {w, h};
 }
 
+Camera parseCamera(const std::string& camera, const std::string& orbit, const VolumeDesc& volume) {
+    if (!camera.empty()) return Camera::parse(camera, volume);
+    if (!orbit.empty()) return Camera::parseOrbit(orbit, volume);
+    return Camera::orbit(volume, 30.0, 20.0, 2.5);
+}
+
 glm::vec3 parseColor(const std::string& s) {
     float r, g, b;
     char extra = 0;

@@ -8,6 +8,7 @@
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/region_minmax.h>
+#include <brickray/core/camera.h>
 #include <brickray/core/volume.h>
 
 namespace brickray::tools {
@@ -25,6 +26,10 @@ struct LoadedVolume {
 glm::ivec2 parseSize(const std::string& s);
 /// Parses --background "R,G,B"; throws InputError.
 glm::vec3 parseColor(const std::string& s);
+
+/// The camera of --camera SPEC, else --orbit AZ,EL,DIST, else the default view (orbit 30, 20,
+/// 2.5) of `volume`. Throws InputError.
+Camera parseCamera(const std::string& camera, const std::string& orbit, const VolumeDesc& volume);
 
 /// Loads `spec`; bricks other sources at `brickSize` with a 1-voxel apron. Throws InputError or
 /// IoError naming the file.

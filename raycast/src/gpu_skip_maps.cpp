@@ -8,12 +8,14 @@
 namespace brickray {
 namespace {
 
-glm::uvec3 groups3(glm::ivec3 n) { return glm::uvec3((n + 3) / 4); }
+glm::uvec3 groups3(glm::ivec3 n) {
+    return glm::uvec3((n + 3) / 4);
+}
 
 }  // namespace
 
-GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid,
-                         int brickSize)
+GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions,
+                         glm::ivec3 brickGrid, int brickSize)
     : occupancyProgram_(shaders.compute("skip_occupancy.comp")),
       distanceProgram_(shaders.compute("skip_distance.comp")),
       brickProgram_(shaders.compute("skip_brick_occupancy.comp")),
@@ -22,7 +24,8 @@ GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions
       brickSize_(brickSize),
       regionDims_(regions.dims),
       brickGrid_(brickGrid) {
-    if (brickSize % regionSize_ != 0) throw InputError("the region size must divide the brick size");
+    if (brickSize % regionSize_ != 0)
+        throw InputError("the region size must divide the brick size");
     minMax_ = gl::Texture(regionDims_, gl::Format::RG32F, false);
     minMax_.upload(glm::ivec3(0), regionDims_, regions.minMax.data());
     occupancy_ = map();
@@ -32,17 +35,33 @@ GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions
     brickOccupancy_ = gl::Texture(brickGrid_, gl::Format::R8UI, false);
 }
 
-gl::Texture GpuSkipMaps::map() const { return gl::Texture(regionDims_, gl::Format::R8UI, false); }
+gl::Texture GpuSkipMaps::map() const {
+    return gl::Texture(regionDims_, gl::Format::R8UI, false);
+}
+
+namespace {
+/// Region maps of one 8-bit map each, and what the octant maps add.
+constexpr size_t kBaseMaps = 4, kOctantMaps = 2 + 4 + 8 + 8;
+}  // namespace
 
 size_t GpuSkipMaps::bytes() const {
     size_t one = occupancy_.bytes();
-    size_t total = minMax_.bytes() + brickOccupancy_.bytes() + 4 * one;
-    if (octantsBuilt_) total += (2 + 4 + 8 + 8) * one;
-    return total;
+    size_t total = minMax_.bytes() + brickOccupancy_.bytes() + kBaseMaps * one;
+    if (octantsBuilt_) total += kOctantMaps * one;
+    return total + voxelOccupancy_.bytes();  // the voxel-classified comparison's own map
+}
+
+size_t GpuSkipMaps::maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid) {
+    size_t regions = size_t(regionDims.x) * size_t(regionDims.y) * size_t(regionDims.z);
+    size_t bricks = size_t(brickGrid.x) * size_t(brickGrid.y) * size_t(brickGrid.z);
+    size_t one = regions * gl::formatSize(gl::Format::R8UI);
+    return regions * gl::formatSize(gl::Format::RG32F) + bricks * gl::formatSize(gl::Format::R8UI) +
+           (kBaseMaps + kOctantMaps + 1) * one;
 }
 
 void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
-    std::vector<uint32_t> prefix = request.tf2d ? alphaSummedArea(request.table) : alphaPrefixSum(request.table);
+    std::vector<uint32_t> prefix =
+        request.tf2d ? alphaSummedArea(request.table) : alphaPrefixSum(request.table);
     gl::Buffer prefixBuffer(prefix.size() * sizeof(uint32_t), prefix.data());
     prefixBuffer.bindStorage(0);
     minMax_.bindSampler(3);  // BR_UNIT_MINMAX: units 0-2 hold the volume for voxel classification
@@ -50,7 +69,8 @@ void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
     int mode = request.iso ? 1 : request.tf2d ? 2 : 0;
     occupancyProgram_.setUniform("br_grid", glm::ivec4(regionDims_, mode));
     float w = request.tf2d ? request.gradientBoundScale : request.isoValue;
-    occupancyProgram_.setUniform("br_map", glm::vec4(request.scale, request.offset, float(request.table.size()), w));
+    occupancyProgram_.setUniform(
+        "br_map", glm::vec4(request.scale, request.offset, float(request.table.size()), w));
     occupancyProgram_.dispatch(groups3(regionDims_));
     occupancy_.bindImage(0, false);
     brickOccupancy_.bindImage(1, true);
@@ -59,7 +79,8 @@ void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
     brickProgram_.dispatch(groups3(brickGrid_));
 }
 
-void GpuSkipMaps::distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir, bool first) const {
+void GpuSkipMaps::distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir,
+                               bool first) const {
     in.bindImage(0, false);
     out.bindImage(1, true);
     distanceProgram_.setUniform("br_pass", glm::ivec4(axis, dir, first ? 1 : 0, 0));
@@ -97,9 +118,12 @@ void GpuSkipMaps::buildOctants() {
     // One-sided passes share prefixes: 2 x-passes, 4 y-passes, 8 z-passes (14, not 24).
     auto dir = [](int octant, int axis) { return ((octant >> axis) & 1) ? -1 : 1; };
     for (int s = 0; s < 2; ++s) distancePass(occupancy_, halfX_[size_t(s)], 0, dir(s, 0), true);
-    for (int s = 0; s < 4; ++s) distancePass(halfX_[size_t(s & 1)], quarterXY_[size_t(s)], 1, dir(s, 1), false);
-    for (int s = 0; s < 8; ++s) distancePass(quarterXY_[size_t(s & 3)], octants_[size_t(s)], 2, dir(s, 2), false);
-    for (int s = 0; s < 8; ++s) gl::copyTexture(octants_[size_t(s)], octantStack_, s * octantStride_);
+    for (int s = 0; s < 4; ++s)
+        distancePass(halfX_[size_t(s & 1)], quarterXY_[size_t(s)], 1, dir(s, 1), false);
+    for (int s = 0; s < 8; ++s)
+        distancePass(quarterXY_[size_t(s & 3)], octants_[size_t(s)], 2, dir(s, 2), false);
+    for (int s = 0; s < 8; ++s)
+        gl::copyTexture(octants_[size_t(s)], octantStack_, s * octantStride_);
 }
 
 double GpuSkipMaps::ensure(const SkipMapRequest& request) {
@@ -122,7 +146,8 @@ double GpuSkipMaps::rebuild(const SkipMapRequest& request) {
         buildIsotropic(voxelOccupancy_);
     }
     gl::finish();
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+        .count();
 }
 
 std::vector<uint8_t> GpuSkipMaps::download(const gl::Texture& map) {

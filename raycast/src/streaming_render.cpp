@@ -89,13 +89,10 @@ WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSk
     ws.levels.resize(size_t(file.levelCount()));
     uint64_t slot = BrickPool::slotBytes(file.layout(0).storedEdge(), file.desc(0).type);
     for (uint32_t payload : ids) {
-        uint32_t id = payload & shared::BR_MISSING_ID_MASK;
-        int level = 0;
-        for (size_t k = 1; k < none.levels.size(); ++k)
-            if (none.levels[k].firstId <= id) level = int(k);
+        auto [level, index] = locateBrick(none.levels, payload & shared::BR_MISSING_ID_MASK);
         WorkingSetLevel& l = ws.levels[size_t(level)];
         ++l.bricks;
-        l.storedBytes += file.record(level, id - none.levels[size_t(level)].firstId).storedSize;
+        l.storedBytes += file.record(level, index).storedSize;
         l.slotBytes += slot;
     }
     for (const WorkingSetLevel& l : ws.levels) {

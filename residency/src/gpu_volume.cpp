@@ -16,8 +16,9 @@ namespace detail {
 
 std::vector<GpuLevel> planLevels(const BrkFile& file) {
     if (file.levelCount() > shared::BR_MAX_LEVELS)
-        throw InputError(file.path() + ": " + std::to_string(file.levelCount()) + " levels of detail; at most " +
-                         std::to_string(shared::BR_MAX_LEVELS) + " are supported");
+        throw InputError(file.path() + ": " + std::to_string(file.levelCount()) +
+                         " levels of detail; at most " + std::to_string(shared::BR_MAX_LEVELS) +
+                         " are supported");
     std::vector<GpuLevel> levels;
     int z = 0;
     uint64_t id = 0;
@@ -32,13 +33,15 @@ std::vector<GpuLevel> planLevels(const BrkFile& file) {
         levels.push_back(level);
     }
     if (id > shared::BR_MISSING_ID_MASK)
-        throw InputError(file.path() + ": " + std::to_string(id) + " bricks exceed the page table's brick ids");
+        throw InputError(file.path() + ": " + std::to_string(id) +
+                         " bricks exceed the page table's brick ids");
     return levels;
 }
 
 glm::ivec3 stackedPageDims(const std::vector<GpuLevel>& levels) {
     glm::ivec3 dims(1, 1, 0);
-    for (const GpuLevel& l : levels) dims = {std::max(dims.x, l.grid.x), std::max(dims.y, l.grid.y), dims.z + l.grid.z};
+    for (const GpuLevel& l : levels)
+        dims = {std::max(dims.x, l.grid.x), std::max(dims.y, l.grid.y), dims.z + l.grid.z};
     return dims;
 }
 
@@ -70,6 +73,28 @@ void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, Pa
     }
 }
 
+GpuBrickedVolume stackedVolume(const BrkFile& file) {
+    GpuBrickedVolume gpu;
+    gpu.desc = file.desc(0);
+    gpu.layout = file.layout(0);
+    gpu.levels = planLevels(file);
+    gpu.pageTable = std::make_unique<PageTable>(stackedPageDims(gpu.levels));
+    std::vector<float> constants;
+    initialEntries(file, gpu.levels, *gpu.pageTable, constants);
+    gpu.constants = uploadConstants(constants, gpu.desc.type);
+    for (const BrkLevelInfo& l : file.metadata().levels) {
+        gpu.constantBricks += int(l.constantBricks);
+        gpu.emptyBricks += int(l.emptyBricks);
+    }
+    return gpu;
+}
+
+size_t brickIdCount(const BrkFile& file) {
+    size_t ids = 0;
+    for (int k = 0; k < file.levelCount(); ++k) ids += file.layout(k).brickCount();
+    return ids;
+}
+
 size_t constantsBytes(size_t count, VoxelType type) {
     size_t width = size_t(shared::BR_CONSTANTS_WIDTH);
     size_t height = std::max<size_t>(1, (count + width - 1) / width);
@@ -94,6 +119,13 @@ gl::Texture uploadConstants(const std::vector<float>& values, VoxelType type) {
 
 using detail::uploadConstants;
 
+std::pair<int, size_t> locateBrick(const std::vector<GpuLevel>& levels, uint32_t id) {
+    int level = 0;
+    for (size_t k = 1; k < levels.size(); ++k)
+        if (levels[k].firstId <= id) level = int(k);
+    return {level, size_t(id - levels[size_t(level)].firstId)};
+}
+
 GpuFeedback::GpuFeedback(int requests, size_t brickIds, int slots)
     : lists((2 + size_t(requests) + size_t(slots)) * sizeof(uint32_t)),
       requestStamps(std::max<size_t>(brickIds, 1) * sizeof(uint32_t)),
@@ -107,26 +139,21 @@ void GpuFeedback::resetCounters() {
 }
 
 size_t GpuBrickedVolume::gpuBytes() const {
-    return pool->bytes() + pageTable->bytes() + constants.bytes() + (feedback ? feedback->bytes() : 0);
+    return pool->bytes() + pageTable->bytes() + constants.bytes() +
+           (feedback ? feedback->bytes() : 0);
 }
 
-GpuBrickedVolume uploadAllLevels(const BrkFile& file, const UploadOptions& options, double lodBias) {
-    GpuBrickedVolume gpu;
-    gpu.desc = file.desc(0);
-    gpu.layout = file.layout(0);
-    gpu.levels = detail::planLevels(file);
-    size_t ids = 0, data = 0;
-    for (int k = 0; k < file.levelCount(); ++k) {
-        ids += file.layout(k).brickCount();
-        data += file.metadata().levels[size_t(k)].dataBricks;
-    }
-    gpu.pool = std::make_unique<BrickPool>(int(data), gpu.layout.storedEdge(), gpu.desc.type, options.linearFilter);
-    gpu.pageTable = std::make_unique<PageTable>(detail::stackedPageDims(gpu.levels));
-    std::vector<float> constants;
-    detail::initialEntries(file, gpu.levels, *gpu.pageTable, constants);
+GpuBrickedVolume uploadAllLevels(const BrkFile& file, const UploadOptions& options,
+                                 double lodBias) {
+    GpuBrickedVolume gpu = detail::stackedVolume(file);
+    size_t data = 0;
+    for (const BrkLevelInfo& l : file.metadata().levels) data += l.dataBricks;
+    gpu.pool = std::make_unique<BrickPool>(int(data), gpu.layout.storedEdge(), gpu.desc.type,
+                                           options.linearFilter);
     std::vector<int> slots(size_t(gpu.pool->capacity()));
     std::iota(slots.begin(), slots.end(), 0);
-    if (options.slotShuffleSeed != 0) std::shuffle(slots.begin(), slots.end(), std::mt19937(options.slotShuffleSeed));
+    if (options.slotShuffleSeed != 0)
+        std::shuffle(slots.begin(), slots.end(), std::mt19937(options.slotShuffleSeed));
     for (int k = 0; k < file.levelCount(); ++k)
         for (size_t i = 0; i < file.layout(k).brickCount(); ++i) {
             if (BrickKind(file.record(k, i).kind) != BrickKind::Data) continue;
@@ -137,9 +164,8 @@ GpuBrickedVolume uploadAllLevels(const BrkFile& file, const UploadOptions& optio
                                PageTable::residentEntry(gpu.pool->slotCoord(slot)));
         }
     gpu.pageTable->sync();
-    gpu.constants = uploadConstants(constants, gpu.desc.type);
-    gpu.constantBricks = int(constants.size());
-    gpu.feedback = std::make_unique<GpuFeedback>(1024, ids, gpu.pool->capacity());
+    gpu.feedback =
+        std::make_unique<GpuFeedback>(1024, detail::brickIdCount(file), gpu.pool->capacity());
     gpu.feedback->lodBias = lodBias;
     return gpu;
 }
@@ -186,18 +212,11 @@ GpuBrickedVolume uploadAll(const BrickedVolume& volume, const UploadOptions& opt
 }
 
 GpuBrickedVolume uploadNoneResident(const BrkFile& file, bool linearFilter, double lodBias) {
-    GpuBrickedVolume gpu;
-    gpu.desc = file.desc(0);
-    gpu.layout = file.layout(0);
-    gpu.levels = detail::planLevels(file);
-    size_t ids = 0;
-    for (int k = 0; k < file.levelCount(); ++k) ids += file.layout(k).brickCount();
-    gpu.pool = std::make_unique<BrickPool>(glm::ivec3(1), gpu.layout.storedEdge(), gpu.desc.type, linearFilter);
-    gpu.pageTable = std::make_unique<PageTable>(detail::stackedPageDims(gpu.levels));
-    std::vector<float> constants;
-    detail::initialEntries(file, gpu.levels, *gpu.pageTable, constants);
+    GpuBrickedVolume gpu = detail::stackedVolume(file);
+    gpu.pool = std::make_unique<BrickPool>(glm::ivec3(1), gpu.layout.storedEdge(), gpu.desc.type,
+                                           linearFilter);
     gpu.pageTable->sync();
-    gpu.constants = uploadConstants(constants, gpu.desc.type);
+    size_t ids = detail::brickIdCount(file);
     gpu.feedback = std::make_unique<GpuFeedback>(int(std::max<size_t>(ids, 1)), ids, 1);
     gpu.feedback->lodBias = lodBias;
     return gpu;

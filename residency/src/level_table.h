@@ -21,6 +21,13 @@ glm::ivec3 stackedPageDims(const std::vector<GpuLevel>& levels);
 void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, PageTable& table,
                     std::vector<float>& constants);
 
+/// A GPU volume of every level of `file` with its stacked page table filled by
+/// initialEntries() (not yet uploaded) and its constants uploaded; no pool, no feedback.
+GpuBrickedVolume stackedVolume(const BrkFile& file);
+
+/// Brick ids over all levels of `file`.
+size_t brickIdCount(const BrkFile& file);
+
 /// The constant values in a BR_CONSTANTS_WIDTH-wide texture of the atlas format.
 gl::Texture uploadConstants(const std::vector<float>& values, VoxelType type);
 

@@ -132,18 +132,11 @@ struct ResidencyManager::HostCache {
 ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const BrickReader> reader,
                                    const ResidencyOptions& options)
     : file_(file), reader_(std::move(reader)), options_(options) {
+    volume_ = detail::stackedVolume(file);
     GpuBrickedVolume& v = volume_;
-    v.desc = file.desc(0);
-    v.layout = file.layout(0);
-    v.levels = detail::planLevels(file);
-    size_t ids = 0;
-    for (int k = 0; k < file.levelCount(); ++k) ids += file.layout(k).brickCount();
+    size_t ids = detail::brickIdCount(file);
 
     // Fixed parts first; the pool gets what is left.
-    v.pageTable = std::make_unique<PageTable>(detail::stackedPageDims(v.levels));
-    std::vector<float> constants;
-    detail::initialEntries(file, v.levels, *v.pageTable, constants);
-    v.constants = detail::uploadConstants(constants, v.desc.type);
     int requests = std::max(options.requestCapacity, 1);
     uint64_t fixed = v.pageTable->bytes() + v.constants.bytes() + options.otherGpuBytes +
                      (2 + uint64_t(requests)) * 4 + std::max<uint64_t>(ids, 1) * 4;
@@ -179,11 +172,6 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
     v.feedback = std::make_unique<GpuFeedback>(requests, ids, v.pool->capacity());
     v.feedback->lodBias = options.lodBias;
     v.feedback->frame = 0;
-    v.constantBricks = 0;
-    for (const BrkLevelInfo& l : file.metadata().levels) {
-        v.constantBricks += int(l.constantBricks);
-        v.emptyBricks += int(l.emptyBricks);
-    }
     slots_.resize(size_t(v.pool->capacity()));
     for (int s = v.pool->capacity() - 1; s >= 0; --s) freeSlots_.push_back(s);
     slotOf_.assign(ids, -1);
@@ -220,10 +208,7 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
 ResidencyManager::~ResidencyManager() = default;
 
 std::pair<int, size_t> ResidencyManager::locate(uint32_t id) const {
-    int level = 0;
-    for (size_t k = 1; k < volume_.levels.size(); ++k)
-        if (volume_.levels[k].firstId <= id) level = int(k);
-    return {level, size_t(id - volume_.levels[size_t(level)].firstId)};
+    return locateBrick(volume_.levels, id);
 }
 
 uint64_t ResidencyManager::accountedBytes() const {
@@ -332,7 +317,9 @@ uint64_t ResidencyManager::uploadArrivedLoads() {
     return totals_.bytesUploaded - before;
 }
 
-uint64_t ResidencyManager::loadsPending() const { return loader_->pending(); }
+uint64_t ResidencyManager::loadsPending() const {
+    return loader_->pending();
+}
 
 ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     GpuFeedback& fb = *volume_.feedback;
@@ -386,8 +373,7 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     uint64_t available = freeSlots_.size();
     for (const Slot& s : slots_)
         if (!s.pinned && s.brick >= 0 && s.lastUsed < frame) ++available;
-    uint64_t slotBytes = volume_.pool->slotEdge() * uint64_t(volume_.pool->slotEdge()) *
-                         volume_.pool->slotEdge() * gl::formatSize(volume_.pool->atlas().format());
+    uint64_t slotBytes = BrickPool::slotBytes(volume_.pool->slotEdge(), volume_.desc.type);
     uint64_t perFrame =
         std::max<uint64_t>(1, options_.uploadBudget / std::max<uint64_t>(slotBytes, 1));
     uint64_t inFlight = loader_->pending();

@@ -95,16 +95,12 @@ class StreamingViewVolume final : public ViewVolume {
     const VolumeHistograms& histograms() const override { return histograms_; }
 
   private:
-    /// The octant maps of every region size the file allows (4^3 of 8 maps per region count).
+    /// Every skip map of every region size the file allows, at its largest.
     uint64_t mapsBytesBound() const {
         uint64_t total = 0;
-        for (int r = file_.regionGrid(0).regionSize; r <= file_.layout(0).brickSize; r *= 2) {
-            glm::ivec3 d = (file_.desc(0).dims + r - 1) / r;
-            uint64_t regions = uint64_t(d.x) * uint64_t(d.y) * uint64_t(d.z);
+        for (int r = file_.regionGrid(0).regionSize; r <= file_.layout(0).brickSize; r *= 2)
             total +=
-                regions *
-                (8 + 30);  // min/max (RG32F) + occupancy, distance, scratch and octant maps (R8)
-        }
+                GpuSkipMaps::maxBytes((file_.desc(0).dims + r - 1) / r, file_.layout(0).gridDims());
         return total;
     }
 

@@ -61,6 +61,8 @@ public:
     glm::ivec3 octantStride() const { return octantStride_; }
     /// Bytes of GPU memory the maps hold (8x more when the octant maps are built).
     size_t bytes() const;
+    /// The most bytes() can reach for these grids (every map built, octant maps included).
+    static size_t maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid);
 
     /// Reads back an r8ui map (tests).
     static std::vector<uint8_t> download(const gl::Texture& map);

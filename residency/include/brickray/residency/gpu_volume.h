@@ -4,6 +4,8 @@
 #pragma once
 
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/brk_file.h>
@@ -18,6 +20,9 @@ struct GpuLevel {
     int pageZ = 0;         ///< first z of the level in the stacked page table
     uint32_t firstId = 0;  ///< global id of the level's brick 0 (ids run through all levels)
 };
+
+/// The (level, index in the level) of a global brick id.
+std::pair<int, size_t> locateBrick(const std::vector<GpuLevel>& levels, uint32_t id);
 
 /// Residency feedback (br_shared.h BR_BIND_FEEDBACK): the request and used lists the shader
 /// appends to, and the stamps that keep each list free of duplicates within a frame.
