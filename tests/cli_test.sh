@@ -52,6 +52,15 @@ printf '%s' "$budget" | grep -q "needs at least" || fail "a too-small budget: '$
 "$brickray" info "$out/v.brk" --working-set --size 64x64 --json | grep -q '"stored_bytes"' ||
   fail "info --working-set --json"
 
+# The reference renderer of a .brk file reads it brick by brick: the same image as the reference
+# of the voxels it was bricked from (gen:shell records its full 0..255 range, so the TF maps alike).
+"$brickray" brick gen:shell:40 "$out/s.brk" --brick-size 16 --quiet || fail "brick for the reference"
+"$brickray" render --volume "$out/s.brk" --reference --size 32x32 --out "$out/ref-brk.png" >/dev/null ||
+  fail "render --reference of a .brk file"
+"$brickray" render --volume gen:shell:40 --reference --size 32x32 --out "$out/ref-gen.png" >/dev/null ||
+  fail "render --reference of gen:shell:40"
+cmp -s "$out/ref-brk.png" "$out/ref-gen.png" || fail "the .brk reference differs from the dense reference"
+
 # Frame sequences: an orbit and a camera path render numbered images from one upload.
 printed=$("$brickray" render --volume gen:shell:24 --size 32x32 --orbit-frames 3 --orbit 0,20,2 \
   --out "$out/orbit-%04d.png") || fail "render --orbit-frames exited non-zero"

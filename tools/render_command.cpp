@@ -54,7 +54,9 @@ struct RenderOptions {
     int maxFrames = 100;
 };
 
-bool isBrkFile(const std::string& path) { return std::filesystem::path(path).extension() == ".brk"; }
+bool isBrkFile(const std::string& path) {
+    return std::filesystem::path(path).extension() == ".brk";
+}
 
 void writeTextFile(const std::string& path, const std::string& text) {
     std::string tmp = path + ".tmp";
@@ -90,10 +92,12 @@ std::vector<Camera> frameCameras(const RenderOptions& o, const VolumeDesc& desc)
 std::string framePath(const std::string& out, int frame, int frames) {
     // The first "%0" followed by digits (the first not 0) and "d" (no std::regex: GCC 12 warns
     // inside it at -O1, and warnings are errors).
-    for (size_t start = out.find("%0"); start != std::string::npos; start = out.find("%0", start + 1)) {
+    for (size_t start = out.find("%0"); start != std::string::npos;
+         start = out.find("%0", start + 1)) {
         size_t end = start + 2;
         while (end < out.size() && std::isdigit(static_cast<unsigned char>(out[end]))) ++end;
-        if (end == start + 2 || out[start + 2] == '0' || end >= out.size() || out[end] != 'd') continue;
+        if (end == start + 2 || out[start + 2] == '0' || end >= out.size() || out[end] != 'd')
+            continue;
         char number[32];
         std::snprintf(number, sizeof number, out.substr(start, end + 1 - start).c_str(), frame);
         return out.substr(0, start) + number + out.substr(end + 1);
@@ -170,6 +174,27 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
     return 0;
 }
 
+/// --reference of a .brk file: the oracle reads level 0 brick by brick as its rays reach it, so
+/// a file larger than memory renders too (BrkLevelVoxels).
+int runReferenceFromBrk(const RenderOptions& o, const RenderSettings& settings,
+                        glm::vec3 background) {
+    BrkFile file(o.volume);
+    BrkLevelVoxels voxels(file, 0);
+    std::vector<Camera> cameras = frameCameras(o, file.desc(0));
+    const int frames = int(cameras.size());
+    framePath(o.out, 0, frames);  // reject a missing pattern before rendering
+    RenderStats stats;
+    std::vector<float> depth;
+    for (int f = 0; f < frames; ++f) {
+        Image image = renderReference(voxels, cameras[size_t(f)], settings, {}, &stats, &depth);
+        std::string out = framePath(o.out, f, frames);
+        writeOutputs(out, settings, image, depth, background);
+        std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
+    }
+    if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
+    return 0;
+}
+
 int run(const RenderOptions& o) {
     RenderSettings settings;
     glm::ivec2 size = parseSize(o.size);
@@ -190,6 +215,8 @@ int run(const RenderOptions& o) {
                          std::to_string(o.brickSize));
     glm::vec3 background = parseColor(o.background);
     if (o.gpuBudget > 0 && !o.reference) return runStreaming(o, settings, background);
+
+    if (o.reference && isBrkFile(o.volume)) return runReferenceFromBrk(o, settings, background);
 
     LoadedVolume volume = loadVolume(o.volume, o.brickSize, o.region, o.reference);
     if (volume.bricked.layout.brickSize % o.region != 0)

@@ -11,6 +11,9 @@
 #include <limits>
 #include <thread>
 
+#include <brickray/bricking/brk_file.h>
+#include <brickray/core/error.h>
+
 namespace brickray {
 namespace {
 
@@ -33,23 +36,25 @@ bool intersectBox(const Ray& r, glm::dvec3 hi, double& tEnter, double& tExit) {
     return tExit >= std::max(tEnter, 0.0);
 }
 
-double trilinear(const DenseVolume& v, glm::dvec3 u) {
+double trilinear(const VoxelSource& v, glm::dvec3 u) {
     glm::dvec3 p = u - 0.5;
     glm::dvec3 base = glm::floor(p);
     glm::dvec3 f = p - base;
-    glm::ivec3 i0(base);
+    float corner[8];
+    v.corners(glm::ivec3(base), corner);
     double sum = 0.0;
     for (int c = 0; c < 8; ++c) {
         glm::ivec3 off(c & 1, (c >> 1) & 1, (c >> 2) & 1);
         double w =
             (off.x ? f.x : 1.0 - f.x) * (off.y ? f.y : 1.0 - f.y) * (off.z ? f.z : 1.0 - f.z);
-        sum += w * double(v.clampedAt(i0 + off));
+        sum += w * double(corner[c]);
     }
     return sum;
 }
 
-double sampleValue(const DenseVolume& v, glm::dvec3 u, Interpolation interp) {
-    return interp == Interpolation::Nearest ? double(v.clampedAt(glm::ivec3(glm::floor(u)))) : trilinear(v, u);
+double sampleValue(const VoxelSource& v, glm::dvec3 u, Interpolation interp) {
+    return interp == Interpolation::Nearest ? double(v.clampedAt(glm::ivec3(glm::floor(u))))
+                                            : trilinear(v, u);
 }
 
 /// Tetrahedron gradient in box units from `sample` (a value at a box point), as br_gradient().
@@ -64,13 +69,15 @@ glm::dvec3 tetrahedronGradient(const Sample& sample, glm::dvec3 u, glm::dvec3 bo
 
 class Renderer {
   public:
-    Renderer(const DenseVolume& v, const Camera& camera, const RenderSettings& s,
+    Renderer(const VoxelSource& v, const Camera& camera, const RenderSettings& s,
              const ReferenceOptions& o)
         : volume_(v), settings_(s), options_(o), basis_(cameraBasis(camera)) {
         const VolumeDesc& desc = v.desc();
         for (glm::vec4 e : s.transferFunction.sampleTable())
             table_.push_back({e.r, e.g, e.b,
-                              s.mode == RenderMode::Dvr ? 1.0 - std::pow(1.0 - double(e.a), s.stepVoxels) : e.a});
+                              s.mode == RenderMode::Dvr
+                                  ? 1.0 - std::pow(1.0 - double(e.a), s.stepVoxels)
+                                  : e.a});
         range_ = transferRange(s.transferFunction, desc);
         if (s.transferFunction2D) initTable2D(*s.transferFunction2D, desc);
         eyeBox_ = (camera.eye - desc.origin) / desc.spacing;
@@ -89,7 +96,7 @@ class Renderer {
         glm::dvec4 acc(0.0);
         depth = std::numeric_limits<float>::infinity();
         double tEnter, tExit;
-        if (!intersectBox(ray, glm::dvec3(volume_.dims()), tEnter, tExit)) return acc;
+        if (!intersectBox(ray, glm::dvec3(volume_.desc().dims), tEnter, tExit)) return acc;
         ++stats.raysHit;
         int64_t first = std::max<int64_t>(0, int64_t(std::ceil(tEnter / dt_)));
         int64_t last = int64_t(std::floor(tExit / dt_));
@@ -145,7 +152,8 @@ class Renderer {
     void initTable2D(const TransferFunction2D& tf, const VolumeDesc& desc) {
         double gradientMax = gradientMax2D(tf, desc);
         for (glm::vec4 e : tf.sampleTable(gradientMax))
-            table2d_.push_back({e.r, e.g, e.b, 1.0 - std::pow(1.0 - double(e.a), settings_.stepVoxels)});
+            table2d_.push_back(
+                {e.r, e.g, e.b, 1.0 - std::pow(1.0 - double(e.a), settings_.stepVoxels)});
         range_ = transferRange2D(tf, desc);
         gradientCoord_ = 1.0 / gradientMax;
     }
@@ -154,7 +162,8 @@ class Renderer {
     /// reads 0, as br_sampleAt() leaves it), then the bilinear lookup.
     glm::dvec4 classify2D(double v, glm::dvec3 u) const {
         auto sample = [&](glm::dvec3 p) { return inEmptyBrick(p) ? 0.0 : value(p); };
-        double g = glm::length(tetrahedronGradient(sample, u, glm::dvec3(volume_.dims()))) * gradientCoord_;
+        double g = glm::length(tetrahedronGradient(sample, u, glm::dvec3(volume_.desc().dims))) *
+                   gradientCoord_;
         if (std::isnan(g)) g = 0.0;  // a NaN neighbour: the shader's clamp() returns 0
         return lookupTable2D(table2d_, (v - range_.x) / (range_.y - range_.x), g);
     }
@@ -163,10 +172,13 @@ class Renderer {
     double refineCrossing(const Ray& ray, double tA, double tB, double fA) const {
         for (int k = 0; k < kIsoBisections; ++k) {
             double tM = 0.5 * (tA + tB);
-            double fM = value(glm::clamp(ray.o + tM * ray.d, glm::dvec3(0.0), glm::dvec3(volume_.dims()))) -
+            double fM = value(glm::clamp(ray.o + tM * ray.d, glm::dvec3(0.0),
+                                         glm::dvec3(volume_.desc().dims))) -
                         settings_.isoValue;
-            if ((fM < 0.0) == (fA < 0.0)) tA = tM, fA = fM;
-            else tB = tM;
+            if ((fM < 0.0) == (fA < 0.0))
+                tA = tM, fA = fM;
+            else
+                tB = tM;
         }
         return 0.5 * (tA + tB);
     }
@@ -174,7 +186,8 @@ class Renderer {
     /// Blinn-Phong with the tetrahedron gradient (h = 0.5 voxel), as br_shade() does.
     glm::dvec4 shade(glm::dvec3 u, glm::dvec3 dirWorld) const {
         auto sample = [&](glm::dvec3 p) { return value(p); };
-        glm::dvec3 g = tetrahedronGradient(sample, u, glm::dvec3(volume_.dims())) / volume_.desc().spacing;
+        glm::dvec3 g = tetrahedronGradient(sample, u, glm::dvec3(volume_.desc().dims)) /
+                       volume_.desc().spacing;
         double len = glm::length(g);
         glm::dvec3 n = len > 0.0 ? g / len : -dirWorld;
         if (glm::dot(n, dirWorld) > 0.0) n = -n;
@@ -211,7 +224,7 @@ class Renderer {
         acc += glm::dvec4(w * glm::dvec3(s), w);
     }
 
-    const DenseVolume& volume_;
+    const VoxelSource& volume_;
     const RenderSettings& settings_;
     const ReferenceOptions& options_;
     CameraBasis basis_;
@@ -226,17 +239,104 @@ class Renderer {
 
 }  // namespace
 
+void VoxelSource::corners(glm::ivec3 base, float out[8]) const {
+    for (int c = 0; c < 8; ++c)
+        out[c] = clampedAt(base + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
+}
+
+void DenseVoxels::corners(glm::ivec3 base, float out[8]) const {
+    glm::ivec3 dims = volume_.dims();
+    if (glm::any(glm::lessThan(base, glm::ivec3(0))) ||
+        glm::any(glm::greaterThanEqual(base + 1, dims)))
+        return VoxelSource::corners(base, out);
+    size_t i = volume_.index(base.x, base.y, base.z), sy = size_t(dims.x), sz = sy * size_t(dims.y);
+    const float* v = volume_.values().data();
+    const size_t offsets[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
+    for (int c = 0; c < 8; ++c) out[c] = v[i + offsets[c]];
+}
+
+BrkLevelVoxels::BrkLevelVoxels(const BrkFile& file, int level)
+    : file_(file), level_(level), desc_(file.desc(level)) {
+    const BrickLayout& layout = file.layout(level);
+    brickSize_ = layout.brickSize, apron_ = layout.apron, edge_ = layout.storedEdge();
+    grid_ = layout.gridDims();
+    size_t count = layout.brickCount();
+    kinds_.resize(count), constants_.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+        const brk::BrickRecord& r = file.record(level, i);
+        kinds_[i] = r.kind, constants_[i] = r.constant;
+    }
+    loaded_ = std::make_unique<std::atomic<const std::vector<uint8_t>*>[]>(count);
+    for (size_t i = 0; i < count; ++i) loaded_[i].store(nullptr);
+}
+
+BrkLevelVoxels::~BrkLevelVoxels() {
+    for (size_t i = 0; i < kinds_.size(); ++i) delete loaded_[i].load();
+}
+
+const uint8_t* BrkLevelVoxels::payload(size_t brick) const {
+    const std::vector<uint8_t>* p = loaded_[brick].load(std::memory_order_acquire);
+    if (!p) {
+        // Read outside the lock (bricks are read in parallel); the first to publish wins.
+        auto read = std::make_unique<std::vector<uint8_t>>(file_.readBrick(level_, brick).payload);
+        std::lock_guard<std::mutex> lock(loading_);
+        p = loaded_[brick].load(std::memory_order_acquire);
+        if (!p) {
+            bricksRead_ += 1, bytesHeld_ += read->size();
+            p = read.release();
+            loaded_[brick].store(p, std::memory_order_release);
+        }
+    }
+    return p->data();
+}
+
+float BrkLevelVoxels::clampedAt(glm::ivec3 p) const {
+    p = glm::clamp(p, glm::ivec3(0), desc_.dims - 1);
+    glm::ivec3 b = p / brickSize_;
+    size_t brick = (size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) + size_t(b.x);
+    if (kinds_[brick] != uint8_t(BrickKind::Data)) return constants_[brick];
+    glm::ivec3 l = p - b * brickSize_ + apron_;
+    return decodeVoxel(desc_.type, payload(brick),
+                       (size_t(l.z) * size_t(edge_) + size_t(l.y)) * size_t(edge_) + size_t(l.x));
+}
+
+void BrkLevelVoxels::corners(glm::ivec3 base, float out[8]) const {
+    // With an apron of at least one voxel a Data brick stores base + 1 (clamped at the volume's
+    // border, as the apron holds it) beside base: one brick serves all eight corners.
+    glm::ivec3 c = glm::clamp(base, glm::ivec3(0), desc_.dims - 1);
+    glm::ivec3 b = c / brickSize_;
+    size_t brick = (size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) + size_t(b.x);
+    if (apron_ < 1 || kinds_[brick] != uint8_t(BrickKind::Data) ||
+        glm::any(glm::lessThan(base, glm::ivec3(-1))) ||
+        glm::any(glm::greaterThanEqual(base, desc_.dims)))
+        return VoxelSource::corners(base, out);
+    // base = -1 reads the low apron, which holds voxel 0; base + 1 = dims reads the high apron.
+    glm::ivec3 l = base - b * brickSize_ + apron_;
+    const uint8_t* data = payload(brick);
+    size_t e = size_t(edge_), i = (size_t(l.z) * e + size_t(l.y)) * e + size_t(l.x);
+    const size_t offsets[8] = {0, 1, e, e + 1, e * e, e * e + 1, e * e + e, e * e + e + 1};
+    for (int k = 0; k < 8; ++k) out[k] = decodeVoxel(desc_.type, data, i + offsets[k]);
+}
+
 double referenceSample(const DenseVolume& volume, glm::dvec3 u, Interpolation interpolation) {
-    return sampleValue(volume, u, interpolation);
+    return sampleValue(DenseVoxels(volume), u, interpolation);
 }
 
 glm::dvec3 referenceGradient(const DenseVolume& volume, glm::dvec3 u, Interpolation interpolation) {
-    auto sample = [&](glm::dvec3 p) { return sampleValue(volume, p, interpolation); };
+    DenseVoxels voxels(volume);
+    auto sample = [&](glm::dvec3 p) { return sampleValue(voxels, p, interpolation); };
     return tetrahedronGradient(sample, u, glm::dvec3(volume.dims()));
 }
 
-Image renderReference(const DenseVolume& volume, const Camera& camera, const RenderSettings& settings,
-                      const ReferenceOptions& options, RenderStats* stats, std::vector<float>* depth) {
+Image renderReference(const DenseVolume& volume, const Camera& camera,
+                      const RenderSettings& settings, const ReferenceOptions& options,
+                      RenderStats* stats, std::vector<float>* depth) {
+    return renderReference(DenseVoxels(volume), camera, settings, options, stats, depth);
+}
+
+Image renderReference(const VoxelSource& volume, const Camera& camera,
+                      const RenderSettings& settings, const ReferenceOptions& options,
+                      RenderStats* stats, std::vector<float>* depth) {
     validate(settings);
     auto start = std::chrono::steady_clock::now();
     Renderer renderer(volume, camera, settings, options);
@@ -249,8 +349,9 @@ Image renderReference(const DenseVolume& volume, const Camera& camera, const Ren
     auto work = [&](int t) {
         for (int y; (y = nextRow++) < settings.height;)
             for (int x = 0; x < settings.width; ++x)
-                image.at(x, y) = glm::vec4(renderer.pixel(x, y, perThread[size_t(t)],
-                                                          depthOut[size_t(y) * size_t(settings.width) + size_t(x)]));
+                image.at(x, y) = glm::vec4(
+                    renderer.pixel(x, y, perThread[size_t(t)],
+                                   depthOut[size_t(y) * size_t(settings.width) + size_t(x)]));
     };
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);

@@ -4,7 +4,10 @@
 /// source volume directly. Tests measure GPU images against it.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include <brickray/core/image.h>
@@ -12,6 +15,61 @@
 #include <brickray/raycast/render_settings.h>
 
 namespace brickray {
+
+class BrkFile;
+
+/// Voxels the oracle reads, in data units, with coordinates clamped to the volume
+/// (clamp-to-edge).
+class VoxelSource {
+  public:
+    virtual ~VoxelSource() = default;
+    virtual const VolumeDesc& desc() const = 0;
+    virtual float clampedAt(glm::ivec3 p) const = 0;
+    /// The 2x2x2 voxels from `base` (each clamped), x fastest: what one trilinear sample reads.
+    virtual void corners(glm::ivec3 base, float out[8]) const;
+};
+
+/// A dense volume as a VoxelSource.
+class DenseVoxels : public VoxelSource {
+  public:
+    explicit DenseVoxels(const DenseVolume& volume) : volume_(volume) {}
+    const VolumeDesc& desc() const override { return volume_.desc(); }
+    float clampedAt(glm::ivec3 p) const override { return volume_.clampedAt(p); }
+    void corners(glm::ivec3 base, float out[8]) const override;
+
+  private:
+    const DenseVolume& volume_;
+};
+
+/// One level of a .brk file as a VoxelSource: a brick is read (checksum checked) the first time
+/// a sample reaches it and kept, as stored, until the source is destroyed. Memory grows with the
+/// Data bricks the rays touch, never with the volume: an 8 GiB file can be the oracle of a view.
+/// Thread-safe. Read errors are thrown as IoError from the sample that needed the brick.
+class BrkLevelVoxels : public VoxelSource {
+  public:
+    BrkLevelVoxels(const BrkFile& file, int level);
+    ~BrkLevelVoxels() override;
+    const VolumeDesc& desc() const override { return desc_; }
+    float clampedAt(glm::ivec3 p) const override;
+    void corners(glm::ivec3 base, float out[8]) const override;
+    /// Data bricks read so far and their stored (decoded) bytes.
+    uint64_t bricksRead() const { return bricksRead_.load(); }
+    uint64_t bytesHeld() const { return bytesHeld_.load(); }
+
+  private:
+    const uint8_t* payload(size_t brick) const;
+
+    const BrkFile& file_;
+    int level_;
+    VolumeDesc desc_;
+    int brickSize_, apron_, edge_;
+    glm::ivec3 grid_;
+    std::vector<uint8_t> kinds_;    ///< BrickKind per brick
+    std::vector<float> constants_;  ///< value of a non-Data brick
+    mutable std::unique_ptr<std::atomic<const std::vector<uint8_t>*>[]> loaded_;
+    mutable std::mutex loading_;
+    mutable std::atomic<uint64_t> bricksRead_{0}, bytesHeld_{0};
+};
 
 /// Optional knowledge the oracle needs to model page-table kinds that are not in the voxels.
 struct ReferenceOptions {
@@ -24,6 +82,10 @@ struct ReferenceOptions {
 
 /// Renders `volume` on the CPU, in any mode (skipping settings are ignored: the oracle samples
 /// every lattice point). `depth` (optional) receives the world distance of the first hit.
+Image renderReference(const VoxelSource& volume, const Camera& camera,
+                      const RenderSettings& settings, const ReferenceOptions& options = {},
+                      RenderStats* stats = nullptr, std::vector<float>* depth = nullptr);
+/// renderReference() of a dense volume.
 Image renderReference(const DenseVolume& volume, const Camera& camera,
                       const RenderSettings& settings, const ReferenceOptions& options = {},
                       RenderStats* stats = nullptr, std::vector<float>* depth = nullptr);
