@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 
@@ -55,18 +54,6 @@ struct RenderOptions {
 };
 
 bool isBrkFile(const std::string& path) { return std::filesystem::path(path).extension() == ".brk"; }
-
-void writeTextFile(const std::string& path, const std::string& text) {
-    std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::trunc);
-        if (!(out << text << "\n")) {
-            std::filesystem::remove(tmp);
-            throw IoError(path, "cannot write file");
-        }
-    }
-    std::filesystem::rename(tmp, path);
-}
 
 /// The cameras of the frames to render: a camera path sampled into --frames, a full azimuth
 /// orbit of --orbit-frames from the --orbit start (or the default), or one camera.

@@ -1,8 +1,10 @@
-// Moved out of render_command.cpp unchanged, so that `view` reads its inputs as `render` does.
+// Moved out of render_command.cpp unchanged, so that `view` reads its inputs as `render` does
+// (and `bench` writes its CSV as `render` writes its stats).
 #include "render_inputs.h"
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include <brickray/bricking/brk_file.h>
 #include <brickray/bricking/readers.h>
@@ -57,6 +59,18 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, 
     v.bricked = brickVolume(v.dense, brickSize, 1);
     v.regions = computeRegionMinMax(v.bricked, regionSize);
     return v;
+}
+
+void writeTextFile(const std::string& path, const std::string& text) {
+    std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::trunc);
+        if (!(out << text << "\n")) {
+            std::filesystem::remove(tmp);
+            throw IoError(path, "cannot write file");
+        }
+    }
+    std::filesystem::rename(tmp, path);
 }
 
 }  // namespace brickray::tools

@@ -1,5 +1,6 @@
 // What `brickray render` and `brickray view` read alike: the volume (a .brk file, level 0, every
-// brick; any format the readers know; or a gen: volume) and the --size and --background values.
+// brick; any format the readers know; or a gen: volume) and the --size and --background values;
+// and how `render` and `bench` write their text outputs.
 #pragma once
 
 #include <string>
@@ -34,5 +35,9 @@ Camera parseCamera(const std::string& camera, const std::string& orbit, const Vo
 /// Loads `spec`; bricks other sources at `brickSize` with a 1-voxel apron. Throws InputError or
 /// IoError naming the file.
 LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense);
+
+/// Writes `text` and a newline to `path` through `path`.tmp and a rename, so that a failed or
+/// interrupted write never leaves a partial file under the real name. Throws IoError.
+void writeTextFile(const std::string& path, const std::string& text);
 
 }  // namespace brickray::tools
