@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
         {"brick", brickray::tools::addBrickCommand(app)},
         {"info", brickray::tools::addInfoCommand(app)},
         {"verify", brickray::tools::addVerifyCommand(app)},
-        {"view", brickray::tools::addViewCommand(app)}};
+        {"view", brickray::tools::addViewCommand(app)},
+        {"bench", brickray::tools::addBenchCommand(app)}};
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,69 @@
+// `brickray bench`: benchmarks that write one CSV each. Every benchmark is one function of its
+// options struct, in its own file (bench_regions.cpp, bench_tf_edit.cpp); bench_command.cpp
+// registers each as a CLI11 subcommand of `bench`, so that a new benchmark is a struct, a
+// function and one registration. Timings are interleaved: each round runs every configuration
+// once, round 0 compiles and warms up, and a figure is the median of the other rounds.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <brickray/raycast/gpu_raycaster.h>
+
+namespace brickray::tools {
+
+/// `brickray bench regions`: frame time, samples per ray, skip-map memory and rebuild time of
+/// every method at every region size.
+struct RegionsOptions {
+    std::string volume, tf = "default", csv;
+    std::string name;  ///< the CSV's dataset column (default: the volume)
+    int size = 256, rounds = 3;
+    std::vector<int> regions{4, 8, 16};
+    std::vector<std::string> methods{"none",      "bricks",          "occupancy",
+                                     "chebyshev", "chebyshev-aniso", "voxel-classified"};
+    std::string orbit = "30,20,2.2";
+    double step = 0.5;
+};
+int benchRegions(const RegionsOptions& options);
+
+/// `brickray bench tf-edit`: time from a transfer-function edit to updated skip maps, for
+/// volumes of growing brick count.
+struct TfEditOptions {
+    std::string csv;
+    std::vector<std::string> volumes{"gen:shell:64", "gen:shell:128", "gen:shell:256",
+                                     "gen:shell:384"};
+    std::string tf = "ramp:0.95:1", tfEdit = "ramp:0.5:1";
+    std::vector<std::string> methods{"chebyshev", "chebyshev-aniso", "voxel-classified"};
+    int rounds = 5, region = 8;
+    double step = 0.5;
+};
+int benchTfEdit(const TfEditOptions& options);
+
+// ---- shared by the benchmarks ----------------------------------------------------------------
+
+/// Median, fastest and slowest of the timed rounds.
+struct Timing {
+    double medianMs = 0, minMs = 0, maxMs = 0;
+};
+Timing summarize(std::vector<double> ms);
+
+/// Rebuilds `maps` for `settings` through a 1x1 frame of `raycaster` and returns the rebuild time
+/// (ms, finished on the GPU; 0 if the maps already matched). Through render(), not rebuild():
+/// voxel classification reads the volume and the table through the bindings render() sets up,
+/// and after a render the frame's table buffer is gone.
+double rebuildThroughFrame(GpuRaycaster& raycaster, const GpuBrickedVolume& volume,
+                           GpuSkipMaps& maps, const Camera& camera, RenderSettings settings);
+
+/// Brick edge of the benchmarks' in-memory bricking.
+constexpr int kBenchBrickSize = 32;
+
+/// Parses method names; throws InputError naming a bad one.
+std::vector<SkipMethod> parseMethods(const std::vector<std::string>& names);
+/// Throws InputError unless `rounds` >= 1 and the CSV's folder exists (checked before the run
+/// rather than after minutes of measuring).
+void checkRunOptions(int rounds, const std::string& csvPath);
+/// Throws InputError unless `region` is a region size the ray caster takes (4, 8, 16, 32)
+/// dividing `brickSize`; `option` names the option in the message.
+void checkRegionSize(int region, int brickSize, const std::string& option);
+
+}  // namespace brickray::tools

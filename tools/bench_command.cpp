@@ -1,0 +1,117 @@
+// brickray bench BENCHMARK ...: registers each benchmark of bench.h as a subcommand of `bench`
+// and runs the one given. Also the helpers the benchmarks share.
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <brickray/core/error.h>
+
+#include "bench.h"
+#include "commands.h"
+
+namespace brickray::tools {
+
+Timing summarize(std::vector<double> ms) {
+    BR_CHECK(!ms.empty());
+    std::sort(ms.begin(), ms.end());
+    return {ms[ms.size() / 2], ms.front(), ms.back()};
+}
+
+std::vector<SkipMethod> parseMethods(const std::vector<std::string>& names) {
+    if (names.empty()) throw InputError("--methods: no method given");
+    std::vector<SkipMethod> methods;
+    for (const std::string& name : names) methods.push_back(parseSkipMethod(name));
+    return methods;
+}
+
+double rebuildThroughFrame(GpuRaycaster& raycaster, const GpuBrickedVolume& volume,
+                           GpuSkipMaps& maps, const Camera& camera, RenderSettings settings) {
+    settings.width = settings.height = 1;
+    RenderStats stats;
+    raycaster.render(volume, &maps, camera, settings, &stats);
+    return stats.skipmapMs;
+}
+
+void checkRunOptions(int rounds, const std::string& csvPath) {
+    if (rounds < 1) throw InputError("--rounds must be at least 1");
+    std::filesystem::path folder = std::filesystem::path(csvPath).parent_path();
+    if (!folder.empty() && !std::filesystem::is_directory(folder))
+        throw InputError("--csv " + csvPath + ": directory does not exist");
+}
+
+void checkRegionSize(int region, int brickSize, const std::string& option) {
+    bool supported = region == 4 || region == 8 || region == 16 || region == 32;
+    if (!supported || brickSize % region != 0)
+        throw InputError(option + " " + std::to_string(region) +
+                         ": a region size must be 4, 8, 16 or 32 and divide the brick size " +
+                         std::to_string(brickSize));
+}
+
+namespace {
+
+Command addRegionsCommand(CLI::App& bench) {
+    auto o = std::make_shared<RegionsOptions>();
+    CLI::App* cmd = bench.add_subcommand(
+        "regions",
+        "Region size sweep: frame time, samples per ray, skip-map memory and rebuild time of "
+        "every method at every region size (bricks of 32)");
+    cmd->add_option("VOLUME", o->volume, "volume file or gen:NAME:SIZE (as render --volume)")
+        ->required();
+    cmd->add_option("--tf", o->tf, "transfer function (as render --tf)")->capture_default_str();
+    cmd->add_option("--csv", o->csv, "output CSV, one row per region size x method")->required();
+    cmd->add_option("--name", o->name, "the CSV's dataset column (default: VOLUME)");
+    cmd->add_option("--size", o->size, "image edge in pixels (square)")->capture_default_str();
+    cmd->add_option("--rounds", o->rounds, "timed rounds after the warm-up")->capture_default_str();
+    cmd->add_option("--regions", o->regions, "region sizes, comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--methods", o->methods, "skipping methods, comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--orbit", o->orbit, "camera AZ,EL,DIST (as render --orbit)")
+        ->capture_default_str();
+    cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
+    return [o] { return benchRegions(*o); };
+}
+
+Command addTfEditCommand(CLI::App& bench) {
+    auto o = std::make_shared<TfEditOptions>();
+    CLI::App* cmd = bench.add_subcommand(
+        "tf-edit",
+        "Transfer-function edit latency: time from an edit to updated skip maps, per method, "
+        "for volumes of growing brick count");
+    cmd->add_option("--csv", o->csv, "output CSV, one row per volume x method")->required();
+    cmd->add_option("--volumes", o->volumes, "volumes, comma-separated (as render --volume)")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--tf", o->tf, "transfer function before the edit")->capture_default_str();
+    cmd->add_option("--tf-edit", o->tfEdit, "transfer function after the edit (edits alternate)")
+        ->capture_default_str();
+    cmd->add_option("--methods", o->methods, "skipping methods, comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--rounds", o->rounds, "timed rounds (two edits each) after the warm-up")
+        ->capture_default_str();
+    cmd->add_option("--region", o->region, "skip-map region edge in voxels")->capture_default_str();
+    cmd->add_option("--step", o->step, "sample spacing in voxels (the table's opacity correction)")
+        ->capture_default_str();
+    return [o] { return benchTfEdit(*o); };
+}
+
+}  // namespace
+
+Command addBenchCommand(CLI::App& app) {
+    CLI::App* bench = app.add_subcommand("bench", "Benchmarks that write CSV (see bench/)");
+    bench->require_subcommand(1);
+    // One entry per benchmark; the one named on the command line runs (as in main.cpp).
+    std::map<std::string, Command> benchmarks = {{"regions", addRegionsCommand(*bench)},
+                                                 {"tf-edit", addTfEditCommand(*bench)}};
+    return [bench, benchmarks] {
+        for (CLI::App* sub : bench->get_subcommands()) return benchmarks.at(sub->get_name())();
+        return 2;  // unreachable: CLI11 requires one subcommand
+    };
+}
+
+}  // namespace brickray::tools
