@@ -9,6 +9,7 @@ failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 "$brickray" --help | grep -q "render" || fail "--help does not list render"
+"$brickray" --help | grep -q "bench" || fail "--help does not list bench"
 "$brickray" --version | grep -qE "^brickray [0-9]+\.[0-9]+\.[0-9]+$" || fail "--version"
 "$brickray" render --help | grep -q -- "--stats-json" || fail "render --help lacks --stats-json"
 
@@ -118,6 +119,40 @@ echo '{"keyframes":[{"time":0,"center":[0,0,0],"up":[0,0,1]}]}' > "$out/nopath.j
 expect_error "nopath.json: keyframe 0: missing \"eye\"" render --volume gen:shell:16 --size 8x8 \
   --camera-path "$out/nopath.json" --frames 2 --out "$out/x-%04d.png"
 expect_error "frames" render --volume gen:shell:16 --size 8x8 --camera-path "$out/path.json" --out "$out/x.png"
+# brickray bench: each benchmark writes a whole CSV (a # line naming the GL renderer, the header,
+# one row per configuration, positive figures); a bad option fails with one line and no CSV.
+"$brickray" bench regions gen:shell:32 --tf ramp:0.95:1 --size 32 --rounds 1 --regions 4,8 \
+  --csv "$out/regions.csv" >/dev/null || fail "bench regions exited non-zero"
+"$brickray" bench tf-edit --volumes gen:shell:32,gen:shell:48 --rounds 1 --csv "$out/tf_edit.csv" \
+  >/dev/null || fail "bench tf-edit exited non-zero"
+check_csv() {  # check_csv FILE HEADER ROWS COLUMNS...: rows, and those columns positive numbers
+  local file="$1" header="$2" rows="$3"; shift 3
+  [ -s "$file" ] || { fail "bench wrote no $file"; return; }
+  head -1 "$file" | grep -q "^# .\+, " || fail "$file: no '# RENDERER, ...' line first"
+  [ "$(sed -n 2p "$file")" = "$header" ] || fail "$file header: $(sed -n 2p "$file")"
+  [ "$(tail -n +3 "$file" | wc -l)" -eq "$rows" ] || fail "$file: not $rows rows: $(cat "$file")"
+  tail -n +3 "$file" | awk -F, -v cols="$*" 'BEGIN { n = split(cols, c, " ") }
+    { for (i = 1; i <= n; ++i) if ($c[i] !~ /^[0-9]+(\.[0-9]+)?$/ || $c[i] + 0 <= 0) bad = 1 }
+    END { exit bad }' || fail "$file: columns $* are not all positive numbers: $(cat "$file")"
+}
+# 2 region sizes x 6 methods; map reads (column 8) are 0 for method none.
+check_csv "$out/regions.csv" \
+  "dataset,region,method,median_ms,min_ms,max_ms,samples_per_ray,map_reads_per_ray,skipmap_bytes,rebuild_ms" \
+  12 2 4 5 6 7 9 10
+check_csv "$out/tf_edit.csv" \
+  "dataset,dims,bricks,regions,method,median_ms,min_ms,max_ms,bricks_occupied_tf,bricks_occupied_edit" \
+  6 3 4 6 7 8 9 10
+awk -F, 'NR > 2 && $2 == 4 { small[$3] = $9 } NR > 2 && $2 == 8 { large[$3] = $9 }
+  END { for (m in small) if (!(small[m] > large[m])) exit 1; exit length(small) != 6 }' "$out/regions.csv" ||
+  fail "regions of 4 do not take more skip-map bytes than regions of 8: $(cat "$out/regions.csv")"
+[ "$(tail -n +3 "$out/tf_edit.csv" | cut -d, -f3 | sort -u | tr '\n' ' ')" = "1 8 " ] ||
+  fail "tf-edit brick counts of 32^3 and 48^3 are not 1 and 8: $(cat "$out/tf_edit.csv")"
+expect_error "regions 5: a region size must" bench regions gen:shell:32 --regions 5 --csv "$out/bad.csv"
+expect_error "regions 0: a region size must" bench regions gen:shell:32 --regions 0 --csv "$out/bad.csv"
+expect_error "unknown skipping method" bench tf-edit --volumes gen:shell:32 --methods fast --csv "$out/bad.csv"
+expect_error "rounds" bench tf-edit --volumes gen:shell:32 --rounds 0 --csv "$out/bad.csv"
+expect_error "unknown generator" bench tf-edit --volumes gen:shell:32,gen:nosuch --csv "$out/bad.csv"
+[ -e "$out/bad.csv" ] && fail "a failed bench left $out/bad.csv"
 [ -e "$out/x.png" ] && fail "a failed render left $out/x.png"
 ls "$out" | grep -q tmp && fail "a temporary file was left behind: $(ls "$out")"
 
