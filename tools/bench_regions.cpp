@@ -1,9 +1,11 @@
 // brickray bench regions: the region size sweep. The volume is bricked once (B = 32); for each
-// region size R, region min/max are computed at R and every method gets skip maps of its own,
-// so that a method's memory (GpuSkipMaps::bytes) is what it allocates and its frames never
-// rebuild. Frames are timed in interleaved rounds. Rebuilds are timed in rounds of their own:
-// each measured rebuild follows a rebuild for another method on the same maps, so that
-// ensure() never reuses them, and both run through a frame (rebuildThroughFrame).
+// region size R, region min/max are computed at R, and every (R, method) configuration gets skip
+// maps of its own, so that its memory (GpuSkipMaps::bytes) is what the method allocates at R
+// and its frames never rebuild. All configurations, of every R, are timed interleaved (each
+// round renders every one once), so that a change of load on the machine does not pass for an
+// effect of the region size. Rebuilds are timed in rounds of their own: each measured rebuild
+// follows a rebuild for another method on the same maps, so that ensure() never reuses them,
+// and both run through a frame (rebuildThroughFrame).
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -19,7 +21,8 @@
 namespace brickray::tools {
 namespace {
 
-struct MethodRun {
+struct Config {
+    int region;
     SkipMethod method;
     std::unique_ptr<GpuSkipMaps> maps;
     std::vector<double> frameMs, rebuildMs;
@@ -33,65 +36,67 @@ SkipMethod otherMethod(SkipMethod m) {
 
 struct Bench {
     const RegionsOptions& options;
-    const LoadedVolume& volume;
     const GpuBrickedVolume& gpu;
     const Camera& camera;
     GpuRaycaster& raycaster;
     RenderSettings settings;
 };
 
-void timeFrames(Bench& b, std::vector<MethodRun>& runs) {
-    for (int r = 0; r <= b.options.rounds; ++r)
-        for (MethodRun& run : runs) {
-            b.settings.method = run.method;
-            RenderStats stats;
-            b.raycaster.render(b.gpu, run.maps.get(), b.camera, b.settings, &stats);
-            run.stats = stats;
-            if (r > 0) run.frameMs.push_back(stats.frameMs);  // round 0 compiles and warms up
-        }
+/// Every region size x method, region-major, each with its own maps.
+std::vector<Config> makeConfigs(const RegionsOptions& o, const BrickedVolume& bricked,
+                                const std::vector<SkipMethod>& methods) {
+    const BrickLayout& layout = bricked.layout;
+    std::vector<Config> configs;
+    for (int region : o.regions) {
+        RegionGrid regions = computeRegionMinMax(bricked, region);
+        for (SkipMethod m : methods)
+            configs.push_back({region,
+                               m,
+                               std::make_unique<GpuSkipMaps>(ShaderLibrary(), regions,
+                                                             layout.gridDims(), layout.brickSize),
+                               {},
+                               {},
+                               {}});
+    }
+    return configs;
 }
 
-void timeRebuilds(Bench& b, std::vector<MethodRun>& runs) {
+void timeFrames(Bench& b, std::vector<Config>& configs) {
     RenderSettings s = b.settings;
     for (int r = 0; r <= b.options.rounds; ++r)
-        for (MethodRun& run : runs) {
-            s.method = otherMethod(run.method);
-            rebuildThroughFrame(b.raycaster, b.gpu, *run.maps, b.camera, s);
-            s.method = run.method;
-            double ms = rebuildThroughFrame(b.raycaster, b.gpu, *run.maps, b.camera, s);
-            if (r > 0) run.rebuildMs.push_back(ms);
+        for (Config& c : configs) {
+            s.method = c.method;
+            s.regionSize = c.region;  // the ray caster requires the maps' region size
+            RenderStats stats;
+            b.raycaster.render(b.gpu, c.maps.get(), b.camera, s, &stats);
+            c.stats = stats;
+            if (r > 0) c.frameMs.push_back(stats.frameMs);  // round 0 compiles and warms up
         }
 }
 
-/// The CSV rows of one region size, one per method.
-std::string measureRegionSize(Bench& b, int region, const std::vector<SkipMethod>& methods) {
-    const BrickLayout& layout = b.volume.bricked.layout;
-    RegionGrid regions = computeRegionMinMax(b.volume.bricked, region);
-    b.settings.regionSize = region;  // the ray caster requires the maps' region size
-    std::vector<MethodRun> runs;
-    for (SkipMethod m : methods)
-        runs.push_back({m,
-                        std::make_unique<GpuSkipMaps>(ShaderLibrary(), regions, layout.gridDims(),
-                                                      layout.brickSize),
-                        {},
-                        {},
-                        {}});
-    timeFrames(b, runs);
-    timeRebuilds(b, runs);
-    std::string rows;
-    for (const MethodRun& run : runs) {
-        Timing frame = summarize(run.frameMs);
-        double rays = double(run.stats.rays);
-        char line[512];
-        std::snprintf(line, sizeof line, "%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%.3f\n",
-                      b.options.name.c_str(), region,
-                      std::string(skipMethodName(run.method)).c_str(), frame.medianMs, frame.minMs,
-                      frame.maxMs, double(run.stats.samples) / rays,
-                      double(run.stats.mapReads) / rays, run.maps->bytes(),
-                      summarize(run.rebuildMs).medianMs);
-        rows += line;
-    }
-    return rows;
+void timeRebuilds(Bench& b, std::vector<Config>& configs) {
+    RenderSettings s = b.settings;
+    for (int r = 0; r <= b.options.rounds; ++r)
+        for (Config& c : configs) {
+            s.regionSize = c.region;
+            s.method = otherMethod(c.method);
+            rebuildThroughFrame(b.raycaster, b.gpu, *c.maps, b.camera, s);
+            s.method = c.method;
+            double ms = rebuildThroughFrame(b.raycaster, b.gpu, *c.maps, b.camera, s);
+            if (r > 0) c.rebuildMs.push_back(ms);
+        }
+}
+
+std::string csvRow(const std::string& dataset, const Config& c) {
+    Timing frame = summarize(c.frameMs);
+    double rays = double(c.stats.rays);
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%.3f\n",
+                  dataset.c_str(), c.region, std::string(skipMethodName(c.method)).c_str(),
+                  frame.medianMs, frame.minMs, frame.maxMs, double(c.stats.samples) / rays,
+                  double(c.stats.mapReads) / rays, c.maps->bytes(),
+                  summarize(c.rebuildMs).medianMs);
+    return line;
 }
 
 }  // namespace
@@ -116,7 +121,12 @@ int benchRegions(const RegionsOptions& options) {
     auto context = gl::Context::createHeadless(false);
     GpuBrickedVolume gpu = uploadAll(volume.bricked, {true, 0});
     GpuRaycaster raycaster;
-    Bench bench{o, volume, gpu, camera, raycaster, settings};
+    Bench bench{o, gpu, camera, raycaster, settings};
+    std::vector<Config> configs = makeConfigs(o, volume.bricked, methods);
+    timeFrames(bench, configs);
+    std::printf("%s: frames timed\n", o.name.c_str());
+    std::fflush(stdout);
+    timeRebuilds(bench, configs);
 
     glm::ivec3 d = volume.desc.dims;
     char header[1024];
@@ -129,15 +139,10 @@ int benchRegions(const RegionsOptions& options) {
     std::string csv = std::string(header) +
                       "dataset,region,method,median_ms,min_ms,max_ms,samples_per_ray,"
                       "map_reads_per_ray,skipmap_bytes,rebuild_ms\n";
-    for (int region : o.regions) {
-        csv += measureRegionSize(bench, region, methods);
-        std::printf("%s: region %d done\n", o.name.c_str(), region);
-        std::fflush(stdout);
-    }
+    for (const Config& c : configs) csv += csvRow(o.name, c);
     csv.pop_back();  // writeTextFile ends the file with its own newline
     writeTextFile(o.csv, csv);
-    std::printf("%s: %zu rows -> %s\n", o.name.c_str(), o.regions.size() * methods.size(),
-                o.csv.c_str());
+    std::printf("%s: %zu rows -> %s\n", o.name.c_str(), configs.size(), o.csv.c_str());
     return 0;
 }
 
