@@ -14,7 +14,7 @@ from bench_csv import METHOD_COLORS, METHOD_MARKERS, read_bench_csv, save_chart 
 
 # (column, y label, log scale, scale of the value, maps only: method none needs no skip maps, so
 # its memory and rebuild are not drawn)
-PANELS = [("median_ms", "frame time, median (ms)", False, 1.0, False),
+PANELS = [("median_ms", "frame time, median (ms, log scale)", True, 1.0, False),
           ("samples_per_ray", "samples per ray (log scale)", True, 1.0, False),
           ("skipmap_bytes", "skip-map memory (KiB, log scale)", True, 1.0 / 1024.0, True),
           ("rebuild_ms", "skip-map rebuild, median (ms, log scale)", True, 1.0, True)]
