@@ -9,7 +9,3 @@ brickray_warnings(bench_skipping)
 add_executable(bench_residency bench_residency.cpp)
 target_link_libraries(bench_residency PRIVATE brickray::raycast)
 brickray_warnings(bench_residency)
-
-add_executable(bench_accuracy bench_accuracy.cpp)
-target_link_libraries(bench_accuracy PRIVATE brickray::raycast)
-brickray_warnings(bench_accuracy)

@@ -2,12 +2,15 @@
 # Bricking throughput against reading the file: writes a raw u8 and a raw u16 volume of the
 # given size (a tiny C writer compiled on the fly: smooth blobs, a thin shell and noise in a
 # cylinder, zero outside, so that compression and constant bricks behave like real data),
-# then for each: drops the page cache, times `cat FILE > /dev/null`, drops it again, times
-# `brickray brick --codec none`, then `--codec zstd`, with the peak RSS of each run.
+# then for each: drops the page cache, times `cat FILE > /dev/null` (the read bandwidth), a copy
+# with `dd oflag=direct` to the same disk (what any tool that writes its input's size can reach
+# at best), then `brickray brick --codec none`, `lz4` and `zstd`, each cold, with its peak RSS.
+# Writes WORKDIR/bricking.csv and, with matplotlib, WORKDIR/bricking.png (bench/plot_bricking.py).
 # Timing noise on shared 2-core machines is large: compare the ratios of one run, not the
 # absolute seconds across runs (shared/PLATFORM.md).
 #
 # usage: bench/bench_bricking.sh BRICKRAY [GIB=2] [WORKDIR=/tmp/brickray-bench]
+here=$(cd "$(dirname "$0")" && pwd)
 set -eu
 brickray=$(realpath "$1")
 gib="${2:-2}"
@@ -73,6 +76,8 @@ run() {
   echo "$label $(echo "$t1 - $t0" | bc) $((rss / 1024))"
 }
 
+csv="$work/bricking.csv"
+echo "type,dims,bytes,run,seconds,mb_per_s,time_vs_cat,rss_mib,output_ratio" > "$csv.tmp"
 results=()
 for type in u8 u16; do
   bytes=$([ $type = u8 ] && echo 1 || echo 2)
@@ -80,19 +85,37 @@ for type in u8 u16; do
   z=$(( gib * 1024 * 1024 * 1024 / (1024 * 1024 * bytes) ))
   raw="vol_${type}.raw"
   [ -s "$raw" ] && [ "$(stat -c %s "$raw")" -eq $((1024 * 1024 * z * bytes)) ] || ./rawgen 1024 1024 $z $type "$raw"
+  size=$((1024 * 1024 * z * bytes))
   opts=(--quiet --force --format raw --dims 1024,1024,$z --type $type)
   read -r _ cat_s cat_rss < <(run cat cat "$raw")
-  read -r _ none_s none_rss < <(run none "$brickray" brick "${opts[@]}" --codec none "$raw" out_none.brk)
-  read -r _ zstd_s zstd_rss < <(run zstd "$brickray" brick "${opts[@]}" --codec zstd "$raw" out_zstd.brk)
-  size=$((1024 * 1024 * z * bytes))
-  none_bytes=$(stat -c %s out_none.brk); zstd_bytes=$(stat -c %s out_zstd.brk)
-  results+=("$(printf "| %s 1024x1024x%d | %.1f GiB | cat %.1f s (%.0f MB/s) | none %.1f s (%.0f MB/s, %.2fx cat), %d MiB RSS, file %.2fx | zstd %.1f s (%.0f MB/s, %.2fx cat), %d MiB RSS, file %.2fx |" \
-    $type $z "$(echo "$size / 1073741824" | bc -l)" "$cat_s" "$(echo "$size / $cat_s / 1000000" | bc -l)" \
-    "$none_s" "$(echo "$size / $none_s / 1000000" | bc -l)" "$(echo "$none_s / $cat_s" | bc -l)" "$none_rss" "$(echo "$none_bytes / $size" | bc -l)" \
-    "$zstd_s" "$(echo "$size / $zstd_s / 1000000" | bc -l)" "$(echo "$zstd_s / $cat_s" | bc -l)" "$zstd_rss" "$(echo "$zstd_bytes / $size" | bc -l)")")
-  rm -f out_none.brk out_zstd.brk
+  read -r _ copy_s copy_rss < <(run copy dd if="$raw" of=copy.raw bs=16M oflag=direct status=none)
+  rm -f copy.raw
+  row="| $type 1024x1024x$z | $(printf %.1f "$(echo "$size / 1073741824" | bc -l)") GiB"
+  for label in cat copy none lz4 zstd; do
+    case $label in
+      cat) s=$cat_s rss=$cat_rss out=$raw ;;
+      copy) s=$copy_s rss=$copy_rss out=$raw ;;
+      *) read -r _ s rss < <(run "$label" "$brickray" brick "${opts[@]}" --codec "$label" "$raw" "out_$label.brk")
+         out="out_$label.brk" ;;
+    esac
+    mbs=$(echo "$size / $s / 1000000" | bc -l)
+    ratio=$(echo "$s / $cat_s" | bc -l)
+    outr=$(echo "$(stat -c %s "$out") / $size" | bc -l)
+    printf "%s,1024x1024x%d,%d,%s,%.3f,%.1f,%.3f,%d,%.4f\n" $type $z $size $label "$s" "$mbs" "$ratio" "$rss" "$outr" >> "$csv.tmp"
+    row+=" | $(printf "%.1f s, %.0f MB/s, %.2fx cat's time, %d MiB RSS" "$s" "$mbs" "$ratio" "$rss")"
+    [ "$label" = cat ] || [ "$label" = copy ] || rm -f "out_$label.brk"
+  done
+  results+=("$row |")
 done
+mv "$csv.tmp" "$csv"
 echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "| volume | size | read (cat) | brick --codec none | brick --codec zstd |"
-echo "|---|---|---|---|---|"
+echo "| volume | size | read (cat) | copy (dd oflag=direct) | brick --codec none | brick --codec lz4 | brick --codec zstd |"
+echo "|---|---|---|---|---|---|---|"
 printf '%s\n' "${results[@]}"
+echo "# csv: $csv"
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  /usr/bin/python3 "$here/plot_bricking.py" "$csv" "$work/bricking.png"
+  echo "# chart: $work/bricking.png"
+else
+  echo "# no chart: apt-get install python3-matplotlib"
+fi

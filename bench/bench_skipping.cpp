@@ -36,7 +36,8 @@ int main(int argc, char** argv) try {
     DenseVolume volume = readWholeVolume(spec);
     BrickedVolume bricked = brickVolume(volume, 32, 1);
     GpuBrickedVolume gpu = uploadAll(bricked, {true, 0});
-    GpuSkipMaps maps(ShaderLibrary(), computeRegionMinMax(bricked, 8), bricked.layout.gridDims(), 32);
+    GpuSkipMaps maps(ShaderLibrary(), computeRegionMinMax(bricked, 8), bricked.layout.gridDims(),
+                     32);
     GpuRaycaster raycaster;
     RenderSettings s;
     s.width = s.height = imageSize;
@@ -44,8 +45,9 @@ int main(int argc, char** argv) try {
     s.countEmptySamples = false;
     Camera camera = Camera::orbit(volume.desc(), 30, 20, 2.2);
 
-    const SkipMethod methods[] = {SkipMethod::None,      SkipMethod::Bricks,         SkipMethod::Occupancy,
-                                  SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified};
+    const SkipMethod methods[] = {SkipMethod::None,           SkipMethod::Bricks,
+                                  SkipMethod::Occupancy,      SkipMethod::Chebyshev,
+                                  SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified};
     struct Row {
         std::vector<double> ms;
         RenderStats stats;
@@ -70,34 +72,46 @@ int main(int argc, char** argv) try {
             if (r > 0) rows[m].ms.push_back(st.frameMs);  // round 0 compiles and warms up
         }
     std::vector<uint8_t> occupancy = GpuSkipMaps::download(maps.occupancy());
-    double occupied = double(std::count(occupancy.begin(), occupancy.end(), 1)) / double(occupancy.size());
+    double occupied =
+        double(std::count(occupancy.begin(), occupancy.end(), 1)) / double(occupancy.size());
 
-    std::printf("# %s, %s (%dx%dx%d), tf %s, %dx%d, step 0.5, B 32, R 8, %d rounds after a warm-up\n",
-                context->renderer().c_str(), spec.c_str(), volume.dims().x, volume.dims().y, volume.dims().z,
-                tf.c_str(), imageSize, imageSize, rounds);
+    std::printf(
+        "# %s, %s (%dx%dx%d), tf %s, %dx%d, step 0.5, B 32, R 8, %d rounds after a warm-up\n",
+        context->renderer().c_str(), spec.c_str(), volume.dims().x, volume.dims().y,
+        volume.dims().z, tf.c_str(), imageSize, imageSize, rounds);
     std::printf("# regions occupied (min/max, this tf): %.2f%%\n", 100.0 * occupied);
-    std::printf("| method | median ms | speed-up vs none | samples/ray | fewer samples vs none | samples in empty regions | map reads/ray |\n");
+    std::printf(
+        "| method | median ms | speed-up vs none | samples/ray | fewer samples vs none | samples "
+        "in empty regions | map reads/ray |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
     double noneMs = median(rows[0].ms), noneSamples = double(rows[0].stats.samples);
     for (size_t m = 0; m < rows.size(); ++m) {
         const RenderStats& st = rows[m].stats;
-        std::printf("| %s | %.1f | %.2fx | %.1f | %.1fx | %.2f%% | %.1f |\n", std::string(skipMethodName(methods[m])).c_str(),
-                    median(rows[m].ms), noneMs / median(rows[m].ms), double(st.samples) / double(st.rays),
+        std::printf("| %s | %.1f | %.2fx | %.1f | %.1fx | %.2f%% | %.1f |\n",
+                    std::string(skipMethodName(methods[m])).c_str(), median(rows[m].ms),
+                    noneMs / median(rows[m].ms), double(st.samples) / double(st.rays),
                     noneSamples / std::max(1.0, double(st.samples)), 100.0 * rows[m].emptyFraction,
                     double(st.mapReads) / double(st.rays));
     }
 
     // Rebuild after a transfer-function edit: min/max occupancy + isotropic map against the
-    // voxel-classified rebuild (which reads every voxel). The last render left the volume bound.
-    SkipMapRequest request = GpuRaycaster::skipRequest(volume.desc(), s);
+    // voxel-classified rebuild (which reads every voxel). Each goes through a 1x1 frame: voxel
+    // classification reads the volume and the table through the bindings a frame sets up (a bare
+    // GpuSkipMaps::rebuild() after a frame finds no table and marks every region empty). The
+    // methods alternate, so every frame rebuilds.
+    auto rebuildMs = [&](SkipMethod method) {
+        RenderSettings t = s;
+        t.method = method;
+        t.width = t.height = 1;
+        RenderStats st;
+        raycaster.render(gpu, &maps, camera, t, &st);
+        return st.skipmapMs;
+    };
     std::vector<double> minMaxMs, anisoMs, voxelMs;
     for (int r = 0; r < rounds + 1; ++r) {
-        request.method = SkipMethod::Chebyshev;
-        double a = maps.rebuild(request);
-        request.method = SkipMethod::ChebyshevAniso;
-        double b = maps.rebuild(request);
-        request.method = SkipMethod::VoxelClassified;
-        double c = maps.rebuild(request);
+        double a = rebuildMs(SkipMethod::Chebyshev);
+        double b = rebuildMs(SkipMethod::ChebyshevAniso);
+        double c = rebuildMs(SkipMethod::VoxelClassified);
         if (r > 0) minMaxMs.push_back(a), anisoMs.push_back(b), voxelMs.push_back(c);
     }
     std::printf("\n| skip-map rebuild | median ms | ratio to voxel-classified |\n|---|---|---|\n");
@@ -106,7 +120,8 @@ int main(int argc, char** argv) try {
     std::printf("| min/max occupancy + 8 octant maps | %.2f | %.1fx faster |\n", median(anisoMs),
                 median(voxelMs) / median(anisoMs));
     std::printf("| voxel-classified occupancy + isotropic map | %.2f | 1.0x |\n", median(voxelMs));
-    std::printf("# skip-map memory: %.2f MiB (with octant maps)\n", double(maps.bytes()) / (1024.0 * 1024.0));
+    std::printf("# skip-map memory: %.2f MiB (with octant maps)\n",
+                double(maps.bytes()) / (1024.0 * 1024.0));
     return 0;
 } catch (const Error& e) {
     std::fprintf(stderr, "bench_skipping: %s\n", e.what());

@@ -23,7 +23,7 @@ erts=1,0.996  # VTK terminates rays at opacity 1 - 1/255 = 0.996
 
 ours() {  # DIR VOLUME TF CSV [extra...]
   local dir=$1 volume=$2 tf=$3 csv=$4; shift 4
-  nice -n 10 "$build/bench/bench_accuracy" "$volume" "$tf" "$dir" --name "$(basename "$dir")" --size "$size" \
+  nice -n 10 "$build/tools/brickray" bench accuracy "$volume" --tf "$tf" --out "$dir" --name "$(basename "$dir")" --size "$size" \
     --rounds 5 --methods "$methods" --steps "$step" --erts "$erts" --csv "$csv" "$@"
 }
 

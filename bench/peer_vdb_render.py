@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""OpenVDB's vdb_render (CPU ray marcher, libopenvdb-tools) on the fog VDB that bench_accuracy
+"""OpenVDB's vdb_render (CPU ray marcher, libopenvdb-tools) on the fog VDB that brickray bench accuracy
 --export described, from the same camera at the same image size and primary step (voxels).
 Runs it --runs times and appends one JSON line to DIR/vdb_render.jsonl: the "ray-tracing ... completed in X sec"
 figure vdb_render -v prints (file reading excluded) and the wall time of each run, and the

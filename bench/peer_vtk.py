@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""The peer: VTK's vtkGPUVolumeRayCastMapper drawing the frame bench_accuracy --export described.
+"""The peer: VTK's vtkGPUVolumeRayCastMapper drawing the frame brickray bench accuracy --export described.
 
   xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 bench/peer_vtk.py DIR --step 0.5 [--frames 7]
 
-Reads DIR/peer.json and DIR/volume.raw (written by bench_accuracy --export) and renders the same
+Reads DIR/peer.json and DIR/volume.raw (written by brickray bench accuracy --export) and renders the same
 volume, transfer function, camera and image size with VTK, shading off, linear interpolation,
 sample distance = step x smallest spacing (AutoAdjustSampleDistances off, no jittering),
 opacity per smallest spacing (ScalarOpacityUnitDistance), so that VTK corrects opacity for the

@@ -1,10 +1,14 @@
 #!/usr/bin/python3
-"""Charts bench_accuracy's CSV: GPU frame time (x, log) against PSNR to the CPU reference (y),
+"""Charts brickray bench accuracy's CSV: GPU frame time (x, log) against PSNR to the CPU reference (y),
 one point per method x step x early-termination threshold, with the Pareto front (no other
 point is both faster and more accurate) drawn and labelled.
-usage: bench/plot_speed_accuracy.py ACCURACY.csv OUT.png"""
+Several CSVs (one dataset at several settings, e.g. levels of detail) share one chart and one
+front; each point's dataset is then told by its marker's edge (black for the first CSV, none for
+the second, grey for a third) and named on the front.
+usage: bench/plot_speed_accuracy.py ACCURACY.csv [MORE.csv ...] OUT.png"""
 import csv
 import sys
+import textwrap
 
 import matplotlib
 
@@ -29,28 +33,35 @@ def pareto(points):
 
 
 def main():
-    if len(sys.argv) != 3:
+    if len(sys.argv) < 3:
         sys.exit(__doc__)
-    with open(sys.argv[1]) as f:
-        lines = f.readlines()
-    header = [line[1:].strip() for line in lines if line.startswith("#")]
-    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
-    if not rows:
-        sys.exit(f"{sys.argv[1]}: no rows")
+    header, rows = [], []
+    for path in sys.argv[1:-1]:
+        with open(path) as f:
+            lines = f.readlines()
+        header += [line[1:].strip() for line in lines if line.startswith("#")]
+        more = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+        if not more:
+            sys.exit(f"{path}: no rows")
+        rows += more
+    datasets = list(dict.fromkeys(r["dataset"] for r in rows))
+    edges = ["k", "none", "#888888"]
     pts = [(float(r["median_ms"]), float(r["psnr_db"])) for r in rows]
     fig, ax = plt.subplots(figsize=(12, 6.5))
     for r, (x, y) in zip(rows, pts):
         step, ert = float(r["step"]), float(r["ert"])
+        edge = edges[datasets.index(r["dataset"]) % len(edges)] if len(datasets) > 1 else None
         ax.plot(x, y, linestyle="none", marker=STEP_MARKERS.get(step, "x"), markersize=8,
                 color=METHOD_COLORS.get(r["method"], "k"), fillstyle=ERT_FILL.get(ert, "full"),
-                markerfacecoloralt="white", alpha=0.9)
+                markerfacecoloralt="white", alpha=0.9, **({"markeredgecolor": edge} if edge else {}))
     front = pareto(pts)
     fx, fy = [pts[i][0] for i in front], [pts[i][1] for i in front]
     ax.plot(fx, fy, "k--", drawstyle="steps-post", linewidth=1, zorder=0)
     ax.plot(fx, fy, "o", markersize=15, markerfacecolor="none", markeredgecolor="k", linewidth=1)
     for i in front:
         r = rows[i]
-        ax.annotate(f'{r["method"]} s{float(r["step"]):g} e{float(r["ert"]):g}', pts[i], textcoords="offset points",
+        name = f'{r["dataset"]}: ' if len(datasets) > 1 else ""
+        ax.annotate(f'{name}{r["method"]} s{float(r["step"]):g} e{float(r["ert"]):g}', pts[i], textcoords="offset points",
                     xytext=(8, -3), fontsize=7)
     handles = [matplotlib.lines.Line2D([], [], color=c, marker="o", linestyle="none", label=m)
                for m, c in METHOD_COLORS.items()]
@@ -61,15 +72,20 @@ def main():
                 for e, fs in ERT_FILL.items()]
     handles.append(matplotlib.lines.Line2D([], [], color="k", linestyle="--", marker="o", markerfacecolor="none",
                                            markersize=10, label="Pareto front"))
+    if len(datasets) > 1:
+        handles += [matplotlib.lines.Line2D([], [], color="#bbbbbb", marker="s", linestyle="none", markersize=8,
+                                            markeredgecolor=edges[k % len(edges)], label=d)
+                    for k, d in enumerate(datasets)]
     ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set(xscale="log", xlabel="GPU frame time, median (ms, log scale)",
            ylabel="PSNR to the CPU reference at step 0.125 (dB, RGBA premultiplied)",
-           title=f'Speed against accuracy: {rows[0]["dataset"]}')
+           title=f'Speed against accuracy: {", ".join(datasets)}')
     ax.grid(True, which="both", alpha=0.3)
-    if header:
-        fig.text(0.01, 0.005, header[0], fontsize=7, color="#555555")
-    fig.tight_layout(rect=(0, 0.02, 1, 1))
-    fig.savefig(sys.argv[2], dpi=110)
+    for k, line in enumerate(header[:3]):
+        fig.text(0.01, 0.005 + 0.018 * (len(header[:3]) - 1 - k), textwrap.shorten(line, 230), fontsize=6.5,
+                 color="#555555")
+    fig.tight_layout(rect=(0, 0.02 + 0.018 * len(header[:3]), 1, 1))
+    fig.savefig(sys.argv[-1], dpi=110)
     print(f"# front: {', '.join(rows[i]['method'] + ' s' + rows[i]['step'] + ' e' + rows[i]['ert'] for i in front)}",
           file=sys.stderr)
 

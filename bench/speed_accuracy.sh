@@ -1,27 +1,56 @@
 #!/usr/bin/env bash
 # Speed against accuracy: for each dataset, every skipping method x step (0.25, 0.5, 1, 2 voxels)
 # x early-termination threshold (1 = off, 0.99, 0.95), GPU frame time against PSNR to the CPU
-# reference renderer at step 0.125 (bench_accuracy), 256x256, 3 interleaved rounds after a
+# reference renderer at step 0.125 (brickray bench accuracy), 256x256, 3 interleaved rounds after a
 # warm-up; then one chart per dataset with the Pareto front (bench/plot_speed_accuracy.py).
-#   bench/speed_accuracy.sh BUILD_DIR OUTDIR [SIZE=256] [ROUNDS=3]
-# Datasets: the MRI data-cache/ch2better.nii.gz (scripts/fetch_data.sh) with tf default, and the
-# generated sparse gen:shell:256 with tf ramp:0.95:1 (under 2% of regions occupied).
-# Writes OUTDIR/DATASET/accuracy.csv, OUTDIR/DATASET/reference.png, OUTDIR/speed_accuracy_DATASET.png.
+#   bench/speed_accuracy.sh BUILD_DIR OUTDIR [SIZE=256] [ROUNDS=3] [LARGE=1] [WORKDIR=/tmp/brickray-bench]
+# Datasets: the MRI data-cache/ch2better.nii.gz (scripts/fetch_data.sh) with tf default, the
+# generated sparse gen:shell:256 with tf ramp:0.95:1 (3.4% of regions occupied), and, unless
+# LARGE=0, gen:shell:2048 (8 GiB dense, bricked once into WORKDIR/shell2048.brk as
+# bench/bench_residency.sh does, about 8 minutes here) streamed under a 1 GiB budget with levels
+# of detail at LOD bias 1 and 0.25, against the reference read brick by brick from level 0; the
+# voxel-classified method needs every voxel resident and is left out there (2 rounds: a frame of
+# method none takes seconds). LARGE=only runs the large volume alone.
+# Writes OUTDIR/DATASET/accuracy.csv, OUTDIR/DATASET/reference.png, OUTDIR/speed_accuracy_DATASET.png
+# (and OUTDIR/speed_accuracy_shell2048.png with both levels of detail).
 set -eu
 build=$(realpath "$1")
 out=$(mkdir -p "$2" && realpath "$2")
 size="${3:-256}"
 rounds="${4:-3}"
+large="${5:-1}"
+work="${6:-/tmp/brickray-bench}"
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$here")
 mri="$root/data-cache/ch2better.nii.gz"
 [ -s "$mri" ] || { echo "speed_accuracy.sh: $mri missing: run scripts/fetch_data.sh" >&2; exit 1; }
 
-run() {  # NAME VOLUME TF
-  mkdir -p "$out/$1"
-  nice -n 10 "$build/bench/bench_accuracy" "$2" "$3" "$out/$1" --name "$1" --size "$size" --rounds "$rounds"
-  /usr/bin/python3 "$here/plot_speed_accuracy.py" "$out/$1/accuracy.csv" "$out/speed_accuracy_$1.png"
+run() {  # NAME VOLUME TF [brickray bench accuracy options]
+  local name="$1" volume="$2" tf="$3"
+  shift 3
+  mkdir -p "$out/$name"
+  nice -n 10 "$build/tools/brickray" bench accuracy "$volume" --tf "$tf" --out "$out/$name" --name "$name" --size "$size" \
+    --rounds "$rounds" "$@"
+  /usr/bin/python3 "$here/plot_speed_accuracy.py" "$out/$name/accuracy.csv" "$out/speed_accuracy_$name.png"
+  echo "# chart: $out/speed_accuracy_$name.png" >&2
 }
-run mri "$mri" default
-run shell256 gen:shell:256 ramp:0.95:1
-echo "# charts: $out/speed_accuracy_mri.png $out/speed_accuracy_shell256.png" >&2
+if [ "$large" != only ]; then
+  run mri "$mri" default
+  run shell256 gen:shell:256 ramp:0.95:1
+fi
+if [ "$large" != 0 ]; then
+  brk="$work/shell2048.brk"
+  if [ ! -s "$brk" ]; then
+    mkdir -p "$work"
+    echo "# bricking gen:shell:2048 into $brk" >&2
+    "$build/tools/brickray" brick gen:shell:2048 "$brk" --quiet
+  fi
+  for bias in 1 0.25; do
+    run "shell2048_lod$bias" "$brk" ramp:0.95:1 --gpu-budget 1024 --lod-bias "$bias" \
+      --methods none,bricks,occupancy,chebyshev,chebyshev-aniso --erts 1,0.99 --rounds 2
+  done
+  # Both levels of detail on one chart: the LOD bias is a speed/accuracy knob too.
+  /usr/bin/python3 "$here/plot_speed_accuracy.py" "$out/shell2048_lod1/accuracy.csv" \
+    "$out/shell2048_lod0.25/accuracy.csv" "$out/speed_accuracy_shell2048.png"
+  echo "# chart: $out/speed_accuracy_shell2048.png" >&2
+fi

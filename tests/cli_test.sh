@@ -156,6 +156,25 @@ awk -F, 'NR > 2 && $2 == 4 { small[$3] = $9 } NR > 2 && $2 == 8 { large[$3] = $9
   fail "regions of 4 do not take more skip-map bytes than regions of 8: $(cat "$out/regions.csv")"
 [ "$(tail -n +3 "$out/tf_edit.csv" | cut -d, -f3 | sort -u | tr '\n' ' ')" = "1 8 " ] ||
   fail "tf-edit brick counts of 32^3 and 48^3 are not 1 and 8: $(cat "$out/tf_edit.csv")"
+# bench accuracy: a volume read whole and a .brk file streamed; skipping is lossless, so chebyshev
+# has method none's PSNR at every step.
+mkdir -p "$out/acc"
+"$brickray" bench accuracy gen:shell:32 --tf ramp:0.95:1 --out "$out/acc" --size 24 --rounds 1 \
+  --methods none,chebyshev --steps 0.5,1 --erts 1 >/dev/null || fail "bench accuracy exited non-zero"
+"$brickray" bench accuracy "$out/s.brk" --tf ramp:0.95:1 --out "$out/acc" --csv brk.csv --size 24 \
+  --rounds 1 --methods none,chebyshev --steps 1 --erts 1 --gpu-budget 16 >/dev/null ||
+  fail "bench accuracy of a .brk exited non-zero"
+accuracy_header="dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2"
+check_csv "$out/acc/accuracy.csv" "$accuracy_header" 4 3 5 6 7 8 9
+check_csv "$out/acc/brk.csv" "$accuracy_header" 2 3 5 6 7 8 9
+[ -s "$out/acc/reference.png" ] || fail "bench accuracy wrote no reference.png"
+for f in accuracy brk; do
+  awk -F, 'NR > 2 { p[$3 "," $2] = $9; steps[$3] = 1 }
+    END { for (s in steps) if (p[s ",none"] != p[s ",chebyshev"]) exit 1 }' "$out/acc/$f.csv" ||
+    fail "$f.csv: chebyshev's PSNR differs from none's: $(cat "$out/acc/$f.csv")"
+done
+grep -q "streamed under 16 MiB" "$out/acc/brk.csv" || fail "brk.csv does not say it streamed"
+expect_error "--out $out/nosuch: directory does not exist" bench accuracy gen:shell:32 --out "$out/nosuch"
 expect_error "regions 5: a region size must" bench regions gen:shell:32 --regions 5 --csv "$out/bad.csv"
 expect_error "regions 0: a region size must" bench regions gen:shell:32 --regions 0 --csv "$out/bad.csv"
 expect_error "unknown skipping method" bench tf-edit --volumes gen:shell:32 --methods fast --csv "$out/bad.csv"

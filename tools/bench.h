@@ -1,8 +1,8 @@
 // `brickray bench`: benchmarks that write one CSV each. Every benchmark is one function of its
-// options struct, in its own file (bench_regions.cpp, bench_tf_edit.cpp); bench_command.cpp
-// registers each as a CLI11 subcommand of `bench`, so that a new benchmark is a struct, a
-// function and one registration. Timings are interleaved: each round runs every configuration
-// once, round 0 compiles and warms up, and a figure is the median of the other rounds.
+// options struct, in its own file (bench_accuracy.cpp, bench_regions.cpp, bench_tf_edit.cpp);
+// bench_command.cpp registers each as a CLI11 subcommand of `bench`, so that a new benchmark is
+// a struct, a function and one registration. Timings are interleaved: each round runs every
+// configuration once, round 0 compiles and warms up, and a figure is the median of the others.
 #pragma once
 
 #include <string>
@@ -38,6 +38,24 @@ struct TfEditOptions {
     double step = 0.5;
 };
 int benchTfEdit(const TfEditOptions& options);
+
+/// `brickray bench accuracy`: GPU frame time of every method x step x early-termination
+/// threshold against the PSNR of its image to the CPU reference at a fine step.
+struct AccuracyOptions {
+    std::string volume, tf = "default", outDir;
+    std::string name;  ///< the CSV's dataset column (default: the volume)
+    int size = 256, rounds = 3;
+    std::string orbit = "30,20,2.2";
+    std::vector<std::string> methods{"none",      "bricks",          "occupancy",
+                                     "chebyshev", "chebyshev-aniso", "voxel-classified"};
+    std::vector<double> steps{0.25, 0.5, 1.0, 2.0}, erts{1.0, 0.99, 0.95};
+    double refStep = 0.125;
+    bool exportPeer = false, images = false, reference = true;
+    std::string csvName = "accuracy.csv";
+    double gpuBudgetMiB = 1024.0, lodBias = 1.0;  ///< a .brk VOLUME streams under these
+    int maxFrames = 64;
+};
+int benchAccuracy(const AccuracyOptions& options);
 
 // ---- shared by the benchmarks ----------------------------------------------------------------
 

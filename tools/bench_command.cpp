@@ -100,13 +100,60 @@ Command addTfEditCommand(CLI::App& bench) {
     return [o] { return benchTfEdit(*o); };
 }
 
+Command addAccuracyCommand(CLI::App& bench) {
+    auto o = std::make_shared<AccuracyOptions>();
+    CLI::App* cmd = bench.add_subcommand(
+        "accuracy",
+        "Speed against accuracy: frame time of every method x step x early-termination threshold "
+        "against the PSNR of its image to the CPU reference at a fine step (a .brk file streams "
+        "under --gpu-budget with levels of detail)");
+    cmd->add_option("VOLUME", o->volume, "FILE.brk, a volume file or gen:NAME:SIZE")->required();
+    cmd->add_option("--tf", o->tf, "transfer function (as render --tf)")->capture_default_str();
+    cmd->add_option("--out", o->outDir, "output folder (CSV, reference.png, --images, --export)")
+        ->required();
+    cmd->add_option("--csv", o->csvName, "the CSV's name in --out")->capture_default_str();
+    cmd->add_option("--name", o->name, "the CSV's dataset column (default: VOLUME)");
+    cmd->add_option("--size", o->size, "image edge in pixels (square)")->capture_default_str();
+    cmd->add_option("--rounds", o->rounds, "timed rounds after the warm-up")->capture_default_str();
+    cmd->add_option("--orbit", o->orbit, "camera AZ,EL,DIST (as render --orbit)")
+        ->capture_default_str();
+    cmd->add_option("--methods", o->methods, "skipping methods, comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--steps", o->steps, "sample spacings in voxels, comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--erts", o->erts, "early-termination thresholds (1: off), comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--ref-step", o->refStep, "the reference's sample spacing in voxels")
+        ->capture_default_str();
+    cmd->add_flag("--export", o->exportPeer,
+                  "also write volume.raw and peer.json for a peer renderer (bench/peer.sh)");
+    cmd->add_flag("--images", o->images, "write every configuration's GPU image");
+    cmd->add_flag_callback(
+        "--no-reference", [o] { o->reference = false; },
+        "skip the CPU reference (timing only; PSNR 0)");
+    cmd->add_option("--gpu-budget", o->gpuBudgetMiB, "MiB: the budget a .brk file streams under")
+        ->capture_default_str();
+    cmd->add_option("--lod-bias", o->lodBias, "a .brk file's level-of-detail bias (as render)")
+        ->capture_default_str();
+    cmd->add_option("--max-frames", o->maxFrames, "frames a .brk view may take to become final")
+        ->capture_default_str();
+    return [o] {
+        if (o->name.empty()) o->name = o->volume;
+        return benchAccuracy(*o);
+    };
+}
+
 }  // namespace
 
 Command addBenchCommand(CLI::App& app) {
     CLI::App* bench = app.add_subcommand("bench", "Benchmarks that write CSV (see bench/)");
     bench->require_subcommand(1);
     // One entry per benchmark; the one named on the command line runs (as in main.cpp).
-    std::map<std::string, Command> benchmarks = {{"regions", addRegionsCommand(*bench)},
+    std::map<std::string, Command> benchmarks = {{"accuracy", addAccuracyCommand(*bench)},
+                                                 {"regions", addRegionsCommand(*bench)},
                                                  {"tf-edit", addTfEditCommand(*bench)}};
     return [bench, benchmarks] {
         for (CLI::App* sub : bench->get_subcommands()) return benchmarks.at(sub->get_name())();
