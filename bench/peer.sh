@@ -2,7 +2,8 @@
 # The peer comparison, on this machine, in one run:
 #  1. VTK 9.1 vtkGPUVolumeRayCastMapper (python3-vtk9 under xvfb-run: GLX on llvmpipe) against
 #     brickray's GPU ray caster on the same volume, transfer function, camera, image size and
-#     sample distance (0.5 voxel), for the MRI (tf default) and gen:shell:256 (ramp:0.95:1):
+#     sample distance (0.5 voxel), for the MRI (tf default), gen:shell:256 (ramp:0.95:1) and the
+#     stent CT (vessels; scripts/fetch_data.sh):
 #     frame times (median of 7 after 2 warm-ups, REPEATS alternating runs, median of the
 #     medians) and PSNR of both images to brickray's CPU reference at step 0.125.
 #  2. OpenVDB's vdb_render (CPU) against brickray on a fog VDB made by vdb_tool: frame time.
@@ -53,5 +54,6 @@ vdb_peer() {
 
 vtk_peer mri "$root/data-cache/ch2better.nii.gz" default
 vtk_peer shell256 gen:shell:256 ramp:0.95:1
+vtk_peer ct "$root/data-cache/stent_128x128x256_i16.nhdr" vessels
 vdb_peer
 /usr/bin/python3 "$here/compare_peer.py" "$out" | tee "$out/peer.md"

@@ -4,6 +4,8 @@
 #   stent_128x128x256_i16.raw  CT of a stented aorta, int16, x fastest (from python3-imageio's
 #                     stent.npz, converted: the .npy inside is C order (z,y,x), so x is already
 #                     fastest and the conversion only strips the header).
+#   stent_128x128x256_i16.nhdr  a detached NRRD header for it (dims, type, endianness; spacing
+#                     unknown, so 1), so that tools that take one file name read the CT as is.
 # Packages are fetched with `apt-get download` and unpacked with `dpkg -x`: nothing is
 # installed and no root is needed. Idempotent: with everything present it downloads nothing.
 # Cache folder: $BRICKRAY_DATA_CACHE, default data-cache/ at the repository root (git-ignored).
@@ -14,6 +16,7 @@ repo_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cache=${BRICKRAY_DATA_CACHE:-$repo_root/data-cache}
 mri=$cache/ch2better.nii.gz
 stent=$cache/stent_128x128x256_i16.raw
+stent_header=$cache/stent_128x128x256_i16.nhdr
 
 die() {
   echo "fetch_data.sh: $*" >&2
@@ -92,6 +95,13 @@ fetch_stent() {
   convert_stent "$npz"
 }
 
+write_stent_header() {
+  [ -f "$stent_header" ] && return 0
+  printf 'NRRD0004\n# CT of a stented aorta (python3-imageio stent.npz), by scripts/fetch_data.sh\ntype: int16\ndimension: 3\nsizes: 128 128 256\nendian: little\nencoding: raw\ndata file: %s\n' \
+    "$(basename "$stent")" > "$stent_header.tmp" && mv "$stent_header.tmp" "$stent_header" ||
+    die "cannot write $stent_header"
+}
+
 check_stent() {
   local bytes
   bytes=$(stat -c %s "$stent")
@@ -104,5 +114,7 @@ fetch_mri
 check_mri
 fetch_stent
 check_stent
+write_stent_header
 echo "$mri"
 echo "$stent"
+echo "$stent_header"
