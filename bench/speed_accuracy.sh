@@ -31,18 +31,18 @@ for f in "$mri" "$ct"; do
 done
 want() { [[ "$datasets" == *",$1,"* ]]; }
 
-run() {  # NAME VOLUME TF [brickray bench accuracy options]
-  local name="$1" volume="$2" tf="$3"
-  shift 3
+run() {  # NAME VOLUME TF ROUNDS [brickray bench accuracy options]
+  local name="$1" volume="$2" tf="$3" n="$4"
+  shift 4
   mkdir -p "$out/$name"
   nice -n 10 "$build/tools/brickray" bench accuracy "$volume" --tf "$tf" --out "$out/$name" --name "$name" --size "$size" \
-    --rounds "$rounds" "$@"
+    --rounds "$n" "$@"
   /usr/bin/python3 "$here/plot_speed_accuracy.py" "$out/$name/accuracy.csv" "$out/speed_accuracy_$name.png"
   echo "# chart: $out/speed_accuracy_$name.png" >&2
 }
-if want mri; then run mri "$mri" default; fi
-if want ct; then run ct "$ct" vessels; fi
-if want shell256; then run shell256 gen:shell:256 ramp:0.95:1; fi
+if want mri; then run mri "$mri" default "$rounds"; fi
+if want ct; then run ct "$ct" vessels "$rounds"; fi
+if want shell256; then run shell256 gen:shell:256 ramp:0.95:1 "$rounds"; fi
 if want shell2048; then
   brk="$work/shell2048.brk"
   if [ ! -s "$brk" ]; then
@@ -51,8 +51,8 @@ if want shell2048; then
     "$build/tools/brickray" brick gen:shell:2048 "$brk" --quiet
   fi
   for bias in 1 0.25; do
-    run "shell2048_lod$bias" "$brk" ramp:0.95:1 --gpu-budget 1024 --lod-bias "$bias" \
-      --methods none,bricks,occupancy,chebyshev,chebyshev-aniso --erts 1,0.99 --rounds 2
+    run "shell2048_lod$bias" "$brk" ramp:0.95:1 $((rounds < 2 ? rounds : 2)) --gpu-budget 1024 \
+      --lod-bias "$bias" --methods none,bricks,occupancy,chebyshev,chebyshev-aniso --erts 1,0.99
   done
   # Both levels of detail on one chart: the LOD bias is a speed/accuracy knob too.
   /usr/bin/python3 "$here/plot_speed_accuracy.py" "$out/shell2048_lod1/accuracy.csv" \
