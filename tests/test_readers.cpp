@@ -401,7 +401,8 @@ TEST(Readers, RealStentCt) {
     EXPECT_GT(*high, 1000.0f);
     // The detached NRRD header fetch_data.sh writes beside it reads the same voxels.
     std::string header = dataCache() + "/stent_128x128x256_i16.nhdr";
-    if (!std::filesystem::exists(header)) GTEST_SKIP() << header << " is absent: run scripts/fetch_data.sh";
+    if (!std::filesystem::exists(header))
+        GTEST_SKIP() << header << " is absent: run scripts/fetch_data.sh";
     auto nrrd = openVolumeSource(header);
     ASSERT_EQ(nrrd->desc().dims, glm::ivec3(128, 128, 256));
     std::vector<float> fromHeader(values.size());

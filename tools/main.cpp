@@ -34,8 +34,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
-        for (CLI::App* sub : app.get_subcommands())
-            return commands.at(sub->get_name())();
+        for (CLI::App* sub : app.get_subcommands()) return commands.at(sub->get_name())();
     } catch (const brickray::Error& e) {
         std::fprintf(stderr, "brickray: error: %s\n", e.what());
         return 1;
