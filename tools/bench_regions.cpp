@@ -115,7 +115,7 @@ int benchRegions(const RegionsOptions& options) {
     settings.regionSize = o.regions.front();
     validate(settings);
 
-    LoadedVolume volume = loadVolume(o.volume, kBenchBrickSize, o.regions.front(), false);
+    LoadedVolume volume = loadVolume(o.volume, kBenchBrickSize, o.regions.front());
     for (int r : o.regions) checkRegionSize(r, volume.bricked.layout.brickSize, "--regions");
     Camera camera = parseCamera("", o.orbit, volume.desc);
     auto context = gl::Context::createHeadless(false);

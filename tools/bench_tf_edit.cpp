@@ -56,7 +56,7 @@ size_t occupiedBricks(const Volume& v, GpuSkipMaps& maps, const RenderSettings& 
 std::string measureVolume(const TfEditOptions& o, const std::string& spec,
                           const std::vector<SkipMethod>& methods, RenderSettings before,
                           RenderSettings after) {
-    LoadedVolume loaded = loadVolume(spec, kBenchBrickSize, o.region, false);
+    LoadedVolume loaded = loadVolume(spec, kBenchBrickSize, o.region);
     checkRegionSize(o.region, loaded.bricked.layout.brickSize, "--region");
     GpuBrickedVolume gpu = uploadAll(loaded.bricked, {true, 0});
     Camera camera = parseCamera("", "", loaded.desc);

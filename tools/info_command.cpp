@@ -16,8 +16,8 @@
 #include <brickray/raycast/streaming_render.h>
 
 #include "commands.h"
-#include "render_inputs.h"
 #include "progress.h"
+#include "render_inputs.h"
 
 namespace brickray::tools {
 namespace {

@@ -161,25 +161,42 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
     return 0;
 }
 
-/// --reference of a .brk file: the oracle reads level 0 brick by brick as its rays reach it, so
-/// a file larger than memory renders too (BrkLevelVoxels).
-int runReferenceFromBrk(const RenderOptions& o, const RenderSettings& settings,
-                        glm::vec3 background) {
-    BrkFile file(o.volume);
-    BrkLevelVoxels voxels(file, 0);
-    std::vector<Camera> cameras = frameCameras(o, file.desc(0));
+/// Renders every camera's frame with `render` and writes it (numbered when there are more than
+/// one), then the stats of the last frame.
+using FrameRenderer = std::function<Image(const Camera&, RenderStats*, std::vector<float>*)>;
+int writeFrames(const RenderOptions& o, const RenderSettings& settings, glm::vec3 background,
+                const std::vector<Camera>& cameras, const FrameRenderer& render) {
     const int frames = int(cameras.size());
     framePath(o.out, 0, frames);  // reject a missing pattern before rendering
-    RenderStats stats;
+    RenderStats stats;            // of the last frame
     std::vector<float> depth;
     for (int f = 0; f < frames; ++f) {
-        Image image = renderReference(voxels, cameras[size_t(f)], settings, {}, &stats, &depth);
+        Image image = render(cameras[size_t(f)], &stats, &depth);
         std::string out = framePath(o.out, f, frames);
         writeOutputs(out, settings, image, depth, background);
         std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
     }
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
     return 0;
+}
+
+/// --reference: the CPU oracle reads the voxels directly; a .brk file brick by brick as its rays
+/// reach them (BrkLevelVoxels), so a file larger than memory renders too.
+int runReference(const RenderOptions& o, const RenderSettings& settings, glm::vec3 background) {
+    std::unique_ptr<BrkFile> file;
+    DenseVolume dense;
+    std::unique_ptr<VoxelSource> voxels;
+    if (isBrkFile(o.volume)) {
+        file = std::make_unique<BrkFile>(o.volume);
+        voxels = std::make_unique<BrkLevelVoxels>(*file, 0);
+    } else {
+        dense = readWholeVolume(o.volume);
+        voxels = std::make_unique<DenseVoxels>(dense);
+    }
+    return writeFrames(o, settings, background, frameCameras(o, voxels->desc()),
+                       [&](const Camera& camera, RenderStats* stats, std::vector<float>* depth) {
+                           return renderReference(*voxels, camera, settings, {}, stats, depth);
+                       });
 }
 
 int run(const RenderOptions& o) {
@@ -203,43 +220,24 @@ int run(const RenderOptions& o) {
     glm::vec3 background = parseColor(o.background);
     if (o.gpuBudget > 0 && !o.reference) return runStreaming(o, settings, background);
 
-    if (o.reference && isBrkFile(o.volume)) return runReferenceFromBrk(o, settings, background);
+    if (o.reference) return runReference(o, settings, background);
 
-    LoadedVolume volume = loadVolume(o.volume, o.brickSize, o.region, o.reference);
+    LoadedVolume volume = loadVolume(o.volume, o.brickSize, o.region);
     if (volume.bricked.layout.brickSize % o.region != 0)
         throw InputError(o.volume + ": --region " + std::to_string(o.region) +
                          " must divide the file's brick size " +
                          std::to_string(volume.bricked.layout.brickSize));
-    std::vector<Camera> cameras = frameCameras(o, volume.desc);
-    const int frames = int(cameras.size());
-    framePath(o.out, 0, frames);  // reject a missing pattern before rendering
-    RenderStats stats;            // of the last frame
-    auto writeFrame = [&](int f, const Image& image, const std::vector<float>& depth) {
-        std::string out = framePath(o.out, f, frames);
-        writeOutputs(out, settings, image, depth, background);
-        std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
-    };
-    std::vector<float> depth;
-    if (o.reference) {
-        for (int f = 0; f < frames; ++f)
-            writeFrame(
-                f, renderReference(volume.dense, cameras[size_t(f)], settings, {}, &stats, &depth),
-                depth);
-    } else {
-        // One upload and one set of skip maps serve every frame.
-        auto context = gl::Context::createHeadless(false);
-        GpuBrickedVolume gpu =
-            uploadAll(volume.bricked, {usesHardwareFilter(settings.interpolation), 0});
-        GpuSkipMaps maps(ShaderLibrary(), volume.regions, volume.bricked.layout.gridDims(),
-                         volume.bricked.layout.brickSize);
-        GpuRaycaster raycaster;
-        for (int f = 0; f < frames; ++f)
-            writeFrame(f,
-                       raycaster.render(gpu, &maps, cameras[size_t(f)], settings, &stats, &depth),
-                       depth);
-    }
-    if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
-    return 0;
+    // One upload and one set of skip maps serve every frame.
+    auto context = gl::Context::createHeadless(false);
+    GpuBrickedVolume gpu =
+        uploadAll(volume.bricked, {usesHardwareFilter(settings.interpolation), 0});
+    GpuSkipMaps maps(ShaderLibrary(), volume.regions, volume.bricked.layout.gridDims(),
+                     volume.bricked.layout.brickSize);
+    GpuRaycaster raycaster;
+    return writeFrames(o, settings, background, frameCameras(o, volume.desc),
+                       [&](const Camera& camera, RenderStats* stats, std::vector<float>* depth) {
+                           return raycaster.render(gpu, &maps, camera, settings, stats, depth);
+                       });
 }
 
 }  // namespace

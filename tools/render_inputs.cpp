@@ -41,7 +41,7 @@ glm::vec3 parseColor(const std::string& s) {
     return {r, g, b};
 }
 
-LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense) {
+LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize) {
     LoadedVolume v;
     if (isBrkFile(spec)) {
         // All bricks of level 0 resident (the residency manager streams them under a budget).
@@ -51,12 +51,11 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, 
         const RegionGrid& stored = file.regionGrid(0);
         v.regions =
             stored.regionSize == regionSize ? stored : computeRegionMinMax(v.bricked, regionSize);
-        if (needDense) v.dense = file.readDense(0);
         return v;
     }
-    v.dense = readWholeVolume(spec);
-    v.desc = v.dense.desc();
-    v.bricked = brickVolume(v.dense, brickSize, 1);
+    DenseVolume dense = readWholeVolume(spec);
+    v.desc = dense.desc();
+    v.bricked = brickVolume(dense, brickSize, 1);
     v.regions = computeRegionMinMax(v.bricked, regionSize);
     return v;
 }

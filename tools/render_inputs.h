@@ -14,13 +14,12 @@
 
 namespace brickray::tools {
 
-/// The volume as the renderers need it: bricks (and their regions) for the GPU, the dense
-/// voxels for the reference renderer (read only when asked for).
+/// The volume as the GPU ray caster needs it: bricks and their regions. (The reference renderer
+/// reads voxels through a VoxelSource instead.)
 struct LoadedVolume {
     VolumeDesc desc;
     BrickedVolume bricked;
     RegionGrid regions;
-    DenseVolume dense;
 };
 
 /// Parses --size "WxH"; throws InputError.
@@ -34,7 +33,7 @@ Camera parseCamera(const std::string& camera, const std::string& orbit, const Vo
 
 /// Loads `spec`; bricks other sources at `brickSize` with a 1-voxel apron. Throws InputError or
 /// IoError naming the file.
-LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize, bool needDense);
+LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize);
 
 /// Writes `text` and a newline to `path` through `path`.tmp and a rename, so that a failed or
 /// interrupted write never leaves a partial file under the real name. Throws IoError.

@@ -67,15 +67,15 @@ int run(const ViewOptions& o) {
         // A .brk file streams under --gpu-budget at the level of detail the view needs.
         BrkFile(o.volume);  // a bad file is reported before a window opens
         viewer::Window window(options);
-        std::unique_ptr<viewer::ViewVolume> volume = viewer::makeStreamingVolume(o.volume, options.windowSize);
+        std::unique_ptr<viewer::ViewVolume> volume =
+            viewer::makeStreamingVolume(o.volume, options.windowSize);
         return viewer::runViewer(window, *volume, std::move(settings), options);
     }
-    LoadedVolume loaded = loadVolume(o.volume, o.brickSize, o.region, false);
+    LoadedVolume loaded = loadVolume(o.volume, o.brickSize, o.region);
     if (loaded.bricked.layout.brickSize % o.region != 0)
         throw InputError(o.volume + ": --region " + std::to_string(o.region) +
                          " must divide the file's brick size " +
                          std::to_string(loaded.bricked.layout.brickSize));
-    loaded.dense = DenseVolume();  // the viewer renders from the bricks alone
 
     viewer::Window window(options);
     std::unique_ptr<viewer::ViewVolume> volume =
@@ -112,12 +112,14 @@ Command addViewCommand(CLI::App& app) {
     cmd->add_option("--coarse", o->coarse, "resolution divisor of frames while the view changes")
         ->capture_default_str();
     cmd->add_option("--gpu-budget", o->budgetMiB,
-                    "GPU memory budget in MiB for a streamed .brk file (pool, page tables, skip maps, frame buffers)")
+                    "GPU memory budget in MiB for a streamed .brk file (pool, page tables, skip "
+                    "maps, frame buffers)")
         ->capture_default_str();
     cmd->add_option("--lod-bias", o->lodBias,
                     "levels of detail coarser than the pixel footprint asks (a streamed .brk file)")
         ->capture_default_str();
-    cmd->add_flag("--no-ui", o->noUi, "hide the panel and the HUD: the window shows the volume image alone");
+    cmd->add_flag("--no-ui", o->noUi,
+                  "hide the panel and the HUD: the window shows the volume image alone");
     cmd->add_flag("--debug-gl", o->debugGl, "a GL debug context; any GL error ends the viewer");
     return [o] { return run(*o); };
 }

@@ -256,11 +256,8 @@ void DenseVoxels::corners(glm::ivec3 base, float out[8]) const {
 }
 
 BrkLevelVoxels::BrkLevelVoxels(const BrkFile& file, int level)
-    : file_(file), level_(level), desc_(file.desc(level)) {
-    const BrickLayout& layout = file.layout(level);
-    brickSize_ = layout.brickSize, apron_ = layout.apron, edge_ = layout.storedEdge();
-    grid_ = layout.gridDims();
-    size_t count = layout.brickCount();
+    : file_(file), level_(level), desc_(file.desc(level)), layout_(file.layout(level)) {
+    size_t count = layout_.brickCount();
     kinds_.resize(count), constants_.resize(count);
     for (size_t i = 0; i < count; ++i) {
         const brk::BrickRecord& r = file.record(level, i);
@@ -292,28 +289,28 @@ const uint8_t* BrkLevelVoxels::payload(size_t brick) const {
 
 float BrkLevelVoxels::clampedAt(glm::ivec3 p) const {
     p = glm::clamp(p, glm::ivec3(0), desc_.dims - 1);
-    glm::ivec3 b = p / brickSize_;
-    size_t brick = (size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) + size_t(b.x);
+    glm::ivec3 b = p / layout_.brickSize;
+    size_t brick = layout_.brickIndex(b);
     if (kinds_[brick] != uint8_t(BrickKind::Data)) return constants_[brick];
-    glm::ivec3 l = p - b * brickSize_ + apron_;
+    glm::ivec3 l = p - layout_.brickOrigin(b) + layout_.apron;
+    size_t e = size_t(layout_.storedEdge());
     return decodeVoxel(desc_.type, payload(brick),
-                       (size_t(l.z) * size_t(edge_) + size_t(l.y)) * size_t(edge_) + size_t(l.x));
+                       (size_t(l.z) * e + size_t(l.y)) * e + size_t(l.x));
 }
 
 void BrkLevelVoxels::corners(glm::ivec3 base, float out[8]) const {
     // With an apron of at least one voxel a Data brick stores base + 1 (clamped at the volume's
     // border, as the apron holds it) beside base: one brick serves all eight corners.
-    glm::ivec3 c = glm::clamp(base, glm::ivec3(0), desc_.dims - 1);
-    glm::ivec3 b = c / brickSize_;
-    size_t brick = (size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) + size_t(b.x);
-    if (apron_ < 1 || kinds_[brick] != uint8_t(BrickKind::Data) ||
+    glm::ivec3 b = glm::clamp(base, glm::ivec3(0), desc_.dims - 1) / layout_.brickSize;
+    size_t brick = layout_.brickIndex(b);
+    if (layout_.apron < 1 || kinds_[brick] != uint8_t(BrickKind::Data) ||
         glm::any(glm::lessThan(base, glm::ivec3(-1))) ||
         glm::any(glm::greaterThanEqual(base, desc_.dims)))
         return VoxelSource::corners(base, out);
     // base = -1 reads the low apron, which holds voxel 0; base + 1 = dims reads the high apron.
-    glm::ivec3 l = base - b * brickSize_ + apron_;
+    glm::ivec3 l = base - layout_.brickOrigin(b) + layout_.apron;
     const uint8_t* data = payload(brick);
-    size_t e = size_t(edge_), i = (size_t(l.z) * e + size_t(l.y)) * e + size_t(l.x);
+    size_t e = size_t(layout_.storedEdge()), i = (size_t(l.z) * e + size_t(l.y)) * e + size_t(l.x);
     const size_t offsets[8] = {0, 1, e, e + 1, e * e, e * e + 1, e * e + e, e * e + e + 1};
     for (int k = 0; k < 8; ++k) out[k] = decodeVoxel(desc_.type, data, i + offsets[k]);
 }

@@ -17,6 +17,7 @@
 namespace brickray {
 
 class BrkFile;
+struct BrickLayout;
 
 /// Voxels the oracle reads, in data units, with coordinates clamped to the volume
 /// (clamp-to-edge).
@@ -62,8 +63,7 @@ class BrkLevelVoxels : public VoxelSource {
     const BrkFile& file_;
     int level_;
     VolumeDesc desc_;
-    int brickSize_, apron_, edge_;
-    glm::ivec3 grid_;
+    const BrickLayout& layout_;
     std::vector<uint8_t> kinds_;    ///< BrickKind per brick
     std::vector<float> constants_;  ///< value of a non-Data brick
     mutable std::unique_ptr<std::atomic<const std::vector<uint8_t>*>[]> loaded_;
