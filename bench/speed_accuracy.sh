@@ -50,12 +50,12 @@ if want shell2048; then
     echo "# bricking gen:shell:2048 into $brk" >&2
     "$build/tools/brickray" brick gen:shell:2048 "$brk" --quiet
   fi
-  for bias in 1 0.25; do
+  for bias in 0 -2; do  # levels: voxels of one pixel, and of a quarter
     run "shell2048_lod$bias" "$brk" ramp:0.95:1 $((rounds < 2 ? rounds : 2)) --gpu-budget 1024 \
       --lod-bias "$bias" --methods none,bricks,occupancy,chebyshev,chebyshev-aniso --erts 1,0.99
   done
   # Both levels of detail on one chart: the LOD bias is a speed/accuracy knob too.
-  /usr/bin/python3 "$here/plot_speed_accuracy.py" "$out/shell2048_lod1/accuracy.csv" \
-    "$out/shell2048_lod0.25/accuracy.csv" "$out/speed_accuracy_shell2048.png"
+  /usr/bin/python3 "$here/plot_speed_accuracy.py" "$out/shell2048_lod0/accuracy.csv" \
+    "$out/shell2048_lod-2/accuracy.csv" "$out/speed_accuracy_shell2048.png"
   echo "# chart: $out/speed_accuracy_shell2048.png" >&2
 fi

@@ -25,10 +25,13 @@ namespace brickray::shared {
 /* Page-table entry (R32UI): kind in the top 2 bits, payload below. */
 BR_CONST(BR_UINT, BR_PAGE_KIND_SHIFT, 30u);
 BR_CONST(BR_UINT, BR_PAGE_PAYLOAD_MASK, 0x3FFFFFFFu);
-BR_CONST(BR_UINT, BR_PAGE_EMPTY, 0u);     /* no data: the brick contributes nothing */
-BR_CONST(BR_UINT, BR_PAGE_CONSTANT, 1u);  /* payload: index into the constant-value texture */
-BR_CONST(BR_UINT, BR_PAGE_RESIDENT, 2u);  /* payload: slot coordinates, 10 bits per axis */
-BR_CONST(BR_UINT, BR_PAGE_MISSING, 3u);   /* not resident: payload is the brick's id (below) */
+/* Nothing to draw: a missing brick with nothing resident at any coarser level (skipped, and the
+ * frame is not final). An Empty brick of the file is not this: it holds the background value
+ * and gets a constant entry, because a transfer function may make the background visible. */
+BR_CONST(BR_UINT, BR_PAGE_EMPTY, 0u);
+BR_CONST(BR_UINT, BR_PAGE_CONSTANT, 1u); /* payload: index into the constant-value texture */
+BR_CONST(BR_UINT, BR_PAGE_RESIDENT, 2u); /* payload: slot coordinates, 10 bits per axis */
+BR_CONST(BR_UINT, BR_PAGE_MISSING, 3u);  /* not resident: payload is the brick's id (below) */
 /* A missing brick's payload: its global id (bricks of level 0 first, then level 1, ...) and a
  * flag that the residency manager sets when the brick cannot be loaded (bad on disk). */
 BR_CONST(BR_UINT, BR_MISSING_ID_MASK, 0x1FFFFFFFu);
@@ -95,57 +98,63 @@ BR_CONST(int, BR_RAYCAST_GROUP, 8);
  * i + 0.5, the volume is [0, dims]. The ray parameter t is world distance from the eye, and
  * samples lie at t_i = i * dt. */
 struct BrRenderParams {
-    BR_VEC4 camForward;   /* world; w: tan(fov / 2) */
-    BR_VEC4 camRight;     /* world; w: aspect (width / height) */
-    BR_VEC4 camUp;        /* world; w: unused */
-    BR_VEC4 eyeBox;       /* eye in box coordinates; w: dt (world units) */
-    BR_VEC4 invSpacing;   /* 1 / spacing per axis; w: step in voxels (opacity correction) */
-    BR_VEC4 boxDims;      /* dims as floats; w: early-termination opacity (>= 1: off) */
-    BR_VEC4 tfMap;        /* x, y: tf coordinate = normalised sample * x + y; z: table size;
-                           * w (BR_TF2D): gradient coordinate per normalised unit per voxel */
-    BR_VEC4 atlasInvSize; /* 1 / atlas size in texels; w: unused */
-    BR_IVEC4 imageSize;   /* x, y: width, height; z: interpolation mode */
-    BR_IVEC4 volumeDims;  /* voxels per axis */
-    BR_IVEC4 brick;       /* x: brick size B, y: apron A, z: slot edge B + 2A */
-    BR_IVEC4 gridDims;    /* bricks per axis */
-    BR_IVEC4 skip;        /* x: method, y: mode, z: region size R, w: flags */
-    BR_IVEC4 regionDims;  /* xyz: regions per axis */
+    BR_VEC4 camForward;    /* world; w: tan(fov / 2) */
+    BR_VEC4 camRight;      /* world; w: aspect (width / height) */
+    BR_VEC4 camUp;         /* world; w: unused */
+    BR_VEC4 eyeBox;        /* eye in box coordinates; w: dt (world units) */
+    BR_VEC4 invSpacing;    /* 1 / spacing per axis; w: step in voxels (opacity correction) */
+    BR_VEC4 boxDims;       /* dims as floats; w: early-termination opacity (>= 1: off) */
+    BR_VEC4 tfMap;         /* x, y: tf coordinate = normalised sample * x + y; z: table size;
+                            * w (BR_TF2D): gradient coordinate per normalised unit per voxel */
+    BR_VEC4 atlasInvSize;  /* 1 / atlas size in texels; w: unused */
+    BR_IVEC4 imageSize;    /* x, y: width, height; z: interpolation mode */
+    BR_IVEC4 volumeDims;   /* voxels per axis */
+    BR_IVEC4 brick;        /* x: brick size B, y: apron A, z: slot edge B + 2A */
+    BR_IVEC4 gridDims;     /* bricks per axis */
+    BR_IVEC4 skip;         /* x: method, y: mode, z: region size R, w: flags */
+    BR_IVEC4 regionDims;   /* xyz: regions per axis */
     BR_IVEC4 octantStride; /* xyz: offset between octant maps in the stacked texture */
-    BR_VEC4 modeParams;   /* x: iso value (normalised), y: normalised units per data unit, z: gradient offset (voxels) */
-    BR_VEC4 light;        /* xyz: unit vector towards the light (world); w: specular exponent */
+    BR_VEC4 modeParams; /* x: iso value (normalised), y: normalised units per data unit, z: gradient
+                           offset (voxels) */
+    BR_VEC4 light;      /* xyz: unit vector towards the light (world); w: specular exponent */
     /* Levels of detail and residency feedback (BR_LOD variants only). */
-    BR_IVEC4 residency;   /* x: frame stamp (>= 1), y: request capacity, z: used capacity, w: levels */
-    BR_IVEC4 pool;        /* xy: slots per axis x and y; z: level shift added to every sample's level */
-    BR_VEC4 lodParams;    /* x: pixel footprint per unit t, in level-0 voxels (of the largest spacing); y: LOD bias */
-    BR_IVEC4 levelGrid[BR_MAX_LEVELS]; /* xyz: bricks per axis of level k; w: its first z in the page table */
+    BR_IVEC4
+        residency; /* x: frame stamp (>= 1), y: request capacity, z: used capacity, w: levels */
+    BR_IVEC4 pool; /* xy: slots per axis x and y; z: level shift added to every sample's level */
+    BR_VEC4 lodParams; /* x: pixel footprint per unit t, in level-0 voxels (of the largest spacing);
+                          y: LOD bias */
+    BR_IVEC4 levelGrid[BR_MAX_LEVELS]; /* xyz: bricks per axis of level k; w: its first z in the
+                                          page table */
     BR_IVEC4 levelDims[BR_MAX_LEVELS]; /* xyz: voxels per axis of level k */
 };
 
 /* Bindings. */
-BR_CONST(int, BR_BIND_PARAMS, 0);      /* uniform block BrRenderParams */
-BR_CONST(int, BR_BIND_TF, 1);          /* storage: vec4 table[] */
-BR_CONST(int, BR_BIND_STATS, 2);       /* storage: uint counters[BR_STAT_COUNT * BR_STAT_LANES] */
-BR_CONST(int, BR_BIND_DEBUG, 3);       /* storage: test read-back */
-BR_CONST(int, BR_BIND_TF2D, 4);        /* storage: vec4 table2d[BR_TF2D_VALUES * BR_TF2D_GRADIENTS] */
+BR_CONST(int, BR_BIND_PARAMS, 0); /* uniform block BrRenderParams */
+BR_CONST(int, BR_BIND_TF, 1);     /* storage: vec4 table[] */
+BR_CONST(int, BR_BIND_STATS, 2);  /* storage: uint counters[BR_STAT_COUNT * BR_STAT_LANES] */
+BR_CONST(int, BR_BIND_DEBUG, 3);  /* storage: test read-back */
+BR_CONST(int, BR_BIND_TF2D, 4);   /* storage: vec4 table2d[BR_TF2D_VALUES * BR_TF2D_GRADIENTS] */
 /* Residency feedback: uint fb[2 + requests + used]: fb[0] requests appended, fb[1] used slots
  * appended (both may exceed the capacities; only the first entries are stored), then the
  * request list (missing-brick payloads) and the used list (slot indices). */
 BR_CONST(int, BR_BIND_FEEDBACK, 5);
-BR_CONST(int, BR_BIND_REQUEST_STAMPS, 6); /* storage: uint per brick id, the last frame it was requested */
-BR_CONST(int, BR_BIND_USED_STAMPS, 7);    /* storage: uint per slot, the last frame it was used */
+BR_CONST(int, BR_BIND_REQUEST_STAMPS,
+         6); /* storage: uint per brick id, the last frame it was requested */
+BR_CONST(int, BR_BIND_USED_STAMPS, 7); /* storage: uint per slot, the last frame it was used */
 BR_CONST(int, BR_UNIT_ATLAS, 0);       /* sampler3D: brick pool atlas (or the dense volume) */
 BR_CONST(int, BR_UNIT_PAGE_TABLE, 1);  /* usampler3D: page table */
 BR_CONST(int, BR_UNIT_CONSTANTS, 2);   /* sampler3D: constant brick values */
 BR_CONST(int, BR_UNIT_MINMAX, 3);      /* sampler3D rg32f: region min/max, data units */
 BR_CONST(int, BR_UNIT_OCCUPANCY, 4);   /* usampler3D: region occupancy */
 BR_CONST(int, BR_UNIT_BRICK_OCC, 5);   /* usampler3D: brick occupancy */
-BR_CONST(int, BR_UNIT_DISTANCE, 6);    /* usampler3D: isotropic (or voxel-classified) distance map */
-BR_CONST(int, BR_UNIT_OCTANTS, 7);     /* usampler3D: the 8 octant maps stacked (regionDims.w axis) */
-BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
-BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
+BR_CONST(int, BR_UNIT_DISTANCE, 6); /* usampler3D: isotropic (or voxel-classified) distance map */
+BR_CONST(int, BR_UNIT_OCTANTS, 7);  /* usampler3D: the 8 octant maps stacked (regionDims.w axis) */
+BR_CONST(int, BR_IMAGE_OUTPUT, 0);  /* image2D rgba32f */
+BR_CONST(int, BR_IMAGE_DEPTH, 1);   /* image2D r32f: depth (world distance) of the first hit */
 
 #ifdef __cplusplus
-static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16, "BrRenderParams must stay std140-compatible");
+static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16,
+              "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared
 #endif
 

@@ -2,7 +2,15 @@
  * the lattice index i forward past regions whose samples cannot contribute: a sample's value
  * is a convex combination of its region's footprint, so it lies in the region's [min, max], and
  * an unoccupied region maps all of that to alpha exactly 0 (or, for an isosurface, to one side
- * of the iso value). Images are therefore bit-identical to method none. */
+ * of the iso value). Images are therefore bit-identical to method none.
+ * With levels of detail the maps are level 0's, but a coarse sample reads further: a level-k
+ * voxel filters its 2^k block (max and mean both stay within the block's range), so a level-k
+ * sample with its gradient reads level-0 voxels within 2^(k+1) of u. The distance maps are then
+ * read with a margin of that many regions (br_lodMargin), exact because the Chebyshev distance
+ * to the dilated occupied set is the distance minus the dilation; ranges of adjacent regions
+ * overlap in their shared border, so the whole dilated box maps to alpha 0 (or one side of the
+ * iso value) together. A leap never crosses into samples that want another level. Methods
+ * without a distance map (bricks, occupancy, MIP) and 2D functions skip at level 0 only. */
 #ifndef BR_SHARED_H
 #error "br_skip.glsl needs br_shared.h included first"
 #endif
@@ -29,6 +37,36 @@ ivec3 br_regionOf(vec3 u) { return clamp(ivec3(floor(u / float(br_p.skip.z))), i
 
 uint br_octantDistance(int s, ivec3 r) { return texelFetch(br_octants, r + s * br_p.octantStride.xyz, 0).r; }
 
+#if BR_LOD
+/* Level-0 regions beyond its own that a sample of `level` may read (see the top of the file). */
+int br_lodMargin(int level) {
+    int R = br_p.skip.z;
+    return level == 0 ? 0 : ((2 << level) - 1 + R - 1) / R;
+}
+
+/* The last lattice index in [i, j] whose sample wants `level` (levels never fall along a ray:
+ * br_levelAt grows with t), by bisection on that monotone predicate. */
+int br_lastIndexAtLevel(int i, int j, int level, float dt) {
+    if (br_levelAt(float(j) * dt) == level) return j;
+    int lo = i, hi = j; /* level(lo) == level, level(hi) > level */
+    while (hi - lo > 1) {
+        int mid = lo + (hi - lo) / 2;
+        if (br_levelAt(float(mid) * dt) == level) lo = mid;
+        else hi = mid;
+    }
+    return lo;
+}
+#endif
+
+/* A skip from lattice index i to j, cut short where the samples start to want another level. */
+int br_keepLevel(int i, int j, float dt) {
+#if BR_LOD
+    return br_lastIndexAtLevel(i, j, br_levelAt(float(i) * dt), dt);
+#else
+    return j;
+#endif
+}
+
 /* Leap out of the empty box of regions that distance dist around region r guarantees:
  * within Chebyshev radius dist - 1 (isotropic), or dist - 1 regions forward in the ray's
  * octant (anisotropic). Either way the ray leaves it through the forward faces at
@@ -46,6 +84,15 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
     return false;
 #else
     float R = float(br_p.skip.z);
+#if BR_LOD
+    int want = br_levelAt(float(i) * dt);
+    int margin = br_lodMargin(want);
+#if BR_MODE == BR_MODE_MIP || BR_METHOD == BR_METHOD_BRICKS || BR_METHOD == BR_METHOD_OCCUPANCY || BR_TF2D
+    if (margin > 0) return false;
+#endif
+#else
+    const int margin = 0;
+#endif
 #if BR_MODE == BR_MODE_MIP
     {
         /* A region whose max cannot raise the running maximum is skipped one region at a time;
@@ -56,7 +103,7 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
         s.mapReads++;
         float maxN = texelFetch(br_regionMinMax, r, 0).g * br_p.modeParams.y;
         if (!(maxN + 1e-6 * max(1.0, abs(maxN)) <= mipMax)) return false;
-        i = br_lastIndexInBox(vec3(r) * R, vec3(r + 1) * R, o, d, dt, i);
+        i = br_keepLevel(i, br_lastIndexInBox(vec3(r) * R, vec3(r + 1) * R, o, d, dt, i), dt);
         s.leaps++;
         return true;
     }
@@ -68,7 +115,7 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
         s.mapReads++;
         if (texelFetch(br_brickOccupancy, b, 0).r != 0u) return false;
         float B = float(br_p.brick.x);
-        i = br_lastIndexInBox(vec3(b) * B, vec3(b + 1) * B, o, d, dt, i);
+        i = br_keepLevel(i, br_lastIndexInBox(vec3(b) * B, vec3(b + 1) * B, o, d, dt, i), dt);
         s.leaps++;
         return true;
     }
@@ -79,7 +126,7 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
         s.lastCell = r;
         s.mapReads++;
         if (texelFetch(br_occupancy, r, 0).r != 0u) return false;
-        i = br_lastIndexInBox(vec3(r) * R, vec3(r + 1) * R, o, d, dt, i);
+        i = br_keepLevel(i, br_lastIndexInBox(vec3(r) * R, vec3(r + 1) * R, o, d, dt, i), dt);
         s.leaps++;
         return true;
     }
@@ -91,12 +138,18 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
     s.lastCell = r;
     s.mapReads++;
 #if BR_METHOD == BR_METHOD_CHEBYSHEV_ANISO
-    int dist = int(br_octantDistance(s.octant, r));
+    /* The octant map read `margin` regions behind r covers the forward box dilated by margin
+     * on every side once 2 * margin is taken off (clamping at the grid only shortens it). */
+    ivec3 back = clamp(r - margin * ivec3(1 - 2 * (ivec3(s.octant) >> ivec3(0, 1, 2) & 1)), ivec3(0),
+                       br_p.regionDims.xyz - 1);
+    int dist = int(br_octantDistance(s.octant, back)) - 2 * margin;
+#elif BR_METHOD == BR_METHOD_VOXEL_CLASSIFIED
+    int dist = int(texelFetch(br_distance, r, 0).r); /* lossy by design: no margin */
 #else
-    int dist = int(texelFetch(br_distance, r, 0).r);
+    int dist = int(texelFetch(br_distance, r, 0).r) - margin;
 #endif
-    if (dist == 0) return false;
-    i = br_leap(r, dist, o, d, dt, i);
+    if (dist <= 0) return false;
+    i = br_keepLevel(i, br_leap(r, dist, o, d, dt, i), dt);
     s.leaps++;
     return true;
 #endif

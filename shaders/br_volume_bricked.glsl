@@ -209,4 +209,18 @@ bool br_sampleAt(vec3 u, out float n) {
     return true;
 }
 
+/* Lattice sample i as br_sampleVolume would take it (at the level it wants), without moving a
+ * cursor: the isosurface's sample before a landing point, compared as method none compares it. */
+bool br_sampleLattice(vec3 o, vec3 d, float dt, int i, out float n) {
+#if BR_LOD
+    int current = br_wantLevel;
+    br_wantLevel = br_levelAt(float(i) * dt);
+    bool ok = br_sampleAt(o + (float(i) * dt) * d, n);
+    br_wantLevel = current;
+    return ok;
+#else
+    return br_sampleAt(o + (float(i) * dt) * d, n);
+#endif
+}
+
 #include "br_skip.glsl"

@@ -51,3 +51,5 @@ bool br_sampleAt(vec3 u, out float n) {
     n = br_sampleDense(clamp(u, vec3(0.0), br_p.boxDims.xyz));
     return true;
 }
+
+bool br_sampleLattice(vec3 o, vec3 d, float dt, int i, out float n) { return br_sampleAt(o + (float(i) * dt) * d, n); }

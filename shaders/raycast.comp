@@ -19,9 +19,15 @@ layout(r32f, binding = BR_IMAGE_DEPTH) uniform writeonly image2D br_depth;
 const float BR_INF = 1.0 / 0.0;
 
 /* Tetrahedron gradient (4 samples at +-h on the corners of a tetrahedron), in box units.
- * With h <= 0.5 voxel the samples stay within a region's one-voxel border. */
+ * With h <= 0.5 voxel the samples stay within a region's one-voxel border. With levels of
+ * detail h is in voxels of the level the sample wants: a fixed level-0 offset would be a small
+ * fraction of a coarse voxel, where the 8-bit weights of hardware filtering turn the difference
+ * quotient into noise (the speckled coarse isosurfaces of issue 12). */
 vec3 br_gradient(vec3 u) {
     float h = br_p.modeParams.z;
+#if BR_LOD
+    h *= float(1 << br_wantLevel);
+#endif
     const vec3 k0 = vec3(1, -1, -1), k1 = vec3(-1, -1, 1), k2 = vec3(-1, 1, -1), k3 = vec3(1, 1, 1);
     float v0, v1, v2, v3;
     br_sampleAt(u + h * k0, v0);
@@ -104,7 +110,7 @@ void main() {
                 /* After a skip, the sample just before this one is what method none compares
                  * with; take it so that crossing detection sees exactly the same pairs. */
                 if (!havePrev && i > range.x)
-                    havePrev = br_sampleAt(o + (float(i - 1) * dt) * d, prev) && !isnan(prev);
+                    havePrev = br_sampleLattice(o, d, dt, i - 1, prev) && !isnan(prev);
                 float iso = br_p.modeParams.x;
                 if (havePrev && (prev < iso) != (n < iso)) {
                     float t = br_refineCrossing(o, d, float(i - 1) * dt, float(i) * dt, prev - iso);

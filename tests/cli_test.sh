@@ -25,6 +25,15 @@ done
   fail "reference render to EXR"
 [ -s "$out/r.exr" ] || fail "no EXR written"
 
+# --supersample N renders N x N rays per pixel and writes the image at the size asked for.
+"$brickray" render --volume gen:shell:48 --size 64x48 --supersample 3 --out "$out/ss.png" >/dev/null ||
+  fail "render --supersample 3"
+size=$(python3 -c 'import struct, sys; print(*struct.unpack(">II", open(sys.argv[1], "rb").read(24)[16:24]))' "$out/ss.png")
+[ "$size" = "64 48" ] || fail "--supersample 3 wrote a $size image, not 64 48"
+cmp -s "$out/ss.png" "$out/a.png" && fail "--supersample 3 wrote the 1-ray image"
+"$brickray" render --volume gen:shell:48 --size 64x48 --supersample 0 --out "$out/ss0.png" >/dev/null 2>&1 &&
+  fail "--supersample 0 was accepted"
+
 # An isosurface to EXR carries its depth as a Z channel.
 "$brickray" render --volume gen:sphere:32 --size 33x33 --mode iso --iso 100 --out "$out/iso.exr" >/dev/null ||
   fail "iso render to EXR"

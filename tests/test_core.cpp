@@ -219,7 +219,8 @@ TEST(Image, PngAndExrRoundTrip) {
 TEST(Image, ExrWithDepthHasAZChannel) {
     Image image(3, 2);
     image.at(1, 0) = glm::vec4(0.5f, 0.25f, 0.125f, 1.0f);
-    std::vector<float> depth = {1.5f, 2.25f, std::numeric_limits<float>::infinity(), 4.0f, 5.0f, 6.5f};
+    std::vector<float> depth = {1.5f, 2.25f, std::numeric_limits<float>::infinity(),
+                                4.0f, 5.0f,  6.5f};
     std::string path = test::outputDir() + "/depth.exr";
     writeImageWithDepth(image, depth, path);
     auto in = OIIO::ImageInput::open(path);
@@ -233,6 +234,21 @@ TEST(Image, ExrWithDepthHasAZChannel) {
     EXPECT_EQ(data[5 * 1 + 0], 0.5f);
     EXPECT_THROW(writeImageWithDepth(image, depth, test::outputDir() + "/depth.png"), IoError);
     EXPECT_THROW(writeImageWithDepth(image, {1.0f}, path), IoError);
+}
+
+TEST(Image, DownsampleBoxAveragesEachBlock) {
+    Image big(4, 2);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 4; ++x) big.at(x, y) = glm::vec4(float(x + 4 * y), 1.0f, 0.0f, 0.5f);
+    Image small = downsampleBox(big, 2);
+    ASSERT_EQ(small.width, 2);
+    ASSERT_EQ(small.height, 1);
+    EXPECT_EQ(small.at(0, 0), glm::vec4((0 + 1 + 4 + 5) / 4.0f, 1.0f, 0.0f, 0.5f));
+    EXPECT_EQ(small.at(1, 0), glm::vec4((2 + 3 + 6 + 7) / 4.0f, 1.0f, 0.0f, 0.5f));
+    EXPECT_THROW(downsampleBox(big, 3), InputError);
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<float> depth = {inf, 5, 2, inf, inf, 3, inf, inf};
+    EXPECT_EQ(downsampleDepth(depth, 4, 2, 2), (std::vector<float>{3, 2}));
 }
 
 TEST(Image, FailedWriteLeavesNothing) {

@@ -237,7 +237,7 @@ TEST_F(Format, RoundTripEveryTypeAndCodec) {
             o.lodFilter = codec == brk::Codec::Lz4 ? brk::LodFilter::Mean : brk::LodFilter::Max;
             std::string path = brickToFile(v, "rt.brk", o);
             EXPECT_EQ(BrkFile(path).levelCount(), 3);  // 45 -> 23 -> 12
-            expectLevelsRoundTrip(v, path, o.lodFilter);
+            expectLevelsRoundTrip(v, path, *o.lodFilter);
         }
 }
 
@@ -387,8 +387,12 @@ TEST_F(Format, ConstantEmptyAndHistogram) {
     EXPECT_GT(level0.emptyBricks, 0u);
     EXPECT_GT(level0.dataBricks, 0u);
     EXPECT_EQ(level0.emptyBricks + level0.constantBricks + level0.dataBricks, 125u);
-    // Regions of empty bricks hold (+inf, -inf): no transfer function makes them occupied.
-    EXPECT_EQ(file.regionGrid(0).minMax[0], glm::vec2(INFINITY, -INFINITY));
+    // Regions of empty bricks hold their value (the background, 0 here), so that a transfer
+    // function that makes the background visible draws them; the file records the background.
+    EXPECT_EQ(file.regionGrid(0).minMax[0], glm::vec2(0.0f, 0.0f));
+    EXPECT_EQ(file.metadata().background, 0.0);
+    EXPECT_FALSE(file.metadata().levelSet);
+    EXPECT_EQ(file.metadata().lodFilter, brk::LodFilter::Max);  // auto: not a level set
     // Histogram: every stored level-0 voxel outside Empty bricks, exact for u8.
     const BrkHistogram& h = file.metadata().histogram;
     std::vector<uint64_t> expected(256, 0);
@@ -463,6 +467,18 @@ TEST_F(Format, FlippedBitsAreDetected) {
         writeAll(bad_, bytes);
         expectDetected(c.what);
     }
+}
+
+TEST_F(Format, VersionOneFilesAreRefusedWithWhatToDo) {
+    // Version 1 drew Empty bricks transparent and recorded no background: a reader of version 2
+    // must not draw such a file as if its Empty bricks held their value.
+    makeGoodFile();
+    std::string bytes = bytes_;
+    uint32_t one = 1;
+    std::memcpy(bytes.data() + offsetof(brk::FileHeader, version), &one, sizeof one);
+    writeAll(bad_, bytes);
+    expectDetected("format version 1");
+    expectDetected("brick the source again");
 }
 
 TEST_F(Format, VerifyFindsWrongApronsAndLevelsBehindValidChecksums) {

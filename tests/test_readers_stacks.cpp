@@ -140,7 +140,9 @@ typename GridT::Ptr makeSparseGrid(const std::string& name) {
     accessor.setValueOn(openvdb::Coord(9, -4, 20), V(-250));
     accessor.setValueOn(openvdb::Coord(3, 3, 3), V(0));  // active and equal to nothing special
     accessor.setValueOn(openvdb::Coord(12, 10, 1), V(77));
-    accessor.setValueOff(openvdb::Coord(4, 4, 4), V(555));  // inactive: reads as background
+    // Inactive but not the background: reads as its value (a level set's interior is an
+    // inactive -background), with an inactive flag.
+    accessor.setValueOff(openvdb::Coord(4, 4, 4), V(555));
     grid->tree().addTile(1, openvdb::Coord(16, 0, 8), V(42), true);
     return grid;
 }
@@ -190,7 +192,8 @@ void checkSparseGrid(const std::string& folder, const std::string& typeName) {
             int z = int(i / size_t(desc.dims.x * desc.dims.y)) + 1;
             auto it = active.find({x, y, z});
             bool isActive = it != active.end();
-            float want = isActive ? it->second : -3.0f;
+            bool inactiveValue = x == 4 && y == 4 && z == 4;
+            float want = isActive ? it->second : inactiveValue ? 555.0f : -3.0f;
             if (mask[i] != uint8_t(isActive) || values[i] != want) ++wrong;
         }
         EXPECT_EQ(wrong, 0u) << "slabs of " << slab;

@@ -7,6 +7,7 @@
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/generators.h>
 #include <brickray/raycast/gpu_raycaster.h>
+#include <brickray/raycast/gpu_skip_maps.h>
 #include <brickray/raycast/reference_renderer.h>
 
 #include <br_shared.h>
@@ -327,33 +328,38 @@ TEST_F(GlTest, RampNearestIsExactEverywhere) {
 
 // ---- Page-table kinds -------------------------------------------------------------------
 
-TEST_F(GlTest, EmptyBrickIsSkipped) {
-    DenseVolume volume = generate("sphere", {40, 40, 40});  // the centre brick holds the surface
+TEST_F(GlTest, EmptyBrickStandsForItsValueUnderABackgroundVisibleTf) {
+    // The centre brick (16..31, apron 15..32) of a sphere is cleared to 0, the background: a
+    // Constant brick. Marked Empty (as a sparse source's inactive brick is), it must draw exactly
+    // as the Constant brick does, here under a function that makes the background visible.
+    DenseVolume volume = generate("sphere", {40, 40, 40});
+    for (int z = 15; z <= 32; ++z)
+        for (int y = 15; y <= 32; ++y)
+            for (int x = 15; x <= 32; ++x) volume.at(x, y, z) = 0.0f;
     BrickedVolume bricked = brickVolume(volume, 16, 1);
     size_t centre = bricked.layout.brickIndex({1, 1, 1});
-    ASSERT_EQ(bricked.bricks[centre].kind, BrickKind::Data);
-    // Faint enough that no ray saturates: the only samples missing are the empty brick's.
-    RenderSettings s = settings(63, 63, Interpolation::Linear, "points:0,0;0.5,0;1,0.08");
-    Camera camera = Camera::orbit(volume.desc(), 20, 15, 2.0);
-    RenderStats fullStats, emptyStats;
-    Image full = raycaster().render(uploadAll(bricked), camera, s, &fullStats);
-    bricked.bricks[centre] = Brick{};  // kind Empty
-    GpuBrickedVolume gpu = uploadAll(bricked);
-    EXPECT_EQ(gpu.emptyBricks, 1);
-    Image withHole = raycaster().render(gpu, camera, s, &emptyStats);
-
-    ReferenceOptions options;
-    options.brickSize = 16;
-    options.emptyBricks.assign(bricked.bricks.size(), 0);
-    options.emptyBricks[centre] = 1;
-    Image ref = renderReference(volume, camera, s, options);
-    test::ImageDiff d = test::compareImages(withHole, ref);
-    EXPECT_GE(d.psnr, 40.0);
-    EXPECT_LE(d.fractionOver, 0.01);
-    // The hole is visible and its samples were never taken.
-    EXPECT_GT(test::compareImages(full, withHole).maxAbs, 20.0);
-    EXPECT_LT(emptyStats.samples + 1000, fullStats.samples);
-    EXPECT_GT(test::coverage(withHole), 0.1);
+    ASSERT_EQ(bricked.bricks[centre].kind, BrickKind::Constant);
+    ASSERT_EQ(bricked.bricks[centre].constant, 0.0f);
+    RenderSettings s = settings(63, 63, Interpolation::Linear, "points:0,0.03;0.3,0;1,0.08");
+    for (SkipMethod method : {SkipMethod::None, SkipMethod::Chebyshev}) {
+        s.method = method;
+        Camera camera = Camera::orbit(volume.desc(), 20, 15, 2.0);
+        GpuSkipMaps maps(ShaderLibrary(), computeRegionMinMax(bricked, 8),
+                         bricked.layout.gridDims(), 16);
+        Image constant = raycaster().render(uploadAll(bricked), &maps, camera, s);
+        BrickedVolume withEmpty = bricked;
+        withEmpty.bricks[centre].kind = BrickKind::Empty;
+        GpuSkipMaps emptyMaps(ShaderLibrary(), computeRegionMinMax(withEmpty, 8),
+                              withEmpty.layout.gridDims(), 16);
+        GpuBrickedVolume gpu = uploadAll(withEmpty);
+        EXPECT_EQ(gpu.emptyBricks, 1);
+        Image empty = raycaster().render(gpu, &emptyMaps, camera, s);
+        EXPECT_EQ(test::compareImages(empty, constant).maxAbs, 0.0) << skipMethodName(method);
+        test::ImageDiff d = test::compareImages(empty, renderReference(volume, camera, s));
+        EXPECT_GE(d.psnr, 40.0);
+        EXPECT_LE(d.fractionOver, 0.01);
+        EXPECT_GT(test::coverage(empty), 0.5);  // the background fills the box
+    }
 }
 
 TEST_F(GlTest, ConstantBrickIsDrawnWithItsValue) {

@@ -107,11 +107,26 @@ else
   fail "the streamed view wrote no screenshot"
 fi
 
+# A budget the view's bricks cannot fit: "wait final" still returns, once the view has converged
+# coarser, and says so (it used to wait forever: coarse and full frames evicted each other).
+"$brickray" brick gen:vessels:128 "$out/tight.brk" --brick-size 16 --quiet || fail "brick for the tight view"
+printf '%s\n' '{"actions":[{"wait":"final"},{"screenshot":"'"$out/tight.png"'"}]}' > "$out/tight.json"
+said=$(view "$out/tight.brk" --gpu-budget 2 --size 320x240 --script "$out/tight.json" 2>&1 >/dev/null) ||
+  fail "the tight view exited non-zero: $said"
+printf '%s' "$said" | grep -q "view converged coarser (budget: .* level(s) coarser)" ||
+  fail "the tight view did not say it converged coarser: $said"
+[ -s "$out/tight.png" ] || fail "the tight view wrote no screenshot"
+if [ -s "$out/tight.png" ]; then
+  read -r w h mean <<<"$(pngstat "$out/tight.png")"
+  "$python" -c "import sys; sys.exit(0 if $mean > 24 else 1)" || fail "the tight view's screenshot looks black (mean $mean)"
+fi
+
 # Bad scripts: non-zero exit, one line naming the file and the action.
 expect_error() {  # expect_error PATTERN JSON
   local pattern="$1" err status
   printf '%s\n' "$2" > "$out/bad.json"
   err=$(view gen:vessels:32 --size 64x64 --script "$out/bad.json" 2>&1 >/dev/null); status=$?
+  err=$(printf '%s\n' "$err" | grep -v '^brickray: view final$')  # what a wait said before the error
   [ $status -ne 0 ] || fail "script '$2' exited 0"
   [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "script '$2' printed more than one line: $err"
   printf '%s' "$err" | grep -q -- "$pattern" || fail "script '$2': error '$err' lacks '$pattern'"

@@ -52,7 +52,9 @@ struct AccuracyOptions {
     double refStep = 0.125;
     bool exportPeer = false, images = false, reference = true;
     std::string csvName = "accuracy.csv";
-    double gpuBudgetMiB = 1024.0, lodBias = 1.0;  ///< a .brk VOLUME streams under these
+    double gpuBudgetMiB = 1024.0,
+           lodBias =
+               0.0;  ///< lodBias in levels, as render's  ///< a .brk VOLUME streams under these
     int maxFrames = 64;
 };
 int benchAccuracy(const AccuracyOptions& options);

@@ -136,7 +136,8 @@ Command addAccuracyCommand(CLI::App& bench) {
         "skip the CPU reference (timing only; PSNR 0)");
     cmd->add_option("--gpu-budget", o->gpuBudgetMiB, "MiB: the budget a .brk file streams under")
         ->capture_default_str();
-    cmd->add_option("--lod-bias", o->lodBias, "a .brk file's level-of-detail bias (as render)")
+    cmd->add_option("--lod-bias", o->lodBias,
+                    "a .brk file's level-of-detail bias in levels (as render)")
         ->capture_default_str();
     cmd->add_option("--max-frames", o->maxFrames, "frames a .brk view may take to become final")
         ->capture_default_str();

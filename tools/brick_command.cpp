@@ -20,7 +20,7 @@ namespace {
 
 struct BrickCommandOptions {
     std::string input, output;
-    std::string codec = "zstd", lodFilter = "max";
+    std::string codec = "zstd", lodFilter = "auto";
     std::string dims, spacing, type, endian = "little", format;
     size_t headerBytes = 0;
     int threads = 0;
@@ -60,7 +60,7 @@ int run(BrickCommandOptions& o) {
         threads = std::make_unique<tbb::global_control>(
             tbb::global_control::max_allowed_parallelism, size_t(o.threads));
     o.bricking.codec = brk::parseCodec(o.codec);
-    o.bricking.lodFilter = brk::parseLodFilter(o.lodFilter);
+    if (o.lodFilter != "auto") o.bricking.lodFilter = brk::parseLodFilter(o.lodFilter);
     std::unique_ptr<VolumeSource> source = openVolumeSource(o.input, readerOptions(o));
     ProgressBar bar("bricking", !o.quiet);
     o.bricking.progress = [&bar](uint64_t done, uint64_t total) { bar.update(done, total); };
@@ -97,8 +97,14 @@ Command addBrickCommand(CLI::App& app) {
     cmd->add_option("--codec", o->codec, "payload codec: none, lz4 or zstd")->capture_default_str();
     cmd->add_option("--zstd-level", b.codecLevel, "zstd compression level (1..19)")
         ->capture_default_str();
-    cmd->add_option("--lod-filter", o->lodFilter, "level k+1 from level k: max or mean")
+    cmd->add_option("--lod-filter", o->lodFilter,
+                    "level k+1 from level k: max (keeps thin bright features), mean (keeps "
+                    "averages and a level set's zero crossing), or auto: mean for level sets, "
+                    "max otherwise")
         ->capture_default_str();
+    cmd->add_flag("--level-set", b.levelSet,
+                  "the volume is a signed distance field (OpenVDB level sets are found by "
+                  "their grid class): coarse levels keep its zero crossing");
     cmd->add_option("--levels", b.maxLevels, "at most this many levels (0: down to one brick)")
         ->capture_default_str();
     cmd->add_option("--align", b.payloadAlignment, "payload alignment in bytes (power of two)")

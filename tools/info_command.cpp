@@ -28,7 +28,7 @@ struct InfoOptions {
     // --working-set: the view whose bricks are counted.
     bool workingSet = false;
     std::string camera, orbit, size = "512x512", tf = "default", method = "chebyshev", mode = "dvr";
-    double step = 0.5, iso = 128.0, lodBias = 1.0;
+    double step = 0.5, iso = 128.0, lodBias = 0.0;
     int region = 8;
 };
 
@@ -92,8 +92,10 @@ void printText(const BrkFile& file) {
     std::printf("  bricks   B=%d apron=%d region=%d, codec %s", m.brickSize, m.apron, m.regionSize,
                 std::string(brk::codecName(m.codec)).c_str());
     if (m.codec == brk::Codec::Zstd) std::printf(" (level %d)", m.codecLevel);
-    std::printf(", lod filter %s%s\n", std::string(brk::lodFilterName(m.lodFilter)).c_str(),
-                m.sparse ? ", sparse" : "");
+    std::printf(", lod filter %s%s%s", std::string(brk::lodFilterName(m.lodFilter)).c_str(),
+                m.levelSet ? ", level set" : "", m.sparse ? ", sparse" : "");
+    if (m.sparse) std::printf(" (background %g)", m.background);
+    std::printf("\n");
     std::printf(
         "  level  dims            bricks      data  constant     empty      stored   ratio\n");
     for (int k = 0; k < file.levelCount(); ++k) {
@@ -124,6 +126,8 @@ void printJson(const BrkFile& file) {
     j["codec"] = std::string(brk::codecName(m.codec)), j["codec_level"] = m.codecLevel;
     j["lod_filter"] = std::string(brk::lodFilterName(m.lodFilter));
     j["sparse"] = m.sparse;
+    j["background"] = m.background;
+    j["level_set"] = m.levelSet;
     j["histogram"] = {{"range", {m.histogram.min, m.histogram.max}},
                       {"counts", m.histogram.counts}};
     for (int k = 0; k < file.levelCount(); ++k) {
@@ -153,14 +157,15 @@ int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
     s.isoValue = o.iso;
     s.regionSize = std::max(o.region, file.regionGrid(0).regionSize);
     validate(s);
-    if (!(o.lodBias > 0)) throw InputError("--lod-bias must be positive");
+    if (!std::isfinite(o.lodBias) || std::abs(o.lodBias) > 16)
+        throw InputError("--lod-bias must be a number of levels in [-16, 16]");
     const VolumeDesc& desc = file.desc(0);
     Camera camera = parseCamera(o.camera, o.orbit, desc);
     auto context = gl::Context::createHeadless(false);
     GpuSkipMaps maps(ShaderLibrary(), coarsenRegionGrid(file.regionGrid(0), s.regionSize),
                      file.layout(0).gridDims(), file.layout(0).brickSize);
     GpuRaycaster raycaster;
-    WorkingSet ws = measureWorkingSet(file, raycaster, &maps, camera, s, o.lodBias);
+    WorkingSet ws = measureWorkingSet(file, raycaster, &maps, camera, s, std::exp2(o.lodBias));
     if (o.json) {
         nlohmann::json j;
         j["file"] = file.path();
@@ -214,7 +219,7 @@ Command addInfoCommand(CLI::App& app) {
     cmd->add_option("--region", o->region, "--working-set skip-map region edge")
         ->capture_default_str();
     cmd->add_option("--lod-bias", o->lodBias,
-                    "--working-set level-of-detail bias (as render --lod-bias)")
+                    "--working-set level-of-detail bias in levels (as render --lod-bias)")
         ->capture_default_str();
     return [o] {
         BrkFile file(o->path);

@@ -49,8 +49,9 @@ struct RenderOptions {
     int region = 8;
     double gpuBudget = 0;  // MiB; 0: every brick resident
     double uploadBudget = 64, hostBudget = 0;
-    double lodBias = 1.0;
+    double lodBias = 0.0;  ///< levels (the manager's factor is 2^lodBias)
     int maxFrames = 100;
+    int supersample = 1;  ///< N x N rays per pixel, box-filtered
 };
 
 bool isBrkFile(const std::string& path) {
@@ -95,13 +96,20 @@ std::string framePath(const std::string& out, int frame, int frames) {
     return out;
 }
 
-void writeOutputs(const std::string& out, const RenderSettings& settings, const Image& image,
-                  const std::vector<float>& depth, glm::vec3 background) {
+/// Writes the frame; with --supersample N the frame was rendered N times larger and is
+/// box-filtered here (depth: the nearest hit of each block).
+void writeOutputs(const std::string& out, const RenderSettings& settings, const Image& rendered,
+                  const std::vector<float>& renderedDepth, glm::vec3 background, int supersample) {
+    Image image = supersample > 1 ? downsampleBox(rendered, supersample) : rendered;
     // An isosurface written to EXR carries its depth (world distance from the eye) as Z.
     bool withDepth =
         settings.mode == RenderMode::Iso && std::filesystem::path(out).extension() == ".exr";
     if (withDepth)
-        writeImageWithDepth(image, depth, out);
+        writeImageWithDepth(image,
+                            supersample > 1 ? downsampleDepth(renderedDepth, rendered.width,
+                                                              rendered.height, supersample)
+                                            : renderedDepth,
+                            out);
     else
         writeImage(image, out, background);
 }
@@ -118,7 +126,8 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
             o.volume +
             ": --gpu-budget streams a .brk file; brick the volume first (brickray brick)");
     if (o.maxFrames < 1) throw InputError("--max-frames must be at least 1");
-    if (!(o.lodBias > 0)) throw InputError("--lod-bias must be positive");
+    if (!std::isfinite(o.lodBias) || std::abs(o.lodBias) > 16)
+        throw InputError("--lod-bias must be a number of levels in [-16, 16]");
     BrkFile file(o.volume);
     auto context = gl::Context::createHeadless(false);
     ResidencyOptions options;
@@ -126,9 +135,11 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
     options.uploadBudget = std::max<uint64_t>(mebibytes(o.uploadBudget, "--upload-budget"), 1);
     options.hostBudget = mebibytes(o.hostBudget, "--host-budget");
     options.linearFilter = usesHardwareFilter(settings.interpolation);
-    options.lodBias = o.lodBias;
+    options.lodBias = std::exp2(o.lodBias);
     StreamingVolume streaming =
         openStreaming(file, std::make_shared<BrkFileReader>(file), settings, options);
+    if (!streaming.residency->poolNote().empty())
+        std::fprintf(stderr, "brickray: %s\n", streaming.residency->poolNote().c_str());
     if (streaming.regionSize != settings.regionSize)
         std::fprintf(stderr,
                      "brickray: skip-map regions of %d voxels, so that the maps fit an eighth of "
@@ -153,7 +164,7 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
                                    .c_str()
                              : "bricks still missing (raise --max-frames or --upload-budget)");
         std::string out = framePath(o.out, f, frames);
-        writeOutputs(out, settings, frame.image, frame.depth, background);
+        writeOutputs(out, settings, frame.image, frame.depth, background, o.supersample);
         std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
     }
     if (!o.statsJson.empty())
@@ -173,7 +184,7 @@ int writeFrames(const RenderOptions& o, const RenderSettings& settings, glm::vec
     for (int f = 0; f < frames; ++f) {
         Image image = render(cameras[size_t(f)], &stats, &depth);
         std::string out = framePath(o.out, f, frames);
-        writeOutputs(out, settings, image, depth, background);
+        writeOutputs(out, settings, image, depth, background, o.supersample);
         std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
     }
     if (!o.statsJson.empty()) writeTextFile(o.statsJson, statsJson(stats));
@@ -202,7 +213,11 @@ int runReference(const RenderOptions& o, const RenderSettings& settings, glm::ve
 int run(const RenderOptions& o) {
     RenderSettings settings;
     glm::ivec2 size = parseSize(o.size);
-    settings.width = size.x, settings.height = size.y;
+    if (o.supersample < 1 || o.supersample > 16)
+        throw InputError("--supersample must be 1 to 16 rays per pixel and axis");
+    // N x N rays per pixel: the frame is rendered N times larger (each ray with its own, N times
+    // smaller, footprint) and box-filtered when written.
+    settings.width = size.x * o.supersample, settings.height = size.y * o.supersample;
     settings.stepVoxels = o.step;
     settings.interpolation = parseInterpolation(o.interp);
     settings.transferFunction = TransferFunction::parse(o.tf);
@@ -319,8 +334,13 @@ Command addRenderCommand(CLI::App& app) {
                     "MiB of decoded bricks cached on the host while streaming")
         ->capture_default_str();
     cmd->add_option("--lod-bias", o->lodBias,
-                    "level of detail: a voxel may be this many pixel footprints large (larger: "
-                    "coarser, less data)")
+                    "level-of-detail bias in levels, as OpenGL's texture LOD bias: 0 draws voxels "
+                    "as large as a pixel, +1 one level coarser (half the detail, an eighth of the "
+                    "data), -1 one finer")
+        ->capture_default_str();
+    cmd->add_option("--supersample", o->supersample,
+                    "N x N rays per pixel, box-filtered (an accurate reference: one ray per pixel "
+                    "is itself aliased)")
         ->capture_default_str();
     cmd->add_option("--max-frames", o->maxFrames,
                     "streaming: stop after this many frames if none is final")

@@ -116,7 +116,9 @@ Command addViewCommand(CLI::App& app) {
                     "maps, frame buffers)")
         ->capture_default_str();
     cmd->add_option("--lod-bias", o->lodBias,
-                    "levels of detail coarser than the pixel footprint asks (a streamed .brk file)")
+                    "level-of-detail bias in levels, as OpenGL's texture LOD bias: 0 draws voxels "
+                    "as large as a pixel, +1 one level coarser (half the detail, an eighth of the "
+                    "data), -1 one finer")
         ->capture_default_str();
     cmd->add_flag("--no-ui", o->noUi,
                   "hide the panel and the HUD: the window shows the volume image alone");

@@ -106,6 +106,12 @@ void BrkFile::readHeader() {
         throw IoError(path_, "bad magic (not a .brk file)");
     std::vector<uint8_t> bytes = readAt(0, sizeof(header_), "the header");
     std::memcpy(&header_, bytes.data(), sizeof(header_));
+    if (header_.version == 1)
+        throw IoError(path_,
+                      "format version 1 (an older brickray, whose Empty bricks were drawn "
+                      "transparent whatever the transfer function); brick the source "
+                      "again to get version " +
+                          std::to_string(brk::kVersion));
     if (header_.version != brk::kVersion)
         throw IoError(path_, "unsupported version " + std::to_string(header_.version) +
                                  " (this build reads version " + std::to_string(brk::kVersion) +

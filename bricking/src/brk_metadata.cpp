@@ -115,6 +115,8 @@ std::string metadataToJson(const BrkMetadata& m) {
               {"codec_level", m.codecLevel},
               {"lod_filter", std::string(lodFilterName(m.lodFilter))},
               {"sparse", m.sparse},
+              {"background", m.background},
+              {"level_set", m.levelSet},
               {"payload_alignment", m.payloadAlignment},
               {"levels", levels},
               {"histogram",
@@ -145,6 +147,8 @@ BrkMetadata metadataFromJson(const std::string& text, const std::string& path) {
     m.codecLevel = get<int>(j, "codec_level", path);
     m.lodFilter = getEnum<LodFilter>(j, "lod_filter", path, parseLodFilter);
     m.sparse = get<bool>(j, "sparse", path);
+    m.background = get<double>(j, "background", path);
+    m.levelSet = get<bool>(j, "level_set", path);
     m.payloadAlignment = get<uint32_t>(j, "payload_alignment", path);
     for (const json& level : get<json>(j, "levels", path))
         m.levels.push_back(levelFromJson(level, path));

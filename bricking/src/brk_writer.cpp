@@ -103,6 +103,9 @@ class StreamedBricker {
           out_(out),
           desc_(source.desc()),
           sparse_(source.sparse()),
+          levelSet_(options.levelSet || source.levelSet()),
+          lodFilter_(
+              options.lodFilter.value_or(levelSet_ ? brk::LodFilter::Mean : brk::LodFilter::Max)),
           stats_(desc_.type) {
         std::memset(zeros_.data(), 0, kZeroBytes);
         planLevels();
@@ -130,7 +133,7 @@ class StreamedBricker {
         for (int k = 0; k < count; ++k, dims = brk::halveDims(dims)) {
             levels_.emplace_back(dims, options_, sparse_, k == 0);
             if (k + 1 < count)
-                levels_.back().downsampler.emplace(dims, options_.lodFilter, desc_.type, sparse_);
+                levels_.back().downsampler.emplace(dims, lodFilter_, desc_.type, sparse_);
         }
         uint64_t offset = indexOffset_ + levels_.size() * sizeof(LevelEntry);
         for (LevelState<T>& level : levels_) {
@@ -368,8 +371,10 @@ class StreamedBricker {
         m.regionSize = options_.regionSize;
         m.codec = options_.codec;
         m.codecLevel = options_.codec == brk::Codec::Zstd ? options_.codecLevel : 0;
-        m.lodFilter = options_.lodFilter;
+        m.lodFilter = lodFilter_;
         m.sparse = sparse_;
+        m.background = source_.background();
+        m.levelSet = levelSet_;
         m.payloadAlignment = options_.payloadAlignment;
         for (const LevelState<T>& level : levels_) m.levels.push_back(level.info);
         m.writer = std::string("brickray ") + version();
@@ -420,6 +425,8 @@ class StreamedBricker {
     brk::OutputFile& out_;
     VolumeDesc desc_;
     bool sparse_;
+    bool levelSet_;
+    brk::LodFilter lodFilter_;
     brk::ValueStats stats_;
     std::vector<LevelState<T>> levels_;
     /// Per thread: the gathered stored block of a brick to be compressed (reused).

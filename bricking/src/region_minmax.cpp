@@ -135,8 +135,9 @@ void accumulateStoredRegions(BrickKind kind, float constant, const T* stored, gl
     BR_CHECK_EQ(B % R, 0);
     BR_CHECK_GE(layout.apron, 1);
     if (kind == BrickKind::Data) return dataRegions(stored, b, layout, grid);
+    // Empty bricks stand for their value (the background) exactly as Constant bricks do.
     glm::vec2 mm(kInf, -kInf);
-    if (kind == BrickKind::Constant) include(mm, constant);
+    include(mm, constant);
     const int perBrick = B / R;
     const glm::ivec3 count = glm::clamp(grid.dims - b * perBrick, 0, perBrick);
     for (int rz = 0; rz < count.z; ++rz)

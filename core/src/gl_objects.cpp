@@ -1,6 +1,11 @@
 #include <brickray/core/gl.h>
 
+#include <array>
 #include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <sstream>
 
 #include <epoxy/gl.h>
@@ -110,19 +115,40 @@ size_t formatSize(Format format) {
     return info(format).bytes;
 }
 
-void finish() { glFinish(); }
+void finish() {
+    glFinish();
+}
 
 void copyTexture(const Texture& src, const Texture& dst, glm::ivec3 o) {
     glm::ivec3 n = src.size();
     GLenum target = n.z == 0 ? GL_TEXTURE_2D : GL_TEXTURE_3D;
-    glCopyImageSubData(src.name(), target, 0, 0, 0, 0, dst.name(), target, 0, o.x, o.y, o.z, n.x, n.y,
-                       std::max(n.z, 1));
+    glCopyImageSubData(src.name(), target, 0, 0, 0, 0, dst.name(), target, 0, o.x, o.y, o.z, n.x,
+                       n.y, std::max(n.z, 1));
 }
 
 int max3DTextureSize() {
     GLint n = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &n);
     return n;
+}
+
+size_t maxStorageBlockBytes() {
+    GLint64 n = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &n);
+    return size_t(n);
+}
+
+size_t maxTextureBytes() {
+    const char* mib = std::getenv("BRICKRAY_MAX_TEXTURE_MIB");
+    if (mib && *mib) {
+        char* end = nullptr;
+        double v = std::strtod(mib, &end);
+        if (end == mib || *end != 0 || !(v > 0.0))
+            throw GlError("BRICKRAY_MAX_TEXTURE_MIB='" + std::string(mib) +
+                          "': expected a positive number of MiB");
+        return size_t(v * double(1 << 20));
+    }
+    return std::numeric_limits<size_t>::max();
 }
 
 Handle& Handle::operator=(Handle&& o) noexcept {
@@ -185,6 +211,34 @@ Texture::Texture(glm::ivec3 size, Format format, bool linearFilter) : size_(size
     glTextureParameteri(n, GL_TEXTURE_MAG_FILTER, filter);
     for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
         glTextureParameteri(n, wrap, GL_CLAMP_TO_EDGE);
+    checkAllocated();
+}
+
+void Texture::checkAllocated() {
+    auto fail = [&](const char* why) {
+        char text[160];
+        std::snprintf(text, sizeof text, "could not allocate a %dx%dx%d texture of %.1f MiB (%s)",
+                      size_.x, size_.y, std::max(size_.z, 1), double(bytes()) / double(1 << 20),
+                      why);
+        throw GlError(text);
+    };
+    if (bytes() > maxTextureBytes()) fail("over BRICKRAY_MAX_TEXTURE_MIB");
+    if (glGetError() == GL_OUT_OF_MEMORY) fail("GL_OUT_OF_MEMORY");
+    // The last texel, written and read back: a storage that did not take reads back nothing.
+    FormatInfo fi = info(format_);
+    const size_t texel = fi.bytes;
+    std::array<uint8_t, 16> pattern{}, back{};
+    for (size_t i = 0; i < texel; ++i) pattern[i] = uint8_t(0x5A + 17 * i);
+    glm::ivec3 last = glm::max(size_ - 1, glm::ivec3(0));
+    upload(last, glm::ivec3(1), pattern.data());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureSubImage(handle_.name(), 0, last.x, last.y, last.z, 1, 1, 1, fi.format, fi.type,
+                         GLsizei(back.size()), back.data());
+    if (glGetError() == GL_OUT_OF_MEMORY || std::memcmp(pattern.data(), back.data(), texel) != 0)
+        fail("the driver did not keep its storage");
+    std::array<uint8_t, 16> zero{};
+    upload(last, glm::ivec3(1),
+           zero.data());  // storage starts undefined; leave zeros, not a pattern
 }
 
 size_t Texture::bytes() const {
@@ -247,11 +301,13 @@ ComputeProgram::ComputeProgram(const std::string& source, const std::vector<std:
 }
 
 void ComputeProgram::setUniform(const char* name, glm::ivec4 v) const {
-    glProgramUniform4i(handle_.name(), glGetUniformLocation(handle_.name(), name), v.x, v.y, v.z, v.w);
+    glProgramUniform4i(handle_.name(), glGetUniformLocation(handle_.name(), name), v.x, v.y, v.z,
+                       v.w);
 }
 
 void ComputeProgram::setUniform(const char* name, glm::vec4 v) const {
-    glProgramUniform4f(handle_.name(), glGetUniformLocation(handle_.name(), name), v.x, v.y, v.z, v.w);
+    glProgramUniform4f(handle_.name(), glGetUniformLocation(handle_.name(), name), v.x, v.y, v.z,
+                       v.w);
 }
 
 void ComputeProgram::use() const {

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <string>
 
 #include <OpenImageIO/imageio.h>
 
@@ -41,7 +43,8 @@ void writeAtomically(const std::string& path, Write&& write) {
     if (!parent.empty() && !std::filesystem::is_directory(parent))
         throw IoError(path, "output directory does not exist");
     std::string ext = lowerExtension(path);
-    std::string tmp = (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
+    std::string tmp =
+        (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw IoError(path, "cannot create an image writer: " + OIIO::geterror());
     bool ok = write(*out, tmp);
@@ -61,9 +64,11 @@ void writeAtomically(const std::string& path, Write&& write) {
 
 }  // namespace
 
-void writeImageWithDepth(const Image& image, const std::vector<float>& depth, const std::string& path) {
+void writeImageWithDepth(const Image& image, const std::vector<float>& depth,
+                         const std::string& path) {
     if (lowerExtension(path) != ".exr") throw IoError(path, "a depth channel needs an .exr output");
-    if (depth.size() != image.pixels.size()) throw IoError(path, "depth has the wrong number of pixels");
+    if (depth.size() != image.pixels.size())
+        throw IoError(path, "depth has the wrong number of pixels");
     std::vector<float> rgbaz(image.pixels.size() * 5);
     for (size_t i = 0; i < image.pixels.size(); ++i) {
         for (int c = 0; c < 4; ++c) rgbaz[5 * i + size_t(c)] = image.pixels[i][c];
@@ -78,13 +83,44 @@ void writeImageWithDepth(const Image& image, const std::vector<float>& depth, co
     });
 }
 
+Image downsampleBox(const Image& image, int factor) {
+    if (factor < 1 || image.width % factor != 0 || image.height % factor != 0)
+        throw InputError("cannot box-filter a " + std::to_string(image.width) + "x" +
+                         std::to_string(image.height) + " image by " + std::to_string(factor));
+    Image out(image.width / factor, image.height / factor);
+    const float weight = 1.0f / float(factor * factor);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x) {
+            glm::vec4 sum(0.0f);
+            for (int j = 0; j < factor; ++j)
+                for (int i = 0; i < factor; ++i) sum += image.at(x * factor + i, y * factor + j);
+            out.at(x, y) = sum * weight;
+        }
+    return out;
+}
+
+std::vector<float> downsampleDepth(const std::vector<float>& depth, int width, int height,
+                                   int factor) {
+    BR_CHECK_EQ(depth.size(), size_t(width) * size_t(height));
+    int w = width / factor, h = height / factor;
+    std::vector<float> out(size_t(w) * size_t(h), std::numeric_limits<float>::infinity());
+    for (int y = 0; y < h * factor; ++y)
+        for (int x = 0; x < w * factor; ++x) {
+            float& d = out[size_t(y / factor) * size_t(w) + size_t(x / factor)];
+            d = std::min(d, depth[size_t(y) * size_t(width) + size_t(x)]);
+        }
+    return out;
+}
+
 void writeImage(const Image& image, const std::string& path, glm::vec3 background) {
     std::string ext = lowerExtension(path);
-    if (ext != ".exr" && ext != ".png") throw IoError(path, "unsupported image format (use .png or .exr)");
+    if (ext != ".exr" && ext != ".png")
+        throw IoError(path, "unsupported image format (use .png or .exr)");
     if (ext == ".exr") {
         writeAtomically(path, [&](OIIO::ImageOutput& out, const std::string& tmp) {
             OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
-            return out.open(tmp, spec) && out.write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+            return out.open(tmp, spec) &&
+                   out.write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
         });
         return;
     }

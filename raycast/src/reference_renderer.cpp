@@ -69,9 +69,8 @@ glm::dvec3 tetrahedronGradient(const Sample& sample, glm::dvec3 u, glm::dvec3 bo
 
 class Renderer {
   public:
-    Renderer(const VoxelSource& v, const Camera& camera, const RenderSettings& s,
-             const ReferenceOptions& o)
-        : volume_(v), settings_(s), options_(o), basis_(cameraBasis(camera)) {
+    Renderer(const VoxelSource& v, const Camera& camera, const RenderSettings& s)
+        : volume_(v), settings_(s), basis_(cameraBasis(camera)) {
         const VolumeDesc& desc = v.desc();
         for (glm::vec4 e : s.transferFunction.sampleTable())
             table_.push_back({e.r, e.g, e.b,
@@ -82,7 +81,6 @@ class Renderer {
         if (s.transferFunction2D) initTable2D(*s.transferFunction2D, desc);
         eyeBox_ = (camera.eye - desc.origin) / desc.spacing;
         dt_ = s.stepVoxels * std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
-        if (!o.emptyBricks.empty()) grid_ = (desc.dims + o.brickSize - 1) / o.brickSize;
     }
 
     /// Colour of pixel (x, y); `depth` receives the world distance of the first hit.
@@ -105,10 +103,6 @@ class Renderer {
         for (int64_t i = first; i <= last; ++i) {
             double t = double(i) * dt_;
             glm::dvec3 u = ray.o + t * ray.d;
-            if (inEmptyBrick(u)) {
-                havePrev = false;
-                continue;
-            }
             ++stats.samples;
             double v = value(u);
             if (std::isnan(v)) continue;
@@ -120,7 +114,7 @@ class Renderer {
                 // As the GPU does after a skip: compare with the lattice sample just before.
                 if (!havePrev && i > first) {
                     glm::dvec3 up = ray.o + (double(i - 1) * dt_) * ray.d;
-                    havePrev = !inEmptyBrick(up) && !std::isnan(prev = value(up));
+                    havePrev = !std::isnan(prev = value(up));
                 }
                 if (havePrev && (prev < s.isoValue) != (v < s.isoValue)) {
                     double th = refineCrossing(ray, t - dt_, t, prev - s.isoValue);
@@ -158,10 +152,9 @@ class Renderer {
         gradientCoord_ = 1.0 / gradientMax;
     }
 
-    /// br_classify2D(): the gradient at u as the shader takes it (a sample in an Empty brick
-    /// reads 0, as br_sampleAt() leaves it), then the bilinear lookup.
+    /// br_classify2D(): the gradient at u as the shader takes it, then the bilinear lookup.
     glm::dvec4 classify2D(double v, glm::dvec3 u) const {
-        auto sample = [&](glm::dvec3 p) { return inEmptyBrick(p) ? 0.0 : value(p); };
+        auto sample = [&](glm::dvec3 p) { return value(p); };
         double g = glm::length(tetrahedronGradient(sample, u, glm::dvec3(volume_.desc().dims))) *
                    gradientCoord_;
         if (std::isnan(g)) g = 0.0;  // a NaN neighbour: the shader's clamp() returns 0
@@ -201,15 +194,6 @@ class Renderer {
 
     static constexpr int kIsoBisections = 12;  // BR_ISO_BISECTIONS
 
-    bool inEmptyBrick(glm::dvec3 u) const {
-        if (options_.emptyBricks.empty()) return false;
-        glm::ivec3 b = glm::clamp(glm::ivec3(glm::floor(u / double(options_.brickSize))),
-                                  glm::ivec3(0), grid_ - 1);
-        return options_
-                   .emptyBricks[(size_t(b.z) * size_t(grid_.y) + size_t(b.y)) * size_t(grid_.x) +
-                                size_t(b.x)] != 0;
-    }
-
     glm::dvec4 classify(double v) const {
         double c = std::clamp((v - range_.x) / (range_.y - range_.x), 0.0, 1.0);
         int last = int(table_.size()) - 1;
@@ -226,7 +210,6 @@ class Renderer {
 
     const VoxelSource& volume_;
     const RenderSettings& settings_;
-    const ReferenceOptions& options_;
     CameraBasis basis_;
     std::vector<glm::dvec4> table_;
     std::vector<glm::dvec4> table2d_;  ///< empty unless the settings have a 2D function
@@ -234,7 +217,6 @@ class Renderer {
     glm::dvec2 range_;
     glm::dvec3 eyeBox_;
     double dt_;
-    glm::ivec3 grid_{0};
 };
 
 }  // namespace
@@ -336,7 +318,7 @@ Image renderReference(const VoxelSource& volume, const Camera& camera,
                       RenderStats* stats, std::vector<float>* depth) {
     validate(settings);
     auto start = std::chrono::steady_clock::now();
-    Renderer renderer(volume, camera, settings, options);
+    Renderer renderer(volume, camera, settings);
     Image image(settings.width, settings.height);
     int threads = options.threads > 0 ? options.threads
                                       : int(std::max(1u, std::thread::hardware_concurrency()));

@@ -5,6 +5,7 @@
 #include <map>
 #include <numeric>
 #include <random>
+#include <string>
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
@@ -50,25 +51,27 @@ glm::ivec3 pageCoord(const GpuLevel& level, size_t index) {
     return {int(index % gx), int((index / gx) % gy), int(index / (gx * gy)) + level.pageZ};
 }
 
+uint32_t ConstantValues::entry(float value) {
+    uint32_t bits;
+    std::memcpy(&bits, &value, sizeof bits);
+    auto [it, added] = index.emplace(bits, uint32_t(values.size()));
+    if (added) values.push_back(value);
+    return PageTable::constantEntry(it->second);
+}
+
 void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, PageTable& table,
-                    std::vector<float>& constants) {
-    std::map<uint32_t, uint32_t> constantIndex;  // float bits -> index
+                    ConstantValues& constants) {
     for (size_t k = 0; k < levels.size(); ++k) {
         size_t count = file.layout(int(k)).brickCount();
         for (size_t i = 0; i < count; ++i) {
             const brk::BrickRecord& r = file.record(int(k), i);
             glm::ivec3 p = pageCoord(levels[k], i);
-            if (BrickKind(r.kind) == BrickKind::Data) {
+            // Empty and Constant bricks alike stand for their value: the transfer function, not
+            // the brick's kind, decides whether it is seen.
+            if (BrickKind(r.kind) == BrickKind::Data)
                 table.set(p, PageTable::missingEntry(levels[k].firstId + uint32_t(i)));
-            } else if (BrickKind(r.kind) == BrickKind::Constant) {
-                uint32_t bits;
-                std::memcpy(&bits, &r.constant, sizeof bits);
-                auto [it, added] = constantIndex.emplace(bits, uint32_t(constants.size()));
-                if (added) constants.push_back(r.constant);
-                table.set(p, PageTable::constantEntry(it->second));
-            } else {
-                table.set(p, PageTable::emptyEntry());
-            }
+            else
+                table.set(p, constants.entry(r.constant));
         }
     }
 }
@@ -79,9 +82,9 @@ GpuBrickedVolume stackedVolume(const BrkFile& file) {
     gpu.layout = file.layout(0);
     gpu.levels = planLevels(file);
     gpu.pageTable = std::make_unique<PageTable>(stackedPageDims(gpu.levels));
-    std::vector<float> constants;
+    ConstantValues constants;
     initialEntries(file, gpu.levels, *gpu.pageTable, constants);
-    gpu.constants = uploadConstants(constants, gpu.desc.type);
+    gpu.constants = uploadConstants(constants.values, gpu.desc.type);
     for (const BrkLevelInfo& l : file.metadata().levels) {
         gpu.constantBricks += int(l.constantBricks);
         gpu.emptyBricks += int(l.emptyBricks);
@@ -126,10 +129,24 @@ std::pair<int, size_t> locateBrick(const std::vector<GpuLevel>& levels, uint32_t
     return {level, size_t(id - levels[size_t(level)].firstId)};
 }
 
+namespace {
+/// Bytes of a storage buffer the shader binds whole, checked against the GL limit first.
+size_t storageBytes(size_t bytes, const char* what) {
+    size_t limit = gl::maxStorageBlockBytes();
+    if (bytes > limit)
+        throw GlError(std::string("the ") + what + " need " + std::to_string(bytes >> 20) +
+                      " MiB, over this GPU's shader storage block limit of " +
+                      std::to_string(limit >> 20) + " MiB");
+    return bytes;
+}
+}  // namespace
+
 GpuFeedback::GpuFeedback(int requests, size_t brickIds, int slots)
-    : lists((2 + size_t(requests) + size_t(slots)) * sizeof(uint32_t)),
-      requestStamps(std::max<size_t>(brickIds, 1) * sizeof(uint32_t)),
-      usedStamps(size_t(std::max(slots, 1)) * sizeof(uint32_t)),
+    : lists(storageBytes((2 + size_t(requests) + size_t(slots)) * sizeof(uint32_t),
+                         "residency feedback lists")),
+      requestStamps(storageBytes(std::max<size_t>(brickIds, 1) * sizeof(uint32_t),
+                                 "request stamps (one per brick of every level)")),
+      usedStamps(storageBytes(size_t(std::max(slots, 1)) * sizeof(uint32_t), "used-slot stamps")),
       requestCapacity(requests),
       usedCapacity(slots) {}
 
@@ -186,8 +203,7 @@ GpuBrickedVolume uploadAll(const BrickedVolume& volume, const UploadOptions& opt
         std::mt19937 rng(options.slotShuffleSeed);
         std::shuffle(slots.begin(), slots.end(), rng);
     }
-    std::map<uint32_t, uint32_t> constantIndex;  // float bits -> index
-    std::vector<float> constants;
+    detail::ConstantValues constants;
     for (size_t i = 0; i < volume.bricks.size(); ++i) {
         const Brick& brick = volume.bricks[i];
         glm::ivec3 b = volume.layout.brickCoord(i);
@@ -195,19 +211,13 @@ GpuBrickedVolume uploadAll(const BrickedVolume& volume, const UploadOptions& opt
             int slot = slots[size_t(gpu.residentBricks++)];
             gpu.pool->upload(slot, brick.payload.data());
             gpu.pageTable->set(b, PageTable::residentEntry(gpu.pool->slotCoord(slot)));
-        } else if (brick.kind == BrickKind::Constant) {
-            uint32_t bits;
-            std::memcpy(&bits, &brick.constant, sizeof bits);
-            auto [it, added] = constantIndex.emplace(bits, uint32_t(constants.size()));
-            if (added) constants.push_back(brick.constant);
-            gpu.pageTable->set(b, PageTable::constantEntry(it->second));
-            ++gpu.constantBricks;
-        } else {
-            ++gpu.emptyBricks;
+            continue;
         }
+        gpu.pageTable->set(b, constants.entry(brick.constant));
+        ++(brick.kind == BrickKind::Constant ? gpu.constantBricks : gpu.emptyBricks);
     }
     gpu.pageTable->sync();
-    gpu.constants = uploadConstants(constants, volume.desc.type);
+    gpu.constants = uploadConstants(constants.values, volume.desc.type);
     return gpu;
 }
 

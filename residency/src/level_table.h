@@ -2,6 +2,7 @@
 // by uploadAllLevels() and the residency manager.
 #pragma once
 
+#include <map>
 #include <vector>
 
 #include <brickray/bricking/brk_file.h>
@@ -16,10 +17,19 @@ std::vector<GpuLevel> planLevels(const BrkFile& file);
 /// The stacked page table's size: the largest grid in x and y, all levels after each other in z.
 glm::ivec3 stackedPageDims(const std::vector<GpuLevel>& levels);
 
-/// Writes every brick's initial entry: Empty, Constant (its value appended to `constants`,
-/// deduplicated by bit pattern) or, for Data, Missing with the brick's id.
+/// The values of Constant and Empty bricks, deduplicated by bit pattern, in the order of the
+/// constant-value texture.
+struct ConstantValues {
+    std::vector<float> values;
+    std::map<uint32_t, uint32_t> index;  ///< float bits -> index in values
+    /// The constant page-table entry of `value` (appended when new).
+    uint32_t entry(float value);
+};
+
+/// Writes every brick's initial entry: Constant for Constant and Empty bricks (an Empty brick
+/// stands for its value, the background) or, for Data, Missing with the brick's id.
 void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, PageTable& table,
-                    std::vector<float>& constants);
+                    ConstantValues& constants);
 
 /// A GPU volume of every level of `file` with its stacked page table filled by
 /// initialEntries() (not yet uploaded) and its constants uploaded; no pool, no feedback.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <list>
 #include <mutex>
@@ -155,6 +156,11 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
         pinnedBricks += data;
         ++pinnedLevels_;
     }
+    // One texture holds the pool: never more slots than the texture limit allows.
+    uint64_t slotBytes = BrickPool::slotBytes(edge, v.desc.type);
+    uint64_t slotsWanted = slotsFit;
+    slotsFit = std::min<uint64_t>(slotsFit, gl::maxTextureBytes() / slotBytes);
+    bool limited = slotsFit < slotsWanted;
     glm::ivec3 arrangement = BrickPool::arrangeAtMost(size_t(slotsFit), edge);
     uint64_t slotCount =
         uint64_t(arrangement.x) * uint64_t(arrangement.y) * uint64_t(arrangement.z);
@@ -168,7 +174,38 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
             std::to_string(pinnedBricks) + " bricks); it needs at least " +
             std::to_string((need + (1 << 20) - 1) >> 20) + " MiB");
     }
-    v.pool = std::make_unique<BrickPool>(arrangement, edge, v.desc.type, options.linearFilter);
+    // A driver may refuse (or silently drop) a texture it reports no limit for: llvmpipe does
+    // near 2 GiB. Each refusal gives a pool of 3/4 the slots, until it takes or the pinned
+    // levels no longer fit.
+    for (;;) {
+        try {
+            v.pool =
+                std::make_unique<BrickPool>(arrangement, edge, v.desc.type, options.linearFilter);
+            break;
+        } catch (const GlError& e) {
+            limited = true;
+            slotCount = slotCount * 3 / 4;
+            arrangement = BrickPool::arrangeAtMost(size_t(slotCount), edge);
+            slotCount = uint64_t(arrangement.x) * uint64_t(arrangement.y) * uint64_t(arrangement.z);
+            if (slotCount < pinnedBricks + 1)
+                throw GlError(file.path() +
+                              ": no brick pool the GPU accepts holds the coarsest "
+                              "level (" +
+                              e.what() + ")");
+        }
+    }
+    uint64_t slotsUsed = uint64_t(v.pool->capacity());
+    if (limited) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "the GPU budget leaves room for %llu brick slots (%.0f MiB); one texture "
+                      "holds %llu of them (%.0f MiB), so the pool uses that",
+                      static_cast<unsigned long long>(slotsWanted),
+                      double(slotsWanted * slotBytes) / double(1 << 20),
+                      static_cast<unsigned long long>(slotsUsed),
+                      double(slotsUsed * slotBytes) / double(1 << 20));
+        poolNote_ = text;
+    }
     v.feedback = std::make_unique<GpuFeedback>(requests, ids, v.pool->capacity());
     v.feedback->lodBias = options.lodBias;
     v.feedback->frame = 0;
@@ -364,8 +401,11 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
         usedUnpinned += !slots_[lists[size_t(fb.requestCapacity) + k]].pinned;
     uint64_t loadable = report.requests - report.requestsBad;
     bool tooLarge = loadable > 0 && loadable + usedUnpinned > uint64_t(capacity() - pinned_);
-    if (tooLarge && fb.levelShift + 1 < int(volume_.levels.size())) {
-        ++fb.levelShift;
+    // At the coarsest shift there is nothing coarser to ask for: the frame keeps what it draws
+    // (the pinned levels and what is resident) and nothing more is read, instead of thrashing.
+    bool cannotFit = tooLarge && fb.levelShift + 1 >= int(volume_.levels.size());
+    if (tooLarge) {
+        if (!cannotFit) ++fb.levelShift;
         wanted.clear();
     }
 
@@ -403,7 +443,7 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     report.levelShift = fb.levelShift;
     bool complete = report.requests == report.requestsBad;
     report.final = complete && fb.levelShift == 0;
-    report.converged = complete;
+    report.converged = complete || cannotFit;
     totals_.gpuPeakBytes = std::max(totals_.gpuPeakBytes, accountedBytes());
     return report;
 }

@@ -142,7 +142,10 @@ void drawHud(const HudInfo& hud) {
                 hud.residency.dataBricks, double(hud.residency.residentBytes) / double(1 << 20),
                 double(hud.budgetBytes) / double(1 << 20));
     ImGui::Text("outstanding requests %zu", hud.residency.outstandingRequests);
-    if (hud.final)
+    if (hud.final && !hud.residency.coarserReason.empty())
+        ImGui::TextColored(ImVec4(1, 0.6f, 0.3f, 1), "converged coarser: %s",
+                           hud.residency.coarserReason.c_str());
+    else if (hud.final)
         ImGui::TextColored(ImVec4(0.5f, 1, 0.5f, 1), "final");
     else
         ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "refining");

@@ -5,6 +5,8 @@
 #include <brickray/viewer/view_volume.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 
 #include <brickray/core/error.h>
@@ -49,18 +51,26 @@ class StreamingViewVolume final : public ViewVolume {
             residency_.reset();
             residency_ = std::make_unique<ResidencyManager>(
                 file_, std::make_shared<BrkFileReader>(file_), o);
+            if (!residency_->poolNote().empty())
+                std::fprintf(stderr, "brickray: %s\n", residency_->poolNote().c_str());
             residency_->beginFrame();
+            lastCamera_ = camera;
             return true;
         }
         if (!sameCamera(camera, lastCamera_)) residency_->resetLevelShift();
         lastCamera_ = camera;
-        return residency_->uploadArrivedLoads() > 0;
+        bool again = frameNeeded_;
+        frameNeeded_ = false;
+        return (residency_->uploadArrivedLoads() > 0) | again;
     }
 
     void afterRender() override {
         if (!residency_) return;
         report_ = residency_->endFrame(false);
         residency_->beginFrame();
+        // The feedback moved on (a level shift) with nothing to wait for: only another frame
+        // of the same view can show it and ask again.
+        frameNeeded_ = !report_.final && !report_.converged && report_.loadsPending == 0;
     }
 
     const GpuBrickedVolume& gpu() const override { return residency_->volume(); }
@@ -90,6 +100,15 @@ class StreamingViewVolume final : public ViewVolume {
         s.residentBytes = size_t(residency_->accountedBytes());
         s.outstandingRequests =
             size_t(report_.requests - report_.requestsBad + residency_->loadsPending());
+        s.converged = report_.converged && residency_->loadsPending() == 0;
+        bool coarser = report_.levelShift > 0 || report_.requests > report_.requestsBad;
+        if (s.converged && coarser)
+            s.coarserReason = "budget: the view's bricks do not fit " +
+                              std::to_string(budget_ >> 20) + " MiB; drawn " +
+                              std::to_string(report_.levelShift) + " level(s) coarser";
+        else if (s.converged && report_.requestsBad > 0)
+            s.coarserReason = "read errors: " + std::to_string(report_.requestsBad) +
+                              " bad brick(s) drawn from a coarser level";
         return s;
     }
     const VolumeHistograms& histograms() const override { return histograms_; }
@@ -110,6 +129,7 @@ class StreamingViewVolume final : public ViewVolume {
     std::unique_ptr<ResidencyManager> residency_;
     uint64_t budget_ = 0;
     double lodBias_ = 1.0;
+    bool frameNeeded_ = false;
     Camera lastCamera_;
     ResidencyReport report_;
     std::map<int, GpuSkipMaps> maps_;

@@ -44,6 +44,7 @@ class ResidentVolume final : public ViewVolume {
         s.residentBricks = size_t(gpu_.residentBricks);
         s.dataBricks = size_t(gpu_.residentBricks);
         s.residentBytes = gpu_.gpuBytes();
+        s.converged = true;  // every brick resident from the start
         return s;
     }
     const VolumeHistograms& histograms() const override { return histograms_; }

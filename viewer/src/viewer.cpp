@@ -53,7 +53,7 @@ class ViewerLoop {
             window_.beginFrame(idle() ? kIdleWaitSeconds : resting() ? 0.02 : 0.0);
             handleInput();
             if (!runScript()) break;
-            if (volume_.update(camera_.camera(volume_.desc()), settings_)) touch();
+            if (volume_.update(camera_.camera(volume_.desc()), settings_)) refresh();
             renderIfNeeded();
             drawFrame();
             checkGlErrors();
@@ -62,14 +62,24 @@ class ViewerLoop {
     }
 
   private:
-    /// The full-resolution image of the current view, with nothing it wants still streaming in.
+    /// The full-resolution image of the current view, with nothing it wants still streaming in
+    /// (final), or with nothing more that will (converged coarser: the status says why).
     bool final() const {
-        return renderedVersion_ == version_ && renderedFull_ && volume_.status().outstandingRequests == 0;
+        ResidencyStatus s = volume_.status();
+        return renderedVersion_ == version_ && renderedFull_ &&
+               (s.outstandingRequests == 0 || s.converged);
     }
     /// Nothing to do until the next event: a person's viewer sleeps instead of spinning.
     bool idle() const { return final() && !options_.script && options_.screenshot.empty(); }
     /// A coarse image of the current view is shown and the full one waits for the rest time.
     bool resting() const { return renderedVersion_ == version_ && !renderedFull_; }
+
+    /// New data for the same view (bricks arrived, a new residency manager): the full image is
+    /// drawn again, without a coarse frame first. A coarse frame would ask for coarser bricks
+    /// than the full one, and under a tight budget the two would evict each other forever.
+    void refresh() {
+        if (renderedVersion_ == version_) renderedFull_ = false;
+    }
 
     /// Every change of view or settings: the next frame is coarse, the full one waits.
     void touch() {
@@ -134,7 +144,16 @@ class ViewerLoop {
 
     /// Applies one action; false while it waits.
     bool apply(const ScriptAction& a) {
-        if (a.waitFinal) return final();
+        if (a.waitFinal) {
+            if (!final()) return false;
+            // Say how the wait ended: final, or converged coarser (and why).
+            ResidencyStatus s = volume_.status();
+            std::fprintf(stderr, "brickray: view %s\n",
+                         s.coarserReason.empty()
+                             ? "final"
+                             : ("converged coarser (" + s.coarserReason + ")").c_str());
+            return true;
+        }
         if (a.waitFrames > 0 && ++waitedFrames_ < a.waitFrames) return false;
         waitedFrames_ = 0;
         const VolumeDesc& desc = volume_.desc();
@@ -239,7 +258,7 @@ class ViewerLoop {
         if (settings_.background != background) upload();
         hud_.residency = volume_.status();
         hud_.budgetBytes = settings_.gpuBudgetBytes;
-        hud_.final = final() && hud_.residency.outstandingRequests == 0;
+        hud_.final = final();
         if (options_.showUi) drawHud(hud_);
         std::vector<uint8_t> capture;
         window_.endFrame(settings_.background, windowShot_.empty() ? nullptr : &capture);

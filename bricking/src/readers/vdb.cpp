@@ -2,9 +2,10 @@
 /// OpenVDB grids (float, double, int32) as sparse volume sources.
 ///
 /// The volume's box is the grid's active voxel bounding box. A slab is filled with the
-/// background and then with the active values found by walking the tree from the root and
-/// descending only into nodes that overlap the slab, so a slab costs the nodes it touches, not
-/// the grid's size, and the grid is never densified. Active tiles count as active voxels. The
+/// background and then with every value that differs from it (active or not: a level set's
+/// interior is an inactive -background) found by walking the tree from the root and descending
+/// only into nodes that overlap the slab, so a slab costs the nodes it touches, not the grid's
+/// size, and the grid is never densified. Active tiles count as active voxels. The
 /// file is opened with delayed loading: leaf buffers are read from disk when a slab first
 /// touches them.
 #include <mutex>
@@ -24,21 +25,27 @@ void initialiseOpenVdb() {
     std::call_once(once, [] { openvdb::initialize(); });
 }
 
-/// Calls write(coord, value) for every active voxel and every voxel of an active tile of `node`
-/// inside `box`.
+/// Calls write(coord, value, active) for every voxel of `node` (the root, an internal node or a
+/// leaf) inside `box` whose value is not the background or which is active: the voxels of
+/// leaves and of tiles, active or not. An
+/// inactive voxel keeps the value the tree gives it: a level set's interior is -background, not
+/// the background, and its sign is what puts the surface on the right side.
 template <typename NodeT, typename Write>
-void visitActive(const NodeT& node, const openvdb::CoordBBox& box, Write& write) {
+void visitValues(const NodeT& node, const openvdb::CoordBBox& box,
+                 const typename NodeT::ValueType& background, Write& write) {
     if constexpr (NodeT::LEVEL == 0) {
-        for (auto it = node.cbeginValueOn(); it; ++it)
-            if (box.isInside(it.getCoord())) write(it.getCoord(), *it);
+        for (auto it = node.cbeginValueAll(); it; ++it)
+            if ((it.isValueOn() || *it != background) && box.isInside(it.getCoord()))
+                write(it.getCoord(), *it, it.isValueOn());
     } else {
         for (auto it = node.cbeginChildOn(); it; ++it)
-            if (box.hasOverlap(it->getNodeBoundingBox())) visitActive(*it, box, write);
-        for (auto it = node.cbeginValueOn(); it; ++it) {
+            if (box.hasOverlap(it->getNodeBoundingBox())) visitValues(*it, box, background, write);
+        for (auto it = node.cbeginValueAll(); it; ++it) {
+            if (!it.isValueOn() && *it == background) continue;
             auto tile = openvdb::CoordBBox::createCube(it.getCoord(), NodeT::ChildNodeType::DIM);
             tile.intersect(box);
             if (tile.empty()) continue;
-            for (auto c = tile.begin(); c; ++c) write(*c, *it);
+            for (auto c = tile.begin(); c; ++c) write(*c, *it, it.isValueOn());
         }
     }
 }
@@ -80,6 +87,8 @@ class VdbSource final : public VolumeSource {
 
     VolumeDesc desc() const override { return desc_; }
     bool sparse() const override { return true; }
+    double background() const override { return double(grid_->background()); }
+    bool levelSet() const override { return grid_->getGridClass() == openvdb::GRID_LEVEL_SET; }
 
     void readSlab(int z0, int count, float* values, uint8_t* active) override {
         BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
@@ -91,15 +100,15 @@ class VdbSource final : public VolumeSource {
         openvdb::Coord high = box_.max();
         high.z() = low.z() + count - 1;
         const openvdb::CoordBBox slab(low, high);
-        auto write = [&](const openvdb::Coord& c, const typename GridT::ValueType& value) {
+        auto write = [&](const openvdb::Coord& c, const typename GridT::ValueType& value, bool on) {
             size_t index =
                 (size_t(c.z() - low.z()) * size_t(desc_.dims.y) + size_t(c.y() - low.y())) *
                     size_t(desc_.dims.x) +
                 size_t(c.x() - low.x());
             values[index] = float(value);
-            if (active) active[index] = 1;
+            if (active) active[index] = uint8_t(on);
         };
-        visitActive(grid_->tree().root(), slab, write);
+        visitValues(grid_->tree().root(), slab, grid_->background(), write);
     }
 
   private:

@@ -14,7 +14,9 @@ namespace brickray {
 
 /// What a brick holds.
 enum class BrickKind : uint8_t {
-    Empty,     ///< no data (e.g. inactive voxels of a sparse source): contributes nothing
+    /// no active voxel in a sparse source (OpenVDB): every voxel holds `constant` (the background,
+    /// or a level set's -background inside), drawn like a Constant brick; no payload
+    Empty,
     Constant,  ///< every voxel of interior and apron has one value: stored as that value
     Data,      ///< a payload of storedEdge()^3 voxels
 };
@@ -22,7 +24,7 @@ enum class BrickKind : uint8_t {
 /// One brick.
 struct Brick {
     BrickKind kind = BrickKind::Empty;
-    float constant = 0.0f;         ///< the value of a Constant brick, in data units
+    float constant = 0.0f;         ///< the value of a Constant or Empty brick, in data units
     std::vector<uint8_t> payload;  ///< Data: storedEdge()^3 voxels, x fastest, storage type
 };
 

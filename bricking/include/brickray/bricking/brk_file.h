@@ -39,6 +39,8 @@ struct BrkMetadata {
     int codecLevel = 0;
     brk::LodFilter lodFilter = brk::LodFilter::Max;
     bool sparse = false;
+    double background = 0.0;  ///< the value Empty bricks stand for (the source's background)
+    bool levelSet = false;    ///< a signed distance field: the surface is the zero crossing
     uint32_t payloadAlignment = brk::kDefaultPayloadAlignment;
     std::vector<BrkLevelInfo> levels;
     BrkHistogram histogram;

@@ -17,8 +17,10 @@ static_assert(std::endian::native == std::endian::little,
 
 /// The first 8 bytes of every .brk file.
 inline constexpr char kMagic[8] = {'B', 'R', 'I', 'C', 'K', 'R', 'A', 'Y'};
-/// The version this code writes and the only one it reads.
-inline constexpr uint32_t kVersion = 1;
+/// The version this code writes and the only one it reads. Version 2: an Empty brick stands
+/// for its `constant` (the background) like a Constant brick, its regions hold that value, and
+/// the metadata records `background` and `level_set`. Version 1 drew Empty bricks transparent.
+inline constexpr uint32_t kVersion = 2;
 /// Default alignment of payloads (and of the first payload), so that they can be read with
 /// O_DIRECT.
 inline constexpr uint32_t kDefaultPayloadAlignment = 4096;

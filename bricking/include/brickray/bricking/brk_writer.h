@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <brickray/bricking/brk_format.h>
@@ -26,7 +27,12 @@ struct BrickingOptions {
     int regionSize = 8;  ///< R: a power of two dividing B
     brk::Codec codec = brk::Codec::Zstd;
     int codecLevel = 1;  ///< zstd level (1..19); ignored by the other codecs
-    brk::LodFilter lodFilter = brk::LodFilter::Max;
+    /// The coarse-level filter; unset: chosen from the field, mean for a level set (it keeps the
+    /// zero crossing in place), max otherwise (it keeps thin bright features).
+    std::optional<brk::LodFilter> lodFilter;
+    /// Treat the volume as a signed distance field whatever the source says (see
+    /// VolumeSource::levelSet); recorded in the file.
+    bool levelSet = false;
     int maxLevels = 0;  ///< 0: down to a single brick
     uint32_t payloadAlignment = brk::kDefaultPayloadAlignment;
     bool overwrite = false;  ///< replace an existing output (otherwise it is an error)

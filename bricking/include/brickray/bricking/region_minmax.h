@@ -14,8 +14,9 @@
 
 namespace brickray {
 
-/// min/max per region, x fastest. A region with no value (Empty bricks, or only NaN voxels)
-/// holds (+inf, -inf), which no transfer function makes occupied.
+/// min/max per region, x fastest. A region with no value (only NaN voxels, or beyond the
+/// volume) holds (+inf, -inf), which no transfer function makes occupied; the regions of an
+/// Empty brick hold its value, as a Constant brick's do.
 struct RegionGrid {
     glm::ivec3 dims{0};  ///< regions per axis: ceil(volume dims / R)
     int regionSize = 8;  ///< R

@@ -32,6 +32,12 @@ class VolumeSource {
     /// True for sources with inactive voxels (OpenVDB grids): bricks with no active voxel
     /// become Empty bricks.
     virtual bool sparse() const { return false; }
+    /// The value of the space the source does not store (OpenVDB's background), which Empty
+    /// bricks stand for.
+    virtual double background() const { return 0.0; }
+    /// True for a signed distance field (an OpenVDB level set): the surface is its zero
+    /// crossing, which the coarse levels must keep in place.
+    virtual bool levelSet() const { return false; }
 };
 
 }  // namespace brickray

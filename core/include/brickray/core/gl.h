@@ -69,6 +69,13 @@ void finish();
 
 /// GL_MAX_3D_TEXTURE_SIZE of the current context.
 int max3DTextureSize();
+/// GL_MAX_SHADER_STORAGE_BLOCK_SIZE of the current context, in bytes.
+size_t maxStorageBlockBytes();
+/// The most bytes one texture may take. GL has no query for it: this is the environment's
+/// BRICKRAY_MAX_TEXTURE_MIB when set (tests force a small limit with it), otherwise no bound
+/// (size_t max); allocations beyond what the driver really holds are caught by Texture's
+/// allocation check instead.
+size_t maxTextureBytes();
 
 /// Move-only owner of one GL object name; `deleter` frees it.
 class Handle {
@@ -113,6 +120,9 @@ class Buffer {
 class Texture {
   public:
     Texture() = default;
+    /// Allocates the texture. Throws GlError when the driver reports GL_OUT_OF_MEMORY or the
+    /// storage did not take: some drivers (llvmpipe near 2 GiB) fail without an error, so the
+    /// last texel is written and read back.
     Texture(glm::ivec3 size, Format format, bool linearFilter);
     glm::ivec3 size() const { return size_; }
     Format format() const { return format_; }
@@ -128,6 +138,8 @@ class Texture {
     explicit operator bool() const { return bool(handle_); }
 
   private:
+    void checkAllocated();
+
     Handle handle_;
     glm::ivec3 size_{0};
     Format format_ = Format::R8;

@@ -22,6 +22,15 @@ struct Image {
     }
 };
 
+/// The image box-filtered by factor x factor pixels (supersampling: an image rendered at
+/// factor times the size, each output pixel the mean of its block of premultiplied RGBA).
+/// Throws InputError unless both sizes are multiples of factor.
+Image downsampleBox(const Image& image, int factor);
+/// A depth buffer (per pixel, +inf where nothing was hit) reduced the same way: the nearest
+/// hit of each block.
+std::vector<float> downsampleDepth(const std::vector<float>& depth, int width, int height,
+                                   int factor);
+
 /// Writes an image. The format follows the extension: .png (8-bit RGB, composited over
 /// `background`), .exr (half RGBA, premultiplied, no compositing). Writes to a temporary name
 /// and renames, so a failed write never leaves a file that looks whole. Throws IoError.
@@ -31,7 +40,8 @@ void writeImage(const Image& image, const std::string& path,
 /// Writes an EXR with channels R, G, B, A (premultiplied) and Z (`depth`, one float per pixel,
 /// world distance from the eye; infinity where nothing was hit). Throws IoError for a path that
 /// is not .exr or a depth of the wrong size.
-void writeImageWithDepth(const Image& image, const std::vector<float>& depth, const std::string& path);
+void writeImageWithDepth(const Image& image, const std::vector<float>& depth,
+                         const std::string& path);
 
 /// Reads an RGBA image (any format OpenImageIO reads) into floats. Throws IoError.
 Image readImage(const std::string& path);

@@ -71,12 +71,9 @@ class BrkLevelVoxels : public VoxelSource {
     mutable std::atomic<uint64_t> bricksRead_{0}, bytesHeld_{0};
 };
 
-/// Optional knowledge the oracle needs to model page-table kinds that are not in the voxels.
+/// How the oracle runs. (Empty bricks need no option: they hold their value, the background,
+/// which the oracle reads like any voxel.)
 struct ReferenceOptions {
-    /// When not empty: one flag per brick of size `brickSize` (x fastest); samples whose brick
-    /// is flagged contribute nothing, as an Empty page-table entry makes them.
-    std::vector<uint8_t> emptyBricks;
-    int brickSize = 0;
     int threads = 0;  ///< 0: hardware concurrency
 };
 

@@ -62,7 +62,7 @@ struct ResidencyReport {
     /// No missing brick was wanted at the level the view asked for: the image is complete.
     bool final = false;
     /// Nothing more will change for this view: final, or the working set cannot fit and nothing
-    /// is left to load at the shifted level.
+    /// is left to load at the shifted level (or, at the coarsest shift, nothing more is loaded).
     bool converged = false;
 };
 
@@ -111,6 +111,9 @@ class ResidencyManager {
     int pinnedSlots() const { return pinned_; }
     /// Data bricks of the levels kept resident from the start (coarsest first).
     int pinnedLevels() const { return pinnedLevels_; }
+    /// One line when the pool is smaller than the budget allows because one texture could not
+    /// hold more (the GPU's limit, or BRICKRAY_MAX_TEXTURE_MIB); empty otherwise.
+    const std::string& poolNote() const { return poolNote_; }
 
   private:
     struct Loader;
@@ -140,6 +143,7 @@ class ResidencyManager {
     std::unique_ptr<HostCache> cache_;
     ResidencyTotals totals_;
     bool tableDirty_ = false;
+    std::string poolNote_;
 };
 
 }  // namespace brickray

@@ -19,6 +19,8 @@
 #include <brickray/residency/gpu_volume.h>
 #include <brickray/viewer/viewer_settings.h>
 
+#include <string>
+
 namespace brickray::viewer {
 
 /// What residency looks like this frame (the HUD shows it).
@@ -27,6 +29,12 @@ struct ResidencyStatus {
     size_t dataBricks = 0;           ///< bricks of the level with data (constant/empty need none)
     size_t residentBytes = 0;        ///< GPU bytes of the pool, page table and constants
     size_t outstandingRequests = 0;  ///< bricks requested and not yet resident
+    /// Nothing more will load for this view: final, or drawn coarser for good (coarserReason).
+    bool converged = false;
+    /// Why the view is drawn coarser than it asks, once nothing more will load for it (empty
+    /// when it is not): the budget (the working set does not fit: N levels coarser) or read
+    /// errors (bad bricks drawn from a coarser level).
+    std::string coarserReason;
 };
 
 /// Value and (value x gradient magnitude) histograms of a volume, for the transfer-function

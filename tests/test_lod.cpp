@@ -1,0 +1,306 @@
+// Levels of detail that keep the image (issue 12), on the kind of data that broke them: an
+// OpenVDB level set made here (a dodecahedron, off-centre, non-cubic bounds, a negative index
+// origin) bricked into a file, then drawn through levels 0-3.
+//  - coarse levels keep the surface in place (silhouette and depth against level 0);
+//  - every skipping method is bit-identical to method none at every level, in iso and DVR,
+//    under a transfer function that makes the background visible, and at an iso value equal
+//    to the background;
+//  - Empty bricks stand for the background: the GPU agrees with the CPU reference of the file;
+//  - a pool the single-texture limit cannot hold is clamped, says so, and draws the same image.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetPlatonic.h>
+
+#include <brickray/bricking/brk_writer.h>
+#include <brickray/bricking/readers.h>
+#include <brickray/core/error.h>
+#include <brickray/raycast/reference_renderer.h>
+#include <brickray/raycast/streaming_render.h>
+#include <brickray/residency/residency_manager.h>
+
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Bricks `source` into `path` (B = 16; LOD filter chosen from the field unless given).
+void brickInto(const std::string& source, const std::string& path,
+               std::optional<brk::LodFilter> filter) {
+    std::unique_ptr<VolumeSource> volume = openVolumeSource(source);
+    BrickingOptions o;
+    o.brickSize = 16;
+    o.lodFilter = filter;
+    o.codec = brk::Codec::Lz4;
+    o.syncToDisk = false;
+    o.overwrite = true;
+    brickVolumeToFile(*volume, path + ".building", o);
+    fs::rename(path + ".building", path);
+}
+
+/// A narrow-band level set of a dodecahedron written as .vdb and bricked, once per process.
+std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
+    std::string dir = test::outputDir() + "/lod";
+    fs::create_directories(dir);
+    std::string brk = dir + "/dodecahedron" +
+                      (filter ? "_" + std::string(brk::lodFilterName(*filter)) : "") + ".brk";
+    if (fs::exists(brk)) return brk;
+    openvdb::initialize();
+    auto grid = openvdb::tools::createLevelSetPlatonic<openvdb::FloatGrid>(
+        12, 56.0f, openvdb::Vec3f(9.3f, -31.1f, 4.7f), 1.0f, 3.0f);
+    grid->setName("dodecahedron");
+    std::string vdb = brk + ".vdb";
+    openvdb::io::File(vdb).write({grid});
+    brickInto(vdb, brk, filter);
+    return brk;
+}
+
+RenderSettings isoSettings(Interpolation interp) {
+    RenderSettings s;
+    s.width = s.height = 96;
+    s.interpolation = interp;
+    s.stepVoxels = 0.5;
+    s.mode = RenderMode::Iso;
+    s.isoValue = 0.0;
+    s.transferFunction = TransferFunction::parse("default");
+    return s;
+}
+
+/// Faint everywhere the level set is outside (towards +background): the background is visible.
+RenderSettings backgroundDvr(Interpolation interp) {
+    RenderSettings s = isoSettings(interp);
+    s.mode = RenderMode::Dvr;
+    s.transferFunction = TransferFunction::parse("points:0,0;0.55,0;1,0.03");
+    return s;
+}
+
+class LevelSetLod : public test::GlTest {
+  protected:
+    void SetUp() override {
+        test::GlTest::SetUp();
+        raycaster_ = std::make_unique<GpuRaycaster>();
+        useFile(levelSetFile());
+    }
+    void useFile(const std::string& path) {
+        all_.reset();
+        maps_.reset();
+        file_ = std::make_unique<BrkFile>(path);
+        camera_ = Camera::orbit(file_->desc(0), 30, 20, 2.2);
+    }
+    GpuSkipMaps& maps() {
+        if (!maps_)
+            maps_ = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file_->regionGrid(0),
+                                                  file_->layout(0).gridDims(),
+                                                  file_->layout(0).brickSize);
+        return *maps_;
+    }
+    /// Every sample drawn from level k (a level shift of k over every level resident).
+    Image atLevel(int k, const RenderSettings& s, std::vector<float>* depth = nullptr) {
+        if (!all_)
+            all_ = std::make_unique<GpuBrickedVolume>(
+                uploadAllLevels(*file_, {usesHardwareFilter(s.interpolation), 0}, 1e-6));
+        all_->feedback->levelShift = k;
+        all_->feedback->resetCounters();
+        return raycaster_->render(*all_, &maps(), camera_, s, nullptr, depth);
+    }
+
+    /// Every lossless method against none at levels 0-3, image and depth bit for bit.
+    /// Shader-exact interpolation, so that a brick's slot cannot change a bit: any difference
+    /// is a skip that left out a sample that counts (coarse levels read beyond level 0's
+    /// regions; the maps are read with a margin for them).
+    void expectMethodsMatchNone(const RenderSettings& base, const std::string& what) {
+        const SkipMethod methods[] = {SkipMethod::Bricks, SkipMethod::Occupancy,
+                                      SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso};
+        for (int k = 0; k <= 3; ++k) {
+            RenderSettings s = base;
+            s.method = SkipMethod::None;
+            std::vector<float> noneDepth;
+            Image none = atLevel(k, s, &noneDepth);
+            EXPECT_GT(test::coverage(none), 0.15) << "the view must show something";
+            for (SkipMethod method : methods) {
+                s.method = method;
+                std::vector<float> depth;
+                Image img = atLevel(k, s, &depth);
+                std::string where = what + " " + std::string(skipMethodName(method)) + " level " +
+                                    std::to_string(k) + " mode " + std::to_string(int(s.mode)) +
+                                    " iso " + std::to_string(s.isoValue);
+                EXPECT_EQ(test::compareImages(img, none).differing, 0u) << where;
+                EXPECT_EQ(depth, noneDepth) << where;
+            }
+        }
+    }
+
+    std::unique_ptr<BrkFile> file_;
+    std::unique_ptr<GpuRaycaster> raycaster_;
+    std::unique_ptr<GpuSkipMaps> maps_;
+    std::unique_ptr<GpuBrickedVolume> all_;
+    Camera camera_;
+};
+
+TEST_F(LevelSetLod, TheFileKnowsItIsALevelSet) {
+    const BrkMetadata& m = file_->metadata();
+    EXPECT_TRUE(m.levelSet);
+    EXPECT_TRUE(m.sparse);
+    EXPECT_EQ(m.lodFilter, brk::LodFilter::Mean);  // chosen from the grid class
+    EXPECT_FLOAT_EQ(float(m.background), 3.0f);    // half width 3 voxels of size 1
+    ASSERT_GE(file_->levelCount(), 4);
+    EXPECT_NE(m.desc.dims.x, m.desc.dims.y);  // non-cubic bounds
+    EXPECT_LT(m.desc.origin.y, 0.0);          // a negative index origin
+    // The interior is the level set's -background, not the background: an inactive interior
+    // brick is Empty and holds -3, so the sign inside is right at every level.
+    bool interior = false;
+    for (size_t i = 0; i < file_->layout(0).brickCount(); ++i) {
+        const brk::BrickRecord& r = file_->record(0, i);
+        if (BrickKind(r.kind) == BrickKind::Empty && r.constant == -3.0f) interior = true;
+    }
+    EXPECT_TRUE(interior);
+}
+
+TEST_F(LevelSetLod, CoarseLevelsKeepTheSurfaceInPlace) {
+    // Silhouette agreement (intersection over union of the hit pixels) and depth against level
+    // 0: within half a coarse voxel where both hit, in the median (the mean filter moves a
+    // curved surface by O(s^2 / r) and an edge of the solid by up to a coarse voxel).
+    RenderSettings s = isoSettings(Interpolation::Linear);
+    std::vector<float> depth0;
+    Image level0 = atLevel(0, s, &depth0);
+    ASSERT_GT(test::coverage(level0), 0.15);
+    const double voxel = file_->desc(0).spacing.x;
+    for (int k = 1; k <= 3; ++k) {
+        std::vector<float> depth;
+        Image coarse = atLevel(k, s, &depth);
+        size_t both = 0, either = 0;
+        std::vector<double> errors;
+        for (size_t p = 0; p < depth.size(); ++p) {
+            bool a = std::isfinite(depth0[p]), b = std::isfinite(depth[p]);
+            both += a && b, either += a || b;
+            if (a && b) errors.push_back(std::abs(double(depth[p]) - double(depth0[p])));
+        }
+        double iou = double(both) / double(either);
+        std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+        double median = errors[errors.size() / 2] / voxel;
+        double halfCoarse = 0.5 * double(1 << k);
+        // Level 3's voxels are 8 wide, a ninth of the solid: its edges round off.
+        EXPECT_GE(iou, k < 3 ? 0.98 : 0.94) << "level " << k;
+        EXPECT_LE(median, halfCoarse) << "level " << k;
+        test::ImageDiff d = test::compareImages(coarse, level0);
+        EXPECT_GE(d.psnr, k == 1 ? 28.0 : k == 2 ? 22.0 : 19.0) << "level " << k;
+        test::writeComparison("lod_iso_level" + std::to_string(k), coarse, level0);
+    }
+}
+
+TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneAtEveryLevel) {
+    // Iso at the surface and at the background, DVR under a background-visible function and
+    // under a band just inside the surface, for the level set's own (mean) filter and max.
+    RenderSettings iso = isoSettings(Interpolation::LinearExact);
+    RenderSettings dvr = backgroundDvr(Interpolation::LinearExact);
+    RenderSettings isoBackground = iso;
+    isoBackground.isoValue = 3.0;  // the background itself
+    RenderSettings dvrBand = dvr;
+    dvrBand.transferFunction =
+        TransferFunction::parse("points:0,0;0.3,0;0.4,0.05;0.5,0.05;0.55,0;1,0");
+    for (std::string path : {levelSetFile(), levelSetFile(brk::LodFilter::Max)}) {
+        useFile(path);
+        for (const RenderSettings* s : {&iso, &dvr, &isoBackground, &dvrBand})
+            expectMethodsMatchNone(*s, path);
+    }
+}
+
+TEST_F(LevelSetLod, ThinFeaturesOfAMaxFilteredLevelAreNotSkipped) {
+    // Thin bright vessels through max-filtered levels: a coarse voxel carries a vessel's value
+    // up to 2^(k+1) voxels from it, into regions level 0 calls empty; without the margin the
+    // distance maps skip those samples (172 of 25,600 pixels differed at LOD bias 2).
+    std::string path = test::outputDir() + "/lod/vessels96_max.brk";
+    fs::create_directories(test::outputDir() + "/lod");
+    if (!fs::exists(path)) brickInto("gen:vessels:96", path, brk::LodFilter::Max);
+    useFile(path);
+    RenderSettings dvr = isoSettings(Interpolation::LinearExact);
+    dvr.mode = RenderMode::Dvr;
+    dvr.width = dvr.height = 128;
+    RenderSettings iso = dvr;
+    iso.mode = RenderMode::Iso;
+    iso.isoValue = 128.0;
+    for (const RenderSettings* s : {&dvr, &iso}) expectMethodsMatchNone(*s, path);
+}
+
+TEST_F(LevelSetLod, EmptyBricksDrawTheBackgroundAsTheReferenceDoes) {
+    // A function that makes the outside visible: Empty bricks (never stored) stand for the
+    // background, so the GPU must agree with the CPU reference reading the same file.
+    // The iso value equal to the background is exact only with nearest sampling: a filtered
+    // blend of equal values may round below them, on the GPU and in the double oracle alike.
+    BrkLevelVoxels voxels(*file_, 0);
+    for (RenderSettings s :
+         {backgroundDvr(Interpolation::Linear), isoSettings(Interpolation::Nearest)}) {
+        if (s.mode == RenderMode::Iso) s.isoValue = 3.0;  // a crossing into the background
+        Image ref = renderReference(voxels, camera_, s);
+        for (SkipMethod method :
+             {SkipMethod::None, SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso}) {
+            s.method = method;
+            Image gpu = atLevel(0, s);
+            test::ImageDiff d = test::compareImages(gpu, ref);
+            EXPECT_GE(d.psnr, 40.0) << skipMethodName(method) << " mode " << int(s.mode);
+            EXPECT_LE(d.fractionOver, 0.01) << skipMethodName(method);
+            EXPECT_NEAR(test::coverage(gpu), test::coverage(ref), 0.01) << skipMethodName(method);
+        }
+        EXPECT_GT(test::coverage(ref), 0.3) << "mode " << int(s.mode);
+    }
+}
+
+/// Sets an environment variable for one scope.
+class ScopedEnv {
+  public:
+    ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
+    ~ScopedEnv() { unsetenv(name_); }
+
+  private:
+    const char* name_;
+};
+
+TEST_F(LevelSetLod, APoolOverTheTextureLimitIsClampedAndDrawsTheSameImage) {
+    RenderSettings s = isoSettings(Interpolation::Nearest);
+    s.method = SkipMethod::Chebyshev;
+    auto stream = [&](uint64_t budget, std::string* note, uint64_t* poolBytes) {
+        ResidencyOptions o;
+        o.gpuBudget = budget;
+        o.otherGpuBytes = maps().bytes() + GpuRaycaster::frameBytes(s);
+        o.linearFilter = false;
+        o.lodBias = 1e-6;  // level 0 everywhere: the whole view's bricks
+        ResidencyManager m(*file_, std::make_shared<BrkFileReader>(*file_), o);
+        *note = m.poolNote();
+        *poolBytes = m.volume().pool->bytes();
+        StreamedFrame f = renderStreaming(m, *raycaster_, &maps(), camera_, s, 40);
+        EXPECT_TRUE(f.final);
+        return f.image;
+    };
+    std::string note;
+    uint64_t poolBytes = 0;
+    Image fits = stream(64ull << 20, &note, &poolBytes);
+    EXPECT_TRUE(note.empty()) << note;
+    // A limit that holds every Data brick with room to spare, far below what 64 MiB gives.
+    uint64_t data = 0;
+    for (const BrkLevelInfo& l : file_->metadata().levels) data += l.dataBricks;
+    double limitMiB =
+        1.5 *
+        double(data * BrickPool::slotBytes(file_->layout(0).storedEdge(), file_->desc(0).type)) /
+        double(1 << 20);
+    ASSERT_LT(limitMiB, 32.0);
+    Image clamped;
+    {
+        ScopedEnv limit("BRICKRAY_MAX_TEXTURE_MIB", std::to_string(limitMiB).c_str());
+        clamped = stream(64ull << 20, &note, &poolBytes);
+        EXPECT_LE(poolBytes, uint64_t(limitMiB * double(1 << 20)));
+        EXPECT_NE(note.find("one texture holds"), std::string::npos) << note;
+        // A texture over the limit is refused with a clear error, never allocated silently.
+        int slices = int(std::ceil(limitMiB)) + 1;  // 1 MiB each
+        EXPECT_THROW(gl::Texture({1024, 1024, slices}, gl::Format::R8, false), GlError);
+    }
+    EXPECT_EQ(test::compareImages(clamped, fits).differing, 0u);
+    EXPECT_GT(test::coverage(fits), 0.15);
+}
+
+}  // namespace
+}  // namespace brickray
