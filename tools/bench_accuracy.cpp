@@ -161,7 +161,7 @@ class StreamedVolume : public GpuVolume {
         : file_(file), o_(o) {
         ResidencyOptions r;
         r.gpuBudget = uint64_t(o.gpuBudgetMiB * double(1 << 20));
-        r.lodBias = std::exp2(o.lodBias);
+        r.lodBias = lodFactor(o.lodBias);
         streaming_ = openStreaming(file, std::make_shared<BrkFileReader>(file), s, r);
     }
     const VolumeDesc& desc() const override { return file_.metadata().desc; }

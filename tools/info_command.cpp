@@ -157,15 +157,14 @@ int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
     s.isoValue = o.iso;
     s.regionSize = std::max(o.region, file.regionGrid(0).regionSize);
     validate(s);
-    if (!std::isfinite(o.lodBias) || std::abs(o.lodBias) > 16)
-        throw InputError("--lod-bias must be a number of levels in [-16, 16]");
+    const double lod = lodFactor(o.lodBias);
     const VolumeDesc& desc = file.desc(0);
     Camera camera = parseCamera(o.camera, o.orbit, desc);
     auto context = gl::Context::createHeadless(false);
     GpuSkipMaps maps(ShaderLibrary(), coarsenRegionGrid(file.regionGrid(0), s.regionSize),
                      file.layout(0).gridDims(), file.layout(0).brickSize);
     GpuRaycaster raycaster;
-    WorkingSet ws = measureWorkingSet(file, raycaster, &maps, camera, s, std::exp2(o.lodBias));
+    WorkingSet ws = measureWorkingSet(file, raycaster, &maps, camera, s, lod);
     if (o.json) {
         nlohmann::json j;
         j["file"] = file.path();

@@ -126,8 +126,7 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
             o.volume +
             ": --gpu-budget streams a .brk file; brick the volume first (brickray brick)");
     if (o.maxFrames < 1) throw InputError("--max-frames must be at least 1");
-    if (!std::isfinite(o.lodBias) || std::abs(o.lodBias) > 16)
-        throw InputError("--lod-bias must be a number of levels in [-16, 16]");
+    const double lod = lodFactor(o.lodBias);
     BrkFile file(o.volume);
     auto context = gl::Context::createHeadless(false);
     ResidencyOptions options;
@@ -135,7 +134,7 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
     options.uploadBudget = std::max<uint64_t>(mebibytes(o.uploadBudget, "--upload-budget"), 1);
     options.hostBudget = mebibytes(o.hostBudget, "--host-budget");
     options.linearFilter = usesHardwareFilter(settings.interpolation);
-    options.lodBias = std::exp2(o.lodBias);
+    options.lodBias = lod;
     StreamingVolume streaming =
         openStreaming(file, std::make_shared<BrkFileReader>(file), settings, options);
     if (!streaming.residency->poolNote().empty())
@@ -215,6 +214,9 @@ int run(const RenderOptions& o) {
     glm::ivec2 size = parseSize(o.size);
     if (o.supersample < 1 || o.supersample > 16)
         throw InputError("--supersample must be 1 to 16 rays per pixel and axis");
+    if (int64_t(size.x) * o.supersample > 16384 || int64_t(size.y) * o.supersample > 16384)
+        throw InputError("--size " + o.size + " with --supersample " +
+                         std::to_string(o.supersample) + " renders over 16384 pixels per axis");
     // N x N rays per pixel: the frame is rendered N times larger (each ray with its own, N times
     // smaller, footprint) and box-filtered when written.
     settings.width = size.x * o.supersample, settings.height = size.y * o.supersample;

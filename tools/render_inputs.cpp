@@ -2,6 +2,7 @@
 // (and `bench` writes its CSV as `render` writes its stats).
 #include "render_inputs.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,13 @@ bool isBrkFile(const std::string& path) {
 }
 
 }  // namespace
+
+double lodFactor(double levels) {
+    if (!std::isfinite(levels) || std::abs(levels) > 16)
+        throw InputError("--lod-bias " + std::to_string(levels) +
+                         ": expected a number of levels in [-16, 16]");
+    return std::exp2(levels);
+}
 
 glm::ivec2 parseSize(const std::string& s) {
     int w = 0, h = 0;

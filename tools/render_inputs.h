@@ -26,6 +26,9 @@ struct LoadedVolume {
 glm::ivec2 parseSize(const std::string& s);
 /// Parses --background "R,G,B"; throws InputError.
 glm::vec3 parseColor(const std::string& s);
+/// The residency manager's level-of-detail factor, 2^levels, of --lod-bias LEVELS (in levels,
+/// as OpenGL's texture LOD bias, in every command). Throws InputError outside [-16, 16].
+double lodFactor(double levels);
 
 /// The camera of --camera SPEC, else --orbit AZ,EL,DIST, else the default view (orbit 30, 20,
 /// 2.5) of `volume`. Throws InputError.

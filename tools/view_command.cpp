@@ -50,6 +50,7 @@ viewer::ViewerSettings settingsFrom(const ViewOptions& o) {
     s.coarseScale = o.coarse;
     if (!(o.budgetMiB > 0.0)) throw InputError("--gpu-budget: expected MiB > 0");
     s.gpuBudgetBytes = size_t(o.budgetMiB * double(1 << 20));
+    lodFactor(o.lodBias);  // checks the range; the viewer keeps the bias in levels
     s.lodBias = o.lodBias;
     return s;
 }

@@ -138,12 +138,18 @@ size_t maxStorageBlockBytes() {
     return size_t(n);
 }
 
+namespace {
+/// Textures at least this large have their allocation checked (every brick pool of a real
+/// budget; no per-frame image).
+constexpr size_t kCheckedTextureBytes = size_t(64) << 20;
+}  // namespace
+
 size_t maxTextureBytes() {
     const char* mib = std::getenv("BRICKRAY_MAX_TEXTURE_MIB");
     if (mib && *mib) {
         char* end = nullptr;
         double v = std::strtod(mib, &end);
-        if (end == mib || *end != 0 || !(v > 0.0))
+        if (end == mib || *end != 0 || !(v > 0.0) || v > 1e9)
             throw GlError("BRICKRAY_MAX_TEXTURE_MIB='" + std::string(mib) +
                           "': expected a positive number of MiB");
         return size_t(v * double(1 << 20));
@@ -197,6 +203,12 @@ void Buffer::bindUniform(uint32_t binding) const {
 
 Texture::Texture(glm::ivec3 size, Format format, bool linearFilter) : size_(size), format_(format) {
     BR_CHECK(size.x > 0 && size.y > 0 && size.z >= 0);
+    // Large allocations are the ones drivers refuse: an error still pending from earlier must not
+    // be taken for this one's (small textures skip the check, and its read-back stall).
+    const bool large = bytes() >= kCheckedTextureBytes;
+    if (large)
+        while (glGetError() != GL_NO_ERROR) {
+        }
     GLuint n = 0;
     glCreateTextures(size.z == 0 ? GL_TEXTURE_2D : GL_TEXTURE_3D, 1, &n);
     handle_ = Handle(n, deleteTexture);
@@ -211,10 +223,10 @@ Texture::Texture(glm::ivec3 size, Format format, bool linearFilter) : size_(size
     glTextureParameteri(n, GL_TEXTURE_MAG_FILTER, filter);
     for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
         glTextureParameteri(n, wrap, GL_CLAMP_TO_EDGE);
-    checkAllocated();
+    checkAllocated(large);
 }
 
-void Texture::checkAllocated() {
+void Texture::checkAllocated(bool large) {
     auto fail = [&](const char* why) {
         char text[160];
         std::snprintf(text, sizeof text, "could not allocate a %dx%dx%d texture of %.1f MiB (%s)",
@@ -223,6 +235,7 @@ void Texture::checkAllocated() {
         throw GlError(text);
     };
     if (bytes() > maxTextureBytes()) fail("over BRICKRAY_MAX_TEXTURE_MIB");
+    if (!large) return;
     if (glGetError() == GL_OUT_OF_MEMORY) fail("GL_OUT_OF_MEMORY");
     // The last texel, written and read back: a storage that did not take reads back nothing.
     FormatInfo fi = info(format_);

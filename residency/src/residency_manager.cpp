@@ -145,25 +145,31 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
     uint64_t perSlot =
         BrickPool::slotBytes(edge, v.desc.type) + 8;  // texels + used stamp + used list entry
     uint64_t slotsFit = options.gpuBudget > fixed ? (options.gpuBudget - fixed) / perSlot : 0;
-
-    // The coarsest levels stay resident: from the coarsest, while they take at most a quarter
-    // of the slots (the coarsest one always, if it fits at all); level 0 always streams.
-    int levelCount = file.levelCount();
-    uint64_t pinnedBricks = 0;
-    for (int k = levelCount - 1; k >= 0; --k) {
-        uint64_t data = file.metadata().levels[size_t(k)].dataBricks;
-        if (k < levelCount - 1 && ((pinnedBricks + data) * 4 > slotsFit || k == 0)) break;
-        pinnedBricks += data;
-        ++pinnedLevels_;
-    }
     // One texture holds the pool: never more slots than the texture limit allows.
     uint64_t slotBytes = BrickPool::slotBytes(edge, v.desc.type);
     uint64_t slotsWanted = slotsFit;
     slotsFit = std::min<uint64_t>(slotsFit, gl::maxTextureBytes() / slotBytes);
     bool limited = slotsFit < slotsWanted;
+
+    // The coarsest levels stay resident: from the coarsest, while they take at most a quarter
+    // of the slots (the coarsest one always, if it fits at all); level 0 always streams.
+    // Planned again whenever the pool shrinks.
+    int levelCount = file.levelCount();
+    uint64_t pinnedBricks = 0;
+    auto planPinned = [&](uint64_t slots) {
+        pinnedBricks = 0;
+        pinnedLevels_ = 0;
+        for (int k = levelCount - 1; k >= 0; --k) {
+            uint64_t data = file.metadata().levels[size_t(k)].dataBricks;
+            if (k < levelCount - 1 && ((pinnedBricks + data) * 4 > slots || k == 0)) break;
+            pinnedBricks += data;
+            ++pinnedLevels_;
+        }
+    };
     glm::ivec3 arrangement = BrickPool::arrangeAtMost(size_t(slotsFit), edge);
     uint64_t slotCount =
         uint64_t(arrangement.x) * uint64_t(arrangement.y) * uint64_t(arrangement.z);
+    planPinned(slotCount);
     if (slotCount < pinnedBricks + 1) {
         uint64_t need = fixed + (pinnedBricks + 1) * perSlot;
         char text[64];
@@ -187,6 +193,7 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
             slotCount = slotCount * 3 / 4;
             arrangement = BrickPool::arrangeAtMost(size_t(slotCount), edge);
             slotCount = uint64_t(arrangement.x) * uint64_t(arrangement.y) * uint64_t(arrangement.z);
+            planPinned(slotCount);
             if (slotCount < pinnedBricks + 1)
                 throw GlError(file.path() +
                               ": no brick pool the GPU accepts holds the coarsest "
@@ -401,11 +408,8 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
         usedUnpinned += !slots_[lists[size_t(fb.requestCapacity) + k]].pinned;
     uint64_t loadable = report.requests - report.requestsBad;
     bool tooLarge = loadable > 0 && loadable + usedUnpinned > uint64_t(capacity() - pinned_);
-    // At the coarsest shift there is nothing coarser to ask for: the frame keeps what it draws
-    // (the pinned levels and what is resident) and nothing more is read, instead of thrashing.
-    bool cannotFit = tooLarge && fb.levelShift + 1 >= int(volume_.levels.size());
-    if (tooLarge) {
-        if (!cannotFit) ++fb.levelShift;
+    if (tooLarge && fb.levelShift + 1 < int(volume_.levels.size())) {
+        ++fb.levelShift;
         wanted.clear();
     }
 
@@ -443,7 +447,7 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     report.levelShift = fb.levelShift;
     bool complete = report.requests == report.requestsBad;
     report.final = complete && fb.levelShift == 0;
-    report.converged = complete || cannotFit;
+    report.converged = complete;
     totals_.gpuPeakBytes = std::max(totals_.gpuPeakBytes, accountedBytes());
     return report;
 }

@@ -120,9 +120,10 @@ class Buffer {
 class Texture {
   public:
     Texture() = default;
-    /// Allocates the texture. Throws GlError when the driver reports GL_OUT_OF_MEMORY or the
-    /// storage did not take: some drivers (llvmpipe near 2 GiB) fail without an error, so the
-    /// last texel is written and read back.
+    /// Allocates the texture. Throws GlError when it is over maxTextureBytes(), or, for textures
+    /// of 64 MiB and more, when the driver reports GL_OUT_OF_MEMORY or the storage did not take:
+    /// some drivers (llvmpipe near 2 GiB) fail without an error, so the last texel is written
+    /// and read back.
     Texture(glm::ivec3 size, Format format, bool linearFilter);
     glm::ivec3 size() const { return size_; }
     Format format() const { return format_; }
@@ -138,7 +139,7 @@ class Texture {
     explicit operator bool() const { return bool(handle_); }
 
   private:
-    void checkAllocated();
+    void checkAllocated(bool large);
 
     Handle handle_;
     glm::ivec3 size_{0};

@@ -62,7 +62,7 @@ struct ResidencyReport {
     /// No missing brick was wanted at the level the view asked for: the image is complete.
     bool final = false;
     /// Nothing more will change for this view: final, or the working set cannot fit and nothing
-    /// is left to load at the shifted level (or, at the coarsest shift, nothing more is loaded).
+    /// is left to load at the shifted level.
     bool converged = false;
 };
 
