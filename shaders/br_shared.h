@@ -13,8 +13,12 @@ namespace brickray::shared {
 #define BR_VEC4 glm::vec4
 #define BR_IVEC4 glm::ivec4
 #define BR_UVEC4 glm::uvec4
+#define BR_UVEC3 glm::uvec3
+#define BR_FUNC inline
 #define BR_CONST(type, name, value) constexpr type name = value
 #else
+#define BR_UVEC3 uvec3
+#define BR_FUNC
 #define BR_UINT uint
 #define BR_VEC4 vec4
 #define BR_IVEC4 ivec4
@@ -40,6 +44,22 @@ BR_CONST(BR_UINT, BR_MISSING_BAD, 0x20000000u);
 BR_CONST(int, BR_MAX_LEVELS, 16);
 BR_CONST(BR_UINT, BR_SLOT_COORD_BITS, 10u);
 BR_CONST(BR_UINT, BR_SLOT_COORD_MASK, 0x3FFu);
+/* Page-table entries, encoded and decoded once for C++ and GLSL. */
+BR_FUNC BR_UINT br_entryKind(BR_UINT entry) { return entry >> BR_PAGE_KIND_SHIFT; }
+BR_FUNC BR_UINT br_entryPayload(BR_UINT entry) { return entry & BR_PAGE_PAYLOAD_MASK; }
+BR_FUNC BR_UINT br_encodeEntry(BR_UINT kind, BR_UINT payload) { return (kind << BR_PAGE_KIND_SHIFT) | payload; }
+/* A resident entry's slot coordinates, 10 bits per axis (slots per axis <= 1024). */
+BR_FUNC BR_UINT br_encodeSlot(BR_UVEC3 slot) {
+    return br_encodeEntry(BR_PAGE_RESIDENT, slot.x | (slot.y << BR_SLOT_COORD_BITS) | (slot.z << (2u * BR_SLOT_COORD_BITS)));
+}
+BR_FUNC BR_UVEC3 br_entrySlot(BR_UINT entry) {
+    return BR_UVEC3(entry & BR_SLOT_COORD_MASK, (entry >> BR_SLOT_COORD_BITS) & BR_SLOT_COORD_MASK,
+                    (entry >> (2u * BR_SLOT_COORD_BITS)) & BR_SLOT_COORD_MASK);
+}
+/* A missing entry's brick id and its bad flag (the payload of br_entryPayload). */
+BR_FUNC BR_UINT br_missingId(BR_UINT payload) { return payload & BR_MISSING_ID_MASK; }
+BR_FUNC bool br_missingIsBad(BR_UINT payload) { return (payload & BR_MISSING_BAD) != 0u; }
+
 /* Width of the 2D layout of the constant-value texture. */
 BR_CONST(int, BR_CONSTANTS_WIDTH, 1024);
 
@@ -159,6 +179,7 @@ static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16,
 #endif
 
 #undef BR_CONST
+#undef BR_FUNC
 
 /* Defaults for shaders compiled without a variant (tests, voxel classification). */
 #ifndef __cplusplus

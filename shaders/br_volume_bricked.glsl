@@ -30,11 +30,10 @@ uint br_cursorCoarser(BrCursor c) { return c.coarser; }
 
 /* Decodes a resident or constant page-table entry into the cursor. */
 void br_decodeEntry(inout BrCursor c, uint entry) {
-    c.kind = entry >> BR_PAGE_KIND_SHIFT;
-    uint payload = entry & BR_PAGE_PAYLOAD_MASK;
+    c.kind = br_entryKind(entry);
+    uint payload = br_entryPayload(entry);
     if (c.kind == BR_PAGE_RESIDENT) {
-        ivec3 slot = ivec3(payload & BR_SLOT_COORD_MASK, (payload >> BR_SLOT_COORD_BITS) & BR_SLOT_COORD_MASK,
-                           payload >> (2u * BR_SLOT_COORD_BITS));
+        ivec3 slot = ivec3(br_entrySlot(entry));
         c.slotTexel = vec3(slot * br_p.brick.z + br_p.brick.y);
     } else if (c.kind == BR_PAGE_CONSTANT) {
         ivec3 t = ivec3(int(payload) % BR_CONSTANTS_WIDTH, int(payload) / BR_CONSTANTS_WIDTH, 0);
@@ -79,7 +78,7 @@ uint br_pageEntry(int level, ivec3 b) {
 /* Asks for a missing brick once per frame (the stamp dedupes across rays); bad bricks are
  * reported too, flagged, so that the host can tell what was drawn coarser. */
 void br_request(uint payload) {
-    uint id = payload & BR_MISSING_ID_MASK;
+    uint id = br_missingId(payload);
     uint frame = uint(br_p.residency.x);
     if (atomicExchange(br_requestStamp[id], frame) == frame) return;
     uint k = atomicAdd(br_feedback[0], 1u);
@@ -104,11 +103,11 @@ void br_enterLod(inout BrCursor c, vec3 u, int want) {
     int level = want;
     ivec3 b = c.brick;
     uint entry = br_pageEntry(level, b);
-    while ((entry >> BR_PAGE_KIND_SHIFT) == BR_PAGE_MISSING) {
-        if (level == want) br_request(entry & BR_PAGE_PAYLOAD_MASK);
+    while (br_entryKind(entry) == BR_PAGE_MISSING) {
+        if (level == want) br_request(br_entryPayload(entry));
         if (level + 1 >= br_p.residency.w) {
             /* Nothing at any level: draw the wanted brick as empty (and skip only it). */
-            entry = BR_PAGE_EMPTY << BR_PAGE_KIND_SHIFT;
+            entry = br_encodeEntry(BR_PAGE_EMPTY, 0u);
             level = want;
             b = c.brick;
             break;
@@ -121,8 +120,7 @@ void br_enterLod(inout BrCursor c, vec3 u, int want) {
     c.level = level;
     c.drawn = b;
     br_decodeEntry(c, entry);
-    if (c.kind == BR_PAGE_RESIDENT) br_markUsed(ivec3(entry & BR_SLOT_COORD_MASK, (entry >> BR_SLOT_COORD_BITS) & BR_SLOT_COORD_MASK,
-                                                      (entry >> (2u * BR_SLOT_COORD_BITS)) & BR_SLOT_COORD_MASK));
+    if (c.kind == BR_PAGE_RESIDENT) br_markUsed(ivec3(br_entrySlot(entry)));
 }
 #endif
 

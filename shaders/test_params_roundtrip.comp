@@ -6,10 +6,15 @@ layout(local_size_x = 1) in;
 layout(std140, binding = BR_BIND_PARAMS) uniform BrParamsBlock { BrRenderParams br_p; };
 layout(std430, binding = BR_BIND_DEBUG) buffer BrDebugBlock {
     BrRenderParams br_copy;
-    uvec4 br_constants; /* x: BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT, y: BR_STAT_LANES */
+    /* x: BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT, y: BR_STAT_LANES, z: the resident entry of slot
+     * (5, 1023, 77), w: its slot decoded again, packed x + 1024 (y + 1024 z) */
+    uvec4 br_constants;
 };
 
 void main() {
     br_copy = br_p;
-    br_constants = uvec4(BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT, uint(BR_STAT_LANES), 0u, 0u);
+    uint entry = br_encodeSlot(uvec3(5u, 1023u, 77u));
+    uvec3 slot = br_entrySlot(entry);
+    br_constants = uvec4(BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT, uint(BR_STAT_LANES), entry,
+                         slot.x + 1024u * (slot.y + 1024u * slot.z));
 }

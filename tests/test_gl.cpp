@@ -89,10 +89,14 @@ TEST_F(GlTest, IncludedLinesKeepTheirNumbersAfterAnInclude) {
 }
 
 TEST_F(GlTest, LinesAfterAnInactiveIncludeKeepTheirNumbers) {
-    ShaderLibrary lib(writeShaderDir("inactive", {
-        {"main.comp", "layout(local_size_x = 1) in;\n#if 0\n#include \"big.glsl\"\n#endif\nvoid main() { int y = nope; }\n"},
-        {"big.glsl", "int a() { return 1; }\nint b() { return 2; }\nint c() { return 3; }\n"},
-    }));
+    ShaderLibrary lib(writeShaderDir(
+        "inactive",
+        {
+            {"main.comp",
+             "layout(local_size_x = 1) in;\n#if 0\n#include \"big.glsl\"\n#endif\nvoid main() { "
+             "int y = nope; }\n"},
+            {"big.glsl", "int a() { return 1; }\nint b() { return 2; }\nint c() { return 3; }\n"},
+        }));
     try {
         lib.compute("main.comp");
         FAIL() << "expected ShaderError";
@@ -105,33 +109,39 @@ TEST_F(GlTest, EveryProjectShaderCompiles) {
     ShaderLibrary lib;
     // Every variant the ray caster can ask for.
     for (bool dense : {false, true})
-        for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest, Interpolation::LinearExact})
+        for (Interpolation interp :
+             {Interpolation::Linear, Interpolation::Nearest, Interpolation::LinearExact})
             for (RenderMode mode : {RenderMode::Dvr, RenderMode::Iso, RenderMode::Mip})
-                for (SkipMethod method : {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy,
-                                          SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso,
-                                          SkipMethod::VoxelClassified})
+                for (SkipMethod method : {SkipMethod::None, SkipMethod::Bricks,
+                                          SkipMethod::Occupancy, SkipMethod::Chebyshev,
+                                          SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified})
                     for (bool countEmpty : {false, true})
                         for (bool tf2d : {false, true})
                             for (bool lod : {false, true}) {
-                            if (dense && (method != SkipMethod::None || countEmpty || lod)) continue;
-                            // The 2D table is DVR only and has no voxel classification.
-                            if (tf2d && (mode != RenderMode::Dvr || method == SkipMethod::VoxelClassified))
-                                continue;
-                            RenderSettings s;
-                            s.interpolation = interp;
-                            s.mode = mode;
-                            s.method = method;
-                            s.countEmptySamples = countEmpty;
-                            if (tf2d) s.transferFunction2D = TransferFunction2D{};
-                            EXPECT_NO_THROW(lib.compute("raycast.comp", GpuRaycaster::variantDefines(dense, s, lod)))
-                                << dense << " " << int(interp) << " " << int(mode) << " " << int(method) << " "
-                                << tf2d << " " << lod;
-                        }
+                                if (dense && (method != SkipMethod::None || countEmpty || lod))
+                                    continue;
+                                // The 2D table is DVR only and has no voxel classification.
+                                if (tf2d && (mode != RenderMode::Dvr ||
+                                             method == SkipMethod::VoxelClassified))
+                                    continue;
+                                RenderSettings s;
+                                s.interpolation = interp;
+                                s.mode = mode;
+                                s.method = method;
+                                s.countEmptySamples = countEmpty;
+                                if (tf2d) s.transferFunction2D = TransferFunction2D{};
+                                EXPECT_NO_THROW(lib.compute(
+                                    "raycast.comp", GpuRaycaster::variantDefines(dense, s, lod)))
+                                    << dense << " " << int(interp) << " " << int(mode) << " "
+                                    << int(method) << " " << tf2d << " " << lod;
+                            }
     for (const char* dense : {"0", "1"})
         for (const char* interp : {"0", "1", "2"})
-            EXPECT_NO_THROW(lib.compute("test_sample_probe.comp", {{"BR_DENSE", dense}, {"BR_INTERP", interp}}));
-    for (const char* name : {"test_params_roundtrip.comp", "skip_occupancy.comp", "skip_distance.comp",
-                             "skip_brick_occupancy.comp", "skip_voxel_occupancy.comp"})
+            EXPECT_NO_THROW(lib.compute("test_sample_probe.comp",
+                                        {{"BR_DENSE", dense}, {"BR_INTERP", interp}}));
+    for (const char* name :
+         {"test_params_roundtrip.comp", "skip_occupancy.comp", "skip_distance.comp",
+          "skip_brick_occupancy.comp", "skip_voxel_occupancy.comp"})
         EXPECT_NO_THROW(lib.compute(name)) << name;
 }
 
@@ -160,8 +170,10 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
     // Words 0-31, 60-67 and 76-79 are vec4 members; 32-59, 68-75 and 80 on ivec4 members.
     int words = int(sizeof in / 4);
     for (int i = 0; i < words; ++i)
-        if (i < 32 || (i >= 60 && i < 68) || (i >= 76 && i < 80)) f[i] = 0.25f * float(i) - 3.0f;
-        else n[i] = 1000 * i - 7;
+        if (i < 32 || (i >= 60 && i < 68) || (i >= 76 && i < 80))
+            f[i] = 0.25f * float(i) - 3.0f;
+        else
+            n[i] = 1000 * i - 7;
     gl::Buffer params(sizeof in, &in);
     gl::Buffer out(sizeof(BrRenderParams) + 16);
     params.bindUniform(shared::BR_BIND_PARAMS);
@@ -174,6 +186,27 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
     out.download(sizeof copy, sizeof constants, constants);
     EXPECT_EQ(constants[0], shared::BR_PAGE_RESIDENT << shared::BR_PAGE_KIND_SHIFT);
     EXPECT_EQ(constants[1], uint32_t(shared::BR_STAT_LANES));
+    // The page-entry helpers of br_shared.h encode and decode alike in GLSL and C++.
+    EXPECT_EQ(constants[2], PageTable::residentEntry({5, 1023, 77}));
+    EXPECT_EQ(shared::br_entryKind(constants[2]), shared::BR_PAGE_RESIDENT);
+    EXPECT_EQ(shared::br_entrySlot(constants[2]), glm::uvec3(5, 1023, 77));
+    EXPECT_EQ(constants[3], 5u + 1024u * (1023u + 1024u * 77u));
+}
+
+TEST(SharedLayout, PageEntriesRoundTrip) {
+    using namespace shared;
+    for (uint32_t id : {0u, 1u, 123456u, BR_MISSING_ID_MASK})
+        for (bool bad : {false, true}) {
+            uint32_t e = PageTable::missingEntry(id, bad);
+            EXPECT_EQ(br_entryKind(e), BR_PAGE_MISSING);
+            EXPECT_EQ(br_missingId(br_entryPayload(e)), id);
+            EXPECT_EQ(br_missingIsBad(br_entryPayload(e)), bad);
+        }
+    EXPECT_EQ(br_entryKind(PageTable::constantEntry(77)), BR_PAGE_CONSTANT);
+    EXPECT_EQ(br_entryPayload(PageTable::constantEntry(77)), 77u);
+    EXPECT_EQ(br_entryKind(PageTable::emptyEntry()), BR_PAGE_EMPTY);
+    for (glm::ivec3 s : {glm::ivec3(0), glm::ivec3(1023), glm::ivec3(3, 700, 12)})
+        EXPECT_EQ(br_entrySlot(PageTable::residentEntry(s)), glm::uvec3(s));
 }
 
 }  // namespace

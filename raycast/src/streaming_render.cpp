@@ -89,7 +89,7 @@ WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSk
     ws.levels.resize(size_t(file.levelCount()));
     uint64_t slot = BrickPool::slotBytes(file.layout(0).storedEdge(), file.desc(0).type);
     for (uint32_t payload : ids) {
-        auto [level, index] = locateBrick(none.levels, payload & shared::BR_MISSING_ID_MASK);
+        auto [level, index] = locateBrick(none.levels, shared::br_missingId(payload));
         WorkingSetLevel& l = ws.levels[size_t(level)];
         ++l.bricks;
         l.storedBytes += file.record(level, index).storedSize;

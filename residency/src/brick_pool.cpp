@@ -92,14 +92,16 @@ BrickPool::BrickPool(glm::ivec3 slotsPerAxis, int slotEdge, VoxelType type, bool
     : slotEdge_(slotEdge), slotsPerAxis_(slotsPerAxis) {
     BR_CHECK(slotEdge > 0 && slotsPerAxis.x > 0 && slotsPerAxis.y > 0 && slotsPerAxis.z > 0);
     if (glm::any(glm::greaterThan(slotsPerAxis, glm::ivec3(maxSlotsPerAxis(slotEdge)))))
-        throw GlError("a brick pool of " + std::to_string(slotsPerAxis.x) + "x" + std::to_string(slotsPerAxis.y) +
-                      "x" + std::to_string(slotsPerAxis.z) + " slots exceeds the 3D texture limit");
+        throw GlError("a brick pool of " + std::to_string(slotsPerAxis.x) + "x" +
+                      std::to_string(slotsPerAxis.y) + "x" + std::to_string(slotsPerAxis.z) +
+                      " slots exceeds the 3D texture limit");
     capacity_ = slotsPerAxis.x * slotsPerAxis.y * slotsPerAxis.z;
     atlas_ = gl::Texture(slotsPerAxis_ * slotEdge, atlasFormat(type), linearFilter);
 }
 
 size_t BrickPool::slotBytes(int slotEdge, VoxelType type) {
-    return size_t(slotEdge) * size_t(slotEdge) * size_t(slotEdge) * gl::formatSize(atlasFormat(type));
+    return size_t(slotEdge) * size_t(slotEdge) * size_t(slotEdge) *
+           gl::formatSize(atlasFormat(type));
 }
 
 glm::ivec3 BrickPool::slotCoord(int slot) const {
@@ -134,22 +136,23 @@ void PageTable::sync() {
 }
 
 uint32_t PageTable::emptyEntry() {
-    return BR_PAGE_EMPTY << BR_PAGE_KIND_SHIFT;
+    return br_encodeEntry(BR_PAGE_EMPTY, 0u);
 }
 
 uint32_t PageTable::constantEntry(uint32_t index) {
     BR_CHECK_LE(index, BR_PAGE_PAYLOAD_MASK);
-    return (BR_PAGE_CONSTANT << BR_PAGE_KIND_SHIFT) | index;
+    return br_encodeEntry(BR_PAGE_CONSTANT, index);
 }
 
 uint32_t PageTable::missingEntry(uint32_t id, bool bad) {
     BR_CHECK_LE(id, BR_MISSING_ID_MASK);
-    return (BR_PAGE_MISSING << BR_PAGE_KIND_SHIFT) | id | (bad ? BR_MISSING_BAD : 0u);
+    return br_encodeEntry(BR_PAGE_MISSING, id | (bad ? BR_MISSING_BAD : 0u));
 }
 
 uint32_t PageTable::residentEntry(glm::ivec3 s) {
-    return (BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT) | uint32_t(s.x) |
-           (uint32_t(s.y) << BR_SLOT_COORD_BITS) | (uint32_t(s.z) << (2 * BR_SLOT_COORD_BITS));
+    BR_CHECK(glm::all(glm::greaterThanEqual(s, glm::ivec3(0))) &&
+             glm::all(glm::lessThanEqual(s, glm::ivec3(int(BR_SLOT_COORD_MASK)))));
+    return br_encodeSlot(glm::uvec3(s));
 }
 
 }  // namespace brickray

@@ -389,11 +389,11 @@ ResidencyReport ResidencyManager::endFrame(bool waitForLoads) {
     std::vector<uint32_t> wanted;
     for (uint32_t k = 0; k < nRequests; ++k) {
         uint32_t payload = lists[k];
-        if (payload & shared::BR_MISSING_BAD) {
+        if (shared::br_missingIsBad(payload)) {
             ++report.requestsBad;
             continue;
         }
-        uint32_t id = payload & shared::BR_MISSING_ID_MASK;
+        uint32_t id = shared::br_missingId(payload);
         if (state_[id] == kMissing) wanted.push_back(id);
     }
     std::stable_sort(wanted.begin(), wanted.end(),
