@@ -20,9 +20,9 @@ const float BR_INF = 1.0 / 0.0;
 
 /* Tetrahedron gradient (4 samples at +-h on the corners of a tetrahedron), in box units.
  * With h <= 0.5 voxel the samples stay within a region's one-voxel border. With levels of
- * detail h is in voxels of the level the sample wants: a fixed level-0 offset would be a small
- * fraction of a coarse voxel, where the 8-bit weights of hardware filtering turn the difference
- * quotient into noise (the speckled coarse isosurfaces of issue 12). */
+ * detail h is half a voxel of the level the sample wants, so that level k shades exactly as
+ * level k's own volume does (tests/test_lod.cpp); a level-0 offset is a sliver of a coarse
+ * voxel, which takes the gradient of one trilinear cell instead of the level's. */
 vec3 br_gradient(vec3 u) {
     float h = br_p.modeParams.z;
 #if BR_LOD

@@ -193,6 +193,26 @@ TEST_F(LevelSetLod, CoarseLevelsKeepTheSurfaceInPlace) {
     }
 }
 
+TEST_F(LevelSetLod, AnIsosurfaceAtEachLevelIsThatLevelAlone) {
+    // Refinement, gradient and lattice at level k: drawn through the LOD path (a level shift of
+    // k), the isosurface must be level k's own volume rendered on the same world lattice (step
+    // scaled by 2^-k) bit for bit, shading included. A gradient offset of half a level-0 voxel
+    // instead of half a level-k voxel shades a different surface normal.
+    RenderSettings s = isoSettings(Interpolation::Nearest);
+    s.method = SkipMethod::None;
+    for (int k = 1; k <= 3; ++k) {
+        std::vector<float> depth, aloneDepth;
+        Image lod = atLevel(k, s, &depth);
+        RenderSettings sk = s;
+        sk.stepVoxels = s.stepVoxels / double(1 << k);
+        GpuBrickedVolume alone = uploadAll(file_->readBrickedVolume(k), {false, 0});
+        Image expected = raycaster_->render(alone, nullptr, camera_, sk, nullptr, &aloneDepth);
+        EXPECT_EQ(test::compareImages(expected, lod).differing, 0u) << "level " << k;
+        EXPECT_EQ(depth, aloneDepth) << "level " << k;
+        EXPECT_GT(test::coverage(expected), 0.15) << "level " << k;
+    }
+}
+
 TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneAtEveryLevel) {
     // Iso at the surface and at the background, DVR under a background-visible function and
     // under a band just inside the surface, for the level set's own (mean) filter and max.
