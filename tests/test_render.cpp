@@ -360,6 +360,27 @@ TEST_F(GlTest, EmptyBrickStandsForItsValueUnderABackgroundVisibleTf) {
         EXPECT_LE(d.fractionOver, 0.01);
         EXPECT_GT(test::coverage(empty), 0.5);  // the background fills the box
     }
+    // Under a function that leaves the background invisible, the Empty brick is still skipped
+    // (the old test's "its samples are never taken"), losslessly: chebyshev takes far fewer
+    // samples than none and draws the same image, which still shows the sphere with its hole.
+    BrickedVolume withEmpty = bricked;
+    withEmpty.bricks[centre].kind = BrickKind::Empty;
+    GpuSkipMaps maps(ShaderLibrary(), computeRegionMinMax(withEmpty, 8),
+                     withEmpty.layout.gridDims(), 16);
+    GpuBrickedVolume gpu = uploadAll(withEmpty);
+    RenderSettings faint = settings(63, 63, Interpolation::Linear, "points:0,0;0.5,0;1,0.08");
+    Camera camera = Camera::orbit(volume.desc(), 20, 15, 2.0);
+    RenderStats noneStats, chebStats;
+    faint.method = SkipMethod::None;
+    Image none = raycaster().render(gpu, &maps, camera, faint, &noneStats);
+    faint.method = SkipMethod::Chebyshev;
+    Image cheb = raycaster().render(gpu, &maps, camera, faint, &chebStats);
+    EXPECT_EQ(test::compareImages(cheb, none).differing, 0u);
+    EXPECT_LT(chebStats.samples + 1000, noneStats.samples);
+    EXPECT_GT(test::coverage(none), 0.1);
+    test::ImageDiff d = test::compareImages(none, renderReference(volume, camera, faint));
+    EXPECT_GE(d.psnr, 40.0);
+    EXPECT_LE(d.fractionOver, 0.01);
 }
 
 TEST_F(GlTest, ConstantBrickIsDrawnWithItsValue) {
