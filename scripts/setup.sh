@@ -12,7 +12,7 @@ BRICKRAY_PACKAGES=(
   libopenvdb-dev libboost-iostreams-dev                          # OpenVDB input (boost: undeclared dependency)
   libglfw3-dev libimgui-dev libstb-dev                           # brickray view (imgui needs stb)
   xvfb xauth                                                     # the viewer's test: xvfb-run
-  libgtest-dev                                                   # tests
+  libgtest-dev clang-format                                      # tests; the format check
 )
 
 brickray_missing_packages() {

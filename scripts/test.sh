@@ -9,6 +9,9 @@ source scripts/setup.sh
 brickray_install_packages
 # Real volumes from Debian's archive (no install); their tests skip if this cannot run.
 bash scripts/fetch_data.sh >&2 || echo "warning: could not fetch the real volumes; their tests will be skipped" >&2
+# The tree is formatted (.clang-format); a change that is not fails here, before any build.
+echo "== format: clang-format --dry-run -Werror" >&2
+git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run -Werror
 presets=("${@:-release asan}")
 # shellcheck disable=SC2206
 presets=(${presets[@]})

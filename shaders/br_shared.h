@@ -45,20 +45,31 @@ BR_CONST(int, BR_MAX_LEVELS, 16);
 BR_CONST(BR_UINT, BR_SLOT_COORD_BITS, 10u);
 BR_CONST(BR_UINT, BR_SLOT_COORD_MASK, 0x3FFu);
 /* Page-table entries, encoded and decoded once for C++ and GLSL. */
-BR_FUNC BR_UINT br_entryKind(BR_UINT entry) { return entry >> BR_PAGE_KIND_SHIFT; }
-BR_FUNC BR_UINT br_entryPayload(BR_UINT entry) { return entry & BR_PAGE_PAYLOAD_MASK; }
-BR_FUNC BR_UINT br_encodeEntry(BR_UINT kind, BR_UINT payload) { return (kind << BR_PAGE_KIND_SHIFT) | payload; }
+BR_FUNC BR_UINT br_entryKind(BR_UINT entry) {
+    return entry >> BR_PAGE_KIND_SHIFT;
+}
+BR_FUNC BR_UINT br_entryPayload(BR_UINT entry) {
+    return entry & BR_PAGE_PAYLOAD_MASK;
+}
+BR_FUNC BR_UINT br_encodeEntry(BR_UINT kind, BR_UINT payload) {
+    return (kind << BR_PAGE_KIND_SHIFT) | payload;
+}
 /* A resident entry's slot coordinates, 10 bits per axis (slots per axis <= 1024). */
 BR_FUNC BR_UINT br_encodeSlot(BR_UVEC3 slot) {
-    return br_encodeEntry(BR_PAGE_RESIDENT, slot.x | (slot.y << BR_SLOT_COORD_BITS) | (slot.z << (2u * BR_SLOT_COORD_BITS)));
+    return br_encodeEntry(BR_PAGE_RESIDENT, slot.x | (slot.y << BR_SLOT_COORD_BITS) |
+                                                (slot.z << (2u * BR_SLOT_COORD_BITS)));
 }
 BR_FUNC BR_UVEC3 br_entrySlot(BR_UINT entry) {
     return BR_UVEC3(entry & BR_SLOT_COORD_MASK, (entry >> BR_SLOT_COORD_BITS) & BR_SLOT_COORD_MASK,
                     (entry >> (2u * BR_SLOT_COORD_BITS)) & BR_SLOT_COORD_MASK);
 }
 /* A missing entry's brick id and its bad flag (the payload of br_entryPayload). */
-BR_FUNC BR_UINT br_missingId(BR_UINT payload) { return payload & BR_MISSING_ID_MASK; }
-BR_FUNC bool br_missingIsBad(BR_UINT payload) { return (payload & BR_MISSING_BAD) != 0u; }
+BR_FUNC BR_UINT br_missingId(BR_UINT payload) {
+    return payload & BR_MISSING_ID_MASK;
+}
+BR_FUNC bool br_missingIsBad(BR_UINT payload) {
+    return (payload & BR_MISSING_BAD) != 0u;
+}
 
 /* Width of the 2D layout of the constant-value texture. */
 BR_CONST(int, BR_CONSTANTS_WIDTH, 1024);
@@ -138,8 +149,7 @@ struct BrRenderParams {
                            offset (voxels) */
     BR_VEC4 light;      /* xyz: unit vector towards the light (world); w: specular exponent */
     /* Levels of detail and residency feedback (BR_LOD variants only). */
-    BR_IVEC4
-        residency; /* x: frame stamp (>= 1), y: request capacity, z: used capacity, w: levels */
+    BR_IVEC4 residency; /* x: frame stamp (>= 1), y: requests, z: used capacity, w: levels */
     BR_IVEC4 pool; /* xy: slots per axis x and y; z: level shift added to every sample's level */
     BR_VEC4 lodParams; /* x: pixel footprint per unit t, in level-0 voxels (of the largest spacing);
                           y: LOD bias */

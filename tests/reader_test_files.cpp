@@ -278,7 +278,9 @@ void expectBrickRoundTrip(VolumeSource& source, const std::vector<float>& expect
     for (size_t i = 0; i < expected.size(); ++i) {
         float a = back.values()[i], b = expected[i];
         if (a == b || (std::isnan(a) && std::isnan(b))) continue;
-        if (wrong++ == 0) ADD_FAILURE() << source.desc().source << ": bricked voxel " << i << " is " << a << ", expected " << b;
+        if (wrong++ == 0)
+            ADD_FAILURE() << source.desc().source << ": bricked voxel " << i << " is " << a
+                          << ", expected " << b;
     }
     EXPECT_EQ(wrong, 0u) << source.desc().source << " through brick and back";
 }

@@ -25,7 +25,8 @@ std::string mriPath() {
 
 TEST_F(GlTest, RealMriThroughBrickVerifyAndRender) {
     std::string input = mriPath();
-    if (!std::filesystem::exists(input)) GTEST_SKIP() << input << " is absent: run scripts/fetch_data.sh";
+    if (!std::filesystem::exists(input))
+        GTEST_SKIP() << input << " is absent: run scripts/fetch_data.sh";
     std::string output = test::outputDir() + "/mri.brk";
     std::filesystem::remove(output);
     std::unique_ptr<VolumeSource> source = openVolumeSource(input);
@@ -41,7 +42,8 @@ TEST_F(GlTest, RealMriThroughBrickVerifyAndRender) {
     BrickedVolume bricked = file.readBrickedVolume(0);
     DenseVolume dense = file.readDense(0);
     GpuBrickedVolume gpu = uploadAll(bricked);
-    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0), bricked.layout.gridDims(), bricked.layout.brickSize);
+    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0), bricked.layout.gridDims(),
+                     bricked.layout.brickSize);
     GpuRaycaster raycaster;
     RenderSettings s;
     s.width = 96;

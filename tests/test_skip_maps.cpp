@@ -17,7 +17,8 @@ using test::GlTest;
 /// A region grid whose occupancy under `occupancyTable()` is exactly `occupancy`.
 RegionGrid gridFor(const std::vector<uint8_t>& occupancy, glm::ivec3 dims) {
     RegionGrid grid(dims, 1);
-    for (size_t i = 0; i < occupancy.size(); ++i) grid.minMax[i] = occupancy[i] ? glm::vec2(1.0f) : glm::vec2(0.0f);
+    for (size_t i = 0; i < occupancy.size(); ++i)
+        grid.minMax[i] = occupancy[i] ? glm::vec2(1.0f) : glm::vec2(0.0f);
     return grid;
 }
 
@@ -91,23 +92,30 @@ TEST_F(GlTest, GpuMapsEqualCpuMaps) {
         request.method = SkipMethod::Chebyshev;
         maps.rebuild(request);
         EXPECT_EQ(GpuSkipMaps::download(maps.occupancy()), c.occupancy) << c.name;
-        EXPECT_EQ(GpuSkipMaps::download(maps.brickOccupancy()), c.occupancy) << c.name;  // bricks of 1 region
-        EXPECT_EQ(GpuSkipMaps::download(maps.distance()), chebyshevDistance(c.occupancy, c.dims)) << c.name;
+        EXPECT_EQ(GpuSkipMaps::download(maps.brickOccupancy()), c.occupancy)
+            << c.name;  // bricks of 1 region
+        EXPECT_EQ(GpuSkipMaps::download(maps.distance()), chebyshevDistance(c.occupancy, c.dims))
+            << c.name;
         request.method = SkipMethod::ChebyshevAniso;
         maps.rebuild(request);
         std::vector<uint8_t> stack = GpuSkipMaps::download(maps.octantStack());
         glm::ivec3 stackDims = maps.octantStack().size();
         for (int s = 0; s < 8; ++s) {
             std::vector<uint8_t> cpu = chebyshevDistance(c.occupancy, c.dims, s);
-            EXPECT_EQ(GpuSkipMaps::download(maps.octantDistance(s)), cpu) << c.name << " octant " << s;
+            EXPECT_EQ(GpuSkipMaps::download(maps.octantDistance(s)), cpu)
+                << c.name << " octant " << s;
             // The stacked copy the ray caster reads holds the same map at s * stride.
             bool same = true;
             for (int z = 0; z < c.dims.z; ++z)
                 for (int y = 0; y < c.dims.y; ++y)
                     for (int x = 0; x < c.dims.x; ++x) {
                         glm::ivec3 q = glm::ivec3(x, y, z) + s * maps.octantStride();
-                        size_t i = (size_t(q.z) * size_t(stackDims.y) + size_t(q.y)) * size_t(stackDims.x) + size_t(q.x);
-                        same &= stack[i] == cpu[(size_t(z) * size_t(c.dims.y) + size_t(y)) * size_t(c.dims.x) + size_t(x)];
+                        size_t i = (size_t(q.z) * size_t(stackDims.y) + size_t(q.y)) *
+                                       size_t(stackDims.x) +
+                                   size_t(q.x);
+                        same &= stack[i] ==
+                                cpu[(size_t(z) * size_t(c.dims.y) + size_t(y)) * size_t(c.dims.x) +
+                                    size_t(x)];
                     }
             EXPECT_TRUE(same) << c.name << " stacked octant " << s;
         }

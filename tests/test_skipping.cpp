@@ -29,9 +29,12 @@ struct Scene {
     std::unique_ptr<GpuSkipMaps> maps;
 
     Scene(DenseVolume v, int brickSize, int regionSize, bool linear = true)
-        : volume(std::move(v)), bricked(brickVolume(volume, brickSize, 1)), gpu(uploadAll(bricked, {linear, 0})) {
-        maps = std::make_unique<GpuSkipMaps>(ShaderLibrary(), computeRegionMinMax(bricked, regionSize),
-                                             bricked.layout.gridDims(), brickSize);
+        : volume(std::move(v)),
+          bricked(brickVolume(volume, brickSize, 1)),
+          gpu(uploadAll(bricked, {linear, 0})) {
+        maps =
+            std::make_unique<GpuSkipMaps>(ShaderLibrary(), computeRegionMinMax(bricked, regionSize),
+                                          bricked.layout.gridDims(), brickSize);
     }
     Image render(const Camera& c, const RenderSettings& s, RenderStats* stats = nullptr,
                  std::vector<float>* depth = nullptr) {
@@ -42,7 +45,8 @@ struct Scene {
 const SkipMethod kLossless[] = {SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
                                 SkipMethod::ChebyshevAniso};
 
-RenderSettings baseSettings(int w, int h, const std::string& tf, RenderMode mode, double iso = 0.0) {
+RenderSettings baseSettings(int w, int h, const std::string& tf, RenderMode mode,
+                            double iso = 0.0) {
     RenderSettings s;
     s.width = w;
     s.height = h;
@@ -70,8 +74,11 @@ std::pair<uint64_t, uint64_t> expectLossless(Scene& scene, const Camera& camera,
         std::vector<float> depth;
         Image img = scene.render(camera, s, &stats, &depth);
         test::ImageDiff d = test::compareImages(img, none);
-        if (d.differing) test::writeComparison("lossless-" + what + "-" + std::string(skipMethodName(m)), img, none);
-        EXPECT_EQ(d.differing, 0u) << what << " method " << skipMethodName(m) << " max " << d.maxAbs;
+        if (d.differing)
+            test::writeComparison("lossless-" + what + "-" + std::string(skipMethodName(m)), img,
+                                  none);
+        EXPECT_EQ(d.differing, 0u)
+            << what << " method " << skipMethodName(m) << " max " << d.maxAbs;
         if (s.mode == RenderMode::Iso) {
             EXPECT_EQ(depth, noneDepth) << what << " " << skipMethodName(m);
         }
@@ -85,8 +92,9 @@ struct CameraCase {
     const char* name;
     double az, el, dist;
 };
-const CameraCase kCameras[] = {{"oblique", 30, 20, 2.2}, {"axis-x", 0, 0, 2.0},     {"axis-z", 0, 90, 2.0},
-                               {"inside", 15, 10, 0.2},  {"below", 200, -55, 1.8}, {"back", 135, 5, 1.6}};
+const CameraCase kCameras[] = {{"oblique", 30, 20, 2.2}, {"axis-x", 0, 0, 2.0},
+                               {"axis-z", 0, 90, 2.0},   {"inside", 15, 10, 0.2},
+                               {"below", 200, -55, 1.8}, {"back", 135, 5, 1.6}};
 
 class Lossless : public GlTest, public ::testing::WithParamInterface<const char*> {};
 
@@ -99,18 +107,21 @@ TEST_P(Lossless, EveryMethodEqualsNoneInEveryMode) {
         std::string what = name + "-" + c.name;
         // Three transfer functions, one a narrow band-pass that selects a thin interface.
         for (const char* tf : {"default", "vessels", "band:0.45:0.5"}) {
-            auto [n, ch] = expectLossless(scene, camera, baseSettings(47, 41, tf, RenderMode::Dvr), what + "-" + tf);
+            auto [n, ch] = expectLossless(scene, camera, baseSettings(47, 41, tf, RenderMode::Dvr),
+                                          what + "-" + tf);
             none += n, chebyshev += ch;
         }
         for (double iso : {60.0, 150.0, 210.0})
             expectLossless(scene, camera, baseSettings(47, 41, "bone", RenderMode::Iso, iso),
                            what + "-iso" + std::to_string(int(iso)));
-        expectLossless(scene, camera, baseSettings(47, 41, "default", RenderMode::Mip), what + "-mip");
+        expectLossless(scene, camera, baseSettings(47, 41, "default", RenderMode::Mip),
+                       what + "-mip");
     }
     EXPECT_LT(chebyshev, none) << "skipping never skipped anything";
 }
 
-INSTANTIATE_TEST_SUITE_P(Volumes, Lossless, ::testing::Values("shell", "rock", "vessels", "sphere"));
+INSTANTIATE_TEST_SUITE_P(Volumes, Lossless,
+                         ::testing::Values("shell", "rock", "vessels", "sphere"));
 
 TEST_F(GlTest, SkippingTakesFarFewerSamplesOnASparseVolume) {
     Scene scene(generateDense(*makeGenerator("vessels", {96, 96, 96})), 32, 8);
@@ -122,7 +133,8 @@ TEST_F(GlTest, SkippingTakesFarFewerSamplesOnASparseVolume) {
     scene.render(camera, s, &none);
     s.method = SkipMethod::Chebyshev;
     scene.render(camera, s, &cheb);
-    EXPECT_LT(cheb.samples * 2, none.samples);  // 2.5x here; the benchmark's sparse volume shows more
+    EXPECT_LT(cheb.samples * 2,
+              none.samples);  // 2.5x here; the benchmark's sparse volume shows more
     EXPECT_LT(double(cheb.samplesEmpty), 0.05 * double(cheb.samples));
     EXPECT_GT(cheb.leaps, 0u);
     EXPECT_GT(cheb.mapReads, 0u);
@@ -176,8 +188,8 @@ TEST_F(GlTest, RaysAlongEachAxis) {
     for (glm::dvec3 a : axes) {
         glm::dvec3 up = std::abs(a.z) > 0.5 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
         // An odd image: the centre ray is exactly axis-parallel (two infinite inverse components).
-        expectLossless(scene, lookAlong(scene.volume.desc(), a, up), baseSettings(33, 33, "default", RenderMode::Dvr),
-                       "axis", 0.05);
+        expectLossless(scene, lookAlong(scene.volume.desc(), a, up),
+                       baseSettings(33, 33, "default", RenderMode::Dvr), "axis", 0.05);
         expectLossless(scene, lookAlong(scene.volume.desc(), a, up),
                        baseSettings(33, 33, "bone", RenderMode::Iso, 150.0), "axis-iso");
     }
@@ -225,7 +237,8 @@ TEST_F(GlTest, DegenerateAndUnusualVolumes) {
         Scene scene(std::move(v), 16, 8);
         for (const CameraCase& cam : {kCameras[0], kCameras[2], kCameras[3]})
             expectLossless(scene, Camera::orbit(scene.volume.desc(), cam.az, cam.el, cam.dist),
-                           baseSettings(31, 29, "default", RenderMode::Dvr), std::string(c.name) + "-" + cam.name);
+                           baseSettings(31, 29, "default", RenderMode::Dvr),
+                           std::string(c.name) + "-" + cam.name);
     }
 }
 
@@ -240,8 +253,8 @@ TEST_F(GlTest, VolumeLongerThan255Regions) {
     along.up = {0, 1, 0};
     along.fovDegrees = 3;
     expectLossless(scene, along, baseSettings(17, 17, "vessels", RenderMode::Dvr), "long");
-    expectLossless(scene, Camera::orbit(scene.volume.desc(), 10, 10, 0.6), baseSettings(17, 17, "vessels", RenderMode::Dvr),
-                   "long-side");
+    expectLossless(scene, Camera::orbit(scene.volume.desc(), 10, 10, 0.6),
+                   baseSettings(17, 17, "vessels", RenderMode::Dvr), "long-side");
 }
 
 TEST_F(GlTest, NanVoxelsAndExtremeTransferFunctions) {
@@ -255,7 +268,8 @@ TEST_F(GlTest, NanVoxelsAndExtremeTransferFunctions) {
     expectLossless(scene, camera, baseSettings(31, 31, "bone", RenderMode::Dvr), "nan", 0.1);
     expectLossless(scene, camera, baseSettings(31, 31, "bone", RenderMode::Mip), "nan-mip");
     expectLossless(scene, camera, baseSettings(31, 31, "bone", RenderMode::Iso, 0.6), "nan-iso");
-    expectLossless(scene, camera, baseSettings(31, 31, "points:0,0;1,0", RenderMode::Dvr), "transparent");
+    expectLossless(scene, camera, baseSettings(31, 31, "points:0,0;1,0", RenderMode::Dvr),
+                   "transparent");
     RenderSettings opaque = baseSettings(31, 31, "points:0,1;1,1", RenderMode::Dvr);
     expectLossless(scene, camera, opaque, "opaque", 0.3);
     RenderSettings transparent = baseSettings(31, 31, "points:0,0;1,0", RenderMode::Dvr);
@@ -404,7 +418,8 @@ TEST_F(GlTest, IsoAndMipMatchTheReferenceRenderer) {
         Image gpu = scene.render(camera, s);
         Image ref = renderReference(scene.volume, camera, s);
         test::ImageDiff d = test::compareImages(gpu, ref);
-        if (d.psnr < 35) test::writeComparison(mode == RenderMode::Iso ? "iso-vs-ref" : "mip-vs-ref", gpu, ref);
+        if (d.psnr < 35)
+            test::writeComparison(mode == RenderMode::Iso ? "iso-vs-ref" : "mip-vs-ref", gpu, ref);
         EXPECT_GE(d.psnr, 35.0) << int(mode);
         EXPECT_LE(d.fractionOver, 0.02) << int(mode);
         EXPECT_GT(test::coverage(gpu), 0.2) << int(mode);

@@ -31,42 +31,56 @@ std::vector<glm::vec4> frameTable(const RenderSettings& s) {
 
 /// The 2D table, step-corrected as frameTable() does.
 std::vector<glm::vec4> frameTable2D(const RenderSettings& s, const VolumeDesc& desc) {
-    std::vector<glm::vec4> table = s.transferFunction2D->sampleTable(gradientMax2D(*s.transferFunction2D, desc));
+    std::vector<glm::vec4> table =
+        s.transferFunction2D->sampleTable(gradientMax2D(*s.transferFunction2D, desc));
     for (glm::vec4& e : table) e.a = float(1.0 - std::pow(1.0 - double(e.a), s.stepVoxels));
     return table;
 }
 
 /// Data range of the table the frame classifies with.
 glm::dvec2 frameRange(const RenderSettings& s, const VolumeDesc& desc) {
-    return s.transferFunction2D ? transferRange2D(*s.transferFunction2D, desc) : transferRange(s.transferFunction, desc);
+    return s.transferFunction2D ? transferRange2D(*s.transferFunction2D, desc)
+                                : transferRange(s.transferFunction, desc);
 }
 
 int interpolationMode(Interpolation i) {
     switch (i) {
-        case Interpolation::Linear: return BR_INTERP_LINEAR;
-        case Interpolation::Nearest: return BR_INTERP_NEAREST;
-        case Interpolation::LinearExact: return BR_INTERP_LINEAR_EXACT;
+        case Interpolation::Linear:
+            return BR_INTERP_LINEAR;
+        case Interpolation::Nearest:
+            return BR_INTERP_NEAREST;
+        case Interpolation::LinearExact:
+            return BR_INTERP_LINEAR_EXACT;
     }
     return BR_INTERP_LINEAR;
 }
 
 int modeCode(RenderMode m) {
     switch (m) {
-        case RenderMode::Dvr: return BR_MODE_DVR;
-        case RenderMode::Iso: return BR_MODE_ISO;
-        case RenderMode::Mip: return BR_MODE_MIP;
+        case RenderMode::Dvr:
+            return BR_MODE_DVR;
+        case RenderMode::Iso:
+            return BR_MODE_ISO;
+        case RenderMode::Mip:
+            return BR_MODE_MIP;
     }
     return BR_MODE_DVR;
 }
 
 int methodCode(SkipMethod m) {
     switch (m) {
-        case SkipMethod::None: return BR_METHOD_NONE;
-        case SkipMethod::Bricks: return BR_METHOD_BRICKS;
-        case SkipMethod::Occupancy: return BR_METHOD_OCCUPANCY;
-        case SkipMethod::Chebyshev: return BR_METHOD_CHEBYSHEV;
-        case SkipMethod::ChebyshevAniso: return BR_METHOD_CHEBYSHEV_ANISO;
-        case SkipMethod::VoxelClassified: return BR_METHOD_VOXEL_CLASSIFIED;
+        case SkipMethod::None:
+            return BR_METHOD_NONE;
+        case SkipMethod::Bricks:
+            return BR_METHOD_BRICKS;
+        case SkipMethod::Occupancy:
+            return BR_METHOD_OCCUPANCY;
+        case SkipMethod::Chebyshev:
+            return BR_METHOD_CHEBYSHEV;
+        case SkipMethod::ChebyshevAniso:
+            return BR_METHOD_CHEBYSHEV_ANISO;
+        case SkipMethod::VoxelClassified:
+            return BR_METHOD_VOXEL_CLASSIFIED;
     }
     return BR_METHOD_NONE;
 }
@@ -80,15 +94,18 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.camRight = glm::vec4(glm::vec3(basis.right), float(aspect));
     p.camUp = glm::vec4(glm::vec3(basis.up), 0.0f);
     double minSpacing = std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
-    p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing), float(s.stepVoxels * minSpacing));
+    p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing),
+                         float(s.stepVoxels * minSpacing));
     p.invSpacing = glm::vec4(glm::vec3(1.0 / desc.spacing), float(s.stepVoxels));
     p.boxDims = glm::vec4(glm::vec3(desc.dims), float(s.earlyTermination));
     glm::dvec2 range = frameRange(s, desc);
     double typeScale = normalisedScale(desc.type);
     // The 2D gradient coordinate: normalised units per voxel to data units, over gradientMax.
-    double gradientCoord = s.transferFunction2D ? typeScale / gradientMax2D(*s.transferFunction2D, desc) : 0.0;
-    p.tfMap = glm::vec4(float(typeScale / (range.y - range.x)), float(-range.x / (range.y - range.x)),
-                        float(TransferFunction::kTableSize), float(gradientCoord));
+    double gradientCoord =
+        s.transferFunction2D ? typeScale / gradientMax2D(*s.transferFunction2D, desc) : 0.0;
+    p.tfMap =
+        glm::vec4(float(typeScale / (range.y - range.x)), float(-range.x / (range.y - range.x)),
+                  float(TransferFunction::kTableSize), float(gradientCoord));
     p.imageSize = glm::ivec4(s.width, s.height, interpolationMode(s.interpolation), 0);
     p.volumeDims = glm::ivec4(desc.dims, 0);
     p.skip = glm::ivec4(methodCode(s.method), modeCode(s.mode), s.regionSize,
@@ -119,11 +136,14 @@ SkipMapRequest GpuRaycaster::skipRequest(const VolumeDesc& desc, const RenderSet
     r.offset = float(-range.x / (range.y - range.x));
     r.tf2d = s.transferFunction2D.has_value();
     // Tetrahedron offsets h = 0.5 voxel (modeParams.z): |g| <= sqrt(3) (max - min) / (2h).
-    if (r.tf2d) r.gradientBoundScale = float(std::sqrt(3.0) / (2.0 * 0.5) / gradientMax2D(*s.transferFunction2D, desc));
+    if (r.tf2d)
+        r.gradientBoundScale =
+            float(std::sqrt(3.0) / (2.0 * 0.5) / gradientMax2D(*s.transferFunction2D, desc));
     return r;
 }
 
-std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, const RenderSettings& s, bool lod) {
+std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, const RenderSettings& s,
+                                                                bool lod) {
     return {{"BR_DENSE", dense ? "1" : "0"},
             {"BR_LOD", !dense && lod ? "1" : "0"},
             {"BR_INTERP", std::to_string(interpolationMode(s.interpolation))},
@@ -135,19 +155,24 @@ std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, cons
 
 size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
     size_t pixels = size_t(s.width) * size_t(s.height);
-    size_t images = pixels * (gl::formatSize(gl::Format::RGBA32F) + gl::formatSize(gl::Format::R32F));
+    size_t images =
+        pixels * (gl::formatSize(gl::Format::RGBA32F) + gl::formatSize(gl::Format::R32F));
     size_t tables = size_t(TransferFunction::kTableSize) * sizeof(glm::vec4);
-    if (s.transferFunction2D) tables += size_t(shared::BR_TF2D_VALUES * shared::BR_TF2D_GRADIENTS) * sizeof(glm::vec4);
-    size_t fixed = sizeof(BrRenderParams) + sizeof(uint32_t) * shared::BR_STAT_COUNT * shared::BR_STAT_LANES;
+    if (s.transferFunction2D)
+        tables += size_t(shared::BR_TF2D_VALUES * shared::BR_TF2D_GRADIENTS) * sizeof(glm::vec4);
+    size_t fixed =
+        sizeof(BrRenderParams) + sizeof(uint32_t) * shared::BR_STAT_COUNT * shared::BR_STAT_LANES;
     return images + tables + fixed;
 }
 
-const gl::ComputeProgram& GpuRaycaster::program(bool dense, const RenderSettings& settings, bool lod) {
+const gl::ComputeProgram& GpuRaycaster::program(bool dense, const RenderSettings& settings,
+                                                bool lod) {
     std::map<std::string, std::string> defines = variantDefines(dense, settings, lod);
     std::string key;
     for (const auto& [name, value] : defines) key += name + "=" + value + ";";
     auto it = programs_.find(key);
-    if (it == programs_.end()) it = programs_.emplace(key, shaders_.compute("raycast.comp", defines)).first;
+    if (it == programs_.end())
+        it = programs_.emplace(key, shaders_.compute("raycast.comp", defines)).first;
     return it->second;
 }
 
@@ -170,23 +195,27 @@ void GpuRaycaster::bindSkipTextures(const GpuSkipMaps* maps) const {
     (maps ? maps->occupancy() : dummyMap_).bindSampler(shared::BR_UNIT_OCCUPANCY);
     (maps ? maps->brickOccupancy() : dummyMap_).bindSampler(shared::BR_UNIT_BRICK_OCC);
     (maps ? maps->distance() : dummyMap_).bindSampler(shared::BR_UNIT_DISTANCE);
-    (maps && maps->octantStack() ? maps->octantStack() : dummyMap_).bindSampler(shared::BR_UNIT_OCTANTS);
+    (maps && maps->octantStack() ? maps->octantStack() : dummyMap_)
+        .bindSampler(shared::BR_UNIT_OCTANTS);
 }
 
-Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera, const RenderSettings& settings,
-                           RenderStats* stats) {
+Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera,
+                           const RenderSettings& settings, RenderStats* stats) {
     if (settings.method != SkipMethod::None)
-        throw InputError("skipping method " + std::string(skipMethodName(settings.method)) + " needs skip maps");
+        throw InputError("skipping method " + std::string(skipMethodName(settings.method)) +
+                         " needs skip maps");
     return render(volume, nullptr, camera, settings, stats, nullptr);
 }
 
 Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, const Camera& camera,
-                           const RenderSettings& settings, RenderStats* stats, std::vector<float>* depth) {
+                           const RenderSettings& settings, RenderStats* stats,
+                           std::vector<float>* depth) {
     if (!maps && (settings.method != SkipMethod::None || settings.countEmptySamples))
         throw InputError("skipping and empty-sample counts need the volume's skip maps");
     if (maps && maps->regionSize() != settings.regionSize)
         throw InputError("the skip maps were built with another region size");
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(), settings.width, settings.height};
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(),
+                settings.width, settings.height};
     std::vector<glm::vec4> table = frameTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     attachTable2D(frame, volume.desc, settings);
@@ -198,16 +227,20 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     bool lod = !volume.levels.empty();
     if (lod) {
         const GpuFeedback& fb = *volume.feedback;
-        if (int(volume.levels.size()) > shared::BR_MAX_LEVELS) throw InputError("too many levels of detail");
-        frame.params.residency = glm::ivec4(int(fb.frame), fb.requestCapacity, fb.usedCapacity, int(volume.levels.size()));
+        if (int(volume.levels.size()) > shared::BR_MAX_LEVELS)
+            throw InputError("too many levels of detail");
+        frame.params.residency = glm::ivec4(int(fb.frame), fb.requestCapacity, fb.usedCapacity,
+                                            int(volume.levels.size()));
         glm::ivec3 slots = volume.pool->slotsPerAxis();
         frame.params.pool = glm::ivec4(slots.x, slots.y, fb.levelShift, 0);
         // A pixel at distance t spans 2 t tan(fov/2) / height world units; in voxels of the
         // largest spacing, so that no level's voxel exceeds the footprint along any axis.
-        double maxSpacing = std::max(volume.desc.spacing.x, std::max(volume.desc.spacing.y, volume.desc.spacing.z));
+        double maxSpacing =
+            std::max(volume.desc.spacing.x, std::max(volume.desc.spacing.y, volume.desc.spacing.z));
         double tanHalf = double(frame.params.camForward.w);
-        frame.params.lodParams = glm::vec4(float(2.0 * tanHalf / double(settings.height) / maxSpacing),
-                                           float(fb.lodBias), 0.0f, 0.0f);
+        frame.params.lodParams =
+            glm::vec4(float(2.0 * tanHalf / double(settings.height) / maxSpacing),
+                      float(fb.lodBias), 0.0f, 0.0f);
         for (size_t k = 0; k < volume.levels.size(); ++k) {
             frame.params.levelGrid[k] = glm::ivec4(volume.levels[k].grid, volume.levels[k].pageZ);
             frame.params.levelDims[k] = glm::ivec4(volume.levels[k].dims, 0);
@@ -232,9 +265,11 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     return image;
 }
 
-Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera, const RenderSettings& settings,
-                           RenderStats* stats, std::vector<float>* depth) {
-    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(), settings.width, settings.height};
+Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera,
+                           const RenderSettings& settings, RenderStats* stats,
+                           std::vector<float>* depth) {
+    Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(),
+                settings.width, settings.height};
     frame.params.skip.x = BR_METHOD_NONE;
     frame.params.skip.w = 0;
     std::vector<glm::vec4> table = frameTable(settings);
@@ -260,10 +295,12 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
 
     auto start = std::chrono::steady_clock::now();
     unsigned group = unsigned(shared::BR_RAYCAST_GROUP);
-    program.dispatch({(unsigned(frame.width) + group - 1) / group, (unsigned(frame.height) + group - 1) / group, 1});
+    program.dispatch({(unsigned(frame.width) + group - 1) / group,
+                      (unsigned(frame.height) + group - 1) / group, 1});
     Image image(frame.width, frame.height);
     output.download(image.pixels.data(), image.pixels.size() * sizeof(glm::vec4));
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (depth) {
         depth->resize(size_t(frame.width) * size_t(frame.height));
         depthImage.download(depth->data(), depth->size() * sizeof(float));
@@ -273,7 +310,8 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
         stats_.download(0, lanes.size() * sizeof(uint32_t), lanes.data());
         auto total = [&](int counter) {
             uint64_t sum = 0;
-            for (int l = 0; l < shared::BR_STAT_LANES; ++l) sum += lanes[size_t(counter * shared::BR_STAT_LANES + l)];
+            for (int l = 0; l < shared::BR_STAT_LANES; ++l)
+                sum += lanes[size_t(counter * shared::BR_STAT_LANES + l)];
             return sum;
         };
         *stats = RenderStats{};

@@ -51,8 +51,8 @@ std::string statsJson(const RenderStats& s) {
        << ", \"rays_hit\": " << s.raysHit << ", \"samples\": " << s.samples
        << ", \"samples_per_ray\": " << (s.rays ? double(s.samples) / double(s.rays) : 0.0)
        << ", \"bricks_entered\": " << s.bricksEntered << ", \"samples_empty\": " << s.samplesEmpty
-       << ", \"map_reads\": " << s.mapReads << ", \"leaps\": " << s.leaps << ", \"skipmap_ms\": " << s.skipmapMs
-       << "}";
+       << ", \"map_reads\": " << s.mapReads << ", \"leaps\": " << s.leaps
+       << ", \"skipmap_ms\": " << s.skipmapMs << "}";
     return os.str();
 }
 

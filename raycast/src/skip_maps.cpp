@@ -20,7 +20,8 @@ size_t linear(glm::ivec3 p, glm::ivec3 dims) {
 /// One pass of the separable transform along `axis` over every scanline. `in` holds distances
 /// (pass 0: occupancy turned into 0 / kMaxDistance); `dir` is 0 (both sides), +1 or -1 (only
 /// occupied regions ahead in that direction count).
-std::vector<uint8_t> pass(const std::vector<uint8_t>& in, glm::ivec3 dims, int axis, int dir, bool first) {
+std::vector<uint8_t> pass(const std::vector<uint8_t>& in, glm::ivec3 dims, int axis, int dir,
+                          bool first) {
     std::vector<uint8_t> out(in.size());
     glm::ivec3 lineDims = dims;
     lineDims[axis] = 1;
@@ -52,33 +53,44 @@ std::vector<uint8_t> pass(const std::vector<uint8_t>& in, glm::ivec3 dims, int a
     return out;
 }
 
-int octantDir(int octant, int axis) { return octant < 0 ? 0 : ((octant >> axis) & 1) ? -1 : 1; }
+int octantDir(int octant, int axis) {
+    return octant < 0 ? 0 : ((octant >> axis) & 1) ? -1 : 1;
+}
 
 }  // namespace
 
 SkipMethod parseSkipMethod(std::string_view name) {
-    for (SkipMethod m : {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
-                         SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified})
+    for (SkipMethod m :
+         {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
+          SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified})
         if (skipMethodName(m) == name) return m;
-    throw InputError("unknown skipping method '" + std::string(name) +
-                     "' (expected none, bricks, occupancy, chebyshev, chebyshev-aniso or voxel-classified)");
+    throw InputError(
+        "unknown skipping method '" + std::string(name) +
+        "' (expected none, bricks, occupancy, chebyshev, chebyshev-aniso or voxel-classified)");
 }
 
 std::string_view skipMethodName(SkipMethod m) {
     switch (m) {
-        case SkipMethod::None: return "none";
-        case SkipMethod::Bricks: return "bricks";
-        case SkipMethod::Occupancy: return "occupancy";
-        case SkipMethod::Chebyshev: return "chebyshev";
-        case SkipMethod::ChebyshevAniso: return "chebyshev-aniso";
-        case SkipMethod::VoxelClassified: return "voxel-classified";
+        case SkipMethod::None:
+            return "none";
+        case SkipMethod::Bricks:
+            return "bricks";
+        case SkipMethod::Occupancy:
+            return "occupancy";
+        case SkipMethod::Chebyshev:
+            return "chebyshev";
+        case SkipMethod::ChebyshevAniso:
+            return "chebyshev-aniso";
+        case SkipMethod::VoxelClassified:
+            return "voxel-classified";
     }
     return "?";
 }
 
 std::vector<uint32_t> alphaPrefixSum(const std::vector<glm::vec4>& table) {
     std::vector<uint32_t> prefix(table.size() + 1, 0);
-    for (size_t i = 0; i < table.size(); ++i) prefix[i + 1] = prefix[i] + (table[i].a > 0.0f ? 1u : 0u);
+    for (size_t i = 0; i < table.size(); ++i)
+        prefix[i + 1] = prefix[i] + (table[i].a > 0.0f ? 1u : 0u);
     return prefix;
 }
 
@@ -90,7 +102,8 @@ glm::ivec2 tableRange(float cLo, float cHi, int tableSize) {
     return {std::clamp(int(lo), 0, tableSize - 1), std::clamp(int(hi), 0, tableSize - 1)};
 }
 
-std::vector<uint8_t> occupancyFromMinMax(const RegionGrid& grid, const std::vector<uint32_t>& prefix, float scale,
+std::vector<uint8_t> occupancyFromMinMax(const RegionGrid& grid,
+                                         const std::vector<uint32_t>& prefix, float scale,
                                          float offset) {
     int size = int(prefix.size()) - 1;
     std::vector<uint8_t> occ(grid.minMax.size(), 0);
@@ -103,8 +116,9 @@ std::vector<uint8_t> occupancyFromMinMax(const RegionGrid& grid, const std::vect
     return occ;
 }
 
-std::vector<uint8_t> occupancyFromMinMax2D(const RegionGrid& grid, const std::vector<uint32_t>& summedArea,
-                                           float scale, float offset, float gradientBoundScale) {
+std::vector<uint8_t> occupancyFromMinMax2D(const RegionGrid& grid,
+                                           const std::vector<uint32_t>& summedArea, float scale,
+                                           float offset, float gradientBoundScale) {
     const int V = TransferFunction2D::kValues, G = TransferFunction2D::kGradients;
     BR_CHECK_EQ(summedArea.size(), size_t(V + 1) * size_t(G + 1));
     std::vector<uint8_t> occ(grid.minMax.size(), 0);
@@ -124,21 +138,25 @@ std::vector<uint8_t> occupancyFromMinMax2D(const RegionGrid& grid, const std::ve
 
 std::vector<uint8_t> occupancyForIso(const RegionGrid& grid, float iso) {
     std::vector<uint8_t> occ(grid.minMax.size(), 0);
-    for (size_t i = 0; i < occ.size(); ++i) occ[i] = grid.minMax[i].x <= iso && iso <= grid.minMax[i].y;
+    for (size_t i = 0; i < occ.size(); ++i)
+        occ[i] = grid.minMax[i].x <= iso && iso <= grid.minMax[i].y;
     return occ;
 }
 
-int directionOctant(glm::vec3 d) { return (d.x < 0.0f ? 1 : 0) | (d.y < 0.0f ? 2 : 0) | (d.z < 0.0f ? 4 : 0); }
+int directionOctant(glm::vec3 d) {
+    return (d.x < 0.0f ? 1 : 0) | (d.y < 0.0f ? 2 : 0) | (d.z < 0.0f ? 4 : 0);
+}
 
-std::vector<uint8_t> chebyshevDistance(const std::vector<uint8_t>& occupancy, glm::ivec3 dims, int octant) {
+std::vector<uint8_t> chebyshevDistance(const std::vector<uint8_t>& occupancy, glm::ivec3 dims,
+                                       int octant) {
     BR_CHECK_EQ(occupancy.size(), size_t(dims.x) * size_t(dims.y) * size_t(dims.z));
     std::vector<uint8_t> d = pass(occupancy, dims, 0, octantDir(octant, 0), true);
     d = pass(d, dims, 1, octantDir(octant, 1), false);
     return pass(d, dims, 2, octantDir(octant, 2), false);
 }
 
-std::vector<uint8_t> chebyshevDistanceBruteForce(const std::vector<uint8_t>& occupancy, glm::ivec3 dims,
-                                                 int octant) {
+std::vector<uint8_t> chebyshevDistanceBruteForce(const std::vector<uint8_t>& occupancy,
+                                                 glm::ivec3 dims, int octant) {
     std::vector<glm::ivec3> occupied;
     for (int z = 0; z < dims.z; ++z)
         for (int y = 0; y < dims.y; ++y)

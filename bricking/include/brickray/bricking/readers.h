@@ -17,18 +17,19 @@ struct ReaderOptions {
     /// "", "raw", "nrrd", "nifti", "mhd", "tiff", "vdb", "gen": empty chooses by content or
     /// extension.
     std::string format;
-    glm::ivec3 dims{0};        ///< raw: voxels per axis
-    std::string type;          ///< raw: "u8", "u16", "i16", "f32"
+    glm::ivec3 dims{0};             ///< raw: voxels per axis
+    std::string type;               ///< raw: "u8", "u16", "i16", "f32"
     std::string endian = "little";  ///< raw: "little" or "big"
-    glm::dvec3 spacing{1.0};   ///< raw: voxel spacing
-    size_t headerBytes = 0;    ///< raw: bytes to skip at the start
-    std::string grid;          ///< vdb: grid name (empty: the first float/double/int32 grid)
+    glm::dvec3 spacing{1.0};        ///< raw: voxel spacing
+    size_t headerBytes = 0;         ///< raw: bytes to skip at the start
+    std::string grid;               ///< vdb: grid name (empty: the first float/double/int32 grid)
 };
 
 /// Opens `path` (or a "gen:" spec). Checks what can be checked before any voxel is read (file
 /// exists, header well formed, file long enough for dims x type) and throws IoError naming the
 /// file and the problem, or InputError for bad options. Never modifies the input.
-std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path, const ReaderOptions& options = {});
+std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
+                                               const ReaderOptions& options = {});
 
 /// Reads a whole volume into memory (for renderers that need every voxel: the CPU reference, or
 /// volumes small enough to brick in memory). The value range is recomputed from the voxels for

@@ -21,14 +21,15 @@ namespace brickray {
 
 /// Renders GPU volumes; needs a current GL context for its whole life.
 class GpuRaycaster {
-public:
+  public:
     /// Compiles the default ray-casting programs from `shaders` (throws ShaderError); other
     /// variants (interpolation x mode x method) are compiled on first use and kept.
     explicit GpuRaycaster(const ShaderLibrary& shaders = ShaderLibrary());
 
     /// The preprocessor defines of the program variant a frame uses.
     /// `lod`: a volume with levels of detail and residency feedback (GpuBrickedVolume::levels).
-    static std::map<std::string, std::string> variantDefines(bool dense, const RenderSettings& settings,
+    static std::map<std::string, std::string> variantDefines(bool dense,
+                                                             const RenderSettings& settings,
                                                              bool lod = false);
 
     /// GPU bytes a frame of these settings allocates (output and depth images, tables, stats):
@@ -43,8 +44,8 @@ public:
                  const RenderSettings& settings, RenderStats* stats = nullptr,
                  std::vector<float>* depth = nullptr);
     /// Method none only (throws InputError otherwise).
-    Image render(const GpuBrickedVolume& volume, const Camera& camera, const RenderSettings& settings,
-                 RenderStats* stats = nullptr);
+    Image render(const GpuBrickedVolume& volume, const Camera& camera,
+                 const RenderSettings& settings, RenderStats* stats = nullptr);
     /// Renders a dense-texture volume: the same lattice and shading, no bricks, no skipping.
     Image render(const GpuDenseVolume& volume, const Camera& camera, const RenderSettings& settings,
                  RenderStats* stats = nullptr, std::vector<float>* depth = nullptr);
@@ -52,9 +53,10 @@ public:
     /// The skip-map request that matches what render() classifies with.
     static SkipMapRequest skipRequest(const VolumeDesc& desc, const RenderSettings& settings);
 
-private:
+  private:
     struct Frame;
-    Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats, std::vector<float>* depth);
+    Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats,
+              std::vector<float>* depth);
     static void attachTable2D(Frame& frame, const VolumeDesc& desc, const RenderSettings& settings);
     void bindSkipTextures(const GpuSkipMaps* maps) const;
     const gl::ComputeProgram& program(bool dense, const RenderSettings& settings, bool lod = false);

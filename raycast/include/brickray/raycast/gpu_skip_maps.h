@@ -18,8 +18,8 @@ namespace brickray {
 struct SkipMapRequest {
     bool operator==(const SkipMapRequest&) const = default;
     SkipMethod method = SkipMethod::Chebyshev;
-    bool iso = false;         ///< isosurface occupancy (min <= isoValue <= max) instead of the table
-    float isoValue = 0.0f;    ///< data units
+    bool iso = false;       ///< isosurface occupancy (min <= isoValue <= max) instead of the table
+    float isoValue = 0.0f;  ///< data units
     /// Transfer-function table as the ray caster uses it (alpha corrected for the step), and the
     /// map from data values to its coordinate: c = v * scale + offset.
     std::vector<glm::vec4> table;
@@ -33,9 +33,10 @@ struct SkipMapRequest {
 
 /// Skip maps of one volume level on the GPU.
 class GpuSkipMaps {
-public:
+  public:
     /// Uploads the region grid; `brickSize` must be a multiple of its region size.
-    GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid, int brickSize);
+    GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid,
+                int brickSize);
 
     /// Rebuilds what `request.method` needs. Voxel-classified occupancy reads the volume, so it
     /// needs the ray caster's bindings: call bindForVoxelClassification first (GpuRaycaster
@@ -67,9 +68,10 @@ public:
     /// Reads back an r8ui map (tests).
     static std::vector<uint8_t> download(const gl::Texture& map);
 
-private:
+  private:
     void buildOccupancy(const SkipMapRequest& request);
-    void distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir, bool first) const;
+    void distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir,
+                      bool first) const;
     void buildIsotropic(const gl::Texture& occupancy);
     void buildOctants();
     gl::Texture map() const;

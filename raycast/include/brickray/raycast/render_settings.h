@@ -55,7 +55,7 @@ struct RenderSettings {
     RenderMode mode = RenderMode::Dvr;
     double isoValue = 0.0;  ///< data units (Iso)
     SkipMethod method = SkipMethod::None;
-    int regionSize = 8;        ///< voxels per region edge (4, 8, 16): must divide the brick size
+    int regionSize = 8;  ///< voxels per region edge (4, 8, 16): must divide the brick size
     bool countEmptySamples = false;  ///< fill RenderStats::samplesEmpty (one more fetch per sample)
 };
 

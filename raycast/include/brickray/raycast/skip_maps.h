@@ -40,15 +40,17 @@ glm::ivec2 tableRange(float cLo, float cHi, int tableSize);
 
 /// Region occupancy for DVR: region occupied iff alpha > 0 anywhere in its [min, max] mapped by
 /// c = v * scale + offset (data units to transfer-function coordinates).
-std::vector<uint8_t> occupancyFromMinMax(const RegionGrid& grid, const std::vector<uint32_t>& prefix,
-                                         float scale, float offset);
+std::vector<uint8_t> occupancyFromMinMax(const RegionGrid& grid,
+                                         const std::vector<uint32_t>& prefix, float scale,
+                                         float offset);
 /// Region occupancy for DVR with a 2D transfer function: region occupied iff alpha > 0
 /// anywhere in [c(min), c(max)] x [0, gBound] of the table, looked up in its summed-area table
 /// (alphaSummedArea() in transfer_function_2d.h). gBound = (max - min) * gradientBoundScale in
 /// gradient coordinates, with gradientBoundScale = sqrt(3) / (2h) / gradientMax: the bound on the
 /// tetrahedron gradient of any sample whose footprint lies in [min, max].
-std::vector<uint8_t> occupancyFromMinMax2D(const RegionGrid& grid, const std::vector<uint32_t>& summedArea,
-                                           float scale, float offset, float gradientBoundScale);
+std::vector<uint8_t> occupancyFromMinMax2D(const RegionGrid& grid,
+                                           const std::vector<uint32_t>& summedArea, float scale,
+                                           float offset, float gradientBoundScale);
 /// Region occupancy for an isosurface at data value `iso`: min <= iso <= max.
 std::vector<uint8_t> occupancyForIso(const RegionGrid& grid, float iso);
 
@@ -59,10 +61,11 @@ int directionOctant(glm::vec3 d);
 /// Isotropic Chebyshev distance (in regions, clamped to kMaxDistance) to the nearest occupied
 /// region, by the separable three-pass transform. `octant` < 0: isotropic; 0..7: only occupied
 /// regions in that forward octant count (one-sided passes).
-std::vector<uint8_t> chebyshevDistance(const std::vector<uint8_t>& occupancy, glm::ivec3 dims, int octant = -1);
+std::vector<uint8_t> chebyshevDistance(const std::vector<uint8_t>& occupancy, glm::ivec3 dims,
+                                       int octant = -1);
 
 /// Brute force of the same (the oracle): O(n^2).
-std::vector<uint8_t> chebyshevDistanceBruteForce(const std::vector<uint8_t>& occupancy, glm::ivec3 dims,
-                                                 int octant = -1);
+std::vector<uint8_t> chebyshevDistanceBruteForce(const std::vector<uint8_t>& occupancy,
+                                                 glm::ivec3 dims, int octant = -1);
 
 }  // namespace brickray

@@ -66,8 +66,9 @@ struct WorkingSet {
     WorkingSetLevel total;
 };
 /// `levelShift`: as the manager's when a view does not fit.
-WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSkipMaps* maps, const Camera& camera,
-                             const RenderSettings& settings, double lodBias, int levelShift = 0);
+WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSkipMaps* maps,
+                             const Camera& camera, const RenderSettings& settings, double lodBias,
+                             int levelShift = 0);
 
 /// A region grid merged to a coarser region size (a power-of-two multiple of the grid's):
 /// each region's range is the union of the ranges it covers, so occupancy stays conservative.

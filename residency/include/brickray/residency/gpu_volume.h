@@ -77,7 +77,8 @@ GpuBrickedVolume uploadAllLevels(const BrkFile& file, const UploadOptions& optio
 
 /// Every Data brick of every level missing (a pool of one unused slot), with a request list
 /// that holds every brick: one frame rendered over it lists exactly the bricks the view wants.
-GpuBrickedVolume uploadNoneResident(const BrkFile& file, bool linearFilter = true, double lodBias = 1.0);
+GpuBrickedVolume uploadNoneResident(const BrkFile& file, bool linearFilter = true,
+                                    double lodBias = 1.0);
 
 /// A whole volume in one 3D texture (at most the GL 3D-texture limit per axis).
 struct GpuDenseVolume {
