@@ -36,3 +36,5 @@ brickray_test(test_tf2d SOURCES test_tf2d.cpp DEPS brickray::raycast)
 brickray_test(test_residency SOURCES test_residency.cpp DEPS brickray::raycast)
 # Levels of detail on a level set made with OpenVDB in the test (OpenVDB found by readers.cmake).
 brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast OpenVDB::openvdb)
+# The pool's budget plan is a pure function: no GL.
+brickray_test(test_pool_plan SOURCES test_pool_plan.cpp DEPS brickray::residency)

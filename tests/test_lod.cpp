@@ -104,7 +104,7 @@ class LevelSetLod : public test::GlTest {
         if (!all_)
             all_ = std::make_unique<GpuBrickedVolume>(
                 uploadAllLevels(*file_, {usesHardwareFilter(s.interpolation), 0}, 1e-6));
-        all_->feedback->levelShift = k;
+        all_->lod.levelShift = k;
         all_->feedback->resetCounters();
         return raycaster_->render(*all_, &maps(), camera_, s, nullptr, depth);
     }

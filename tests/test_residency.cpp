@@ -136,7 +136,7 @@ TEST_F(Residency, EachLevelThroughTheLodPathIsBitIdenticalToThatLevelUploadedAlo
     ASSERT_GE(file_->levelCount(), 3);
     RenderStats previous;
     for (int k = 0; k < file_->levelCount(); ++k) {
-        all.feedback->levelShift = k;
+        all.lod.levelShift = k;
         all.feedback->resetCounters();
         RenderStats stats;
         Image lod = raycaster().render(all, nullptr, camera, s, &stats);
@@ -239,7 +239,7 @@ TEST_F(Residency, TooSmallABudgetDrawsCoarserLevelsWithoutThrashing) {
     EXPECT_LE(m->totals().gpuPeakBytes, budget);
     // What it converged to is exactly the all-resident view one shift coarser...
     GpuBrickedVolume all = uploadAllLevels(*file_, {true, 0}, 1.0);
-    all.feedback->levelShift = f.report.levelShift;
+    all.lod.levelShift = f.report.levelShift;
     Image coarser = raycaster().render(all, &maps(), camera, s);
     EXPECT_LE(test::compareImages(coarser, f.image).maxAbs, 2.0);
     // ...which for thin vessels averaged over 2^3 voxels is a dimmer picture of the full view.

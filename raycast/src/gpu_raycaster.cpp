@@ -224,15 +224,16 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     frame.params.gridDims = glm::ivec4(layout.gridDims(), 0);
     frame.params.atlasInvSize = glm::vec4(1.0f / glm::vec3(volume.pool->atlas().size()), 0.0f);
     frame.params.regionDims = glm::ivec4(maps ? maps->regionDims() : glm::ivec3(1), 0);
-    bool lod = !volume.levels.empty();
+    bool lod = volume.stacked;
     if (lod) {
+        BR_CHECK(volume.feedback != nullptr && !volume.levels.empty());
         const GpuFeedback& fb = *volume.feedback;
         if (int(volume.levels.size()) > shared::BR_MAX_LEVELS)
             throw InputError("too many levels of detail");
         frame.params.residency = glm::ivec4(int(fb.frame), fb.requestCapacity, fb.usedCapacity,
                                             int(volume.levels.size()));
         glm::ivec3 slots = volume.pool->slotsPerAxis();
-        frame.params.pool = glm::ivec4(slots.x, slots.y, fb.levelShift, 0);
+        frame.params.pool = glm::ivec4(slots.x, slots.y, volume.lod.levelShift, 0);
         // A pixel at distance t spans 2 t tan(fov/2) / height world units; in voxels of the
         // largest spacing, so that no level's voxel exceeds the footprint along any axis.
         double maxSpacing =
@@ -240,7 +241,7 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
         double tanHalf = double(frame.params.camForward.w);
         frame.params.lodParams =
             glm::vec4(float(2.0 * tanHalf / double(settings.height) / maxSpacing),
-                      float(fb.lodBias), 0.0f, 0.0f);
+                      float(volume.lod.bias), 0.0f, 0.0f);
         for (size_t k = 0; k < volume.levels.size(); ++k) {
             frame.params.levelGrid[k] = glm::ivec4(volume.levels[k].grid, volume.levels[k].pageZ);
             frame.params.levelDims[k] = glm::ivec4(volume.levels[k].dims, 0);

@@ -76,8 +76,8 @@ WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSk
                              int levelShift) {
     GpuBrickedVolume none =
         uploadNoneResident(file, usesHardwareFilter(settings.interpolation), lodBias);
+    none.lod.levelShift = levelShift;
     GpuFeedback& fb = *none.feedback;
-    fb.levelShift = levelShift;
     fb.resetCounters();
     raycaster.render(none, maps, camera, settings);
     uint32_t count = 0;

@@ -39,11 +39,18 @@ double normalisedScale(VoxelType type) {
     return 1.0;
 }
 
+namespace {
+/// Slots per axis that fit a 3D texture and the page entry's slot coordinates.
+int maxSlotsPerAxis(int slotEdge, int max3DTextureSize = gl::max3DTextureSize()) {
+    return std::min(max3DTextureSize / slotEdge, int(BR_SLOT_COORD_MASK) + 1);
+}
+}  // namespace
+
 BrickPool::BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFilter)
     : slotEdge_(slotEdge) {
     BR_CHECK_GT(slotEdge, 0);
     slotCount = std::max(slotCount, 1);
-    int maxPerAxis = std::min(gl::max3DTextureSize() / slotEdge, int(BR_SLOT_COORD_MASK) + 1);
+    int maxPerAxis = maxSlotsPerAxis(slotEdge);
     if (maxPerAxis < 1)
         throw GlError("brick slots of " + std::to_string(slotEdge) +
                       " texels exceed the 3D texture limit");
@@ -59,14 +66,8 @@ BrickPool::BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFil
     atlas_ = gl::Texture(slotsPerAxis_ * slotEdge, atlasFormat(type), linearFilter);
 }
 
-namespace {
-int maxSlotsPerAxis(int slotEdge) {
-    return std::min(gl::max3DTextureSize() / slotEdge, int(BR_SLOT_COORD_MASK) + 1);
-}
-}  // namespace
-
-glm::ivec3 BrickPool::arrangeAtMost(size_t maxSlots, int slotEdge) {
-    int limit = maxSlotsPerAxis(slotEdge);
+glm::ivec3 BrickPool::arrangeAtMost(size_t maxSlots, int slotEdge, int max3DTextureSize) {
+    int limit = maxSlotsPerAxis(slotEdge, max3DTextureSize);
     if (maxSlots < 1 || limit < 1) return glm::ivec3(0);
     // The most slots that fit, and among those the most cubic arrangement (limit <= 1024 per
     // axis, so this is at most 10^6 cheap steps, usually a few thousand).
@@ -112,47 +113,6 @@ glm::ivec3 BrickPool::slotCoord(int slot) const {
 
 void BrickPool::upload(int slot, const uint8_t* payload) {
     atlas_.upload(slotCoord(slot) * slotEdge_, glm::ivec3(slotEdge_), payload);
-}
-
-PageTable::PageTable(glm::ivec3 gridDims)
-    : gridDims_(gridDims),
-      entries_(size_t(gridDims.x) * size_t(gridDims.y) * size_t(gridDims.z), emptyEntry()),
-      texture_(gridDims, gl::Format::R32UI, false) {
-    sync();
-}
-
-void PageTable::set(glm::ivec3 b, uint32_t entry) {
-    entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) +
-             size_t(b.x)] = entry;
-}
-
-uint32_t PageTable::get(glm::ivec3 b) const {
-    return entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) +
-                    size_t(b.x)];
-}
-
-void PageTable::sync() {
-    texture_.upload(glm::ivec3(0), gridDims_, entries_.data());
-}
-
-uint32_t PageTable::emptyEntry() {
-    return br_encodeEntry(BR_PAGE_EMPTY, 0u);
-}
-
-uint32_t PageTable::constantEntry(uint32_t index) {
-    BR_CHECK_LE(index, BR_PAGE_PAYLOAD_MASK);
-    return br_encodeEntry(BR_PAGE_CONSTANT, index);
-}
-
-uint32_t PageTable::missingEntry(uint32_t id, bool bad) {
-    BR_CHECK_LE(id, BR_MISSING_ID_MASK);
-    return br_encodeEntry(BR_PAGE_MISSING, id | (bad ? BR_MISSING_BAD : 0u));
-}
-
-uint32_t PageTable::residentEntry(glm::ivec3 s) {
-    BR_CHECK(glm::all(glm::greaterThanEqual(s, glm::ivec3(0))) &&
-             glm::all(glm::lessThanEqual(s, glm::ivec3(int(BR_SLOT_COORD_MASK)))));
-    return br_encodeSlot(glm::uvec3(s));
 }
 
 }  // namespace brickray

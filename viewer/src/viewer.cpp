@@ -73,6 +73,9 @@ class ViewerLoop {
     bool idle() const { return final() && !options_.script && options_.screenshot.empty(); }
     /// A coarse image of the current view is shown and the full one waits for the rest time.
     bool resting() const { return renderedVersion_ == version_ && !renderedFull_; }
+    /// The view has not changed for kRestSeconds: a run of wheel steps or key presses gets
+    /// coarse frames, and one full frame after the last.
+    bool rested() const { return ImGui::GetTime() - lastChangeSeconds_ >= kRestSeconds; }
 
     /// New data for the same view (bricks arrived, a new residency manager): the full image is
     /// drawn again, without a coarse frame first. A coarse frame would ask for coarser bricks
@@ -207,7 +210,7 @@ class ViewerLoop {
         int coarse = std::max(settings_.coarseScale, 1);
         if (renderedVersion_ != version_)
             render(coarse, coarse == 1);  // coarse first
-        else if (!renderedFull_ && !interacting)
+        else if (!renderedFull_ && !interacting && rested())
             render(1, true);  // then the full image
     }
 

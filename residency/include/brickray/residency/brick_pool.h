@@ -1,10 +1,10 @@
 /// @file brick_pool.h
 /// The GPU brick pool: one 3D-texture atlas cut into slots of (B+2A)^3 texels, in the volume's
-/// storage format, and the per-level page table that maps brick coordinates to slots.
+/// storage format. The page table that maps bricks to slots is page_table.h.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
-#include <vector>
 
 #include <brickray/core/gl.h>
 #include <brickray/core/volume.h>
@@ -24,8 +24,9 @@ class BrickPool {
     BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFilter);
 
     /// Slots per axis of the largest near-cubic pool of at most `maxSlots` slots (0 in every
-    /// axis when not even one fits the 3D-texture limit). A budgeted pool uses this.
-    static glm::ivec3 arrangeAtMost(size_t maxSlots, int slotEdge);
+    /// axis when not even one fits a 3D texture of `max3DTextureSize` texels per axis). A
+    /// budgeted pool uses this (pool_plan.h); it needs no GL context.
+    static glm::ivec3 arrangeAtMost(size_t maxSlots, int slotEdge, int max3DTextureSize);
     /// A pool of exactly `slotsPerAxis` slots per axis.
     BrickPool(glm::ivec3 slotsPerAxis, int slotEdge, VoxelType type, bool linearFilter);
     /// Bytes of one slot.
@@ -46,30 +47,6 @@ class BrickPool {
     int slotEdge_ = 0;
     glm::ivec3 slotsPerAxis_{0};
     gl::Texture atlas_;
-};
-
-/// A page table: one 32-bit entry per brick (layout in br_shared.h), mirrored on the host.
-class PageTable {
-  public:
-    explicit PageTable(glm::ivec3 gridDims);
-    glm::ivec3 gridDims() const { return gridDims_; }
-    void set(glm::ivec3 brick, uint32_t entry);
-    uint32_t get(glm::ivec3 brick) const;
-    /// Uploads the host mirror.
-    void sync();
-    const gl::Texture& texture() const { return texture_; }
-    size_t bytes() const { return texture_.bytes(); }
-
-    static uint32_t emptyEntry();
-    static uint32_t constantEntry(uint32_t constantIndex);
-    static uint32_t residentEntry(glm::ivec3 slotCoord);
-    /// A Data brick that is not resident: its id, and whether it is known bad (never requested).
-    static uint32_t missingEntry(uint32_t id, bool bad = false);
-
-  private:
-    glm::ivec3 gridDims_;
-    std::vector<uint32_t> entries_;
-    gl::Texture texture_;
 };
 
 }  // namespace brickray

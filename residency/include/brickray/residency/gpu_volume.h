@@ -10,6 +10,7 @@
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/brk_file.h>
 #include <brickray/residency/brick_pool.h>
+#include <brickray/residency/page_table.h>
 
 namespace brickray {
 
@@ -31,13 +32,18 @@ struct GpuFeedback {
     gl::Buffer requestStamps;  ///< uint per brick id
     gl::Buffer usedStamps;     ///< uint per pool slot
     int requestCapacity = 0, usedCapacity = 0;
-    uint32_t frame = 1;    ///< stamp of the frame being rendered (>= 1; stamps start at 0)
-    int levelShift = 0;    ///< added to every sample's level when the working set does not fit
-    double lodBias = 1.0;  ///< a voxel may be this many pixel footprints large
+    uint32_t frame = 1;  ///< stamp of the frame being rendered (>= 1; stamps start at 0)
     GpuFeedback(int requestCapacity, size_t brickIds, int slots);
     size_t bytes() const { return lists.size() + requestStamps.size() + usedStamps.size(); }
     /// Zeroes the list counters (before a frame).
     void resetCounters();
+};
+
+/// Which level of detail each sample wants (volumes with levels only): the coarsest level k
+/// with 2^k <= t * footprint * bias, plus the shift. GpuRaycaster::render reads it.
+struct LevelOfDetail {
+    double bias = 1.0;   ///< a voxel may be this many pixel footprints large (2^lod-bias)
+    int levelShift = 0;  ///< added to every sample's level when the working set does not fit
 };
 
 /// Where the bricks of a BrickedVolume went on the GPU.
@@ -50,10 +56,13 @@ struct GpuBrickedVolume {
     int residentBricks = 0;
     int constantBricks = 0;
     int emptyBricks = 0;
-    /// Levels of detail: empty for a single-level volume (page table of level 0 only). When
-    /// set, the page table stacks every level along z and `feedback` is set.
+    /// True when the page table stacks every level of a file along z (`levels`), with
+    /// residency feedback (`feedback`) and a level of detail per sample (`lod`); false for one
+    /// level uploaded alone (page table of level 0 only, no feedback).
+    bool stacked = false;
     std::vector<GpuLevel> levels;
     std::unique_ptr<GpuFeedback> feedback;
+    LevelOfDetail lod;
     /// Bytes of GPU memory held: pool, page table, constants and feedback buffers.
     size_t gpuBytes() const;
 };

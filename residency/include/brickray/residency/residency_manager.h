@@ -1,6 +1,6 @@
 /// @file residency_manager.h
-/// Ray-guided residency under a hard GPU memory budget (shared/DESIGN.md section 4). The pool
-/// holds as many slots as the budget leaves after everything else the frame needs; the shader
+/// Ray-guided residency under a hard GPU memory budget. The pool holds as many slots as the
+/// budget leaves after everything else the frame needs (pool_plan.h); the shader
 /// reports the bricks it wanted and found missing and the slots it used; after each frame the
 /// manager reads both short lists, loads missing bricks on a thread pool, uploads at most the
 /// upload budget, and evicts the least recently used bricks that the last frame did not use.
@@ -12,27 +12,17 @@
 #include <vector>
 
 #include <brickray/bricking/brk_file.h>
+#include <brickray/residency/brick_reader.h>
 #include <brickray/residency/gpu_volume.h>
+#include <brickray/residency/pool_plan.h>
 
 namespace brickray {
 
-/// Where bricks come from: thread-safe reads of one brick (checksum checked, decoded). Throws
-/// IoError on a failed read, a short read or a checksum mismatch.
-class BrickReader {
-  public:
-    virtual ~BrickReader() = default;
-    virtual Brick read(int level, size_t index) const = 0;
-};
-
-/// Reads through BrkFile::readBrick.
-class BrkFileReader : public BrickReader {
-  public:
-    explicit BrkFileReader(const BrkFile& file) : file_(file) {}
-    Brick read(int level, size_t index) const override { return file_.readBrick(level, index); }
-
-  private:
-    const BrkFile& file_;
-};
+namespace detail {
+struct LoadResult;
+class BrickLoader;
+class HostCache;
+}  // namespace detail
 
 /// What the manager may spend.
 struct ResidencyOptions {
@@ -97,7 +87,7 @@ class ResidencyManager {
     ResidencyReport endFrame(bool waitForLoads);
 
     /// Back to the level of detail the view asks for (after the camera moved: a new view may fit).
-    void resetLevelShift() { volume_.feedback->levelShift = 0; }
+    void resetLevelShift() { volume_.lod.levelShift = 0; }
     /// Uploads reads that have finished since the last frame (an interactive viewer calls this
     /// while it waits, then renders again when something arrived). Returns bytes uploaded.
     uint64_t uploadArrivedLoads();
@@ -116,15 +106,28 @@ class ResidencyManager {
     const std::string& poolNote() const { return poolNote_; }
 
   private:
-    struct Loader;
-    struct LoadResult;
+    /// Where a Data brick is: not on the GPU, being read, in a slot, or known bad (never read
+    /// again, drawn from a coarser level).
+    enum class BrickState : uint8_t { Missing, Queued, Resident, Bad };
     struct Slot {
         int64_t brick = -1;  ///< id held, or -1
         uint64_t lastUsed = 0;
         bool pinned = false;
     };
+    /// One frame's feedback lists, read back from the GPU.
+    struct FrameFeedback {
+        std::vector<uint32_t> requests;  ///< missing entries' payloads (id and bad flag)
+        std::vector<uint32_t> used;      ///< slots drawn from
+    };
+
+    void createPool(PoolPlan plan);
+    void loadPinnedLevels();
+    FrameFeedback readFeedback(ResidencyReport& report);
+    std::vector<uint32_t> wantedBricks(const FrameFeedback& fb, ResidencyReport& report) const;
+    bool shiftIfTooLarge(const FrameFeedback& fb, const ResidencyReport& report);
+    std::vector<detail::LoadResult> queueLoads(const std::vector<uint32_t>& wanted, uint64_t frame);
     void upload(uint32_t id, const Brick& brick, int slot);
-    uint64_t uploadArrived(std::vector<LoadResult> ready, bool waitForLoads);
+    uint64_t uploadArrived(std::vector<detail::LoadResult> ready, bool waitForLoads);
     int takeSlot(uint64_t frame);
     void markBad(uint32_t id, const std::string& error);
     std::pair<int, size_t> locate(uint32_t id) const;  ///< (level, index)
@@ -135,12 +138,11 @@ class ResidencyManager {
     GpuBrickedVolume volume_;
     std::vector<Slot> slots_;
     std::vector<int> freeSlots_;
-    std::vector<int64_t> slotOf_;  ///< by brick id: slot, or -1
-    std::vector<uint8_t> state_;   ///< by brick id: 0 missing, 1 queued, 2 resident, 3 bad
+    std::vector<int64_t> slotOf_;    ///< by brick id: slot, or -1
+    std::vector<BrickState> state_;  ///< by brick id
     int pinned_ = 0, pinnedLevels_ = 0;
-    std::unique_ptr<Loader> loader_;
-    struct HostCache;
-    std::unique_ptr<HostCache> cache_;
+    std::unique_ptr<detail::BrickLoader> loader_;
+    std::unique_ptr<detail::HostCache> cache_;
     ResidencyTotals totals_;
     bool tableDirty_ = false;
     std::string poolNote_;
