@@ -6,7 +6,6 @@ Several CSVs (one dataset at several settings, e.g. levels of detail) share one 
 front; each point's dataset is then told by its marker's edge (black for the first CSV, none for
 the second, grey for a third) and named on the front.
 usage: bench/plot_speed_accuracy.py ACCURACY.csv [MORE.csv ...] OUT.png"""
-import csv
 import sys
 import textwrap
 
@@ -16,8 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.lines  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
-METHOD_COLORS = {"none": "#444444", "bricks": "#1f77b4", "occupancy": "#2ca02c", "chebyshev": "#d62728",
-                 "chebyshev-aniso": "#9467bd", "voxel-classified": "#ff7f0e"}
+from bench_csv import METHOD_COLORS, read_bench_csv, without_paths  # noqa: E402
+
 STEP_MARKERS = {0.25: "o", 0.5: "s", 1.0: "^", 2.0: "D"}
 ERT_FILL = {1.0: "full", 0.99: "left", 0.95: "none"}
 
@@ -37,12 +36,8 @@ def main():
         sys.exit(__doc__)
     header, rows = [], []
     for path in sys.argv[1:-1]:
-        with open(path) as f:
-            lines = f.readlines()
-        header += [line[1:].strip() for line in lines if line.startswith("#")]
-        more = list(csv.DictReader(line for line in lines if not line.startswith("#")))
-        if not more:
-            sys.exit(f"{path}: no rows")
+        comments, more = read_bench_csv(path)
+        header += comments
         rows += more
     datasets = list(dict.fromkeys(r["dataset"] for r in rows))
     edges = ["k", "none", "#888888"]
@@ -82,7 +77,7 @@ def main():
            title=f'Speed against accuracy: {", ".join(datasets)}')
     ax.grid(True, which="both", alpha=0.3)
     for k, line in enumerate(header[:3]):
-        fig.text(0.01, 0.005 + 0.018 * (len(header[:3]) - 1 - k), textwrap.shorten(line, 230), fontsize=6.5,
+        fig.text(0.01, 0.005 + 0.018 * (len(header[:3]) - 1 - k), textwrap.shorten(without_paths(line), 230), fontsize=6.5,
                  color="#555555")
     fig.tight_layout(rect=(0, 0.02 + 0.018 * len(header[:3]), 1, 1))
     fig.savefig(sys.argv[-1], dpi=110)
