@@ -46,7 +46,6 @@ if(BRICKRAY_TESTS)
   enable_testing()
 endif()
 add_subdirectory(examples)
-add_subdirectory(bench)
 
 if(BRICKRAY_TESTS)
   add_subdirectory(tests)

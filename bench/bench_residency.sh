@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The residency budget sweep: bricks a generated sparse volume of 8 GiB dense equivalent
 # (gen:shell:2048, u8; once, kept in WORKDIR), then streams one view of it under each budget
-# from a cold start (bench_residency), and charts the CSV (bench/plot_residency.py, matplotlib:
+# from a cold start (`brickray bench residency`), and charts the CSV (bench/plot_residency.py, matplotlib:
 # apt-get install python3-matplotlib).
 #   bench/bench_residency.sh BUILD_DIR [WORKDIR=/tmp/brickray-bench] [SIZE=2048] [BUDGETS=64,128,256,1024]
 set -eu
@@ -18,7 +18,9 @@ if [ ! -s "$brk" ]; then
 fi
 "$build/tools/brickray" info "$brk" | head -12 >&2
 csv="$work/residency.csv"
-"$build/bench/bench_residency" "$brk" 512 "$budgets" "ramp:0.6:1" "30,20,1.6" | tee "$csv"
+"$build/tools/brickray" bench residency "$brk" --size 512 --budgets "$budgets" --tf ramp:0.6:1 --orbit 30,20,1.6 \
+  --csv "$csv" >&2
+cat "$csv"
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   /usr/bin/python3 "$here/plot_residency.py" "$csv" "$work/residency.png"
   echo "# chart: $work/residency.png" >&2

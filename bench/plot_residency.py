@@ -1,8 +1,7 @@
 #!/usr/bin/python3
-"""Charts bench_residency's CSV: time to the first final frame, bytes read against the view's
+"""Charts `brickray bench residency`'s CSV: time to the first final frame, bytes read against the view's
 working set, and peak accounted GPU memory against the budget, each against the budget.
 usage: bench/plot_residency.py RESULTS.csv OUT.png"""
-import csv
 import sys
 
 import matplotlib
@@ -11,14 +10,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
+from bench_csv import read_bench_csv  # noqa: E402
+
 
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
-    with open(sys.argv[1]) as f:
-        rows = [r for r in csv.DictReader(line for line in f if not line.startswith("#"))]
-    if not rows:
-        sys.exit(f"{sys.argv[1]}: no rows")
+    _, rows = read_bench_csv(sys.argv[1])
     budget = [float(r["budget_mib"]) for r in rows]
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     ax = axes[0]

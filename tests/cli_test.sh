@@ -160,6 +160,26 @@ check_csv "$out/regions.csv" \
 check_csv "$out/tf_edit.csv" \
   "dataset,dims,bricks,regions,method,median_ms,min_ms,max_ms,bricks_occupied_tf,bricks_occupied_edit" \
   6 3 4 6 7 8 9 10
+# first-light, skipping, residency at a CI-small size: the header and the rows.
+"$brickray" bench first-light --volume-size 24 --size 16 --rounds 1 --csv "$out/first_light.csv" >/dev/null ||
+  fail "bench first-light exited non-zero"
+"$brickray" bench skipping gen:shell:32 --tf ramp:0.95:1 --size 16 --rounds 1 --csv "$out/skipping.csv" \
+  >/dev/null || fail "bench skipping exited non-zero"
+"$brickray" bench residency "$out/s.brk" --size 16 --budgets 8,16 --csv "$out/residency.csv" >/dev/null ||
+  fail "bench residency exited non-zero"
+# 2 volumes x (4 GPU methods + the CPU reference); skipping: 6 methods; residency: 2 budgets.
+check_csv "$out/first_light.csv" \
+  "volume,method,median_ms,ratio_to_bricked_linear,samples_per_ray,psnr_db" 10 3 4 5
+check_csv "$out/skipping.csv" \
+  "method,median_ms,speedup_vs_none,samples_per_ray,fewer_samples_vs_none,empty_sample_percent,map_reads_per_ray,rebuild_ms,rebuild_vs_voxel_classified" \
+  6 2 3 4 5
+check_csv "$out/residency.csv" \
+  "budget_mib,region,pool_slots,frames,seconds,final,level_shift,bytes_read,working_set_bytes,read_ratio,gpu_peak_bytes,peak_over_budget,bricks_loaded,working_set_bricks" \
+  2 1 2 3 4 5 8 9 10 11 12 13 14
+awk -F, 'NR > 2 && $1 ~ /^chebyshev|^voxel/ { if (!($8 > 0)) exit 1; n++ } END { exit n != 3 }' \
+  "$out/skipping.csv" || fail "skipping.csv lacks the three rebuild times: $(cat "$out/skipping.csv")"
+awk -F, 'NR > 2 && $2 != "cpu-reference" && !($6 > 0) { exit 1 }' \
+  "$out/first_light.csv" || fail "first_light.csv lacks a GPU method's PSNR: $(cat "$out/first_light.csv")"
 awk -F, 'NR > 2 && $2 == 4 { small[$3] = $9 } NR > 2 && $2 == 8 { large[$3] = $9 }
   END { for (m in small) if (!(small[m] > large[m])) exit 1; exit length(small) != 6 }' "$out/regions.csv" ||
   fail "regions of 4 do not take more skip-map bytes than regions of 8: $(cat "$out/regions.csv")"
@@ -189,6 +209,8 @@ expect_error "regions 0: a region size must" bench regions gen:shell:32 --region
 expect_error "unknown skipping method" bench tf-edit --volumes gen:shell:32 --methods fast --csv "$out/bad.csv"
 expect_error "rounds" bench tf-edit --volumes gen:shell:32 --rounds 0 --csv "$out/bad.csv"
 expect_error "unknown generator" bench tf-edit --volumes gen:shell:32,gen:nosuch --csv "$out/bad.csv"
+expect_error "nosuch.brk: cannot open" bench residency "$out/nosuch.brk" --csv "$out/bad.csv"
+expect_error "budget" bench residency "$out/s.brk" --budgets 0 --csv "$out/bad.csv"
 [ -e "$out/bad.csv" ] && fail "a failed bench left $out/bad.csv"
 [ -e "$out/x.png" ] && fail "a failed render left $out/x.png"
 ls "$out" | grep -q tmp && fail "a temporary file was left behind: $(ls "$out")"

@@ -1,5 +1,6 @@
 // `brickray bench`: benchmarks that write one CSV each. Every benchmark is one function of its
-// options struct, in its own file (bench_accuracy.cpp, bench_regions.cpp, bench_tf_edit.cpp);
+// options struct, in its own file (bench_accuracy.cpp, bench_first_light.cpp, bench_regions.cpp,
+// bench_residency.cpp, bench_skipping.cpp, bench_tf_edit.cpp);
 // bench_command.cpp registers each as a CLI11 subcommand of `bench`, so that a new benchmark is
 // a struct, a function and one registration. Timings are interleaved: each round runs every
 // configuration once, round 0 compiles and warms up, and a figure is the median of the others.
@@ -52,12 +53,41 @@ struct AccuracyOptions {
     double refStep = 0.125;
     bool exportPeer = false, images = false, reference = true;
     std::string csvName = "accuracy.csv";
-    double gpuBudgetMiB = 1024.0,
-           lodBias =
-               0.0;  ///< lodBias in levels, as render's  ///< a .brk VOLUME streams under these
+    /// A .brk VOLUME streams under these: the GPU budget in MiB and the level-of-detail bias in
+    /// levels (as render's).
+    double gpuBudgetMiB = 1024.0, lodBias = 0.0;
     int maxFrames = 64;
 };
 int benchAccuracy(const AccuracyOptions& options);
+
+/// `brickray bench first-light`: frame time of the sampling methods (hardware trilinear, shader
+/// trilinear, nearest) on bricks and of one dense texture, and of the CPU reference, with each
+/// GPU image's PSNR to the reference, on generated vessels and rock.
+struct FirstLightOptions {
+    std::string csv;
+    int volumeSize = 256, size = 512, rounds = 5;
+};
+int benchFirstLight(const FirstLightOptions& options);
+
+/// `brickray bench skipping`: frame time, samples per ray and map reads of every method against
+/// method none, and the skip-map rebuild of min/max occupancy against the voxel-classified one.
+struct SkippingOptions {
+    std::string volume, tf = "default", csv;
+    int size = 512, rounds = 3;
+};
+int benchSkipping(const SkippingOptions& options);
+
+/// `brickray bench residency`: one view of a .brk file streamed under each GPU budget from a cold
+/// start: frames and seconds to a final (or converged) frame, bytes read against the view's
+/// working set, peak accounted GPU bytes against the budget. (Not ResidencyOptions: that is the
+/// residency manager's.)
+struct ResidencyBenchOptions {
+    std::string file, csv;
+    int size = 512;
+    std::vector<double> budgetsMiB{64, 128, 256, 1024};
+    std::string tf = "ramp:0.6:1", orbit = "30,20,1.6";
+};
+int benchResidency(const ResidencyBenchOptions& options);
 
 // ---- shared by the benchmarks ----------------------------------------------------------------
 
@@ -77,10 +107,19 @@ double rebuildThroughFrame(GpuRaycaster& raycaster, const GpuBrickedVolume& volu
 /// Brick edge of the benchmarks' in-memory bricking.
 constexpr int kBenchBrickSize = 32;
 
+/// PSNR over the premultiplied RGBA channels (as tests/test_util.cpp compareImages computes it),
+/// and the fraction of channels more than 2/255 apart.
+struct Accuracy {
+    double psnrDb = 0.0, fractionOver2 = 0.0;
+};
+Accuracy compareImages(const Image& a, const Image& b);
+
 /// Parses method names; throws InputError naming a bad one.
 std::vector<SkipMethod> parseMethods(const std::vector<std::string>& names);
-/// Throws InputError unless `rounds` >= 1 and the CSV's folder exists (checked before the run
-/// rather than after minutes of measuring).
+/// Throws InputError unless the CSV's folder exists (checked before the run rather than after
+/// minutes of measuring).
+void checkCsvFolder(const std::string& csvPath);
+/// Throws InputError unless `rounds` >= 1 and the CSV's folder exists.
 void checkRunOptions(int rounds, const std::string& csvPath);
 /// Throws InputError unless `region` is a region size the ray caster takes (4, 8, 16, 32)
 /// dividing `brickSize`; `option` names the option in the message.

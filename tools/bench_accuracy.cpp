@@ -40,27 +40,6 @@
 namespace brickray::tools {
 namespace {
 
-/// PSNR over the premultiplied RGBA channels (as tests/test_util.cpp compareImages computes it),
-/// and the fraction of channels more than 2/255 apart.
-struct Accuracy {
-    double psnrDb = 0.0, fractionOver2 = 0.0;
-};
-
-Accuracy compare(const Image& a, const Image& b) {
-    BR_CHECK_EQ(a.pixels.size(), b.pixels.size());
-    double sumSq = 0.0;
-    size_t over = 0, n = a.pixels.size() * 4;
-    for (size_t i = 0; i < a.pixels.size(); ++i)
-        for (int c = 0; c < 4; ++c) {
-            double e = std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c])) * 255.0;
-            sumSq += e * e;
-            over += e > 2.0;
-        }
-    double mse = sumSq / double(n);
-    return {mse == 0.0 ? INFINITY : 10.0 * std::log10(255.0 * 255.0 / mse),
-            double(over) / double(n)};
-}
-
 std::string vec3Json(glm::dvec3 v) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "[%.17g, %.17g, %.17g]", v.x, v.y, v.z);
@@ -253,8 +232,8 @@ int benchAccuracy(const AccuracyOptions& o) {
             if (r > 0) c.ms.push_back(st.frameMs);  // round 0 compiles and warms up
             if (r == 0) {
                 if (o.reference)
-                    c.accuracy =
-                        compare(image, reference);  // llvmpipe is deterministic: once is enough
+                    c.accuracy = compareImages(
+                        image, reference);  // llvmpipe is deterministic: once is enough
                 if (o.images) writeImage(image, o.outDir + "/" + imageName(c));
             }
         }

@@ -1,6 +1,7 @@
 // brickray bench BENCHMARK ...: registers each benchmark of bench.h as a subcommand of `bench`
 // and runs the one given. Also the helpers the benchmarks share.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -19,6 +20,21 @@ Timing summarize(std::vector<double> ms) {
     return {ms[ms.size() / 2], ms.front(), ms.back()};
 }
 
+Accuracy compareImages(const Image& a, const Image& b) {
+    BR_CHECK_EQ(a.pixels.size(), b.pixels.size());
+    double sumSq = 0.0;
+    size_t over = 0, n = a.pixels.size() * 4;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 4; ++c) {
+            double e = std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c])) * 255.0;
+            sumSq += e * e;
+            over += e > 2.0;
+        }
+    double mse = sumSq / double(n);
+    return {mse == 0.0 ? INFINITY : 10.0 * std::log10(255.0 * 255.0 / mse),
+            double(over) / double(n)};
+}
+
 std::vector<SkipMethod> parseMethods(const std::vector<std::string>& names) {
     if (names.empty()) throw InputError("--methods: no method given");
     std::vector<SkipMethod> methods;
@@ -34,11 +50,15 @@ double rebuildThroughFrame(GpuRaycaster& raycaster, const GpuBrickedVolume& volu
     return stats.skipmapMs;
 }
 
-void checkRunOptions(int rounds, const std::string& csvPath) {
-    if (rounds < 1) throw InputError("--rounds must be at least 1");
+void checkCsvFolder(const std::string& csvPath) {
     std::filesystem::path folder = std::filesystem::path(csvPath).parent_path();
     if (!folder.empty() && !std::filesystem::is_directory(folder))
         throw InputError("--csv " + csvPath + ": directory does not exist");
+}
+
+void checkRunOptions(int rounds, const std::string& csvPath) {
+    if (rounds < 1) throw InputError("--rounds must be at least 1");
+    checkCsvFolder(csvPath);
 }
 
 void checkRegionSize(int region, int brickSize, const std::string& option) {
@@ -147,15 +167,65 @@ Command addAccuracyCommand(CLI::App& bench) {
     };
 }
 
+Command addFirstLightCommand(CLI::App& bench) {
+    auto o = std::make_shared<FirstLightOptions>();
+    CLI::App* cmd = bench.add_subcommand("first-light",
+                                         "Sampling methods: frame time of hardware trilinear, "
+                                         "shader trilinear and nearest on bricks "
+                                         "and of one dense texture, and PSNR of each to the CPU "
+                                         "reference (generated vessels, rock)");
+    cmd->add_option("--csv", o->csv, "output CSV, one row per volume x method")->required();
+    cmd->add_option("--volume-size", o->volumeSize, "edge of the generated volumes in voxels")
+        ->capture_default_str();
+    cmd->add_option("--size", o->size, "image edge in pixels (square)")->capture_default_str();
+    cmd->add_option("--rounds", o->rounds, "timed rounds after the warm-up")->capture_default_str();
+    return [o] { return benchFirstLight(*o); };
+}
+
+Command addSkippingCommand(CLI::App& bench) {
+    auto o = std::make_shared<SkippingOptions>();
+    CLI::App* cmd = bench.add_subcommand(
+        "skipping",
+        "Empty-space skipping: every method against none (frame time, samples, map reads, samples "
+        "in empty regions) and the skip-map rebuild of min/max against voxel-classified occupancy");
+    cmd->add_option("VOLUME", o->volume, "volume file or gen:NAME:SIZE (as render --volume)")
+        ->required();
+    cmd->add_option("--tf", o->tf, "transfer function (as render --tf)")->capture_default_str();
+    cmd->add_option("--csv", o->csv, "output CSV, one row per method")->required();
+    cmd->add_option("--size", o->size, "image edge in pixels (square)")->capture_default_str();
+    cmd->add_option("--rounds", o->rounds, "timed rounds after the warm-up")->capture_default_str();
+    return [o] { return benchSkipping(*o); };
+}
+
+Command addResidencyCommand(CLI::App& bench) {
+    auto o = std::make_shared<ResidencyBenchOptions>();
+    CLI::App* cmd = bench.add_subcommand(
+        "residency",
+        "GPU budget sweep: one view of a .brk file streamed from a cold start under each budget "
+        "(frames and seconds to a final frame, bytes read against the working set, peak GPU "
+        "bytes)");
+    cmd->add_option("FILE", o->file, "the .brk file")->required();
+    cmd->add_option("--csv", o->csv, "output CSV, one row per budget")->required();
+    cmd->add_option("--size", o->size, "image edge in pixels (square)")->capture_default_str();
+    cmd->add_option("--budgets", o->budgetsMiB, "GPU budgets in MiB, comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--tf", o->tf, "transfer function (as render --tf)")->capture_default_str();
+    cmd->add_option("--orbit", o->orbit, "camera AZ,EL,DIST (as render --orbit)")
+        ->capture_default_str();
+    return [o] { return benchResidency(*o); };
+}
+
 }  // namespace
 
 Command addBenchCommand(CLI::App& app) {
     CLI::App* bench = app.add_subcommand("bench", "Benchmarks that write CSV (see bench/)");
     bench->require_subcommand(1);
     // One entry per benchmark; the one named on the command line runs (as in main.cpp).
-    std::map<std::string, Command> benchmarks = {{"accuracy", addAccuracyCommand(*bench)},
-                                                 {"regions", addRegionsCommand(*bench)},
-                                                 {"tf-edit", addTfEditCommand(*bench)}};
+    std::map<std::string, Command> benchmarks = {
+        {"accuracy", addAccuracyCommand(*bench)}, {"first-light", addFirstLightCommand(*bench)},
+        {"regions", addRegionsCommand(*bench)},   {"residency", addResidencyCommand(*bench)},
+        {"skipping", addSkippingCommand(*bench)}, {"tf-edit", addTfEditCommand(*bench)}};
     return [bench, benchmarks] {
         for (CLI::App* sub : bench->get_subcommands()) return benchmarks.at(sub->get_name())();
         return 2;  // unreachable: CLI11 requires one subcommand
