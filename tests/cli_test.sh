@@ -5,8 +5,7 @@ set -u
 brickray="$1"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+. "$(dirname "$0")/cli_helpers.sh"  # fail, expect_error
 
 "$brickray" --help | grep -q "render" || fail "--help does not list render"
 "$brickray" --help | grep -q "bench" || fail "--help does not list bench"
@@ -98,14 +97,6 @@ n=$(ls "$out" | grep -c '^kf-')
   fail "the path's last frame is not the render of its last keyframe"
 
 # Bad input: exit status, one line on stderr naming the problem, no image left behind.
-expect_error() {  # expect_error PATTERN ARGS...
-  local pattern="$1"; shift
-  local err status
-  err=$("$brickray" "$@" 2>&1 >/dev/null); status=$?
-  [ $status -ne 0 ] || fail "'$*' exited 0"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*' printed more than one line: $err"
-  printf '%s' "$err" | grep -q -- "$pattern" || fail "'$*' error '$err' lacks '$pattern'"
-}
 expect_error "unknown generator\|unknown volume\|nosuch" render --volume gen:nosuch --out "$out/x.png"
 expect_error "no such file" render --volume /no/such/file.raw --out "$out/x.png"
 expect_error "size" render --volume gen:shell:16 --size 0x10 --out "$out/x.png"

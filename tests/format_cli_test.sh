@@ -8,17 +8,7 @@ brickray="$1"
 out=$(mktemp -d)
 cleanup() { mountpoint -q "$out/tiny" 2>/dev/null && umount "$out/tiny"; rm -rf "$out"; }
 trap cleanup EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-expect_error() {  # expect_error PATTERN ARGS...: non-zero exit, one line naming the problem
-  local pattern="$1"; shift
-  local err status
-  err=$("$brickray" "$@" 2>&1 >/dev/null); status=$?
-  [ $status -ne 0 ] || fail "'$*' exited 0"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "'$*' printed more than one line: $err"
-  printf '%s' "$err" | grep -q -- "$pattern" || fail "'$*' error '$err' lacks '$pattern'"
-}
+. "$(dirname "$0")/cli_helpers.sh"  # fail, expect_error
 no_leftovers() {  # no_leftovers FOLDER: no temporary (or partial) .brk files
   ls "$1" | grep -q "tmp-" && fail "a temporary file was left behind in $1: $(ls "$1")"
 }

@@ -18,7 +18,7 @@ Command addBrickCommand(CLI::App& app);
 Command addInfoCommand(CLI::App& app);
 /// `brickray view`: the interactive viewer (GLFW window, Dear ImGui panel, scripts).
 Command addViewCommand(CLI::App& app);
-/// `brickray bench`: benchmarks that write CSV (bench.h: regions, tf-edit).
+/// `brickray bench`: benchmarks that write CSV (bench.h: one function per benchmark).
 Command addBenchCommand(CLI::App& app);
 /// `brickray verify`: check every checksum, apron, region and level of a .brk file.
 Command addVerifyCommand(CLI::App& app);

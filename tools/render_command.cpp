@@ -27,29 +27,21 @@
 namespace brickray::tools {
 namespace {
 
-struct RenderOptions {
-    std::string volume = "gen:vessels:256";
-    std::string tf = "default";
+/// The shared options (volume, tf, step, method, mode, iso, region, brick size, background, LOD
+/// bias) and render's own.
+struct RenderOptions : RenderInputOptions {
     std::string tf2d;
     std::string camera, orbit;
     std::string cameraPath;
     int frames = 0, orbitFrames = 0;
     std::string size = "512x512";
-    double step = 0.5;
     std::string interp = "linear";
     std::string out = "brickray.png";
     std::string statsJson;
-    std::string background = "0.08,0.08,0.1";
-    int brickSize = 32;
     double ert = 1.0;
     bool reference = false;
-    std::string method = "chebyshev";
-    std::string mode = "dvr";
-    double iso = 128.0;
-    int region = 8;
     double gpuBudget = 0;  // MiB; 0: every brick resident
     double uploadBudget = 64, hostBudget = 0;
-    double lodBias = 0.0;  ///< levels (the manager's factor is 2^lodBias)
     int maxFrames = 100;
     int supersample = 1;  ///< N x N rays per pixel, box-filtered
 };
@@ -220,15 +212,10 @@ int run(const RenderOptions& o) {
     // N x N rays per pixel: the frame is rendered N times larger (each ray with its own, N times
     // smaller, footprint) and box-filtered when written.
     settings.width = size.x * o.supersample, settings.height = size.y * o.supersample;
-    settings.stepVoxels = o.step;
     settings.interpolation = parseInterpolation(o.interp);
-    settings.transferFunction = TransferFunction::parse(o.tf);
+    applyRenderInputs(o, settings);
     if (!o.tf2d.empty()) settings.transferFunction2D = TransferFunction2D::readJson(o.tf2d);
     settings.earlyTermination = o.ert;
-    settings.method = parseSkipMethod(o.method);
-    settings.mode = parseRenderMode(o.mode);
-    settings.isoValue = o.iso;
-    settings.regionSize = o.region;
     settings.countEmptySamples = !o.statsJson.empty();
     validate(settings);
     if (o.brickSize % o.region != 0)
@@ -239,11 +226,7 @@ int run(const RenderOptions& o) {
 
     if (o.reference) return runReference(o, settings, background);
 
-    LoadedVolume volume = loadVolume(o.volume, o.brickSize, o.region);
-    if (volume.bricked.layout.brickSize % o.region != 0)
-        throw InputError(o.volume + ": --region " + std::to_string(o.region) +
-                         " must divide the file's brick size " +
-                         std::to_string(volume.bricked.layout.brickSize));
+    LoadedVolume volume = loadVolumeForRegion(o.volume, o.brickSize, o.region);
     // One upload and one set of skip maps serve every frame.
     auto context = gl::Context::createHeadless(false);
     GpuBrickedVolume gpu =
@@ -266,18 +249,14 @@ Command addRenderCommand(CLI::App& app) {
                     "FILE.brk, a volume file (raw needs brick first), or gen:NAME[:SIZE] (shell, "
                     "rock, vessels, sphere, ramp)")
         ->capture_default_str();
-    auto* tf =
-        cmd->add_option("--tf", o->tf,
-                        "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
-                        "default|bone|vessels; optional @LO,HI data range")
-            ->capture_default_str();
+    addRenderInputOptions(*cmd, *o);
     // Exclusive with --tf: a frame classifies with one table, and saying both is a mistake.
     cmd->add_option("--tf2d", o->tf2d,
                     "2D transfer function (value x gradient magnitude) JSON file, DVR only: "
                     "{\"widgets\":[{\"value\":[lo,hi],\"gradient\":[lo,hi],\"color\":[r,g,b],"
                     "\"opacity\":a}],"
                     "\"range\":[lo,hi],\"gradientMax\":G}")
-        ->excludes(tf);
+        ->excludes("--tf");
     auto* camera =
         cmd->add_option("--camera", o->camera, "eye=X,Y,Z,center=X,Y,Z,up=X,Y,Z,fov=DEG");
     auto* orbit =
@@ -303,7 +282,6 @@ Command addRenderCommand(CLI::App& app) {
         ->excludes(camera)
         ->excludes(path);
     cmd->add_option("--size", o->size, "image size WxH")->capture_default_str();
-    cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
     cmd->add_option("--interp", o->interp,
                     "linear (hardware trilinear), linear-exact (shader trilinear) or nearest")
         ->capture_default_str();
@@ -313,18 +291,7 @@ Command addRenderCommand(CLI::App& app) {
                     "write frame statistics (of the last frame) as a JSON object");
     cmd->add_option("--background", o->background, "PNG background colour R,G,B")
         ->capture_default_str();
-    cmd->add_option("--brick-size", o->brickSize, "brick interior edge in voxels")
-        ->capture_default_str();
     cmd->add_option("--ert", o->ert, "early ray termination opacity (1 = off)")
-        ->capture_default_str();
-    cmd->add_option("--method", o->method,
-                    "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, "
-                    "voxel-classified")
-        ->capture_default_str();
-    cmd->add_option("--mode", o->mode, "dvr, iso or mip")->capture_default_str();
-    cmd->add_option("--iso", o->iso, "isosurface value in data units (--mode iso)")
-        ->capture_default_str();
-    cmd->add_option("--region", o->region, "skip-map region edge in voxels: 4, 8, 16 or 32")
         ->capture_default_str();
     cmd->add_option(
         "--gpu-budget", o->gpuBudget,
@@ -334,11 +301,6 @@ Command addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--host-budget", o->hostBudget,
                     "MiB of decoded bricks cached on the host while streaming")
-        ->capture_default_str();
-    cmd->add_option("--lod-bias", o->lodBias,
-                    "level-of-detail bias in levels, as OpenGL's texture LOD bias: 0 draws voxels "
-                    "as large as a pixel, +1 one level coarser (half the detail, an eighth of the "
-                    "data), -1 one finer")
         ->capture_default_str();
     cmd->add_option("--supersample", o->supersample,
                     "N x N rays per pixel, box-filtered (an accurate reference: one ray per pixel "

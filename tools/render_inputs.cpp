@@ -1,5 +1,5 @@
-// Moved out of render_command.cpp unchanged, so that `view` reads its inputs as `render` does
-// (and `bench` writes its CSV as `render` writes its stats).
+// Moved out of render_command.cpp, so that `view` reads its inputs and registers their options as
+// `render` does (and `bench` writes its CSV as `render` writes its stats).
 #include "render_inputs.h"
 
 #include <cmath>
@@ -11,6 +11,8 @@
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 
+#include <CLI/CLI.hpp>
+
 namespace brickray::tools {
 namespace {
 
@@ -19,6 +21,40 @@ bool isBrkFile(const std::string& path) {
 }
 
 }  // namespace
+
+void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
+    cmd.add_option("--tf", o.tf,
+                   "transfer function: preset.json, ramp:LO:HI, band:LO:HI, points:x,a;..., "
+                   "default|bone|vessels; optional @LO,HI data range")
+        ->capture_default_str();
+    cmd.add_option("--step", o.step, "sample spacing in voxels")->capture_default_str();
+    cmd.add_option("--method", o.method,
+                   "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, "
+                   "voxel-classified")
+        ->capture_default_str();
+    cmd.add_option("--mode", o.mode, "dvr, iso or mip")->capture_default_str();
+    cmd.add_option("--iso", o.iso, "isosurface value in data units (--mode iso)")
+        ->capture_default_str();
+    cmd.add_option("--region", o.region, "skip-map region edge in voxels: 4, 8, 16 or 32")
+        ->capture_default_str();
+    cmd.add_option("--brick-size", o.brickSize,
+                   "brick interior edge in voxels, for volumes that are not .brk")
+        ->capture_default_str();
+    cmd.add_option("--lod-bias", o.lodBias,
+                   "level-of-detail bias in levels, as OpenGL's texture LOD bias: 0 draws voxels "
+                   "as large as a pixel, +1 one level coarser (half the detail, an eighth of the "
+                   "data), -1 one finer")
+        ->capture_default_str();
+}
+
+void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
+    settings.stepVoxels = o.step;
+    settings.transferFunction = TransferFunction::parse(o.tf);
+    settings.method = parseSkipMethod(o.method);
+    settings.mode = parseRenderMode(o.mode);
+    settings.isoValue = o.iso;
+    settings.regionSize = o.region;
+}
 
 double lodFactor(double levels) {
     if (!std::isfinite(levels) || std::abs(levels) > 16)
@@ -65,6 +101,15 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize) 
     v.desc = dense.desc();
     v.bricked = brickVolume(dense, brickSize, 1);
     v.regions = computeRegionMinMax(v.bricked, regionSize);
+    return v;
+}
+
+LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int regionSize) {
+    LoadedVolume v = loadVolume(spec, brickSize, regionSize);
+    if (v.bricked.layout.brickSize % regionSize != 0)
+        throw InputError(spec + ": --region " + std::to_string(regionSize) +
+                         " must divide the file's brick size " +
+                         std::to_string(v.bricked.layout.brickSize));
     return v;
 }
 

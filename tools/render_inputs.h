@@ -1,6 +1,7 @@
 // What `brickray render` and `brickray view` read alike: the volume (a .brk file, level 0, every
-// brick; any format the readers know; or a gen: volume) and the --size and --background values;
-// and how `render` and `bench` write their text outputs.
+// brick; any format the readers know; or a gen: volume), the options that say how to sample and
+// classify it (registered once for both), and the --size and --background values; and how
+// `render` and `bench` write their text outputs.
 #pragma once
 
 #include <string>
@@ -11,8 +12,36 @@
 #include <brickray/bricking/region_minmax.h>
 #include <brickray/core/camera.h>
 #include <brickray/core/volume.h>
+#include <brickray/raycast/render_settings.h>
+
+namespace CLI {
+class App;
+}
 
 namespace brickray::tools {
+
+/// The options `render` and `view` share, with their defaults (each command registers --volume
+/// itself: `view` also takes it as a positional argument).
+struct RenderInputOptions {
+    std::string volume = "gen:vessels:256";
+    std::string tf = "default";
+    std::string method = "chebyshev";
+    std::string mode = "dvr";
+    std::string background = "0.08,0.08,0.1";
+    double step = 0.5;
+    double iso = 128.0;
+    int region = 8;
+    int brickSize = 32;
+    double lodBias = 0.0;  ///< levels (the residency manager's factor is 2^lodBias)
+};
+
+/// Registers --tf, --step, --method, --mode, --iso, --region, --brick-size and --lod-bias of `o`
+/// on `cmd`, with the same meaning and help in every command that has them.
+void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o);
+
+/// Sets the step, transfer function, method, mode, iso value and region size of `settings` from
+/// `o`. Throws InputError; does not validate(), since the caller sets the rest first.
+void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings);
 
 /// The volume as the GPU ray caster needs it: bricks and their regions. (The reference renderer
 /// reads voxels through a VoxelSource instead.)
@@ -37,6 +66,9 @@ Camera parseCamera(const std::string& camera, const std::string& orbit, const Vo
 /// Loads `spec`; bricks other sources at `brickSize` with a 1-voxel apron. Throws InputError or
 /// IoError naming the file.
 LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize);
+/// loadVolume(), and throws InputError unless `regionSize` divides the volume's brick size (a .brk
+/// file keeps its own, whatever --brick-size says).
+LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int regionSize);
 
 /// Writes `text` and a newline to `path` through `path`.tmp and a rename, so that a failed or
 /// interrupted write never leaves a partial file under the real name. Throws IoError.

@@ -15,35 +15,21 @@
 namespace brickray::tools {
 namespace {
 
-struct ViewOptions {
-    std::string volume = "gen:vessels:256";
-    std::string tf = "default";
+/// The shared options (volume, tf, step, method, mode, iso, region, brick size, background, LOD
+/// bias) and the viewer's own.
+struct ViewOptions : RenderInputOptions {
     std::string size = "1280x800";
     std::string screenshot, script;
-    std::string method = "chebyshev";
-    std::string mode = "dvr";
-    std::string background = "0.08,0.08,0.1";
-    double step = 0.5;
-    double iso = 128.0;
-    int region = 8;
-    int brickSize = 32;
     int coarse = 4;
     double budgetMiB = 2048.0;
-    double lodBias = 0.0;
     bool debugGl = false;
     bool noUi = false;
 };
 
 viewer::ViewerSettings settingsFrom(const ViewOptions& o) {
     viewer::ViewerSettings s;
-    RenderSettings& r = s.render;
-    r.stepVoxels = o.step;
-    r.transferFunction = TransferFunction::parse(o.tf);
-    r.method = parseSkipMethod(o.method);
-    r.mode = parseRenderMode(o.mode);
-    r.isoValue = o.iso;
-    r.regionSize = o.region;
-    validate(r);
+    applyRenderInputs(o, s.render);
+    validate(s.render);
     s.background = parseColor(o.background);
     if (o.coarse < 1)
         throw InputError("--coarse " + std::to_string(o.coarse) + ": expected 1 or more");
@@ -72,11 +58,7 @@ int run(const ViewOptions& o) {
             viewer::makeStreamingVolume(o.volume, options.windowSize);
         return viewer::runViewer(window, *volume, std::move(settings), options);
     }
-    LoadedVolume loaded = loadVolume(o.volume, o.brickSize, o.region);
-    if (loaded.bricked.layout.brickSize % o.region != 0)
-        throw InputError(o.volume + ": --region " + std::to_string(o.region) +
-                         " must divide the file's brick size " +
-                         std::to_string(loaded.bricked.layout.brickSize));
+    LoadedVolume loaded = loadVolumeForRegion(o.volume, o.brickSize, o.region);
 
     viewer::Window window(options);
     std::unique_ptr<viewer::ViewVolume> volume =
@@ -92,22 +74,12 @@ Command addViewCommand(CLI::App& app) {
     cmd->add_option("volume", o->volume, "FILE.brk, a volume file, or gen:NAME[:SIZE]")
         ->capture_default_str();
     cmd->add_option("--volume", o->volume, "the same, as an option (as for render)");
-    cmd->add_option("--tf", o->tf, "initial transfer function (as for render)")
-        ->capture_default_str();
+    addRenderInputOptions(*cmd, *o);
     cmd->add_option("--size", o->size, "window size WxH")->capture_default_str();
     cmd->add_option("--screenshot", o->screenshot,
                     "PNG of the rendered volume, written when the script ends (without --script: "
                     "once the first frame is final, then exit); S/F12 number files beside it");
     cmd->add_option("--script", o->script, "JSON actions run one per frame; exit 0 after the last");
-    cmd->add_option("--method", o->method, "empty-space skipping (as for render)")
-        ->capture_default_str();
-    cmd->add_option("--mode", o->mode, "dvr, iso or mip")->capture_default_str();
-    cmd->add_option("--iso", o->iso, "isosurface value in data units")->capture_default_str();
-    cmd->add_option("--step", o->step, "sample spacing in voxels")->capture_default_str();
-    cmd->add_option("--region", o->region, "skip-map region edge: 4, 8, 16 or 32")
-        ->capture_default_str();
-    cmd->add_option("--brick-size", o->brickSize, "brick edge for volumes that are not .brk")
-        ->capture_default_str();
     cmd->add_option("--background", o->background, "background colour R,G,B")
         ->capture_default_str();
     cmd->add_option("--coarse", o->coarse, "resolution divisor of frames while the view changes")
@@ -115,11 +87,6 @@ Command addViewCommand(CLI::App& app) {
     cmd->add_option("--gpu-budget", o->budgetMiB,
                     "GPU memory budget in MiB for a streamed .brk file (pool, page tables, skip "
                     "maps, frame buffers)")
-        ->capture_default_str();
-    cmd->add_option("--lod-bias", o->lodBias,
-                    "level-of-detail bias in levels, as OpenGL's texture LOD bias: 0 draws voxels "
-                    "as large as a pixel, +1 one level coarser (half the detail, an eighth of the "
-                    "data), -1 one finer")
         ->capture_default_str();
     cmd->add_flag("--no-ui", o->noUi,
                   "hide the panel and the HUD: the window shows the volume image alone");
