@@ -2,11 +2,13 @@
 // never exceed the budget, degrade to coarser levels (without thrashing) when the view does not
 // fit, and survive bad bricks.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <thread>
 
 #include <br_shared.h>
 #include <brickray/bricking/brk_writer.h>
@@ -391,6 +393,50 @@ TEST_F(Residency, FlippedBitsOnDiskAreCaughtByTheChecksum) {
     EXPECT_GT(m.totals().badBricks, 0u);
     ASSERT_FALSE(m.totals().errors.empty());
     EXPECT_NE(m.totals().errors[0].find("checksum"), std::string::npos) << m.totals().errors[0];
+}
+
+/// The real reader, slow on every other brick: reads finish in another order than they
+/// were queued whenever more than one loader thread runs.
+class UnevenReader : public BrickReader {
+  public:
+    explicit UnevenReader(const BrkFile& file) : real_(file) {}
+    Brick read(int level, size_t index) const override {
+        if (index % 2 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(3));
+        return real_.read(level, index);
+    }
+
+  private:
+    BrkFileReader real_;
+};
+
+TEST_F(Residency, WhereBricksLandDoesNotDependOnTheLoaderThreads) {
+    // Hardware filtering rounds its weights by texel position, so a streamed image is
+    // reproducible only if every brick lands in the same slot: uploads follow the bricks'
+    // order (coarser first, then by id), not the order the threads finish reads in.
+    RenderSettings s = settings(Interpolation::Linear);
+    Camera camera = Camera::orbit(file_->desc(0), 40, 25, 2.0);
+    std::vector<uint32_t> tables[2];
+    Image images[2];
+    for (int run = 0; run < 2; ++run) {
+        ResidencyOptions o;
+        o.gpuBudget = mib(64);
+        o.otherGpuBytes = maps().bytes() + GpuRaycaster::frameBytes(s);
+        o.lodBias = 1e-6;
+        o.uploadBudget = mib(0.1);  // several frames, several batches of reads
+        o.loaderThreads = run == 0 ? 1 : 4;
+        ResidencyManager m(*file_, std::make_shared<UnevenReader>(*file_), o);
+        StreamedFrame f = renderStreaming(m, raycaster(), &maps(), camera, s, 200);
+        ASSERT_TRUE(f.final) << "run " << run;
+        ASSERT_GT(f.frames, 2);
+        const PageTable& table = *m.volume().pageTable;
+        glm::ivec3 d = table.gridDims();
+        for (int z = 0; z < d.z; ++z)
+            for (int y = 0; y < d.y; ++y)
+                for (int x = 0; x < d.x; ++x) tables[run].push_back(table.get({x, y, z}));
+        images[run] = f.image;
+    }
+    EXPECT_TRUE(tables[0] == tables[1]) << "the page tables differ";
+    EXPECT_EQ(test::compareImages(images[0], images[1]).differing, 0u);
 }
 
 TEST(ResidencyLarge, SixteenTimesMoreBricksThanSlotsRendersTheFittingView) {

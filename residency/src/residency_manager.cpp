@@ -75,7 +75,7 @@ void ResidencyManager::loadPinnedLevels() {
                 state_[id] = BrickState::Queued;
                 loader_->push(id);
             }
-    for (LoadResult& r : loader_->take(true)) {
+    for (LoadResult& r : inUploadOrder(loader_->take(true))) {
         auto [level, index] = locate(r.id);
         totals_.bytesRead += file_.record(level, index).storedSize;
         if (!r.error.empty()) {
@@ -94,6 +94,20 @@ void ResidencyManager::loadPinnedLevels() {
 
 std::pair<int, size_t> ResidencyManager::locate(uint32_t id) const {
     return locateBrick(volume_.levels, id);
+}
+
+bool ResidencyManager::uploadsBefore(uint32_t a, uint32_t b) const {
+    // Coarser levels first: they refine the most pixels per byte. Then by id, so that neither
+    // the order of the GPU's request list nor the order reads finish in decides which slot a
+    // brick lands in (hardware filtering rounds by texel position: the image would differ).
+    int la = locate(a).first, lb = locate(b).first;
+    return la != lb ? la > lb : a < b;
+}
+
+std::vector<LoadResult> ResidencyManager::inUploadOrder(std::vector<LoadResult> results) const {
+    std::sort(results.begin(), results.end(),
+              [&](const LoadResult& a, const LoadResult& b) { return uploadsBefore(a.id, b.id); });
+    return results;
 }
 
 uint64_t ResidencyManager::accountedBytes() const {
@@ -175,7 +189,7 @@ uint64_t ResidencyManager::uploadArrived(std::vector<LoadResult> ready, bool wai
     uint64_t slotBytes = BrickPool::slotBytes(volume_.pool->slotEdge(), volume_.desc.type);
     for (LoadResult& r : loader_->take(waitForLoads)) ready.push_back(std::move(r));
     uint64_t uploaded = 0;
-    for (LoadResult& r : ready) {
+    for (LoadResult& r : inUploadOrder(std::move(ready))) {
         if (!r.error.empty()) {
             markBad(r.id, r.error);
             continue;
@@ -226,8 +240,8 @@ ResidencyManager::FrameFeedback ResidencyManager::readFeedback(ResidencyReport& 
 
 std::vector<uint32_t> ResidencyManager::wantedBricks(const FrameFeedback& fb,
                                                      ResidencyReport& report) const {
-    // Missing bricks not yet queued, coarser levels first (they refine the most pixels per
-    // byte); bad ones are counted and never read again.
+    // Missing bricks not yet queued, in upload order; bad ones are counted and never read
+    // again.
     std::vector<uint32_t> wanted;
     for (uint32_t payload : fb.requests) {
         if (shared::br_missingIsBad(payload)) {
@@ -237,8 +251,8 @@ std::vector<uint32_t> ResidencyManager::wantedBricks(const FrameFeedback& fb,
         uint32_t id = shared::br_missingId(payload);
         if (state_[id] == BrickState::Missing) wanted.push_back(id);
     }
-    std::stable_sort(wanted.begin(), wanted.end(),
-                     [&](uint32_t a, uint32_t b) { return locate(a).first > locate(b).first; });
+    std::sort(wanted.begin(), wanted.end(),
+              [&](uint32_t a, uint32_t b) { return uploadsBefore(a, b); });
     return wanted;
 }
 

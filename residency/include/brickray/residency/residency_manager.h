@@ -131,6 +131,8 @@ class ResidencyManager {
     int takeSlot(uint64_t frame);
     void markBad(uint32_t id, const std::string& error);
     std::pair<int, size_t> locate(uint32_t id) const;  ///< (level, index)
+    bool uploadsBefore(uint32_t a, uint32_t b) const;
+    std::vector<detail::LoadResult> inUploadOrder(std::vector<detail::LoadResult> results) const;
 
     const BrkFile& file_;
     std::shared_ptr<const BrickReader> reader_;
