@@ -1,11 +1,11 @@
-# The .brk file format: writer, reader, streamed bricker with levels of detail, verifier.
+# The .brk file format: writer, reader, slab-wise bricker with levels of detail, verifier.
 find_package(TBB REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 set(BRICKRAY_FORMAT_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_stream.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_slabs.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_metadata.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_output.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_writer.cpp

@@ -29,6 +29,11 @@ glm::ivec3 BrickLayout::brickCoord(size_t index) const {
     return {int(index % gx), int((index / gx) % gy), int(index / (gx * gy))};
 }
 
+glm::ivec3 BrickLayout::storedCoord(size_t i) const {
+    size_t edge = size_t(storedEdge());
+    return {int(i % edge), int(i / edge % edge), int(i / (edge * edge))};
+}
+
 glm::ivec3 BrickLayout::brickOfPoint(glm::dvec3 u) const {
     glm::ivec3 b(glm::floor(u / double(brickSize)));
     return glm::clamp(b, glm::ivec3(0), gridDims() - 1);

@@ -1,21 +1,23 @@
 #include <brickray/bricking/bricker.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstring>
-#include <limits>
+#include <type_traits>
+
+#include "storage_type.h"
 
 namespace brickray {
 namespace {
 
 template <typename T>
-void encodeInteger(const float* values, size_t count, uint8_t* out) {
-    constexpr double lo = double(std::numeric_limits<T>::min());
-    constexpr double hi = double(std::numeric_limits<T>::max());
-    for (size_t i = 0; i < count; ++i) {
-        double v = std::isnan(values[i]) ? 0.0 : std::clamp(std::round(double(values[i])), lo, hi);
-        T t = T(v);
-        std::memcpy(out + i * sizeof(T), &t, sizeof(T));
+void encodeAs(const float* values, size_t count, uint8_t* out) {
+    if constexpr (std::is_floating_point_v<T>) {
+        std::memcpy(out, values, count * sizeof(float));
+    } else {
+        for (size_t i = 0; i < count; ++i) {
+            T t = brk::storedInteger<T>(double(values[i]));
+            std::memcpy(out + i * sizeof(T), &t, sizeof(T));
+        }
     }
 }
 
@@ -33,7 +35,7 @@ bool sameBits(float a, float b) {
 /// Gathers the stored voxels of brick b (interior + apron, clamped at the border).
 std::vector<float> gatherBrick(const DenseVolume& volume, const BrickLayout& layout, glm::ivec3 b) {
     int edge = layout.storedEdge();
-    glm::ivec3 start = layout.brickOrigin(b) - layout.apron;
+    glm::ivec3 start = layout.storedOrigin(b);
     std::vector<float> values(layout.storedVoxels());
     size_t i = 0;
     for (int z = 0; z < edge; ++z)
@@ -46,34 +48,18 @@ std::vector<float> gatherBrick(const DenseVolume& volume, const BrickLayout& lay
 }  // namespace
 
 void encodeVoxels(VoxelType type, const float* values, size_t count, uint8_t* out) {
-    switch (type) {
-        case VoxelType::U8:
-            encodeInteger<uint8_t>(values, count, out);
-            break;
-        case VoxelType::U16:
-            encodeInteger<uint16_t>(values, count, out);
-            break;
-        case VoxelType::I16:
-            encodeInteger<int16_t>(values, count, out);
-            break;
-        case VoxelType::F32:
-            std::memcpy(out, values, count * sizeof(float));
-            break;
-    }
+    brk::withStorageType(type, [&](auto t) { encodeAs<decltype(t)>(values, count, out); });
 }
 
 float decodeVoxel(VoxelType type, const uint8_t* payload, size_t index) {
-    switch (type) {
-        case VoxelType::U8:
-            return decodeAs<uint8_t>(payload, index);
-        case VoxelType::U16:
-            return decodeAs<uint16_t>(payload, index);
-        case VoxelType::I16:
-            return decodeAs<int16_t>(payload, index);
-        case VoxelType::F32:
-            return decodeAs<float>(payload, index);
-    }
-    return 0.0f;
+    return brk::withStorageType(type,
+                                [&](auto t) { return decodeAs<decltype(t)>(payload, index); });
+}
+
+void decodeVoxels(VoxelType type, const uint8_t* payload, size_t count, float* out) {
+    brk::withStorageType(type, [&](auto t) {
+        for (size_t i = 0; i < count; ++i) out[i] = decodeAs<decltype(t)>(payload, i);
+    });
 }
 
 BrickedVolume brickVolume(const DenseVolume& volume, int brickSize, int apron) {

@@ -19,7 +19,7 @@
 #include <brickray/core/error.h>
 
 #include "brk_metadata.h"
-#include "brk_stream.h"
+#include "brk_slabs.h"
 #include "checksum.h"
 #include "codec.h"
 
@@ -285,18 +285,15 @@ DenseVolume BrkFile::readDense(int level) const {
     volume.desc() = desc(level);
     tbb::parallel_for(size_t(0), lay.brickCount(), [&](size_t i) {
         Brick brick = readBrick(level, i);
-        glm::ivec3 origin = lay.brickOrigin(lay.brickCoord(i));
-        glm::ivec3 size = glm::min(glm::ivec3(lay.brickSize), lay.volumeDims - origin);
-        size_t edge = size_t(lay.storedEdge()), a = size_t(lay.apron);
+        glm::ivec3 b = lay.brickCoord(i), origin = lay.brickOrigin(b), size = lay.interiorSize(b);
         for (int z = 0; z < size.z; ++z)
             for (int y = 0; y < size.y; ++y)
-                for (int x = 0; x < size.x; ++x) {
-                    size_t s = ((size_t(z) + a) * edge + size_t(y) + a) * edge + size_t(x) + a;
+                for (int x = 0; x < size.x; ++x)
                     volume.at(origin.x + x, origin.y + y, origin.z + z) =
                         brick.kind == BrickKind::Data
-                            ? decodeVoxel(volume.desc().type, brick.payload.data(), s)
+                            ? decodeVoxel(volume.desc().type, brick.payload.data(),
+                                          lay.interiorIndex({x, y, z}))
                             : brick.constant;
-                }
     });
     return volume;
 }

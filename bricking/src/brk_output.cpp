@@ -221,31 +221,32 @@ void ValueStats::addIntegers(Local& l, const T* values, size_t count, size_t off
 }
 
 template <typename T>
-void ValueStats::addIntegerBlock(const T* block, size_t edge, size_t first, glm::ivec3 size,
-                                 size_t offset) {
+void ValueStats::addIntegerInterior(const T* stored, const BrickLayout& layout, glm::ivec3 b,
+                                    size_t offset) {
     BR_CHECK(type_ != VoxelType::F32);
     Local& l = local();
     if (sizeof(T) == 1 && l.lanes.empty()) l.lanes.assign(3 * 256, 0);
     l.integerCounts = true;
+    glm::ivec3 size = layout.interiorSize(b);
     for (int z = 0; z < size.z; ++z)
         for (int y = 0; y < size.y; ++y)
-            addIntegers(l, block + first + (size_t(z) * edge + size_t(y)) * edge, size_t(size.x),
-                        offset);
+            addIntegers(l, stored + layout.interiorIndex({0, y, z}), size_t(size.x), offset);
 }
 
-void ValueStats::addBlock(const uint8_t* block, size_t edge, size_t first, glm::ivec3 size) {
-    addIntegerBlock(block, edge, first, size, 0);
+void ValueStats::addInterior(const uint8_t* stored, const BrickLayout& layout, glm::ivec3 b) {
+    addIntegerInterior(stored, layout, b, 0);
 }
-void ValueStats::addBlock(const uint16_t* block, size_t edge, size_t first, glm::ivec3 size) {
-    addIntegerBlock(block, edge, first, size, 0);
+void ValueStats::addInterior(const uint16_t* stored, const BrickLayout& layout, glm::ivec3 b) {
+    addIntegerInterior(stored, layout, b, 0);
 }
-void ValueStats::addBlock(const int16_t* block, size_t edge, size_t first, glm::ivec3 size) {
-    addIntegerBlock(block, edge, first, size, 32768);
+void ValueStats::addInterior(const int16_t* stored, const BrickLayout& layout, glm::ivec3 b) {
+    addIntegerInterior(stored, layout, b, 32768);
 }
-void ValueStats::addBlock(const float* block, size_t edge, size_t first, glm::ivec3 size) {
+void ValueStats::addInterior(const float* stored, const BrickLayout& layout, glm::ivec3 b) {
+    glm::ivec3 size = layout.interiorSize(b);
     for (int z = 0; z < size.z; ++z)
         for (int y = 0; y < size.y; ++y)
-            add(block + first + (size_t(z) * edge + size_t(y)) * edge, size_t(size.x));
+            add(stored + layout.interiorIndex({0, y, z}), size_t(size.x));
 }
 
 void ValueStats::addRepeated(float value, size_t count) {

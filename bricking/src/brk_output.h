@@ -1,6 +1,6 @@
 // Writing side helpers of the .brk writer: the output file (a temporary next to the target,
 // renamed into place only when complete, removed on any failure) and the level-0 value
-// statistics (range and histogram) gathered while streaming.
+// statistics (range and histogram) gathered slab by slab.
 #pragma once
 
 #include <cstdint>
@@ -59,13 +59,12 @@ class ValueStats {
   public:
     explicit ValueStats(VoxelType type);
     void add(const float* values, size_t count);
-    /// Voxels in the storage type (level-0 values as stored: the hot path of the writer).
-    /// The box `size` of a block of edge^3 voxels starting at index `first` (x fastest), in
-    /// the storage type: the interior of a stored brick, the hot path of the writer.
-    void addBlock(const uint8_t* block, size_t edge, size_t first, glm::ivec3 size);
-    void addBlock(const uint16_t* block, size_t edge, size_t first, glm::ivec3 size);
-    void addBlock(const int16_t* block, size_t edge, size_t first, glm::ivec3 size);
-    void addBlock(const float* block, size_t edge, size_t first, glm::ivec3 size);
+    /// The interior voxels of brick b (not the apron, not past the volume) from its stored
+    /// block, in the storage type: level-0 values as stored, the hot path of the writer.
+    void addInterior(const uint8_t* stored, const BrickLayout& layout, glm::ivec3 b);
+    void addInterior(const uint16_t* stored, const BrickLayout& layout, glm::ivec3 b);
+    void addInterior(const int16_t* stored, const BrickLayout& layout, glm::ivec3 b);
+    void addInterior(const float* stored, const BrickLayout& layout, glm::ivec3 b);
     void addRepeated(float value, size_t count);
     /// The range (0, 0 when no finite value was seen) and kHistogramBins bins over it.
     BrkHistogram finish() const;
@@ -81,7 +80,8 @@ class ValueStats {
     template <typename T>
     void addIntegers(Local& l, const T* values, size_t count, size_t offset);
     template <typename T>
-    void addIntegerBlock(const T* block, size_t edge, size_t first, glm::ivec3 size, size_t offset);
+    void addIntegerInterior(const T* stored, const BrickLayout& layout, glm::ivec3 b,
+                            size_t offset);
     size_t bucketOf(float v) const;
     double bucketValue(size_t bucket) const;
 

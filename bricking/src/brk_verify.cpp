@@ -1,6 +1,6 @@
 /// @file brk_verify.cpp
 /// verifyBrkFile: re-derives everything the writer derived, from the file alone, in bounded
-/// memory. Each level's interiors are streamed plane by plane from its bricks (one brick row
+/// memory. Each level's interiors are read back plane by plane from its bricks (one brick row
 /// decoded at a time, payload checksums checked by readBrick); the planes go through the same
 /// PlaneWindow / gatherBrick / Downsampler code as the writer, but in float (the formulation
 /// FORMAT.md states; the writer keeps the storage type, so this also checks that they agree), so
@@ -20,7 +20,7 @@
 
 #include <brickray/core/error.h>
 
-#include "brk_stream.h"
+#include "brk_slabs.h"
 
 namespace brickray {
 namespace {
@@ -68,27 +68,25 @@ class LevelPlaneReader {
     void loadRow(int row) {
         BR_CHECK_EQ(row, loadedRow_ + 1);
         glm::ivec3 grid = layout_.gridDims();
-        size_t perRow = size_t(grid.x) * size_t(grid.y);
+        size_t perRow = size_t(grid.x) * size_t(grid.y), first = layout_.brickIndex({0, 0, row});
         std::vector<Brick> bricks(perRow);
         tbb::parallel_for(size_t(0), perRow, [&](size_t i) {
-            bricks[i] = file_.readBrick(level_, size_t(row) * perRow + i);
-            copyInterior(bricks[i],
-                         glm::ivec3(int(i % size_t(grid.x)), int(i / size_t(grid.x)), row));
+            bricks[i] = file_.readBrick(level_, first + i);
+            copyInterior(bricks[i], layout_.brickCoord(first + i));
         });
         rows_.emplace_back(row, std::move(bricks));
         loadedRow_ = row;
     }
 
     void copyInterior(const Brick& brick, glm::ivec3 b) {
-        glm::ivec3 origin = layout_.brickOrigin(b), dims = layout_.volumeDims;
-        glm::ivec3 size = glm::min(glm::ivec3(layout_.brickSize), dims - origin);
-        size_t edge = size_t(layout_.storedEdge()), a = size_t(layout_.apron);
+        glm::ivec3 origin = layout_.brickOrigin(b), size = layout_.interiorSize(b);
+        size_t dimsX = size_t(layout_.volumeDims.x);
         VoxelType type = file_.metadata().desc.type;
         for (int z = 0; z < size.z; ++z)
             for (int y = 0; y < size.y; ++y) {
                 float* out = planes_.data() + size_t(z) * planeVoxels_ +
-                             size_t(origin.y + y) * size_t(dims.x) + size_t(origin.x);
-                size_t s = ((size_t(z) + a) * edge + size_t(y) + a) * edge + a;
+                             size_t(origin.y + y) * dimsX + size_t(origin.x);
+                size_t s = layout_.interiorIndex({0, y, z});
                 for (int x = 0; x < size.x; ++x)
                     out[x] = brick.kind == BrickKind::Data
                                  ? decodeVoxel(type, brick.payload.data(), s + size_t(x))
@@ -155,14 +153,8 @@ class Verifier {
             checkCoarsePlane(k + 1, coarseZ, level.downsampler->coarse(), stored);
             planeArrived(k + 1, coarseZ, stored);
         }
-        int rows = level.layout.gridDims().z;
-        while (level.nextRow < rows &&
-               level.window.zEnd() >= brk::rowPlanesEnd(level.layout, level.nextRow)) {
-            checkRow(k, level);
-            ++level.nextRow;
-            if (level.nextRow < rows)
-                level.window.dropBelow(brk::rowPlanesBegin(level.layout, level.nextRow));
-        }
+        brk::forEachCompleteRow(level.layout, level.window, level.nextRow,
+                                [&] { checkRow(k, level); });
     }
 
     void checkCoarsePlane(size_t k, int z, const float* expected, const float* stored) {
@@ -183,22 +175,19 @@ class Verifier {
     void checkRow(size_t k, Level& level) {
         std::vector<Brick> stored = level.reader.takeRow(level.nextRow);
         const BrickLayout& layout = level.layout;
-        int bz = level.nextRow, gx = layout.gridDims().x;
-        RegionGrid rowGrid(
-            glm::ivec3(layout.volumeDims.x, layout.volumeDims.y,
-                       std::min(layout.brickSize, layout.volumeDims.z - bz * layout.brickSize)),
-            file_.metadata().regionSize);
+        int bz = level.nextRow;
+        size_t firstBrick = layout.brickIndex({0, 0, bz});
+        RegionGrid rowGrid = brk::rowRegionGrid(layout, bz, file_.metadata().regionSize);
         std::vector<std::string> problems(stored.size());
         tbb::parallel_for(size_t(0), stored.size(), [&](size_t i) {
-            glm::ivec3 b(int(i % size_t(gx)), int(i / size_t(gx)), bz);
-            problems[i] = checkBrick(k, level, b, stored[i], rowGrid);
+            problems[i] =
+                checkBrick(k, level, layout.brickCoord(firstBrick + i), stored[i], rowGrid);
         });
         for (size_t i = 0; i < stored.size(); ++i) {
             if (!problems[i].empty()) fail(problems[i]);
             report_.bricks++;
             if (stored[i].kind == BrickKind::Data)
-                report_.payloadBytes +=
-                    file_.record(int(k), size_t(bz) * stored.size() + i).storedSize;
+                report_.payloadBytes += file_.record(int(k), firstBrick + i).storedSize;
         }
         checkRegions(k, bz, rowGrid);
     }
@@ -211,15 +200,13 @@ class Verifier {
         std::vector<float> expected(layout.storedVoxels());
         brk::gatherBrick(level.window, layout, b, expected.data());
         std::string name = "brick " + coords(b) + " of level " + std::to_string(k);
-        int edge = layout.storedEdge();
         for (size_t i = 0; i < expected.size(); ++i) {
             float v = brick.kind == BrickKind::Data ? decodeVoxel(type, brick.payload.data(), i)
                                                     : brick.constant;
             if (sameBits(v, expected[i])) continue;
-            glm::ivec3 s(int(i % size_t(edge)), int(i / size_t(edge)) % edge,
-                         int(i / (size_t(edge) * size_t(edge))));
-            glm::ivec3 g = glm::clamp(layout.brickOrigin(b) - layout.apron + s, glm::ivec3(0),
-                                      layout.volumeDims - 1);
+            glm::ivec3 s = layout.storedCoord(i);
+            glm::ivec3 g =
+                glm::clamp(layout.storedOrigin(b) + s, glm::ivec3(0), layout.volumeDims - 1);
             return name + ": stored voxel " + coords(s) + " is " + valueText(v) + ", voxel " +
                    coords(g) + " of its neighbourhood is " + valueText(expected[i]) +
                    " (apron or interior mismatch)";
@@ -233,8 +220,7 @@ class Verifier {
 
     void checkRegions(size_t k, int bz, const RegionGrid& rowGrid) {
         const RegionGrid& stored = file_.regionGrid(int(k));
-        size_t first = size_t(bz) * size_t(levels_[k].layout.brickSize / stored.regionSize) *
-                       size_t(stored.dims.x) * size_t(stored.dims.y);
+        size_t first = brk::rowFirstRegion(levels_[k].layout, bz, rowGrid);
         for (size_t i = 0; i < rowGrid.minMax.size(); ++i) {
             glm::vec2 a = stored.minMax[first + i], e = rowGrid.minMax[i];
             if (sameBits(a.x, e.x) && sameBits(a.y, e.y)) continue;

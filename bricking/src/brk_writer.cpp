@@ -1,5 +1,5 @@
 /// @file brk_writer.cpp
-/// The streamed bricker: a cascade of per-level states, each a window of B + 2A z-planes.
+/// The slab-wise bricker: a cascade of per-level states, each a window of B + 2A z-planes.
 /// Level 0 reads the source slab by slab, exactly the planes its next brick row needs; every
 /// plane a level receives also goes through that level's 2x2x2 downsampler, whose completed
 /// planes feed the next level. A level cuts a brick row as soon as its window holds the row's
@@ -30,10 +30,11 @@
 
 #include "brk_metadata.h"
 #include "brk_output.h"
-#include "brk_stream.h"
+#include "brk_slabs.h"
 #include "checksum.h"
 #include "codec.h"
 #include "large_buffer.h"
+#include "storage_type.h"
 
 namespace brickray {
 namespace {
@@ -70,7 +71,7 @@ struct BrickSlot {
     brk::LargeBuffer<uint8_t> stored{brk::OutputFile::kDirectAlignment};
 };
 
-/// The streaming state of one level of detail. T: the storage type (float for f32).
+/// The bricking state of one level of detail. T: the storage type (float for f32).
 template <typename T>
 struct LevelState {
     /// `readAhead`: room for the next row's B planes too (level 0 reads them while the
@@ -95,9 +96,9 @@ struct LevelState {
 /// float and back (integer min/max, sums and comparisons are exact, so this gives the bytes
 /// the float formulation of FORMAT.md gives, which bricker.cpp and verify still use).
 template <typename T>
-class StreamedBricker {
+class SlabBricker {
   public:
-    StreamedBricker(VolumeSource& source, const BrickingOptions& options, brk::OutputFile& out)
+    SlabBricker(VolumeSource& source, const BrickingOptions& options, brk::OutputFile& out)
         : source_(source),
           options_(options),
           out_(out),
@@ -223,26 +224,18 @@ class StreamedBricker {
             next.window.commit(1);
             planesArrived(k + 1, coarseZ, 1);
         }
-        int rows = level.layout.gridDims().z;
-        while (level.nextRow < rows &&
-               level.window.zEnd() >= brk::rowPlanesEnd(level.layout, level.nextRow)) {
-            cutRow(k, level);
-            ++level.nextRow;
-            if (level.nextRow < rows)
-                level.window.dropBelow(brk::rowPlanesBegin(level.layout, level.nextRow));
-        }
+        brk::forEachCompleteRow(level.layout, level.window, level.nextRow,
+                                [&] { cutRow(k, level); });
     }
 
     void cutRow(size_t k, LevelState<T>& level) {
         const BrickLayout& layout = level.layout;
-        int bz = level.nextRow, gx = layout.gridDims().x;
-        glm::ivec3 rowDims(layout.volumeDims.x, layout.volumeDims.y,
-                           std::min(layout.brickSize, layout.volumeDims.z - bz * layout.brickSize));
-        RegionGrid rowGrid(rowDims, options_.regionSize);
+        int bz = level.nextRow;
+        size_t firstBrick = layout.brickIndex({0, 0, bz});
+        RegionGrid rowGrid = brk::rowRegionGrid(layout, bz, options_.regionSize);
         std::vector<BrickSlot>& row = level.rows[bz % 2];
         tbb::parallel_for(size_t(0), row.size(), [&](size_t i) {
-            glm::ivec3 b(int(i % size_t(gx)), int(i / size_t(gx)), bz);
-            processBrick(k, level, b, row[i], rowGrid);
+            processBrick(k, level, layout.brickCoord(firstBrick + i), row[i], rowGrid);
         });
         writeRow(level, bz, rowGrid);
     }
@@ -289,14 +282,12 @@ class StreamedBricker {
     void addInteriorToStats(const BrickLayout& layout, glm::ivec3 b, BrickKind kind, float constant,
                             const T* voxels) {
         if (kind == BrickKind::Empty) return;  // inactive voxels hold no data
-        glm::ivec3 size =
-            glm::min(glm::ivec3(layout.brickSize), layout.volumeDims - layout.brickOrigin(b));
         if (kind == BrickKind::Constant) {
+            glm::ivec3 size = layout.interiorSize(b);
             stats_.addRepeated(constant, size_t(size.x) * size_t(size.y) * size_t(size.z));
             return;
         }
-        size_t edge = size_t(layout.storedEdge()), a = size_t(layout.apron);
-        stats_.addBlock(voxels, edge, (a * edge + a) * edge + a, size);
+        stats_.addInterior(voxels, layout, b);
     }
 
     /// Payloads of the row in brick order, then its brick records and region planes in place.
@@ -332,12 +323,10 @@ class StreamedBricker {
                 std::launch::async,
                 [this, at = nextPayload_, p = std::move(pieces)] { out_.writeGatherAt(at, p); });
         nextPayload_ = cursor;
-        uint64_t firstBrick = uint64_t(bz) * records.size();
+        uint64_t firstBrick = level.layout.brickIndex({0, 0, bz});
         out_.writeAt(level.entry.brickTableOffset + firstBrick * sizeof(BrickRecord),
                      records.data(), records.size() * sizeof(BrickRecord));
-        uint64_t regionsPerPlane = uint64_t(rowGrid.dims.x) * uint64_t(rowGrid.dims.y);
-        uint64_t firstRegion =
-            uint64_t(bz) * uint64_t(level.layout.brickSize / options_.regionSize) * regionsPerPlane;
+        uint64_t firstRegion = brk::rowFirstRegion(level.layout, bz, rowGrid);
         static_assert(sizeof(glm::vec2) == brk::kRegionBytes);
         out_.writeAt(level.entry.regionGridOffset + firstRegion * brk::kRegionBytes,
                      rowGrid.minMax.data(), rowGrid.minMax.size() * brk::kRegionBytes);
@@ -410,7 +399,7 @@ class StreamedBricker {
     /// back in order to checksum it (about 1/60 of the level-0 bytes of a u8 volume, and
     /// normally still in the page cache).
     uint64_t indexChecksum() {
-        brk::StreamingChecksum sum;
+        brk::IncrementalChecksum sum;
         std::vector<uint8_t> chunk(1 << 20);
         for (uint64_t at = 0; at < indexSize_; at += chunk.size()) {
             size_t n = size_t(std::min<uint64_t>(chunk.size(), indexSize_ - at));
@@ -460,21 +449,8 @@ BrickingResult brickVolumeToFile(VolumeSource& source, const std::string& path,
     VolumeDesc desc = source.desc();
     BrickLayout(desc.dims, options.brickSize, options.apron);  // throws for bad dims
     brk::OutputFile out(path, options.overwrite);
-    BrickingResult result;
-    switch (desc.type) {
-        case VoxelType::U8:
-            result = StreamedBricker<uint8_t>(source, options, out).run();
-            break;
-        case VoxelType::U16:
-            result = StreamedBricker<uint16_t>(source, options, out).run();
-            break;
-        case VoxelType::I16:
-            result = StreamedBricker<int16_t>(source, options, out).run();
-            break;
-        case VoxelType::F32:
-            result = StreamedBricker<float>(source, options, out).run();
-            break;
-    }
+    BrickingResult result = brk::withStorageType(
+        desc.type, [&](auto t) { return SlabBricker<decltype(t)>(source, options, out).run(); });
     out.commit(options.syncToDisk);
     return result;
 }

@@ -10,20 +10,20 @@ uint64_t checksum(const void* data, size_t size) {
     return XXH3_64bits(data, size);
 }
 
-StreamingChecksum::StreamingChecksum() : state_(XXH3_createState()) {
+IncrementalChecksum::IncrementalChecksum() : state_(XXH3_createState()) {
     if (!state_) throw std::bad_alloc();
     XXH3_64bits_reset(static_cast<XXH3_state_t*>(state_));
 }
 
-StreamingChecksum::~StreamingChecksum() {
+IncrementalChecksum::~IncrementalChecksum() {
     XXH3_freeState(static_cast<XXH3_state_t*>(state_));
 }
 
-void StreamingChecksum::update(const void* data, size_t size) {
+void IncrementalChecksum::update(const void* data, size_t size) {
     XXH3_64bits_update(static_cast<XXH3_state_t*>(state_), data, size);
 }
 
-uint64_t StreamingChecksum::digest() const {
+uint64_t IncrementalChecksum::digest() const {
     return XXH3_64bits_digest(static_cast<const XXH3_state_t*>(state_));
 }
 

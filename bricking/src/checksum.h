@@ -11,12 +11,12 @@ namespace brickray::brk {
 uint64_t checksum(const void* data, size_t size);
 
 /// XXH3-64 computed over several pieces in order (equal to checksum() of their concatenation).
-class StreamingChecksum {
+class IncrementalChecksum {
   public:
-    StreamingChecksum();
-    ~StreamingChecksum();
-    StreamingChecksum(const StreamingChecksum&) = delete;
-    StreamingChecksum& operator=(const StreamingChecksum&) = delete;
+    IncrementalChecksum();
+    ~IncrementalChecksum();
+    IncrementalChecksum(const IncrementalChecksum&) = delete;
+    IncrementalChecksum& operator=(const IncrementalChecksum&) = delete;
     void update(const void* data, size_t size);
     uint64_t digest() const;
 

@@ -1,4 +1,4 @@
-// Large working buffers of the streamed writer that are neither zeroed nor copied: the plane
+// Large working buffers of the slab-wise writer that are neither zeroed nor copied: the plane
 // rings (tens of MiB, read into before they are read) and the per-brick payload slots
 // (page-aligned, so that a row of them can be written with O_DIRECT).
 #pragma once

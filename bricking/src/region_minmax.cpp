@@ -8,7 +8,8 @@
 
 #include <brickray/core/error.h>
 
-#include "brk_stream.h"
+#include "brk_slabs.h"
+#include "storage_type.h"
 
 namespace brickray {
 namespace {
@@ -34,12 +35,12 @@ namespace {
 
 /// Float voxels: NaN is skipped and the order of comparisons (z, y, x) decides the sign of a
 /// zero extreme, so every region reads its (R+2)^3 voxels in that order.
-void floatRegion(const float* stored, glm::ivec3 lo, int R, size_t edge, glm::vec2& mm) {
+void floatRegion(const float* stored, const BrickLayout& layout, glm::ivec3 lo, int R,
+                 glm::vec2& mm) {
     glm::ivec3 hi = lo + R + 1;
     for (int z = lo.z; z <= hi.z; ++z)
         for (int y = lo.y; y <= hi.y; ++y)
-            for (int x = lo.x; x <= hi.x; ++x)
-                include(mm, stored[(size_t(z) * edge + size_t(y)) * edge + size_t(x)]);
+            for (int x = lo.x; x <= hi.x; ++x) include(mm, stored[layout.storedIndex({x, y, z})]);
 }
 
 /// Integer voxels: min and max are exact and order-free, so they are taken separably: over
@@ -107,8 +108,7 @@ void dataRegions(const T* stored, glm::ivec3 b, const BrickLayout& layout, Regio
             for (int ry = 0; ry < count.y; ++ry)
                 for (int rx = 0; rx < count.x; ++rx) {
                     glm::vec2 mm(kInf, -kInf);
-                    floatRegion(stored, glm::ivec3(rx, ry, rz) * R - 1 + A, R,
-                                size_t(layout.storedEdge()), mm);
+                    floatRegion(stored, layout, glm::ivec3(rx, ry, rz) * R - 1 + A, R, mm);
                     grid.minMax[grid.index(b * perBrick + glm::ivec3(rx, ry, rz))] = mm;
                 }
     } else {
@@ -176,16 +176,8 @@ void accumulatePayloadRegions(const Brick& brick, glm::ivec3 b, const BrickLayou
 
 void accumulateBrickRegions(const Brick& brick, glm::ivec3 b, const BrickLayout& layout,
                             VoxelType type, RegionGrid& grid) {
-    switch (type) {
-        case VoxelType::U8:
-            return accumulatePayloadRegions<uint8_t>(brick, b, layout, grid);
-        case VoxelType::U16:
-            return accumulatePayloadRegions<uint16_t>(brick, b, layout, grid);
-        case VoxelType::I16:
-            return accumulatePayloadRegions<int16_t>(brick, b, layout, grid);
-        case VoxelType::F32:
-            return accumulatePayloadRegions<float>(brick, b, layout, grid);
-    }
+    brk::withStorageType(
+        type, [&](auto t) { accumulatePayloadRegions<decltype(t)>(brick, b, layout, grid); });
 }
 
 RegionGrid computeRegionMinMax(const BrickedVolume& volume, int regionSize) {

@@ -75,12 +75,11 @@ struct HistogramBuilder {
 void addDataBrick(HistogramBuilder& b, const BrickedVolume& volume, const Brick& brick,
                   glm::ivec3 coord, int stride) {
     const BrickLayout& layout = volume.layout;
-    int e = layout.storedEdge(), a = layout.apron;
-    glm::ivec3 n =
-        glm::min(glm::ivec3(layout.brickSize), volume.desc.dims - layout.brickOrigin(coord));
+    int a = layout.apron;
+    glm::ivec3 n = layout.interiorSize(coord);
     auto at = [&](int x, int y, int z) {
-        return double(decodeVoxel(volume.desc.type, brick.payload.data(),
-                                  (size_t(z) * size_t(e) + size_t(y)) * size_t(e) + size_t(x)));
+        return double(
+            decodeVoxel(volume.desc.type, brick.payload.data(), layout.storedIndex({x, y, z})));
     };
     for (int z = a; z < a + n.z; z += stride)
         for (int y = a; y < a + n.y; y += stride)
@@ -120,8 +119,7 @@ VolumeHistograms computeHistograms(const BrickedVolume& volume) {
         if (brick.kind == BrickKind::Data) {
             addDataBrick(b, volume, brick, coord, stride);
         } else if (brick.kind == BrickKind::Constant) {
-            glm::ivec3 n = glm::min(glm::ivec3(layout.brickSize),
-                                    volume.desc.dims - layout.brickOrigin(coord));
+            glm::ivec3 n = layout.interiorSize(coord);
             glm::ivec3 sampled = (n + stride - 1) / stride;
             b.add(brick.constant, 0.0,
                   uint64_t(sampled.x) * uint64_t(sampled.y) * uint64_t(sampled.z));

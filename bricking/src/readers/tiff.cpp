@@ -11,6 +11,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <brickray/bricking/bricker.h>
 #include <brickray/core/error.h>
 
 #include "reader_util.h"
@@ -150,27 +151,8 @@ class TiffSource final : public VolumeSource {
             throw IoError(where, "cannot read the slice: " + input->geterror());
     }
 
-    template <typename T>
-    void convert(float* values) const {
-        const size_t n = plane_.size() / sizeof(T);
-        for (size_t i = 0; i < n; ++i) {
-            T value;
-            std::memcpy(&value, plane_.data() + i * sizeof(T), sizeof(T));
-            values[i] = float(value);
-        }
-    }
-
     void convertPlane(float* values) const {
-        switch (desc_.type) {
-            case VoxelType::U8:
-                return convert<uint8_t>(values);
-            case VoxelType::U16:
-                return convert<uint16_t>(values);
-            case VoxelType::I16:
-                return convert<int16_t>(values);
-            case VoxelType::F32:
-                return convert<float>(values);
-        }
+        decodeVoxels(desc_.type, plane_.data(), plane_.size() / voxelTypeSize(desc_.type), values);
     }
 
     std::string path_;

@@ -33,6 +33,23 @@ struct BrickLayout {
     glm::ivec3 brickCoord(size_t index) const;
     /// First interior voxel of brick b (its apron starts A voxels before).
     glm::ivec3 brickOrigin(glm::ivec3 b) const { return b * brickSize; }
+    /// The volume voxel that stored voxel (0,0,0) of brick b repeats: brickOrigin(b) - A. It
+    /// lies outside the volume for border bricks, whose stored voxels are clamped to it.
+    glm::ivec3 storedOrigin(glm::ivec3 b) const { return brickOrigin(b) - apron; }
+    /// Interior voxels of brick b per axis: B, fewer where the volume ends inside the brick.
+    glm::ivec3 interiorSize(glm::ivec3 b) const {
+        return glm::min(glm::ivec3(brickSize), volumeDims - brickOrigin(b));
+    }
+    /// Index in a stored brick (x fastest) of stored voxel s, 0 <= s < storedEdge().
+    size_t storedIndex(glm::ivec3 s) const {
+        size_t edge = size_t(storedEdge());
+        return (size_t(s.z) * edge + size_t(s.y)) * edge + size_t(s.x);
+    }
+    /// Index in a stored brick of interior voxel v (counted from the brick's first interior
+    /// voxel): the apron comes first on every axis, so it is storedIndex(v + A).
+    size_t interiorIndex(glm::ivec3 v) const { return storedIndex(v + apron); }
+    /// The stored voxel at index i of a stored brick (the inverse of storedIndex).
+    glm::ivec3 storedCoord(size_t i) const;
     /// The brick whose interior holds box coordinate u (clamped to the grid): floor(u / B).
     glm::ivec3 brickOfPoint(glm::dvec3 u) const;
 };

@@ -1,6 +1,6 @@
 /// @file bricker.h
 /// Bricks in memory: the payload of every brick (interior plus apron, in the volume's storage
-/// type) and its kind. The on-disk format and streamed bricking come with the bricking tool;
+/// type) and its kind. The on-disk format and slab-wise bricking come with the bricking tool;
 /// this is what both produce and what residency uploads.
 #pragma once
 
@@ -44,5 +44,7 @@ BrickedVolume brickVolume(const DenseVolume& volume, int brickSize = 32, int apr
 void encodeVoxels(VoxelType type, const float* values, size_t count, uint8_t* out);
 /// Reads voxel `index` of a payload in data units.
 float decodeVoxel(VoxelType type, const uint8_t* payload, size_t index);
+/// Reads the first `count` voxels of a payload (or any bytes of the storage type) in data units.
+void decodeVoxels(VoxelType type, const uint8_t* payload, size_t count, float* out);
 
 }  // namespace brickray

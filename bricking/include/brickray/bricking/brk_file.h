@@ -109,8 +109,8 @@ using BrkVerifyProgress = std::function<void(uint64_t done, uint64_t total)>;
 
 /// Checks every checksum, every brick's stored block (aprons included) against the interiors
 /// of its neighbours (clamped at the border), every region min/max against a recomputation
-/// and every level k+1 against the filter applied to level k, streaming level by level in
-/// bounded memory. Throws IoError naming the first bad brick (level, coordinates).
+/// and every level k+1 against the filter applied to level k, level by level and slab by slab
+/// in bounded memory. Throws IoError naming the first bad brick (level, coordinates).
 BrkVerifyReport verifyBrkFile(const std::string& path, const BrkVerifyProgress& progress = {});
 
 }  // namespace brickray

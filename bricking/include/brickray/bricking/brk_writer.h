@@ -1,7 +1,7 @@
 /// @file brk_writer.h
-/// Streamed bricking into a .brk file. The source is read once, in increasing z, one brick
+/// Bricking into a .brk file, slab by slab. The source is read once, in increasing z, one brick
 /// row at a time; each level keeps only the B + 2A planes of its current brick row, and level
-/// k+1 is made from level k's planes as they stream past (a cascade of per-level bricker
+/// k+1 is made from level k's planes as they pass (a cascade of per-level bricker
 /// states), so peak memory depends on X*Y, B, A and the level count, never on Z
 /// (docs/FORMAT.md gives the bound). Bricks of a row are cut, classified, encoded and
 /// checksummed in parallel; the file's bytes do not depend on thread timing.

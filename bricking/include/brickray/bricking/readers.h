@@ -1,5 +1,5 @@
 /// @file readers.h
-/// Opening a volume for streaming: files (raw, NRRD, NIfTI-1/2, MHD/MHA, TIFF stacks, OpenVDB)
+/// Opening a volume to read in z-slabs: files (raw, NRRD, NIfTI-1/2, MHD/MHA, TIFF stacks, OpenVDB)
 /// and the built-in generators ("gen:NAME[:SIZE]"), all as VolumeSource.
 #pragma once
 

@@ -1,5 +1,5 @@
 /// @file volume_source.h
-/// Where voxels come from: a stream of z-slabs. Readers of files (raw, NRRD, NIfTI, MHD, TIFF,
+/// Where voxels come from: a volume read in z-slabs. Readers of files (raw, NRRD, NIfTI, MHD, TIFF,
 /// OpenVDB) and the procedural generators all implement it, so the bricker never holds more
 /// than the slabs it is assembling, whatever the size of the input.
 #pragma once

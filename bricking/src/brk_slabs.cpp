@@ -1,4 +1,4 @@
-#include "brk_stream.h"
+#include "brk_slabs.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,10 +10,12 @@
 #include <brickray/bricking/bricker.h>
 #include <brickray/core/error.h>
 
+#include "storage_type.h"
+
 namespace brickray::brk {
 namespace {
 
-/// The same rounding as encodeVoxels (bricker.cpp): NaN -> 0, round half away, clamp.
+/// The rounding of encodeVoxels (storedInteger), values staying float.
 template <typename T>
 void quantizeAs(float* values, size_t count) {
     constexpr double lo = double(std::numeric_limits<T>::min());
@@ -27,8 +29,7 @@ void quantizeAs(float* values, size_t count) {
                 values[i] = float(int64_t(v));
                 continue;
             }
-            // + 0: round(-0.3) is -0, which the integer type stores as +0.
-            values[i] = std::isnan(v) ? 0.0f : float(std::clamp(std::round(v), lo, hi)) + 0.0f;
+            values[i] = float(storedInteger<T>(v));  // -0 comes back as +0, as stored
         }
     });
 }
@@ -40,16 +41,9 @@ glm::ivec3 halveDims(glm::ivec3 dims) {
 }
 
 void quantize(VoxelType type, float* values, size_t count) {
-    switch (type) {
-        case VoxelType::U8:
-            return quantizeAs<uint8_t>(values, count);
-        case VoxelType::U16:
-            return quantizeAs<uint16_t>(values, count);
-        case VoxelType::I16:
-            return quantizeAs<int16_t>(values, count);
-        case VoxelType::F32:
-            return;
-    }
+    withStorageType(type, [&](auto t) {
+        if constexpr (std::is_integral_v<decltype(t)>) quantizeAs<decltype(t)>(values, count);
+    });
 }
 
 int rowPlanesBegin(const BrickLayout& layout, int brickRow) {
@@ -60,10 +54,20 @@ int rowPlanesEnd(const BrickLayout& layout, int brickRow) {
     return std::min(layout.volumeDims.z, (brickRow + 1) * layout.brickSize + layout.apron);
 }
 
+RegionGrid rowRegionGrid(const BrickLayout& layout, int brickRow, int regionSize) {
+    glm::ivec3 dims = layout.volumeDims;
+    return RegionGrid({dims.x, dims.y, layout.interiorSize({0, 0, brickRow}).z}, regionSize);
+}
+
+size_t rowFirstRegion(const BrickLayout& layout, int brickRow, const RegionGrid& rowGrid) {
+    size_t regionPlanesPerRow = size_t(layout.brickSize / rowGrid.regionSize);
+    return size_t(brickRow) * regionPlanesPerRow * size_t(rowGrid.dims.x) * size_t(rowGrid.dims.y);
+}
+
 template <typename T>
 bool gatherBrick(const PlaneWindow<T>& window, const BrickLayout& layout, glm::ivec3 b, T* out) {
     const int edge = layout.storedEdge();
-    const glm::ivec3 start = layout.brickOrigin(b) - layout.apron, dims = window.dims();
+    const glm::ivec3 start = layout.storedOrigin(b), dims = window.dims();
     // Stored x in [x0, x1) lies inside the volume and is one block copy; the clamped voxels
     // before and after it repeat the border voxels.
     const int x0 = std::clamp(-start.x, 0, edge), x1 = std::clamp(dims.x - start.x, x0, edge);
@@ -173,10 +177,7 @@ void Downsampler<T>::accumulateRow(int cy, const T* plane, const uint8_t* mask) 
 /// half away from zero (quantize()); the sum and the quotient are exact in double.
 template <typename T>
 T integerMean(int32_t sum, int count) {
-    constexpr double lo = double(std::numeric_limits<T>::min());
-    constexpr double hi = double(std::numeric_limits<T>::max());
-    double v = double(float(double(sum) / double(count)));
-    return T(std::clamp(std::round(v), lo, hi));
+    return storedInteger<T>(double(float(double(sum) / double(count))));
 }
 
 template <typename T>
@@ -225,14 +226,14 @@ bool Downsampler<T>::push(int z, const T* plane, const uint8_t* mask) {
     return complete;
 }
 
-#define BR_INSTANTIATE_STREAM(T)                                                             \
+#define BR_INSTANTIATE_SLABS(T)                                                              \
     template bool gatherBrick<T>(const PlaneWindow<T>&, const BrickLayout&, glm::ivec3, T*); \
     template bool allSameBits<T>(const T*, size_t);                                          \
     template class Downsampler<T>;
-BR_INSTANTIATE_STREAM(uint8_t)
-BR_INSTANTIATE_STREAM(uint16_t)
-BR_INSTANTIATE_STREAM(int16_t)
-BR_INSTANTIATE_STREAM(float)
-#undef BR_INSTANTIATE_STREAM
+BR_INSTANTIATE_SLABS(uint8_t)
+BR_INSTANTIATE_SLABS(uint16_t)
+BR_INSTANTIATE_SLABS(int16_t)
+BR_INSTANTIATE_SLABS(float)
+#undef BR_INSTANTIATE_SLABS
 
 }  // namespace brickray::brk

@@ -1,7 +1,7 @@
-// The streaming parts that the .brk writer and the verifier share, so that verify recomputes
-// exactly what the writer computed: the window of z-planes of a level, cutting one brick's
-// stored block (interior + apron, clamped at the border) out of it, and the 2x2x2
-// downsampler that turns level k planes into level k+1 planes as they stream past.
+// The slab-by-slab parts that the .brk writer and the verifier share, so that verify
+// recomputes exactly what the writer computed: the window of z-planes of a level, cutting one
+// brick's stored block (interior + apron, clamped at the border) out of it, and the 2x2x2
+// downsampler that turns level k planes into level k+1 planes as they pass.
 #pragma once
 
 #include <algorithm>
@@ -32,6 +32,12 @@ void quantize(VoxelType type, float* values, size_t count);
 /// each side, clamped to the volume.
 int rowPlanesBegin(const BrickLayout& layout, int brickRow);
 int rowPlanesEnd(const BrickLayout& layout, int brickRow);
+
+/// The regions of one brick row as a grid of their own: the level's X and Y, the row's
+/// interior planes in z (its z = 0 is the row's first region plane).
+RegionGrid rowRegionGrid(const BrickLayout& layout, int brickRow, int regionSize);
+/// Index in the level's region grid of the first region of brick row `brickRow`.
+size_t rowFirstRegion(const BrickLayout& layout, int brickRow, const RegionGrid& rowGrid);
 
 /// The z-planes [zBegin(), zEnd()) of one level in a ring of `capacityPlanes` planes of X*Y
 /// voxels of type T (and of active flags for sparse sources), appended in increasing z and
@@ -75,6 +81,19 @@ class PlaneWindow {
     LargeBuffer<T> values_;
     std::vector<uint8_t> mask_;
 };
+
+/// Calls cutRow() for each brick row from `nextRow` on whose planes the window holds, in z
+/// order, then advances `nextRow` and drops the planes that no later row needs.
+template <typename T, typename CutRow>
+void forEachCompleteRow(const BrickLayout& layout, PlaneWindow<T>& window, int& nextRow,
+                        CutRow&& cutRow) {
+    const int rows = layout.gridDims().z;
+    while (nextRow < rows && window.zEnd() >= rowPlanesEnd(layout, nextRow)) {
+        cutRow();
+        ++nextRow;
+        if (nextRow < rows) window.dropBelow(rowPlanesBegin(layout, nextRow));
+    }
+}
 
 /// Writes the storedEdge()^3 voxels of brick b (x fastest) from the window, clamping
 /// coordinates to the volume; the window must hold rowPlanesBegin..End of b's row. Returns
