@@ -1,6 +1,6 @@
 /// @file nifti.cpp
 /// NIfTI-1 and NIfTI-2 single files (.nii, .nii.gz), header parsed here rather than through
-/// libnifti so that a .nii.gz streams through one gzread pass like every other reader.
+/// libnifti so that a .nii.gz is read in one gzread pass like every other reader.
 ///
 /// The byte order is whatever makes sizeof_hdr read 348 (NIfTI-1) or 540 (NIfTI-2). Scaling
 /// (scl_slope, scl_inter) is applied when it changes values, and the volume is then f32. The
@@ -60,34 +60,44 @@ struct NiftiHeader {
     std::string magic;
 };
 
-void readNifti1(const HeaderBytes& h, NiftiHeader& header) {
-    for (int i = 0; i < 8; ++i) header.dim[size_t(i)] = h.at<int16_t>(40 + 2 * size_t(i));
-    header.datatype = h.at<int16_t>(70);
-    for (int i = 0; i < 8; ++i) header.pixdim[size_t(i)] = h.at<float>(76 + 4 * size_t(i));
-    header.voxOffset = h.at<float>(108);
-    header.slope = h.at<float>(112);
-    header.intercept = h.at<float>(116);
-    header.qformCode = h.at<int16_t>(252);
-    header.sformCode = h.at<int16_t>(254);
-    for (int i = 0; i < 3; ++i) header.qoffset[i] = h.at<float>(268 + 4 * size_t(i));
+/// Where a header version keeps the fields the reader needs (byte offsets of the first
+/// element; arrays are consecutive).
+struct NiftiOffsets {
+    size_t datatype, dim, pixdim, voxOffset, slope, intercept, qformCode, sformCode, qoffset, srow;
+};
+
+/// The fields at `at`: NIfTI-2 has NIfTI-1's fields, in wider types (Int for dim, Real for
+/// the reals, Code for the form codes, Offset for vox_offset) and at other offsets.
+template <typename Int, typename Real, typename Code, typename Offset>
+void readFields(const HeaderBytes& h, const NiftiOffsets& at, NiftiHeader& header) {
+    header.datatype = h.at<int16_t>(at.datatype);
+    for (size_t i = 0; i < 8; ++i) header.dim[i] = h.at<Int>(at.dim + sizeof(Int) * i);
+    for (size_t i = 0; i < 8; ++i) header.pixdim[i] = h.at<Real>(at.pixdim + sizeof(Real) * i);
+    header.voxOffset = double(h.at<Offset>(at.voxOffset));
+    header.slope = h.at<Real>(at.slope);
+    header.intercept = h.at<Real>(at.intercept);
+    header.qformCode = h.at<Code>(at.qformCode);
+    header.sformCode = h.at<Code>(at.sformCode);
+    for (int i = 0; i < 3; ++i)
+        header.qoffset[i] = h.at<Real>(at.qoffset + sizeof(Real) * size_t(i));
     for (size_t row = 0; row < 3; ++row)
-        for (size_t c = 0; c < 4; ++c) header.srow[row][c] = h.at<float>(280 + 16 * row + 4 * c);
+        for (size_t c = 0; c < 4; ++c)
+            header.srow[row][c] = h.at<Real>(at.srow + sizeof(Real) * (4 * row + c));
+}
+
+// The offsets in nifti1.h's nifti_1_header and nifti2.h's nifti_2_header, in the order of
+// NiftiOffsets's members.
+constexpr NiftiOffsets kNifti1Offsets{70, 40, 76, 108, 112, 116, 252, 254, 268, 280};
+constexpr NiftiOffsets kNifti2Offsets{12, 16, 104, 168, 176, 184, 344, 348, 376, 400};
+
+void readNifti1(const HeaderBytes& h, NiftiHeader& header) {
+    readFields<int16_t, float, int16_t, float>(h, kNifti1Offsets, header);
     header.magic = h.text(344, 4);
 }
 
 void readNifti2(const HeaderBytes& h, NiftiHeader& header) {
     header.magic = h.text(4, 8);
-    header.datatype = h.at<int16_t>(12);
-    for (size_t i = 0; i < 8; ++i) header.dim[i] = h.at<int64_t>(16 + 8 * i);
-    for (size_t i = 0; i < 8; ++i) header.pixdim[i] = h.at<double>(104 + 8 * i);
-    header.voxOffset = double(h.at<int64_t>(168));
-    header.slope = h.at<double>(176);
-    header.intercept = h.at<double>(184);
-    header.qformCode = h.at<int32_t>(344);
-    header.sformCode = h.at<int32_t>(348);
-    for (int i = 0; i < 3; ++i) header.qoffset[i] = h.at<double>(376 + 8 * size_t(i));
-    for (size_t row = 0; row < 3; ++row)
-        for (size_t c = 0; c < 4; ++c) header.srow[row][c] = h.at<double>(400 + 32 * row + 8 * c);
+    readFields<int64_t, double, int32_t, int64_t>(h, kNifti2Offsets, header);
 }
 
 NiftiHeader parseHeader(const std::string& path, const std::string& bytes) {

@@ -38,6 +38,17 @@ void convertValues(const uint8_t* bytes, size_t count, bool swap, const DenseLay
     }
 }
 
+/// The whole of `text` (spaces trimmed) as a T; throws IoError naming the field otherwise.
+template <typename T>
+T parseNumber(const std::string& path, std::string_view field, std::string_view text) {
+    text = trim(text);
+    T value{};
+    auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size() || text.empty())
+        throw IoError(path, "bad " + std::string(field) + " value '" + std::string(text) + "'");
+    return value;
+}
+
 }  // namespace
 
 size_t storedTypeSize(StoredType type) {
@@ -72,7 +83,7 @@ VoxelType deliveredType(const DenseLayout& layout) {
 }
 
 void setNominalRange(VolumeDesc& desc, const DenseLayout& layout) {
-    // The nominal range until the bricker measures the real one while streaming; it is exact
+    // The nominal range until the bricker measures the real one slab by slab; it is exact
     // for integer data that spans its whole type.
     double low = 0.0, high = 1.0;
     switch (layout.type) {
@@ -229,21 +240,11 @@ std::vector<std::string> splitWords(std::string_view text) {
 }
 
 int64_t parseInteger(const std::string& path, std::string_view field, std::string_view text) {
-    text = trim(text);
-    int64_t value = 0;
-    auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (error != std::errc() || end != text.data() + text.size() || text.empty())
-        throw IoError(path, "bad " + std::string(field) + " value '" + std::string(text) + "'");
-    return value;
+    return parseNumber<int64_t>(path, field, text);
 }
 
 double parseReal(const std::string& path, std::string_view field, std::string_view text) {
-    text = trim(text);
-    double value = 0.0;
-    auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (error != std::errc() || end != text.data() + text.size() || text.empty())
-        throw IoError(path, "bad " + std::string(field) + " value '" + std::string(text) + "'");
-    return value;
+    return parseNumber<double>(path, field, text);
 }
 
 std::string parentFolder(const std::string& path) {
