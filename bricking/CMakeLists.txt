@@ -5,6 +5,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)   # BRICKRAY_FORMAT_SOURCES, B
 brickray_library(bricking
   SOURCES
     src/generators.cpp
+    src/generator_shapes.cpp
+    src/generator_rock.cpp
     src/brick_layout.cpp
     src/bricker.cpp
     src/region_minmax.cpp
