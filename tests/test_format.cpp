@@ -1,110 +1,36 @@
 // Tests of the .brk format against brute force: every voxel of every level read back (level 0
 // equal to the source, level k equal to the filter applied to level k-1, computed here
 // independently), level-0 bricks byte-identical to the in-memory bricker, aprons and region
-// min/max against dense oracles, determinism, corruption detected by the reader and by
-// verify, failures that leave no file behind, and peak memory that does not grow with Z.
+// min/max against dense oracles, native-type reading, determinism, brick kinds and the
+// histogram; the stored-brick formulas of BrickLayout. Corruption, failures and memory are in
+// test_format_faults.cpp.
 #include <brickray/bricking/brk_file.h>
 #include <brickray/bricking/brk_writer.h>
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <xxhash.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
 #include <fstream>
-#include <limits>
-#include <random>
 
 #include <tbb/global_control.h>
 
 #include <brickray/bricking/bricker.h>
-#include <brickray/bricking/generators.h>
 #include <brickray/bricking/readers.h>
 #include <brickray/bricking/region_minmax.h>
-#include <brickray/core/error.h>
 
-#include "test_util.h"
-
-extern char** environ;
+#include "format_test_util.h"
 
 namespace brickray {
 namespace {
 
-namespace fs = std::filesystem;
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-/// A VolumeSource over a dense volume (optionally sparse: voxels equal to `background` are
-/// inactive), read slab by slab like a file.
-class DenseSource final : public VolumeSource {
-  public:
-    explicit DenseSource(const DenseVolume& v, bool sparse = false) : volume_(v), sparse_(sparse) {}
-    VolumeDesc desc() const override { return volume_.desc(); }
-    bool sparse() const override { return sparse_; }
-    void readSlab(int z0, int count, float* values, uint8_t* active) override {
-        EXPECT_EQ(z0, nextZ_) << "slabs must come in increasing z, each once";
-        nextZ_ = z0 + count;
-        size_t plane = size_t(volume_.dims().x) * size_t(volume_.dims().y);
-        const float* from = volume_.values().data() + size_t(z0) * plane;
-        std::copy(from, from + size_t(count) * plane, values);
-        if (sparse_ && active)
-            for (size_t i = 0; i < size_t(count) * plane; ++i) active[i] = from[i] != 0.0f;
-    }
-
-  private:
-    const DenseVolume& volume_;
-    bool sparse_;
-    int nextZ_ = 0;
-};
-
-/// Whole numbers in the type's range with smooth parts, noise, constant slabs (so that every
-/// brick kind occurs) and, for f32, fractions and a few NaN.
-DenseVolume makeVolume(glm::ivec3 dims, VoxelType type, uint32_t seed = 1) {
-    DenseVolume v(dims, type);
-    std::mt19937 rng(seed);
-    double lo = type == VoxelType::I16 ? -3000 : 0, hi = type == VoxelType::U8 ? 255 : 4000;
-    for (int z = 0; z < dims.z; ++z)
-        for (int y = 0; y < dims.y; ++y)
-            for (int x = 0; x < dims.x; ++x) {
-                double t = 0.5 + 0.5 * std::sin(0.3 * x + 0.2 * y) * std::cos(0.25 * z);
-                double value = z < dims.z / 3 ? lo : lo + (hi - lo) * t + double(rng() % 7);
-                float f = type == VoxelType::F32 ? float(value * 0.37)
-                                                 : float(std::min(std::round(value), hi));
-                if (type == VoxelType::F32 && rng() % 997 == 0) f = kNaN;
-                v.at(x, y, z) = f;
-            }
-    v.desc().source = "test";
-    return v;
-}
-
-std::string outPath(const std::string& name) {
-    // One folder per test: ctest runs tests in parallel processes, and two writing the same
-    // good.brk at once made each see the other's file appear.
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string dir = test::outputDir() + "/format/" + (info ? info->name() : "none");
-    fs::create_directories(dir);
-    std::string path = dir + "/" + name;
-    fs::remove(path);
-    return path;
-}
-
-std::string brickToFile(const DenseVolume& v, const std::string& name, BrickingOptions o = {},
-                        bool sparse = false) {
-    std::string path = outPath(name);
-    o.syncToDisk = false;
-    DenseSource source(v, sparse);
-    brickVolumeToFile(source, path, o);
-    return path;
-}
-
-bool sameBits(float a, float b) {
-    return std::memcmp(&a, &b, sizeof(float)) == 0;
-}
+using test::brickToFile;
+using test::Format;
+using test::kNaN;
+using test::makeVolume;
+using test::outPath;
+using test::readAll;
+using test::sameBits;
 
 /// What the storage type holds: round half away from zero, clamp, NaN -> 0 (f32 unchanged).
 float stored(VoxelType type, float v) {
@@ -166,65 +92,29 @@ void expectLevelsRoundTrip(const DenseVolume& source, const std::string& path,
         glm::all(glm::lessThanEqual(previous.dims(), glm::ivec3(file.metadata().brickSize))));
 }
 
-std::string readAll(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
+// The stored-brick formulas of BrickLayout against counting: stored voxels in x-fastest
+// order, interior voxels after A apron voxels per axis, interiors clipped at the border.
+TEST(BrickLayoutFormulas, StoredIndexAndInteriorSizeAgreeWithBruteForce) {
+    BrickLayout layout({45, 37, 29}, 16, 2);
+    const int e = layout.storedEdge();
+    size_t i = 0;
+    for (int z = 0; z < e; ++z)
+        for (int y = 0; y < e; ++y)
+            for (int x = 0; x < e; ++x, ++i) {
+                ASSERT_EQ(layout.storedIndex({x, y, z}), i);
+                ASSERT_EQ(layout.storedCoord(i), glm::ivec3(x, y, z));
+                if (x >= 2 && y >= 2 && z >= 2) {
+                    ASSERT_EQ(layout.interiorIndex({x - 2, y - 2, z - 2}), i);
+                }
+            }
+    for (size_t b = 0; b < layout.brickCount(); ++b) {
+        glm::ivec3 c = layout.brickCoord(b), inside(0);
+        for (int a = 0; a < 3; ++a)
+            for (int v = c[a] * 16; v < c[a] * 16 + 16; ++v) inside[a] += v < layout.volumeDims[a];
+        EXPECT_EQ(layout.interiorSize(c), inside) << "brick " << b;
+        EXPECT_EQ(layout.storedOrigin(c), c * 16 - 2);
+    }
 }
-
-void writeAll(const std::string& path, const std::string& bytes) {
-    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
-}
-
-std::string errorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const IoError& e) {
-        return e.what();
-    }
-    return "";
-}
-
-class Format : public ::testing::Test {
-  protected:
-    /// A small u8 file without compression (so that tests can edit payload bytes).
-    void makeGoodFile() {
-        DenseVolume v = makeVolume({45, 37, 29}, VoxelType::U8, 11);
-        BrickingOptions o;
-        o.brickSize = 16, o.codec = brk::Codec::None;
-        good_ = brickToFile(v, "good.brk", o);
-        bytes_ = readAll(good_);
-        bad_ = outPath("bad.brk");
-        std::memcpy(&header_, bytes_.data(), sizeof(header_));
-    }
-    /// The reader fails at open or at the first brick read; verify fails too; both say `what`.
-    void expectDetected(const std::string& what) {
-        std::string reader = errorOf([&] {
-            BrkFile file(bad_);
-            for (int k = 0; k < file.levelCount(); ++k) file.readBrickedVolume(k);
-        });
-        EXPECT_NE(reader.find(what), std::string::npos) << "reader said: '" << reader << "'";
-        EXPECT_NE(reader.find(bad_), std::string::npos) << reader;
-        std::string verify = errorOf([&] { verifyBrkFile(bad_); });
-        EXPECT_NE(verify.find(what), std::string::npos) << "verify said: '" << verify << "'";
-    }
-    /// Rewrites the brick table checksum chain so that only a semantic check can notice.
-    void resealIndex(std::string& bytes) {
-        brk::FileHeader h;
-        std::memcpy(&h, bytes.data(), sizeof(h));
-        h.indexChecksum = XXH3_64bits(bytes.data() + h.indexOffset, h.indexSize);
-        h.headerChecksum = XXH3_64bits(&h, offsetof(brk::FileHeader, headerChecksum));
-        std::memcpy(bytes.data(), &h, sizeof(h));
-    }
-    brk::BrickRecord recordOf(int level, size_t brick) {
-        brk::LevelEntry e;
-        std::memcpy(&e, bytes_.data() + header_.indexOffset + size_t(level) * sizeof(e), sizeof(e));
-        brk::BrickRecord r;
-        std::memcpy(&r, bytes_.data() + e.brickTableOffset + brick * sizeof(r), sizeof(r));
-        return r;
-    }
-    std::string good_, bad_, bytes_;
-    brk::FileHeader header_{};
-};
 
 TEST_F(Format, RoundTripEveryTypeAndCodec) {
     for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::I16, VoxelType::F32})
@@ -410,208 +300,6 @@ TEST_F(Format, ConstantEmptyAndHistogram) {
     EXPECT_EQ(h.max, 200.0);
     EXPECT_EQ(h.counts, expected);
     EXPECT_NO_THROW(verifyBrkFile(file.path()));
-}
-
-// ---- corruption ------------------------------------------------------------------------------
-
-TEST_F(Format, GoodFileVerifies) {
-    makeGoodFile();
-    BrkVerifyReport report = verifyBrkFile(good_);
-    EXPECT_EQ(report.bricks, 3u * 3u * 2u + 2u * 2u + 1u);
-    EXPECT_GT(report.lodVoxels, 0u);
-}
-
-TEST_F(Format, TruncationAnywhereIsDetected) {
-    makeGoodFile();
-    std::vector<uint64_t> offsets = {0,
-                                     5,
-                                     64,
-                                     127,
-                                     128,
-                                     header_.indexOffset + 70,
-                                     header_.payloadOffset - 1,
-                                     header_.payloadOffset,
-                                     header_.metadataOffset - 1,
-                                     header_.metadataOffset,
-                                     header_.fileSize - 1};
-    for (int i = 1; offsets.size() < 20; ++i)
-        offsets.push_back(header_.payloadOffset +
-                          (header_.metadataOffset - header_.payloadOffset) * uint64_t(i) / 10);
-    for (uint64_t at : offsets) {
-        SCOPED_TRACE("truncated at " + std::to_string(at));
-        writeAll(bad_, bytes_.substr(0, at));
-        expectDetected("truncated at offset " + std::to_string(at));
-    }
-}
-
-TEST_F(Format, FlippedBitsAreDetected) {
-    makeGoodFile();
-    struct Case {
-        uint64_t offset;
-        std::string what;
-    };
-    brk::BrickRecord r = recordOf(0, 4);
-    ASSERT_EQ(r.kind, uint8_t(BrickKind::Data));
-    std::vector<Case> cases = {
-        {0, "bad magic"},
-        {9, "unsupported version"},
-        {40, "checksum mismatch in the header"},
-        {header_.indexOffset + 3, "checksum mismatch in the index"},
-        {header_.metadataOffset + 10, "checksum mismatch in the metadata"},
-        {r.payloadOffset + 777, "checksum mismatch in brick (1,1,0) of level 0 at offset " +
-                                    std::to_string(r.payloadOffset)}};
-    for (const Case& c : cases) {
-        SCOPED_TRACE(c.what);
-        std::string bytes = bytes_;
-        bytes[c.offset] = char(bytes[c.offset] ^ 0x10);
-        writeAll(bad_, bytes);
-        expectDetected(c.what);
-    }
-}
-
-TEST_F(Format, VersionOneFilesAreRefusedWithWhatToDo) {
-    // Version 1 drew Empty bricks transparent and recorded no background: a reader of version 2
-    // must not draw such a file as if its Empty bricks held their value.
-    makeGoodFile();
-    std::string bytes = bytes_;
-    uint32_t one = 1;
-    std::memcpy(bytes.data() + offsetof(brk::FileHeader, version), &one, sizeof one);
-    writeAll(bad_, bytes);
-    expectDetected("format version 1");
-    expectDetected("brick the source again");
-}
-
-TEST_F(Format, VerifyFindsWrongApronsAndLevelsBehindValidChecksums) {
-    makeGoodFile();
-    // An apron voxel of level-0 brick (1,1,0) changed, payload and index checksums recomputed:
-    // only the apron comparison can see it.
-    for (auto [level, brick, voxel, what] :
-         {std::tuple{0, size_t(4), size_t(0), std::string("brick (1,1,0) of level 0")},
-          std::tuple{1, size_t(0), size_t(18 * 18 * 5 + 18 * 5 + 5),
-                     std::string("level 1 voxel (4,4,4)")}}) {
-        std::string bytes = bytes_;
-        brk::BrickRecord r = recordOf(level, brick);
-        ASSERT_EQ(r.codec, uint8_t(brk::Codec::None));
-        bytes[r.payloadOffset + voxel] = char(bytes[r.payloadOffset + voxel] ^ 0x01);
-        r.checksum = XXH3_64bits(bytes.data() + r.payloadOffset, r.storedSize);
-        brk::LevelEntry e;
-        std::memcpy(&e, bytes.data() + header_.indexOffset + size_t(level) * sizeof(e), sizeof(e));
-        std::memcpy(bytes.data() + e.brickTableOffset + brick * sizeof(r), &r, sizeof(r));
-        resealIndex(bytes);
-        writeAll(bad_, bytes);
-        EXPECT_NO_THROW(BrkFile(bad_).readBrickedVolume(level));  // checksums are all valid
-        std::string verify = errorOf([&] { verifyBrkFile(bad_); });
-        EXPECT_NE(verify.find(what), std::string::npos) << "verify said: '" << verify << "'";
-    }
-}
-
-// ---- failures leave nothing behind ---------------------------------------------------------
-
-/// Names in the test folder that look like a temporary or the output.
-std::vector<std::string> leftovers(const std::string& stem) {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(fs::path(outPath("x")).parent_path()))
-        if (entry.path().filename().string().rfind(stem, 0) == 0)
-            names.push_back(entry.path().string());
-    return names;
-}
-
-class FailingSource final : public VolumeSource {
-  public:
-    VolumeDesc desc() const override {
-        VolumeDesc d;
-        d.dims = {40, 40, 100};
-        return d;
-    }
-    void readSlab(int z0, int count, float* values, uint8_t*) override {
-        if (z0 > 50)
-            throw IoError("input.raw", "truncated at offset 12345 (expected 160000 bytes)");
-        std::fill(values, values + 40 * 40 * count, float(z0));
-    }
-};
-
-TEST_F(Format, FailuresLeaveNoFile) {
-    std::string path = outPath("fail.brk");
-    FailingSource failing;
-    EXPECT_THROW(brickVolumeToFile(failing, path), IoError);
-    EXPECT_TRUE(leftovers("fail.brk").empty());
-
-    DenseVolume v = makeVolume({20, 20, 20}, VoxelType::U8);
-    DenseSource source(v);
-    std::string what =
-        errorOf([&] { brickVolumeToFile(source, test::outputDir() + "/no/such/dir/x.brk"); });
-    EXPECT_NE(what.find("does not exist"), std::string::npos) << what;
-
-    std::string existing = brickToFile(v, "exists.brk");
-    std::string before = readAll(existing);
-    DenseSource again(v);
-    what = errorOf([&] { brickVolumeToFile(again, existing); });
-    EXPECT_NE(what.find("exists"), std::string::npos) << what;
-    EXPECT_EQ(readAll(existing), before);
-    EXPECT_EQ(leftovers("exists.brk").size(), 1u);
-
-    BrickingOptions bad;
-    bad.apron = 0;
-    EXPECT_THROW(brickVolumeToFile(again, outPath("badopt.brk"), bad), InputError);
-    bad = {}, bad.regionSize = 6;
-    EXPECT_THROW(brickVolumeToFile(again, outPath("badopt.brk"), bad), InputError);
-    EXPECT_TRUE(leftovers("badopt.brk").empty());
-}
-
-// ---- bounded memory ----------------------------------------------------------------------------
-
-/// Peak RSS in KiB of the brickray binary run with `args` (from wait4's rusage of the child).
-long peakRssKiB(std::vector<std::string> args) {
-    args.insert(args.begin(), BRICKRAY_EXE);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t quiet;  // the child's stdout (help text, summary) is not ours
-    posix_spawn_file_actions_init(&quiet);
-    posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
-    pid_t pid;
-    EXPECT_EQ(posix_spawn(&pid, BRICKRAY_EXE, &quiet, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&quiet);
-    int status = 0;
-    struct rusage usage {};
-    EXPECT_EQ(wait4(pid, &status, 0, &usage), pid);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << args[1] << " failed";
-    return usage.ru_maxrss;
-}
-
-/// The bound of docs/FORMAT.md for a u8 volume with X*Y planes, B=32, A=1, 4 KiB alignment.
-double boundBytes(glm::ivec3 dims, int levels) {
-    // docs/FORMAT.md, "Memory bound of the streamed writer", for u8 (s = 1), no mask, 2 threads.
-    const double B = 32, E = 34, s = 1, page = 4096, MiB = 1024 * 1024;
-    double total = 16 * MiB + 4 * MiB + 2 * (E * E * E * (4 + 2 * s) + 2 * MiB);
-    glm::dvec2 plane(dims.x, dims.y);
-    for (int k = 0; k < levels; ++k, plane = glm::ceil(plane / 2.0)) {
-        double P = plane.x * plane.y, N = std::ceil(plane.x / B) * std::ceil(plane.y / B);
-        total += (E + (k == 0 ? B : 0)) * P * s + 2 * MiB + 3.25 * P +
-                 2 * N * std::ceil((1.01 * E * E * E * s + 64) / page) * page + N * 64;
-    }
-    return total;
-}
-
-TEST_F(Format, PeakMemoryDoesNotGrowWithZ) {
-#ifdef BRICKRAY_SANITIZED
-    GTEST_SKIP() << "sanitizer shadow memory makes RSS meaningless";
-#endif
-    long baseline = peakRssKiB({"--help"});  // the binary and its libraries, before any work
-    std::vector<long> peaks;
-    for (int z : {512, 1024}) {
-        std::string spec = "gen:rock:256x256x" + std::to_string(z);
-        long peak =
-            peakRssKiB({"brick", "--quiet", "--no-sync", "--force", spec, outPath("mem.brk")});
-        double bound = boundBytes({256, 256, z}, brkLevelCount({256, 256, z}, 32));
-        std::printf("[ memory ] %s: peak %ld KiB, baseline %ld KiB, work %ld KiB, bound %.0f KiB\n",
-                    spec.c_str(), peak, baseline, peak - baseline, bound / 1024);
-        EXPECT_LT(double(peak - baseline) * 1024, bound) << spec;
-        peaks.push_back(peak);
-    }
-    // Doubling Z adds a level (a few hundred KiB) but no slab of the input.
-    EXPECT_LT(std::abs(peaks[1] - peaks[0]), 4 * 1024)
-        << "peak grew from " << peaks[0] << " to " << peaks[1] << " KiB";
 }
 
 }  // namespace
