@@ -16,11 +16,16 @@ add_library(brickray_test_main STATIC test_main.cpp test_util.cpp)
 target_link_libraries(brickray_test_main PUBLIC brickray::core GTest::gtest)
 target_include_directories(brickray_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 brickray_warnings(brickray_test_main)
+# The GPU render suites' shared set-up (test_scene.h); apart from test_main so that the
+# CPU-only suites do not link the renderer.
+add_library(brickray_test_scene STATIC test_scene.cpp)
+target_link_libraries(brickray_test_scene PUBLIC brickray_test_main brickray::raycast)
+brickray_warnings(brickray_test_scene)
 
 brickray_test(test_transfer_function SOURCES test_transfer_function.cpp DEPS brickray::core)
 brickray_test(test_generators SOURCES test_generators.cpp DEPS brickray::bricking)
 brickray_test(test_gl SOURCES test_gl.cpp DEPS brickray::raycast)
-brickray_test(test_render SOURCES test_render.cpp DEPS brickray::raycast)
+brickray_test(test_render SOURCES test_render.cpp DEPS brickray::raycast brickray_test_scene)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:brickray>)
 add_test(NAME view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_test.sh $<TARGET_FILE:brickray>)  # under xvfb-run
 brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core PkgConfig::OIIO)
@@ -29,10 +34,10 @@ brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core PkgConfig::OII
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
 brickray_test(test_skip_maps SOURCES test_skip_maps.cpp DEPS brickray::raycast)
-brickray_test(test_skipping SOURCES test_skipping.cpp DEPS brickray::raycast)
+brickray_test(test_skipping SOURCES test_skipping.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_real_data SOURCES test_real_data.cpp DEPS brickray::raycast)
 target_compile_definitions(test_real_data PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-brickray_test(test_tf2d SOURCES test_tf2d.cpp DEPS brickray::raycast)
-brickray_test(test_residency SOURCES test_residency.cpp DEPS brickray::raycast)
+brickray_test(test_tf2d SOURCES test_tf2d.cpp DEPS brickray::raycast brickray_test_scene)
+brickray_test(test_residency SOURCES test_residency.cpp DEPS brickray::raycast brickray_test_scene)
 # Levels of detail on a level set made with OpenVDB in the test (OpenVDB found by readers.cmake).
-brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast OpenVDB::openvdb)
+brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast brickray_test_scene OpenVDB::openvdb)

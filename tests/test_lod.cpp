@@ -22,6 +22,7 @@
 #include <brickray/raycast/streaming_render.h>
 #include <brickray/residency/residency_manager.h>
 
+#include "test_scene.h"
 #include "test_util.h"
 
 namespace brickray {
@@ -93,10 +94,7 @@ class LevelSetLod : public test::GlTest {
         camera_ = Camera::orbit(file_->desc(0), 30, 20, 2.2);
     }
     GpuSkipMaps& maps() {
-        if (!maps_)
-            maps_ = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file_->regionGrid(0),
-                                                  file_->layout(0).gridDims(),
-                                                  file_->layout(0).brickSize);
+        if (!maps_) maps_ = test::levelZeroSkipMaps(*file_);
         return *maps_;
     }
     /// Every sample drawn from level k (a level shift of k over every level resident).

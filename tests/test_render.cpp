@@ -5,28 +5,21 @@
 #include <numeric>
 
 #include <brickray/bricking/bricker.h>
-#include <brickray/bricking/generators.h>
 #include <brickray/raycast/gpu_raycaster.h>
 #include <brickray/raycast/gpu_skip_maps.h>
 #include <brickray/raycast/reference_renderer.h>
 
 #include <br_shared.h>
 
+#include "test_scene.h"
 #include "test_util.h"
 
 namespace brickray {
 namespace {
 
+using test::generate;
 using test::GlTest;
-
-GpuRaycaster& raycaster() {
-    static GpuRaycaster r;
-    return r;
-}
-
-DenseVolume generate(const std::string& name, glm::ivec3 dims) {
-    return generateDense(*makeGenerator(name, dims));
-}
+using test::raycaster;
 
 /// Converts a u8 generated volume to another storage type, rescaling its values.
 DenseVolume convert(DenseVolume v, VoxelType type, double scale) {

@@ -16,6 +16,7 @@
 #include <brickray/raycast/streaming_render.h>
 #include <brickray/residency/residency_manager.h>
 
+#include "test_scene.h"
 #include "test_util.h"
 
 namespace brickray {
@@ -79,10 +80,7 @@ class Residency : public test::GlTest {
         return std::make_unique<ResidencyManager>(*file_, reader, o);
     }
     GpuSkipMaps& maps() {
-        if (!maps_)
-            maps_ = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file_->regionGrid(0),
-                                                  file_->layout(0).gridDims(),
-                                                  file_->layout(0).brickSize);
+        if (!maps_) maps_ = test::levelZeroSkipMaps(*file_);
         return *maps_;
     }
     /// Every brick of every level resident: the image streaming must converge to.

@@ -5,42 +5,18 @@
 #include <cmath>
 
 #include <brickray/bricking/bricker.h>
-#include <brickray/bricking/generators.h>
 #include <brickray/raycast/gpu_raycaster.h>
 #include <brickray/raycast/reference_renderer.h>
 
+#include "test_scene.h"
 #include "test_util.h"
 
 namespace brickray {
 namespace {
 
+using test::generate;
 using test::GlTest;
-
-GpuRaycaster& raycaster() {
-    static GpuRaycaster r;
-    return r;
-}
-
-/// A volume ready to render with every method.
-struct Scene {
-    DenseVolume volume;
-    BrickedVolume bricked;
-    GpuBrickedVolume gpu;
-    std::unique_ptr<GpuSkipMaps> maps;
-
-    Scene(DenseVolume v, int brickSize, int regionSize, bool linear = true)
-        : volume(std::move(v)),
-          bricked(brickVolume(volume, brickSize, 1)),
-          gpu(uploadAll(bricked, {linear, 0})) {
-        maps =
-            std::make_unique<GpuSkipMaps>(ShaderLibrary(), computeRegionMinMax(bricked, regionSize),
-                                          bricked.layout.gridDims(), brickSize);
-    }
-    Image render(const Camera& c, const RenderSettings& s, RenderStats* stats = nullptr,
-                 std::vector<float>* depth = nullptr) {
-        return raycaster().render(gpu, maps.get(), c, s, stats, depth);
-    }
-};
+using test::Scene;
 
 const SkipMethod kLossless[] = {SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
                                 SkipMethod::ChebyshevAniso};
@@ -100,7 +76,7 @@ class Lossless : public GlTest, public ::testing::WithParamInterface<const char*
 
 TEST_P(Lossless, EveryMethodEqualsNoneInEveryMode) {
     std::string name = GetParam();
-    Scene scene(generateDense(*makeGenerator(name, {45, 38, 33})), 16, 8);
+    Scene scene(generate(name, {45, 38, 33}), 16, 8);
     uint64_t none = 0, chebyshev = 0;
     for (const CameraCase& c : kCameras) {
         Camera camera = Camera::orbit(scene.volume.desc(), c.az, c.el, c.dist);
@@ -124,7 +100,7 @@ INSTANTIATE_TEST_SUITE_P(Volumes, Lossless,
                          ::testing::Values("shell", "rock", "vessels", "sphere"));
 
 TEST_F(GlTest, SkippingTakesFarFewerSamplesOnASparseVolume) {
-    Scene scene(generateDense(*makeGenerator("vessels", {96, 96, 96})), 32, 8);
+    Scene scene(generate("vessels", {96, 96, 96}), 32, 8);
     Camera camera = Camera::orbit(scene.volume.desc(), 30, 20, 2.2);
     RenderSettings s = baseSettings(64, 64, "vessels", RenderMode::Dvr);
     s.countEmptySamples = true;
@@ -183,7 +159,7 @@ Camera lookAlong(const VolumeDesc& v, glm::dvec3 dir, glm::dvec3 up, double fov 
 }
 
 TEST_F(GlTest, RaysAlongEachAxis) {
-    Scene scene(generateDense(*makeGenerator("shell", {41, 35, 29})), 16, 8);
+    Scene scene(generate("shell", {41, 35, 29}), 16, 8);
     const glm::dvec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
     for (glm::dvec3 a : axes) {
         glm::dvec3 up = std::abs(a.z) > 0.5 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
@@ -196,7 +172,7 @@ TEST_F(GlTest, RaysAlongEachAxis) {
 }
 
 TEST_F(GlTest, CameraInsideTheVolumeAndInsideAnEmptyRegion) {
-    Scene scene(generateDense(*makeGenerator("vessels", {64, 64, 64})), 16, 8);
+    Scene scene(generate("vessels", {64, 64, 64}), 16, 8);
     RenderSettings s = baseSettings(40, 40, "vessels", RenderMode::Dvr);
     // The vessel tree leaves large empty regions; the corner near the origin is one.
     ASSERT_EQ(scene.maps->regionDims(), glm::ivec3(8));
@@ -210,7 +186,7 @@ TEST_F(GlTest, CameraInsideTheVolumeAndInsideAnEmptyRegion) {
 }
 
 TEST_F(GlTest, GrazingRaysAlongBrickAndRegionFaces) {
-    Scene scene(generateDense(*makeGenerator("rock", {48, 48, 48})), 16, 8);
+    Scene scene(generate("rock", {48, 48, 48}), 16, 8);
     RenderSettings s = baseSettings(33, 33, "bone", RenderMode::Dvr);
     // The centre column of pixels runs in the plane x = 16 (a brick face), then x = 8 (a region
     // face), with d.x exactly 0.
@@ -232,7 +208,7 @@ TEST_F(GlTest, DegenerateAndUnusualVolumes) {
     };
     for (Case c : {Case{"flat", {40, 1, 30}, {1, 1, 1}}, Case{"line", {1, 1, 50}, {1, 1, 1}},
                    Case{"anisotropic", {40, 40, 12}, {0.5, 0.5, 5.0}}}) {
-        DenseVolume v = generateDense(*makeGenerator("shell", c.dims));
+        DenseVolume v = generate("shell", c.dims);
         v.desc().spacing = c.spacing;
         Scene scene(std::move(v), 16, 8);
         for (const CameraCase& cam : {kCameras[0], kCameras[2], kCameras[3]})
@@ -244,7 +220,7 @@ TEST_F(GlTest, DegenerateAndUnusualVolumes) {
 
 TEST_F(GlTest, VolumeLongerThan255Regions) {
     // 2100 voxels along z at R = 8: 263 regions, beyond what an 8-bit distance can span.
-    DenseVolume v = generateDense(*makeGenerator("vessels", {8, 8, 2100}));
+    DenseVolume v = generate("vessels", {8, 8, 2100});
     Scene scene(std::move(v), 32, 8);
     ASSERT_GT(scene.maps->regionDims().z, 255);
     Camera along;
@@ -258,7 +234,7 @@ TEST_F(GlTest, VolumeLongerThan255Regions) {
 }
 
 TEST_F(GlTest, NanVoxelsAndExtremeTransferFunctions) {
-    DenseVolume v = generateDense(*makeGenerator("rock", {40, 36, 32}));
+    DenseVolume v = generate("rock", {40, 36, 32});
     for (float& x : v.values()) x /= 255.0f;
     v.desc().type = VoxelType::F32;
     v.desc().valueMax = 1.0;
@@ -409,7 +385,7 @@ TEST_F(GlTest, IsosurfaceDepthOfAnAnalyticSphereFromOutside) {
 }
 
 TEST_F(GlTest, IsoAndMipMatchTheReferenceRenderer) {
-    Scene scene(generateDense(*makeGenerator("shell", {48, 44, 40})), 16, 8);
+    Scene scene(generate("shell", {48, 44, 40}), 16, 8);
     Camera camera = Camera::orbit(scene.volume.desc(), 40, 25, 2.0);
     for (RenderMode mode : {RenderMode::Iso, RenderMode::Mip}) {
         RenderSettings s = baseSettings(63, 57, "bone", mode, 150.0);

@@ -6,18 +6,20 @@
 #include <fstream>
 
 #include <brickray/bricking/bricker.h>
-#include <brickray/bricking/generators.h>
 #include <brickray/core/error.h>
 #include <brickray/raycast/gpu_raycaster.h>
 #include <brickray/raycast/reference_renderer.h>
 #include <brickray/raycast/transfer_function_2d.h>
 
+#include "test_scene.h"
 #include "test_util.h"
 
 namespace brickray {
 namespace {
 
+using test::generate;
 using test::GlTest;
+using test::Scene;
 
 std::string writeJson(const std::string& name, const std::string& text) {
     std::string path = test::outputDir() + "/" + name + ".json";
@@ -125,30 +127,6 @@ TEST(Tf2dTable, EntriesAndBilinearLookupAtKnownPoints) {
               0u);  // (200, 0) empty
 }
 
-GpuRaycaster& raycaster() {
-    static GpuRaycaster r;
-    return r;
-}
-
-/// A bricked volume with its skip maps.
-struct Scene {
-    DenseVolume volume;
-    BrickedVolume bricked;
-    GpuBrickedVolume gpu;
-    std::unique_ptr<GpuSkipMaps> maps;
-
-    Scene(const std::string& name, glm::ivec3 dims, bool linear)
-        : volume(generateDense(*makeGenerator(name, dims))),
-          bricked(brickVolume(volume, 16, 1)),
-          gpu(uploadAll(bricked, {linear, 0})) {
-        maps = std::make_unique<GpuSkipMaps>(ShaderLibrary(), computeRegionMinMax(bricked, 8),
-                                             bricked.layout.gridDims(), 16);
-    }
-    Image render(const Camera& c, const RenderSettings& s, RenderStats* stats = nullptr) {
-        return raycaster().render(gpu, maps.get(), c, s, stats);
-    }
-};
-
 RenderSettings tf2dSettings(int w, int h, const TransferFunction2D& tf, Interpolation interp) {
     RenderSettings s;
     s.width = w, s.height = h;
@@ -163,7 +141,7 @@ TEST_F(GlTest, Tf2dImageMatchesTheReferenceRenderer) {
     // linear-exact: the gradient differentiates the interpolant, and hardware filtering's
     // 8-bit weights turn into gradient noise: with --interp linear this scene gives 44-49 dB but
     // about 2% of channels over 2/255 (up to 64/255 where a boundary widget's edge is crossed).
-    Scene scene("shell", {48, 44, 40}, false);
+    Scene scene(generate("shell", {48, 44, 40}), 16, 8, false);
     Camera camera = Camera::orbit(scene.volume.desc(), 35, 20, 2.0);
     for (const char* text : {kBoundaries, kBandAndEdges}) {
         RenderSettings s =
@@ -184,7 +162,7 @@ TEST_F(GlTest, Tf2dSkippingIsLossless) {
                                   SkipMethod::ChebyshevAniso};
     uint64_t noneSamples = 0, chebyshevSamples = 0;
     for (const char* volume : {"shell", "vessels"}) {
-        Scene scene(volume, {45, 38, 33}, true);
+        Scene scene(generate(volume, {45, 38, 33}), 16, 8, true);
         for (glm::dvec3 cam :
              {glm::dvec3(30, 20, 2.2), glm::dvec3(0, 90, 2.0), glm::dvec3(15, 10, 0.2)}) {
             Camera camera = Camera::orbit(scene.volume.desc(), cam.x, cam.y, cam.z);
@@ -210,7 +188,7 @@ TEST_F(GlTest, Tf2dSkippingIsLossless) {
 }
 
 TEST_F(GlTest, Tf2dGpuOccupancyEqualsCpu) {
-    Scene scene("vessels", {45, 38, 33}, true);
+    Scene scene(generate("vessels", {45, 38, 33}), 16, 8, true);
     RegionGrid grid = computeRegionMinMax(scene.bricked, 8);
     size_t occupied = 0;
     for (const char* text : {kBoundaries, kBandAndEdges}) {
@@ -232,7 +210,7 @@ TEST_F(GlTest, Tf2dGpuOccupancyEqualsCpu) {
 TEST(Tf2dOccupancy, TheGradientBoundIsNeeded) {
     // A boundaries-only function has no opacity at gradient 0: a value-only test calls every
     // region empty, yet samples with |g| > 0 inside some region are visible.
-    DenseVolume volume = generateDense(*makeGenerator("shell", {40, 36, 32}));
+    DenseVolume volume = generate("shell", {40, 36, 32});
     RegionGrid grid = computeRegionMinMaxDense(volume, 8);
     RenderSettings s =
         tf2dSettings(8, 8, fromText("tf2d-bound", kBoundaries), Interpolation::Linear);
