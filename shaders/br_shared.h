@@ -16,6 +16,8 @@ namespace brickray::shared {
 #define BR_UVEC3 glm::uvec3
 #define BR_FUNC inline
 #define BR_CONST(type, name, value) constexpr type name = value
+#define BR_REAL double
+#define BR_RVEC3 glm::dvec3
 #else
 #define BR_UVEC3 uvec3
 #define BR_FUNC
@@ -24,7 +26,14 @@ namespace brickray::shared {
 #define BR_IVEC4 ivec4
 #define BR_UVEC4 uvec4
 #define BR_CONST(type, name, value) const type name = value
+#define BR_REAL float
+#define BR_RVEC3 vec3
 #endif
+/* BR_REAL: a real constant written once as a plain literal, double on the host and float in
+ * GLSL. Each side then holds exactly the value its own literal had: the CPU oracle computes in
+ * double and the host builds BrRenderParams in double, so a float constant there would move
+ * their bits (0.15f promoted to double is not 0.15); GLSL gets the float of the same literal.
+ * A constant that C++ and GLSL both use in float arithmetic is declared float instead. */
 
 /* Page-table entry (R32UI): kind in the top 2 bits, payload below. */
 BR_CONST(BR_UINT, BR_PAGE_KIND_SHIFT, 30u);
@@ -122,8 +131,41 @@ BR_CONST(int, BR_TF2D_GRADIENTS, 128);
 /* Isosurface refinement: bisection steps between the two lattice samples around a crossing. */
 BR_CONST(int, BR_ISO_BISECTIONS, 12);
 
-/* Workgroup size of the ray caster (one invocation per pixel). */
+/* Isosurface shading, Blinn-Phong: albedo * (AMBIENT + DIFFUSE * n.l) + SPECULAR * (n.h)^EXPONENT
+ * (br_shade() in raycast.comp and the reference renderer's shade(); the host passes the
+ * exponent in BrRenderParams::light.w). */
+BR_CONST(BR_REAL, BR_SHADE_AMBIENT, 0.15);
+BR_CONST(BR_REAL, BR_SHADE_DIFFUSE, 0.75);
+BR_CONST(BR_REAL, BR_SHADE_SPECULAR, 0.25);
+BR_CONST(BR_REAL, BR_SHADE_EXPONENT, 32.0);
+/* The headlight, a little above and to the right of the eye: the unit vector towards it from
+ * the camera basis (world). The host computes it once per frame (BrRenderParams::light.xyz). */
+BR_CONST(BR_REAL, BR_HEADLIGHT_UP, 0.35);
+BR_CONST(BR_REAL, BR_HEADLIGHT_RIGHT, 0.25);
+BR_FUNC BR_RVEC3 br_headlight(BR_RVEC3 forward, BR_RVEC3 up, BR_RVEC3 right) {
+    return normalize(-forward + BR_HEADLIGHT_UP * up + BR_HEADLIGHT_RIGHT * right);
+}
+/* Offset h of the tetrahedron gradient, in voxels (of the level the sample wants): half a voxel
+ * keeps every gradient sample inside a region's one-voxel border (BrRenderParams::modeParams.z). */
+BR_CONST(BR_REAL, BR_GRADIENT_OFFSET, 0.5);
+
+/* Region occupancy (skip_occupancy.comp and raycast/src/skip_maps.cpp, both in float): the table
+ * index range of a value interval is widened by this many entries against float rounding
+ * between the occupancy pass and the ray caster. */
+BR_CONST(float, BR_OCCUPANCY_MARGIN, 0.01f);
+/* What skip_occupancy.comp classifies a region against (its br_grid.w). */
+BR_CONST(int, BR_OCCUPANCY_TABLE, 0);   /* the 1D table: alpha > 0 anywhere in [min, max] */
+BR_CONST(int, BR_OCCUPANCY_ISO, 1);     /* the isosurface: min <= iso <= max */
+BR_CONST(int, BR_OCCUPANCY_TABLE2D, 2); /* the 2D table, over [min, max] x [0, gradient bound] */
+/* Largest distance a skip map stores (8 bits): "at least this far" (skip_distance.comp and
+ * chebyshevDistance()). */
+BR_CONST(int, BR_MAX_DISTANCE, 255);
+
+/* Workgroup sizes: the ray caster (one invocation per pixel, a square), the skip-map passes
+ * over regions or bricks (one invocation per cell, a cube) and over scanlines (a line). */
 BR_CONST(int, BR_RAYCAST_GROUP, 8);
+BR_CONST(int, BR_SKIP_CELL_GROUP, 4);
+BR_CONST(int, BR_SKIP_LINE_GROUP, 64);
 
 /* Uniform block of one frame (binding BR_BIND_PARAMS). Box coordinates: voxel centres at
  * i + 0.5, the volume is [0, dims]. The ray parameter t is world distance from the eye, and
@@ -181,6 +223,13 @@ BR_CONST(int, BR_UNIT_DISTANCE, 6); /* usampler3D: isotropic (or voxel-classifie
 BR_CONST(int, BR_UNIT_OCTANTS, 7);  /* usampler3D: the 8 octant maps stacked (regionDims.w axis) */
 BR_CONST(int, BR_IMAGE_OUTPUT, 0);  /* image2D rgba32f */
 BR_CONST(int, BR_IMAGE_DEPTH, 1);   /* image2D r32f: depth (world distance) of the first hit */
+/* The skip-map passes (skip_*.comp): each reads one r8ui map and writes another. The occupancy
+ * pass reads the region min/max at BR_UNIT_MINMAX and the table's alpha prefix sum (or summed
+ * area) at storage binding 0, which no ray-casting storage block uses (BR_BIND_PARAMS is a
+ * uniform block). */
+BR_CONST(int, BR_IMAGE_MAP_IN, 0);      /* uimage3D r8ui: the map a pass reads */
+BR_CONST(int, BR_IMAGE_MAP_OUT, 1);     /* uimage3D r8ui: the map a pass writes */
+BR_CONST(int, BR_BIND_ALPHA_PREFIX, 0); /* storage: uint prefix[] of (alpha > 0) */
 
 #ifdef __cplusplus
 static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16,

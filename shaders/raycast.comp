@@ -18,11 +18,11 @@ layout(r32f, binding = BR_IMAGE_DEPTH) uniform writeonly image2D br_depth;
 
 const float BR_INF = 1.0 / 0.0;
 
-/* Tetrahedron gradient (4 samples at +-h on the corners of a tetrahedron), in box units.
- * With h <= 0.5 voxel the samples stay within a region's one-voxel border. With levels of
- * detail h is half a voxel of the level the sample wants, so that level k shades exactly as
- * level k's own volume does (tests/test_lod.cpp); a level-0 offset is a sliver of a coarse
- * voxel, which takes the gradient of one trilinear cell instead of the level's. */
+/* Tetrahedron gradient (4 samples at +-h on the corners of a tetrahedron), in box units, with
+ * h = BR_GRADIENT_OFFSET voxels (modeParams.z): the samples stay within a region's one-voxel
+ * border. With levels of detail h is half a voxel of the level the sample wants, so that level k
+ * shades exactly as level k's own volume does (tests/test_lod.cpp); a level-0 offset is a sliver
+ * of a coarse voxel, which takes the gradient of one trilinear cell instead of the level's. */
 vec3 br_gradient(vec3 u) {
     float h = br_p.modeParams.z;
 #if BR_LOD
@@ -37,7 +37,8 @@ vec3 br_gradient(vec3 u) {
     return (k0 * v0 + k1 * v1 + k2 * v2 + k3 * v3) / (4.0 * h);
 }
 
-/* Blinn-Phong with the light given in world space; the normal faces the viewer. */
+/* Blinn-Phong with the light given in world space (br_headlight(), computed on the host, and the
+ * exponent BR_SHADE_EXPONENT in light.w); the normal faces the viewer. */
 vec4 br_shade(vec3 u, vec3 dirWorld, vec3 albedo) {
     vec3 g = br_gradient(u) * br_p.invSpacing.xyz;  /* world-space gradient */
     float len = length(g);
@@ -47,7 +48,7 @@ vec4 br_shade(vec3 u, vec3 dirWorld, vec3 albedo) {
     vec3 h = normalize(l - dirWorld);
     float diffuse = max(dot(n, l), 0.0);
     float specular = pow(max(dot(n, h), 0.0), br_p.light.w);
-    return vec4(albedo * (0.15 + 0.75 * diffuse) + vec3(0.25 * specular), 1.0);
+    return vec4(albedo * (BR_SHADE_AMBIENT + BR_SHADE_DIFFUSE * diffuse) + vec3(BR_SHADE_SPECULAR * specular), 1.0);
 }
 
 /* Bisection on f(t) = value(t) - iso between lattice samples tA (below/above) and tB. */

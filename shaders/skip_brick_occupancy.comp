@@ -1,9 +1,11 @@
 /* skip_brick_occupancy.comp: a brick is occupied iff any of its regions is (the "bricks"
  * method: skipping at page-table granularity). One invocation per brick. */
-layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+#include "br_shared.h"
 
-layout(r8ui, binding = 0) uniform readonly uimage3D br_regions;
-layout(r8ui, binding = 1) uniform writeonly uimage3D br_bricks;
+layout(local_size_x = BR_SKIP_CELL_GROUP, local_size_y = BR_SKIP_CELL_GROUP, local_size_z = BR_SKIP_CELL_GROUP) in;
+
+layout(r8ui, binding = BR_IMAGE_MAP_IN) uniform readonly uimage3D br_regions;
+layout(r8ui, binding = BR_IMAGE_MAP_OUT) uniform writeonly uimage3D br_bricks;
 
 uniform ivec4 br_grid;   /* xyz: bricks per axis; w: regions per brick edge */
 uniform ivec4 br_rgrid;  /* xyz: regions per axis */

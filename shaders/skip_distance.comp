@@ -4,15 +4,15 @@
  * in +axis, -1 only those ahead in -axis (the one-sided passes of the octant maps).
  * First pass (br_pass.z == 1): input is occupancy, two sweeps. Later passes:
  * D(k) = min over m of max(|m|, D_in(k + m)), stopping once |m| reaches the best so far. */
-layout(local_size_x = 64) in;
+#include "br_shared.h"
 
-layout(r8ui, binding = 0) uniform readonly uimage3D br_in;
-layout(r8ui, binding = 1) uniform uimage3D br_out;
+layout(local_size_x = BR_SKIP_LINE_GROUP) in;
+
+layout(r8ui, binding = BR_IMAGE_MAP_IN) uniform readonly uimage3D br_in;
+layout(r8ui, binding = BR_IMAGE_MAP_OUT) uniform uimage3D br_out;
 
 uniform ivec4 br_pass; /* x: axis, y: direction, z: first pass */
 uniform ivec4 br_dims; /* xyz: regions per axis */
-
-const int BR_MAX_DISTANCE = 255;
 
 ivec3 br_cell(ivec3 base, int axis, int k) {
     ivec3 p = base;

@@ -8,22 +8,21 @@
  * and occupancyForIso() in raycast/src/skip_maps.cpp. */
 #include "br_shared.h"
 
-layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+layout(local_size_x = BR_SKIP_CELL_GROUP, local_size_y = BR_SKIP_CELL_GROUP, local_size_z = BR_SKIP_CELL_GROUP) in;
 
-layout(binding = 3) uniform sampler3D br_minMax; /* RG32F, data units (BR_UNIT_MINMAX) */
-layout(r8ui, binding = 0) uniform writeonly uimage3D br_occupancy;
-layout(std430, binding = 0) readonly buffer BrPrefix { uint br_prefix[]; };
+layout(binding = BR_UNIT_MINMAX) uniform sampler3D br_minMax; /* RG32F, data units */
+layout(r8ui, binding = BR_IMAGE_MAP_OUT) uniform writeonly uimage3D br_occupancy;
+layout(std430, binding = BR_BIND_ALPHA_PREFIX) readonly buffer BrPrefix { uint br_prefix[]; };
 
-uniform ivec4 br_grid;  /* xyz: regions per axis; w: mode (0 dvr, 1 iso, 2 dvr with the 2D table) */
+uniform ivec4 br_grid;  /* xyz: regions per axis; w: BR_OCCUPANCY_TABLE, _ISO or _TABLE2D */
 /* x, y: c = v * x + y; z: table size (values); w: iso value (data units), or (2D) the gradient
  * coordinate of the bound per data unit of (max - min): sqrt(3) / (2h) / gradientMax */
 uniform vec4 br_map;
 
-/* The table index range [a, b] of values [lo, hi]; the margin (a hundredth of an entry) covers
- * float rounding against the ray caster. */
+/* The table index range [a, b] of values [lo, hi], widened by BR_OCCUPANCY_MARGIN entries. */
 ivec2 br_indexRange(float lo, float hi, float last) {
-    float a = floor(clamp(lo, 0.0, 1.0) * last - 0.01);
-    float b = ceil(clamp(hi, 0.0, 1.0) * last + 0.01);
+    float a = floor(clamp(lo, 0.0, 1.0) * last - BR_OCCUPANCY_MARGIN);
+    float b = ceil(clamp(hi, 0.0, 1.0) * last + BR_OCCUPANCY_MARGIN);
     return ivec2(clamp(int(a), 0, int(last)), clamp(int(b), 0, int(last)));
 }
 
@@ -46,8 +45,8 @@ void main() {
     vec2 mm = texelFetch(br_minMax, r, 0).rg;
     uint occupied = 0u;
     if (mm.x <= mm.y) {
-        if (br_grid.w == 1) occupied = (mm.x <= br_map.w && br_map.w <= mm.y) ? 1u : 0u;
-        else if (br_grid.w == 2) occupied = br_occupied2D(mm);
+        if (br_grid.w == BR_OCCUPANCY_ISO) occupied = (mm.x <= br_map.w && br_map.w <= mm.y) ? 1u : 0u;
+        else if (br_grid.w == BR_OCCUPANCY_TABLE2D) occupied = br_occupied2D(mm);
         else occupied = br_occupied1D(mm);
     }
     imageStore(br_occupancy, r, uvec4(occupied));

@@ -5,11 +5,11 @@
 #include "br_shared.h"
 #include "br_raycast_common.glsl"
 
-layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+layout(local_size_x = BR_SKIP_CELL_GROUP, local_size_y = BR_SKIP_CELL_GROUP, local_size_z = BR_SKIP_CELL_GROUP) in;
 
 #include "br_volume_bricked.glsl"
 
-layout(r8ui, binding = 1) uniform writeonly uimage3D br_voxelOccupancy;
+layout(r8ui, binding = BR_IMAGE_MAP_OUT) uniform writeonly uimage3D br_voxelOccupancy;
 uniform ivec4 br_rgrid; /* xyz: regions per axis; w: region size */
 
 float br_voxel(inout BrCursor c, ivec3 v) {

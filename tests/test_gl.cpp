@@ -175,7 +175,7 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
         else
             n[i] = 1000 * i - 7;
     gl::Buffer params(sizeof in, &in);
-    gl::Buffer out(sizeof(BrRenderParams) + 16);
+    gl::Buffer out(sizeof(BrRenderParams) + 16 + 3 * sizeof(glm::vec4));
     params.bindUniform(shared::BR_BIND_PARAMS);
     out.bindStorage(shared::BR_BIND_DEBUG);
     ShaderLibrary().compute("test_params_roundtrip.comp").dispatch({1, 1, 1});
@@ -191,6 +191,18 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
     EXPECT_EQ(shared::br_entryKind(constants[2]), shared::BR_PAGE_RESIDENT);
     EXPECT_EQ(shared::br_entrySlot(constants[2]), glm::uvec3(5, 1023, 77));
     EXPECT_EQ(constants[3], 5u + 1024u * (1023u + 1024u * 77u));
+    // The real constants: GLSL's floats are the host's doubles rounded to float (the literal's
+    // float), and the headlight agrees within float precision.
+    glm::vec4 reals[3];
+    out.download(sizeof copy + sizeof constants, sizeof reals, reals);
+    using namespace shared;
+    EXPECT_EQ(reals[0], glm::vec4(float(BR_SHADE_AMBIENT), float(BR_SHADE_DIFFUSE),
+                                  float(BR_SHADE_SPECULAR), float(BR_SHADE_EXPONENT)));
+    EXPECT_EQ(reals[0], glm::vec4(0.15f, 0.75f, 0.25f, 32.0f));
+    EXPECT_EQ(reals[1], glm::vec4(float(BR_HEADLIGHT_UP), float(BR_HEADLIGHT_RIGHT),
+                                  float(BR_GRADIENT_OFFSET), BR_OCCUPANCY_MARGIN));
+    glm::dvec3 light = br_headlight(glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0), glm::dvec3(1, 0, 0));
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(reals[2][a], light[a], 1e-6) << a;
 }
 
 TEST(SharedLayout, PageEntriesRoundTrip) {

@@ -110,10 +110,10 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.volumeDims = glm::ivec4(desc.dims, 0);
     p.skip = glm::ivec4(methodCode(s.method), modeCode(s.mode), s.regionSize,
                         s.countEmptySamples ? shared::BR_FLAG_COUNT_EMPTY : 0);
-    p.modeParams = glm::vec4(float(s.isoValue / typeScale), float(1.0 / typeScale), 0.5f, 0.0f);
-    // A headlight a little above and to the right of the eye.
-    glm::dvec3 light = glm::normalize(-basis.forward + 0.35 * basis.up + 0.25 * basis.right);
-    p.light = glm::vec4(glm::vec3(light), 32.0f);
+    p.modeParams = glm::vec4(float(s.isoValue / typeScale), float(1.0 / typeScale),
+                             float(shared::BR_GRADIENT_OFFSET), 0.0f);
+    glm::dvec3 light = shared::br_headlight(basis.forward, basis.up, basis.right);
+    p.light = glm::vec4(glm::vec3(light), float(shared::BR_SHADE_EXPONENT));
     return p;
 }
 
@@ -135,10 +135,10 @@ SkipMapRequest GpuRaycaster::skipRequest(const VolumeDesc& desc, const RenderSet
     r.scale = float(1.0 / (range.y - range.x));
     r.offset = float(-range.x / (range.y - range.x));
     r.tf2d = s.transferFunction2D.has_value();
-    // Tetrahedron offsets h = 0.5 voxel (modeParams.z): |g| <= sqrt(3) (max - min) / (2h).
+    // Tetrahedron offsets h (modeParams.z): |g| <= sqrt(3) (max - min) / (2h).
     if (r.tf2d)
-        r.gradientBoundScale =
-            float(std::sqrt(3.0) / (2.0 * 0.5) / gradientMax2D(*s.transferFunction2D, desc));
+        r.gradientBoundScale = float(std::sqrt(3.0) / (2.0 * shared::BR_GRADIENT_OFFSET) /
+                                     gradientMax2D(*s.transferFunction2D, desc));
     return r;
 }
 

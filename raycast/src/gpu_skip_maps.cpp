@@ -2,14 +2,16 @@
 
 #include <chrono>
 
+#include <br_shared.h>
 #include <brickray/core/error.h>
 #include <brickray/raycast/transfer_function_2d.h>
 
 namespace brickray {
 namespace {
 
+/// Workgroups of one invocation per cell (region or brick).
 glm::uvec3 groups3(glm::ivec3 n) {
-    return glm::uvec3((n + 3) / 4);
+    return glm::uvec3((n + shared::BR_SKIP_CELL_GROUP - 1) / shared::BR_SKIP_CELL_GROUP);
 }
 
 }  // namespace
@@ -63,17 +65,19 @@ void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
     std::vector<uint32_t> prefix =
         request.tf2d ? alphaSummedArea(request.table) : alphaPrefixSum(request.table);
     gl::Buffer prefixBuffer(prefix.size() * sizeof(uint32_t), prefix.data());
-    prefixBuffer.bindStorage(0);
-    minMax_.bindSampler(3);  // BR_UNIT_MINMAX: units 0-2 hold the volume for voxel classification
-    occupancy_.bindImage(0, true);
-    int mode = request.iso ? 1 : request.tf2d ? 2 : 0;
+    prefixBuffer.bindStorage(shared::BR_BIND_ALPHA_PREFIX);
+    minMax_.bindSampler(shared::BR_UNIT_MINMAX);
+    occupancy_.bindImage(shared::BR_IMAGE_MAP_OUT, true);
+    int mode = request.iso    ? shared::BR_OCCUPANCY_ISO
+               : request.tf2d ? shared::BR_OCCUPANCY_TABLE2D
+                              : shared::BR_OCCUPANCY_TABLE;
     occupancyProgram_.setUniform("br_grid", glm::ivec4(regionDims_, mode));
     float w = request.tf2d ? request.gradientBoundScale : request.isoValue;
     occupancyProgram_.setUniform(
         "br_map", glm::vec4(request.scale, request.offset, float(request.table.size()), w));
     occupancyProgram_.dispatch(groups3(regionDims_));
-    occupancy_.bindImage(0, false);
-    brickOccupancy_.bindImage(1, true);
+    occupancy_.bindImage(shared::BR_IMAGE_MAP_IN, false);
+    brickOccupancy_.bindImage(shared::BR_IMAGE_MAP_OUT, true);
     brickProgram_.setUniform("br_grid", glm::ivec4(brickGrid_, brickSize_ / regionSize_));
     brickProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, 0));
     brickProgram_.dispatch(groups3(brickGrid_));
@@ -81,13 +85,14 @@ void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
 
 void GpuSkipMaps::distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir,
                                bool first) const {
-    in.bindImage(0, false);
-    out.bindImage(1, true);
+    in.bindImage(shared::BR_IMAGE_MAP_IN, false);
+    out.bindImage(shared::BR_IMAGE_MAP_OUT, true);
     distanceProgram_.setUniform("br_pass", glm::ivec4(axis, dir, first ? 1 : 0, 0));
     distanceProgram_.setUniform("br_dims", glm::ivec4(regionDims_, 0));
     int a0 = axis == 0 ? 1 : 0, a1 = axis == 2 ? 1 : 2;
     unsigned lines = unsigned(regionDims_[a0] * regionDims_[a1]);
-    distanceProgram_.dispatch({(lines + 63) / 64, 1, 1});
+    unsigned group = unsigned(shared::BR_SKIP_LINE_GROUP);
+    distanceProgram_.dispatch({(lines + group - 1) / group, 1, 1});
 }
 
 void GpuSkipMaps::buildIsotropic(const gl::Texture& occupancy) {
@@ -140,7 +145,7 @@ double GpuSkipMaps::rebuild(const SkipMapRequest& request) {
     if (request.method == SkipMethod::ChebyshevAniso) buildOctants();
     if (request.method == SkipMethod::VoxelClassified) {
         if (!voxelOccupancy_) voxelOccupancy_ = map();
-        voxelOccupancy_.bindImage(1, true);
+        voxelOccupancy_.bindImage(shared::BR_IMAGE_MAP_OUT, true);
         voxelProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, regionSize_));
         voxelProgram_.dispatch(groups3(regionDims_));
         buildIsotropic(voxelOccupancy_);

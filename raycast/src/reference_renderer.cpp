@@ -11,6 +11,7 @@
 #include <limits>
 #include <thread>
 
+#include <br_shared.h>
 #include <brickray/bricking/brk_file.h>
 #include <brickray/core/error.h>
 
@@ -60,7 +61,7 @@ double sampleValue(const VoxelSource& v, glm::dvec3 u, Interpolation interp) {
 /// Tetrahedron gradient in box units from `sample` (a value at a box point), as br_gradient().
 template <class Sample>
 glm::dvec3 tetrahedronGradient(const Sample& sample, glm::dvec3 u, glm::dvec3 box) {
-    const double h = 0.5;
+    const double h = shared::BR_GRADIENT_OFFSET;
     const glm::dvec3 k[4] = {{1, -1, -1}, {-1, -1, 1}, {-1, 1, -1}, {1, 1, 1}};
     glm::dvec3 g(0.0);
     for (const glm::dvec3& kk : k) g += kk * sample(glm::clamp(u + h * kk, glm::dvec3(0.0), box));
@@ -163,7 +164,7 @@ class Renderer {
 
     /// Bisection between lattice samples tA and tB, as br_refineCrossing() does.
     double refineCrossing(const Ray& ray, double tA, double tB, double fA) const {
-        for (int k = 0; k < kIsoBisections; ++k) {
+        for (int k = 0; k < shared::BR_ISO_BISECTIONS; ++k) {
             double tM = 0.5 * (tA + tB);
             double fM = value(glm::clamp(ray.o + tM * ray.d, glm::dvec3(0.0),
                                          glm::dvec3(volume_.desc().dims))) -
@@ -176,7 +177,8 @@ class Renderer {
         return 0.5 * (tA + tB);
     }
 
-    /// Blinn-Phong with the tetrahedron gradient (h = 0.5 voxel), as br_shade() does.
+    /// Blinn-Phong with the tetrahedron gradient and the headlight, as br_shade() does; the
+    /// coefficients of br_shared.h are doubles here (BR_REAL), as the literals were.
     glm::dvec4 shade(glm::dvec3 u, glm::dvec3 dirWorld) const {
         auto sample = [&](glm::dvec3 p) { return value(p); };
         glm::dvec3 g = tetrahedronGradient(sample, u, glm::dvec3(volume_.desc().dims)) /
@@ -184,15 +186,15 @@ class Renderer {
         double len = glm::length(g);
         glm::dvec3 n = len > 0.0 ? g / len : -dirWorld;
         if (glm::dot(n, dirWorld) > 0.0) n = -n;
-        glm::dvec3 l = glm::normalize(-basis_.forward + 0.35 * basis_.up + 0.25 * basis_.right);
+        glm::dvec3 l = shared::br_headlight(basis_.forward, basis_.up, basis_.right);
         glm::dvec3 half = glm::normalize(l - dirWorld);
         double diffuse = std::max(glm::dot(n, l), 0.0);
-        double specular = std::pow(std::max(glm::dot(n, half), 0.0), 32.0);
+        double specular = std::pow(std::max(glm::dot(n, half), 0.0), shared::BR_SHADE_EXPONENT);
         glm::dvec3 albedo(classify(settings_.isoValue));
-        return {albedo * (0.15 + 0.75 * diffuse) + glm::dvec3(0.25 * specular), 1.0};
+        return {albedo * (shared::BR_SHADE_AMBIENT + shared::BR_SHADE_DIFFUSE * diffuse) +
+                    glm::dvec3(shared::BR_SHADE_SPECULAR * specular),
+                1.0};
     }
-
-    static constexpr int kIsoBisections = 12;  // BR_ISO_BISECTIONS
 
     glm::dvec4 classify(double v) const {
         double c = std::clamp((v - range_.x) / (range_.y - range_.x), 0.0, 1.0);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include <br_shared.h>
 #include <brickray/core/error.h>
 #include <brickray/raycast/transfer_function_2d.h>
 
@@ -18,7 +19,7 @@ size_t linear(glm::ivec3 p, glm::ivec3 dims) {
 }
 
 /// One pass of the separable transform along `axis` over every scanline. `in` holds distances
-/// (pass 0: occupancy turned into 0 / kMaxDistance); `dir` is 0 (both sides), +1 or -1 (only
+/// (pass 0: occupancy turned into 0 / BR_MAX_DISTANCE); `dir` is 0 (both sides), +1 or -1 (only
 /// occupied regions ahead in that direction count).
 std::vector<uint8_t> pass(const std::vector<uint8_t>& in, glm::ivec3 dims, int axis, int dir,
                           bool first) {
@@ -36,14 +37,14 @@ std::vector<uint8_t> pass(const std::vector<uint8_t>& in, glm::ivec3 dims, int a
                     return linear(q, dims);
                 };
                 for (int k = 0; k < n; ++k) {
-                    int best = kMaxDistance;
+                    int best = shared::BR_MAX_DISTANCE;
                     // min over offsets m of max(|m|, D(k + m)), stopping once |m| >= best.
                     for (int m = 0; m < best; ++m) {
                         for (int s : {1, -1}) {
                             if ((dir != 0 && s != dir) || (dir == 0 && m == 0 && s == -1)) continue;
                             int q = k + s * m;
                             if (q < 0 || q >= n) continue;
-                            int dq = first ? (in[at(q)] ? 0 : kMaxDistance) : in[at(q)];
+                            int dq = first ? (in[at(q)] ? 0 : shared::BR_MAX_DISTANCE) : in[at(q)];
                             best = std::min(best, std::max(m, dq));
                         }
                     }
@@ -95,10 +96,10 @@ std::vector<uint32_t> alphaPrefixSum(const std::vector<glm::vec4>& table) {
 }
 
 glm::ivec2 tableRange(float cLo, float cHi, int tableSize) {
-    // The margin (a hundredth of an entry) covers float rounding between this and the shader.
+    // The margin (float, as in the shader) covers float rounding between this and the shader.
     float last = float(tableSize - 1);
-    float lo = std::floor(std::clamp(cLo, 0.0f, 1.0f) * last - 0.01f);
-    float hi = std::ceil(std::clamp(cHi, 0.0f, 1.0f) * last + 0.01f);
+    float lo = std::floor(std::clamp(cLo, 0.0f, 1.0f) * last - shared::BR_OCCUPANCY_MARGIN);
+    float hi = std::ceil(std::clamp(cHi, 0.0f, 1.0f) * last + shared::BR_OCCUPANCY_MARGIN);
     return {std::clamp(int(lo), 0, tableSize - 1), std::clamp(int(hi), 0, tableSize - 1)};
 }
 
@@ -167,7 +168,7 @@ std::vector<uint8_t> chebyshevDistanceBruteForce(const std::vector<uint8_t>& occ
         for (int y = 0; y < dims.y; ++y)
             for (int x = 0; x < dims.x; ++x) {
                 glm::ivec3 p(x, y, z);
-                int best = kMaxDistance;
+                int best = shared::BR_MAX_DISTANCE;
                 for (glm::ivec3 q : occupied) {
                     glm::ivec3 delta = q - p;
                     bool ahead = true;

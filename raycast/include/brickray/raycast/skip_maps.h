@@ -27,9 +27,6 @@ enum class SkipMethod {
 SkipMethod parseSkipMethod(std::string_view name);  ///< throws InputError
 std::string_view skipMethodName(SkipMethod method);
 
-/// Largest distance a map stores (8 bits): "at least this far".
-constexpr int kMaxDistance = 255;
-
 /// Flags (1 = occupied) per table entry: alpha > 0. Its prefix sum answers "is alpha > 0
 /// anywhere in [lo, hi]" in O(1).
 std::vector<uint32_t> alphaPrefixSum(const std::vector<glm::vec4>& table);
@@ -58,9 +55,10 @@ std::vector<uint8_t> occupancyForIso(const RegionGrid& grid, float iso);
 /// A negative zero counts as positive, as in the shader.
 int directionOctant(glm::vec3 d);
 
-/// Isotropic Chebyshev distance (in regions, clamped to kMaxDistance) to the nearest occupied
-/// region, by the separable three-pass transform. `octant` < 0: isotropic; 0..7: only occupied
-/// regions in that forward octant count (one-sided passes).
+/// Isotropic Chebyshev distance (in regions) to the nearest occupied region, by the separable
+/// three-pass transform, clamped to 255 ("at least this far", BR_MAX_DISTANCE of br_shared.h).
+/// `octant` < 0: isotropic; 0..7: only occupied regions in that forward octant count (one-sided
+/// passes).
 std::vector<uint8_t> chebyshevDistance(const std::vector<uint8_t>& occupancy, glm::ivec3 dims,
                                        int octant = -1);
 
