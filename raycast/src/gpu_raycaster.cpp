@@ -249,16 +249,15 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
         fb.requestStamps.bindStorage(shared::BR_BIND_REQUEST_STAMPS);
         fb.usedStamps.bindStorage(shared::BR_BIND_USED_STAMPS);
     }
-    // Voxel classification reads the volume through the same bindings as the ray caster.
+    // Voxel classification reads the volume as this frame samples it: the same parameters,
+    // table and textures, which it binds itself.
     params_.upload(0, sizeof(BrRenderParams), &frame.params);
-    params_.bindUniform(shared::BR_BIND_PARAMS);
-    frame.table.bindStorage(shared::BR_BIND_TF);
-    volume.pool->atlas().bindSampler(shared::BR_UNIT_ATLAS);
-    volume.pageTable->texture().bindSampler(shared::BR_UNIT_PAGE_TABLE);
-    volume.constants.bindSampler(shared::BR_UNIT_CONSTANTS);
-    double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings)) : 0.0;
+    VolumeBindings bindings{params_, frame.table, volume.pool->atlas(), volume.pageTable->texture(),
+                            volume.constants};
+    double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings), &bindings) : 0.0;
     // Known only once the octant maps exist (run() uploads the parameters again).
     frame.params.octantStride = glm::ivec4(maps ? maps->octantStride() : glm::ivec3(0), 0);
+    bindings.bind();
     bindSkipTextures(maps);
     Image image = run(program(false, settings, lod), frame, stats, depth);
     if (stats) stats->skipmapMs = rebuildMs;

@@ -16,6 +16,14 @@ glm::uvec3 groups3(glm::ivec3 n) {
 
 }  // namespace
 
+void VolumeBindings::bind() const {
+    params.bindUniform(shared::BR_BIND_PARAMS);
+    table.bindStorage(shared::BR_BIND_TF);
+    atlas.bindSampler(shared::BR_UNIT_ATLAS);
+    pageTable.bindSampler(shared::BR_UNIT_PAGE_TABLE);
+    constants.bindSampler(shared::BR_UNIT_CONSTANTS);
+}
+
 GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions,
                          glm::ivec3 brickGrid, int brickSize)
     : occupancyProgram_(shaders.compute("skip_occupancy.comp")),
@@ -131,12 +139,14 @@ void GpuSkipMaps::buildOctants() {
         gl::copyTexture(octants_[size_t(s)], octantStack_, s * octantStride_);
 }
 
-double GpuSkipMaps::ensure(const SkipMapRequest& request) {
+double GpuSkipMaps::ensure(const SkipMapRequest& request, const VolumeBindings* volume) {
     if (built_ && request == last_) return 0.0;
-    return rebuild(request);
+    return rebuild(request, volume);
 }
 
-double GpuSkipMaps::rebuild(const SkipMapRequest& request) {
+double GpuSkipMaps::rebuild(const SkipMapRequest& request, const VolumeBindings* volume) {
+    // Voxel classification reads every voxel through the page table.
+    BR_CHECK(volume != nullptr || request.method != SkipMethod::VoxelClassified);
     auto start = std::chrono::steady_clock::now();
     last_ = request;
     built_ = true;
@@ -145,6 +155,7 @@ double GpuSkipMaps::rebuild(const SkipMapRequest& request) {
     if (request.method == SkipMethod::ChebyshevAniso) buildOctants();
     if (request.method == SkipMethod::VoxelClassified) {
         if (!voxelOccupancy_) voxelOccupancy_ = map();
+        volume->bind();
         voxelOccupancy_.bindImage(shared::BR_IMAGE_MAP_OUT, true);
         voxelProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, regionSize_));
         voxelProgram_.dispatch(groups3(regionDims_));

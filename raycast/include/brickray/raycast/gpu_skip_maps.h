@@ -31,6 +31,20 @@ struct SkipMapRequest {
     float gradientBoundScale = 0.0f;
 };
 
+/// What a pass that reads the volume binds, gathered in one place after Filament's descriptor
+/// sets: the pass binds them itself instead of relying on bindings left by the caller. The ray
+/// caster builds one per frame; the voxel-classified occupancy pass reads the volume through the
+/// page table with the frame's parameters and table, exactly as the ray caster samples it.
+struct VolumeBindings {
+    const gl::Buffer& params;      ///< BrRenderParams of the frame, uploaded (uniform block)
+    const gl::Buffer& table;       ///< the frame's transfer-function table (storage)
+    const gl::Texture& atlas;      ///< brick-pool atlas
+    const gl::Texture& pageTable;  ///< page table
+    const gl::Texture& constants;  ///< constant brick values
+    /// Binds each at its unit of br_shared.h (BR_BIND_PARAMS, BR_BIND_TF, BR_UNIT_ATLAS, ...).
+    void bind() const;
+};
+
 /// Skip maps of one volume level on the GPU.
 class GpuSkipMaps {
   public:
@@ -38,12 +52,12 @@ class GpuSkipMaps {
     GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid,
                 int brickSize);
 
-    /// Rebuilds what `request.method` needs. Voxel-classified occupancy reads the volume, so it
-    /// needs the ray caster's bindings: call bindForVoxelClassification first (GpuRaycaster
-    /// does). Returns the rebuild time in ms (finished on the GPU).
-    double rebuild(const SkipMapRequest& request);
+    /// Rebuilds what `request.method` needs. `volume` is what voxel-classified occupancy reads
+    /// (required for that method, unused by the others, which read only the maps). Returns the
+    /// rebuild time in ms (finished on the GPU).
+    double rebuild(const SkipMapRequest& request, const VolumeBindings* volume = nullptr);
     /// rebuild() unless `request` equals the last one built; returns the time spent (0 if none).
-    double ensure(const SkipMapRequest& request);
+    double ensure(const SkipMapRequest& request, const VolumeBindings* volume = nullptr);
 
     int regionSize() const { return regionSize_; }
     glm::ivec3 regionDims() const { return regionDims_; }
