@@ -11,8 +11,8 @@
  * overlap in their shared border, so the whole dilated box maps to alpha 0 (or one side of the
  * iso value) together. A leap never crosses into samples that want another level. Methods
  * without a distance map (bricks, occupancy, MIP) and 2D functions skip at level 0 only. */
-#ifndef BR_SHARED_H
-#error "br_skip.glsl needs br_shared.h included first"
+#ifndef BR_VOLUME_BRICKED_GLSL
+#error "br_skip.glsl needs br_volume_bricked.glsl (which includes it at its end)"
 #endif
 
 layout(binding = BR_UNIT_MINMAX) uniform sampler3D br_regionMinMax;
@@ -77,6 +77,27 @@ int br_leap(ivec3 r, int dist, vec3 o, vec3 d, float dt, int i) {
     return br_lastIndexInBox(lo, hi, o, d, dt, i);
 }
 
+/* Whether `cell` (a region or a brick) is not the one last classified: then it becomes that one
+ * and its map read counts. */
+bool br_enterCell(inout BrSkip s, ivec3 cell) {
+    if (cell == s.lastCell) return false;
+    s.lastCell = cell;
+    s.mapReads++;
+    return true;
+}
+
+/* Skips from lattice index i to j, cut short where the samples start to want another level. */
+bool br_skipTo(inout BrSkip s, inout int i, int j, float dt) {
+    i = br_keepLevel(i, j, dt);
+    s.leaps++;
+    return true;
+}
+
+/* Skips the rest of the empty cell [cell, cell + 1] * edge (box units). */
+bool br_skipCell(inout BrSkip s, ivec3 cell, float edge, vec3 o, vec3 d, float dt, inout int i) {
+    return br_skipTo(s, i, br_lastIndexInBox(vec3(cell) * edge, vec3(cell + 1) * edge, o, d, dt, i), dt);
+}
+
 /* True when the sample at lattice index i (position u) may be skipped; then i is moved to the
  * last index to skip, so that ++i lands on the first sample past the empty space. */
 bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, float mipMax) {
@@ -94,49 +115,26 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
     const int margin = 0;
 #endif
 #if BR_MODE == BR_MODE_MIP
-    {
-        /* A region whose max cannot raise the running maximum is skipped one region at a time;
-         * the margin keeps a float rounding of max / scale from skipping an equal sample. */
-        ivec3 r = br_regionOf(u);
-        if (r == s.lastCell) return false;
-        s.lastCell = r;
-        s.mapReads++;
-        float maxN = texelFetch(br_regionMinMax, r, 0).g * br_p.modeParams.y;
-        if (!(maxN + 1e-6 * max(1.0, abs(maxN)) <= mipMax)) return false;
-        i = br_keepLevel(i, br_lastIndexInBox(vec3(r) * R, vec3(r + 1) * R, o, d, dt, i), dt);
-        s.leaps++;
-        return true;
-    }
+    /* A region whose max cannot raise the running maximum is skipped one region at a time; the
+     * margin keeps a float rounding of max / scale from skipping an equal sample. */
+    ivec3 r = br_regionOf(u);
+    if (!br_enterCell(s, r)) return false;
+    float maxN = texelFetch(br_regionMinMax, r, 0).g * br_p.modeParams.y;
+    if (!(maxN + 1e-6 * max(1.0, abs(maxN)) <= mipMax)) return false;
+    return br_skipCell(s, r, R, o, d, dt, i);
 #elif BR_METHOD == BR_METHOD_BRICKS
-    {
-        ivec3 b = br_brickOf(u);
-        if (b == s.lastCell) return false;
-        s.lastCell = b;
-        s.mapReads++;
-        if (texelFetch(br_brickOccupancy, b, 0).r != 0u) return false;
-        float B = float(br_p.brick.x);
-        i = br_keepLevel(i, br_lastIndexInBox(vec3(b) * B, vec3(b + 1) * B, o, d, dt, i), dt);
-        s.leaps++;
-        return true;
-    }
+    ivec3 b = br_brickOf(u);
+    if (!br_enterCell(s, b) || texelFetch(br_brickOccupancy, b, 0).r != 0u) return false;
+    return br_skipCell(s, b, float(br_p.brick.x), o, d, dt, i);
 #elif BR_METHOD == BR_METHOD_OCCUPANCY
-    {
-        ivec3 r = br_regionOf(u);
-        if (r == s.lastCell) return false;
-        s.lastCell = r;
-        s.mapReads++;
-        if (texelFetch(br_occupancy, r, 0).r != 0u) return false;
-        i = br_keepLevel(i, br_lastIndexInBox(vec3(r) * R, vec3(r + 1) * R, o, d, dt, i), dt);
-        s.leaps++;
-        return true;
-    }
+    ivec3 r = br_regionOf(u);
+    if (!br_enterCell(s, r) || texelFetch(br_occupancy, r, 0).r != 0u) return false;
+    return br_skipCell(s, r, R, o, d, dt, i);
 #else
     /* Distance maps, with the paper's improved resume: re-read the map only when a transparent
      * sample lands in a new region. */
     ivec3 r = br_regionOf(u);
-    if (r == s.lastCell || !s.transparent) return false;
-    s.lastCell = r;
-    s.mapReads++;
+    if (!s.transparent || !br_enterCell(s, r)) return false;
 #if BR_METHOD == BR_METHOD_CHEBYSHEV_ANISO
     /* The octant map read `margin` regions behind r covers the forward box dilated by margin
      * on every side once 2 * margin is taken off (clamping at the grid only shortens it). */
@@ -149,9 +147,7 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
     int dist = int(texelFetch(br_distance, r, 0).r) - margin;
 #endif
     if (dist <= 0) return false;
-    i = br_keepLevel(i, br_leap(r, dist, o, d, dt, i), dt);
-    s.leaps++;
-    return true;
+    return br_skipTo(s, i, br_leap(r, dist, o, d, dt, i), dt);
 #endif
 #endif
 }

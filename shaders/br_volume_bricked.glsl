@@ -6,6 +6,7 @@
 #ifndef BR_SHARED_H
 #error "br_volume_bricked.glsl needs br_shared.h included first"
 #endif
+#define BR_VOLUME_BRICKED_GLSL
 
 layout(binding = BR_UNIT_ATLAS) uniform sampler3D br_atlas;
 layout(binding = BR_UNIT_PAGE_TABLE) uniform usampler3D br_pageTable;
