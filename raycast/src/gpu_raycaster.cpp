@@ -110,10 +110,10 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.volumeDims = glm::ivec4(desc.dims, 0);
     p.skip = glm::ivec4(methodCode(s.method), modeCode(s.mode), s.regionSize,
                         s.countEmptySamples ? shared::BR_FLAG_COUNT_EMPTY : 0);
-    p.modeParams = glm::vec4(float(s.isoValue / typeScale), float(1.0 / typeScale), 0.5f, 0.0f);
-    // A headlight a little above and to the right of the eye.
-    glm::dvec3 light = glm::normalize(-basis.forward + 0.35 * basis.up + 0.25 * basis.right);
-    p.light = glm::vec4(glm::vec3(light), 32.0f);
+    p.modeParams = glm::vec4(float(s.isoValue / typeScale), float(1.0 / typeScale),
+                             float(shared::BR_GRADIENT_OFFSET), 0.0f);
+    glm::dvec3 light = shared::br_headlight(basis.forward, basis.up, basis.right);
+    p.light = glm::vec4(glm::vec3(light), float(shared::BR_SHADE_EXPONENT));
     return p;
 }
 
@@ -135,10 +135,10 @@ SkipMapRequest GpuRaycaster::skipRequest(const VolumeDesc& desc, const RenderSet
     r.scale = float(1.0 / (range.y - range.x));
     r.offset = float(-range.x / (range.y - range.x));
     r.tf2d = s.transferFunction2D.has_value();
-    // Tetrahedron offsets h = 0.5 voxel (modeParams.z): |g| <= sqrt(3) (max - min) / (2h).
+    // Tetrahedron offsets h (modeParams.z): |g| <= sqrt(3) (max - min) / (2h).
     if (r.tf2d)
-        r.gradientBoundScale =
-            float(std::sqrt(3.0) / (2.0 * 0.5) / gradientMax2D(*s.transferFunction2D, desc));
+        r.gradientBoundScale = float(std::sqrt(3.0) / (2.0 * shared::BR_GRADIENT_OFFSET) /
+                                     gradientMax2D(*s.transferFunction2D, desc));
     return r;
 }
 
@@ -250,16 +250,15 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
         fb.requestStamps.bindStorage(shared::BR_BIND_REQUEST_STAMPS);
         fb.usedStamps.bindStorage(shared::BR_BIND_USED_STAMPS);
     }
-    // Voxel classification reads the volume through the same bindings as the ray caster.
+    // Voxel classification reads the volume as this frame samples it: the same parameters,
+    // table and textures, which it binds itself.
     params_.upload(0, sizeof(BrRenderParams), &frame.params);
-    params_.bindUniform(shared::BR_BIND_PARAMS);
-    frame.table.bindStorage(shared::BR_BIND_TF);
-    volume.pool->atlas().bindSampler(shared::BR_UNIT_ATLAS);
-    volume.pageTable->texture().bindSampler(shared::BR_UNIT_PAGE_TABLE);
-    volume.constants.bindSampler(shared::BR_UNIT_CONSTANTS);
-    double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings)) : 0.0;
+    VolumeBindings bindings{params_, frame.table, volume.pool->atlas(), volume.pageTable->texture(),
+                            volume.constants};
+    double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings), &bindings) : 0.0;
     // Known only once the octant maps exist (run() uploads the parameters again).
     frame.params.octantStride = glm::ivec4(maps ? maps->octantStride() : glm::ivec3(0), 0);
+    bindings.bind();
     bindSkipTextures(maps);
     Image image = run(program(false, settings, lod), frame, stats, depth);
     if (stats) stats->skipmapMs = rebuildMs;
