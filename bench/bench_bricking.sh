@@ -7,7 +7,7 @@
 # at best), then `brickray brick --codec none`, `lz4` and `zstd`, each cold, with its peak RSS.
 # Writes WORKDIR/bricking.csv and, with matplotlib, WORKDIR/bricking.png (bench/plot_bricking.py).
 # Timing noise on shared 2-core machines is large: compare the ratios of one run, not the
-# absolute seconds across runs (shared/PLATFORM.md).
+# absolute seconds across runs.
 #
 # usage: bench/bench_bricking.sh BRICKRAY [GIB=2] [WORKDIR=/tmp/brickray-bench]
 here=$(cd "$(dirname "$0")" && pwd)

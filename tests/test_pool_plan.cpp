@@ -2,36 +2,21 @@
 // the fixed parts leave, one texture's limit caps it and says so, the coarsest levels are
 // pinned while they take at most a quarter of the slots, a budget too small names what it
 // needs, and a refused pool shrinks by quarters until the coarsest level no longer fits.
-#include <filesystem>
-
-#include <brickray/bricking/brk_writer.h>
-#include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 #include <brickray/residency/brick_pool.h>
 #include <brickray/residency/pool_plan.h>
 #include <brickray/residency/residency_manager.h>
 
+#include "test_scene.h"
 #include "test_util.h"
 
 namespace brickray {
 namespace {
 
-namespace fs = std::filesystem;
-
 class PoolPlanTest : public ::testing::Test {
   protected:
     void SetUp() override {
-        std::string dir = test::outputDir() + "/pool_plan";
-        fs::create_directories(dir);
-        path_ = dir + "/vessels64_b16.brk";
-        if (!fs::exists(path_)) {
-            BrickingOptions o;
-            o.brickSize = 16;
-            o.syncToDisk = false;
-            o.overwrite = true;
-            brickVolumeToFile(*openVolumeSource("gen:vessels:64"), path_ + ".building", o);
-            fs::rename(path_ + ".building", path_);
-        }
+        path_ = test::brickedFile("gen:vessels:64", 16, "vessels64_b16");
         file_ = std::make_unique<BrkFile>(path_);
         slotBytes_ = BrickPool::slotBytes(file_->layout(0).storedEdge(), file_->desc(0).type);
     }

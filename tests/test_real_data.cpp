@@ -1,5 +1,5 @@
-// The real MRI of ../shared/DATA.md end to end: streamed into a .brk file, verified, read back,
-// and rendered on the GPU with skipping against the CPU reference of the same voxels.
+// The real MRI that scripts/fetch_data.sh fetches, end to end: bricked into a .brk file, verified,
+// read back, and rendered on the GPU with skipping against the CPU reference of the same voxels.
 // Skipped (with a message) when scripts/fetch_data.sh has not filled the data cache.
 #include <cstdlib>
 #include <filesystem>

@@ -1,7 +1,15 @@
 #include "test_scene.h"
 
+#include <filesystem>
+
+#include <unistd.h>
+
+#include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/generators.h>
+#include <brickray/bricking/readers.h>
 #include <brickray/bricking/region_minmax.h>
+
+#include "test_util.h"
 
 namespace brickray::test {
 
@@ -25,6 +33,27 @@ Scene::Scene(DenseVolume v, int brickSize, int regionSize, bool linear)
 Image Scene::render(const Camera& c, const RenderSettings& s, RenderStats* stats,
                     std::vector<float>* depth) {
     return raycaster().render(gpu, maps.get(), c, s, stats, depth);
+}
+
+std::string brickedFile(const std::string& spec, int brickSize, const std::string& name,
+                        brk::LodFilter filter) {
+    namespace fs = std::filesystem;
+    std::string dir = outputDir() + "/residency";
+    fs::create_directories(dir);
+    std::string path = dir + "/" + name + ".brk";
+    if (fs::exists(path)) return path;
+    std::unique_ptr<VolumeSource> source = openVolumeSource(spec);
+    BrickingOptions o;
+    o.brickSize = brickSize;
+    o.codec = brk::Codec::Lz4;
+    o.lodFilter = filter;
+    o.syncToDisk = false;
+    o.overwrite = true;
+    // Suites run as parallel processes: each writes its own temporary, the rename is atomic.
+    std::string tmp = path + ".building." + std::to_string(::getpid());
+    brickVolumeToFile(*source, tmp, o);
+    fs::rename(tmp, path);
+    return path;
 }
 
 std::unique_ptr<GpuSkipMaps> levelZeroSkipMaps(const BrkFile& file) {

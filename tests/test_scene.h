@@ -9,6 +9,7 @@
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/brk_file.h>
+#include <brickray/bricking/brk_format.h>
 #include <brickray/raycast/gpu_raycaster.h>
 #include <brickray/raycast/gpu_skip_maps.h>
 
@@ -33,6 +34,11 @@ struct Scene {
     Image render(const Camera& c, const RenderSettings& s, RenderStats* stats = nullptr,
                  std::vector<float>* depth = nullptr);
 };
+
+/// The .brk file of `spec` (a gen: volume or any file the readers know) at `brickSize`, lz4,
+/// in the test output folder under `name`: bricked once per test run, then reused.
+std::string brickedFile(const std::string& spec, int brickSize, const std::string& name,
+                        brk::LodFilter filter = brk::LodFilter::Mean);
 
 /// The skip maps of level 0 of a .brk file (its stored region grid).
 std::unique_ptr<GpuSkipMaps> levelZeroSkipMaps(const BrkFile& file);

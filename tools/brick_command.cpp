@@ -1,5 +1,5 @@
-// brickray brick INPUT OUTPUT.brk: streams a volume (any reader, or gen:NAME[:SIZE]) into a
-// .brk file with levels of detail. Options map one to one onto BrickingOptions and, for raw
+// brickray brick INPUT OUTPUT.brk: bricks a volume slab by slab (any reader, or gen:NAME[:SIZE])
+// into a .brk file with levels of detail. Options map one to one onto BrickingOptions and, for raw
 // input, ReaderOptions.
 #include <chrono>
 #include <cstdio>

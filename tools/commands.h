@@ -12,7 +12,7 @@ using Command = std::function<int()>;
 
 /// `brickray render`: one image of a volume, on the GPU or with the CPU reference.
 Command addRenderCommand(CLI::App& app);
-/// `brickray brick`: stream a volume into a .brk file with levels of detail.
+/// `brickray brick`: brick a volume, slab by slab, into a .brk file with levels of detail.
 Command addBrickCommand(CLI::App& app);
 /// `brickray info`: describe a .brk file.
 Command addInfoCommand(CLI::App& app);

@@ -276,10 +276,8 @@ float BrkLevelVoxels::clampedAt(glm::ivec3 p) const {
     glm::ivec3 b = p / layout_.brickSize;
     size_t brick = layout_.brickIndex(b);
     if (kinds_[brick] != uint8_t(BrickKind::Data)) return constants_[brick];
-    glm::ivec3 l = p - layout_.brickOrigin(b) + layout_.apron;
-    size_t e = size_t(layout_.storedEdge());
     return decodeVoxel(desc_.type, payload(brick),
-                       (size_t(l.z) * e + size_t(l.y)) * e + size_t(l.x));
+                       layout_.storedIndex(p - layout_.storedOrigin(b)));
 }
 
 void BrkLevelVoxels::corners(glm::ivec3 base, float out[8]) const {
@@ -292,9 +290,9 @@ void BrkLevelVoxels::corners(glm::ivec3 base, float out[8]) const {
         glm::any(glm::greaterThanEqual(base, desc_.dims)))
         return VoxelSource::corners(base, out);
     // base = -1 reads the low apron, which holds voxel 0; base + 1 = dims reads the high apron.
-    glm::ivec3 l = base - layout_.brickOrigin(b) + layout_.apron;
     const uint8_t* data = payload(brick);
-    size_t e = size_t(layout_.storedEdge()), i = (size_t(l.z) * e + size_t(l.y)) * e + size_t(l.x);
+    size_t e = size_t(layout_.storedEdge()),
+           i = layout_.storedIndex(base - layout_.storedOrigin(b));
     const size_t offsets[8] = {0, 1, e, e + 1, e * e, e * e + 1, e * e + e, e * e + e + 1};
     for (int k = 0; k < 8; ++k) out[k] = decodeVoxel(desc_.type, data, i + offsets[k]);
 }

@@ -11,9 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <br_shared.h>
 #include <brickray/core/error.h>
 
 namespace brickray {
+
+// The table's size is the shader's (br_shared.h); the public header cannot include it.
+static_assert(TransferFunction2D::kValues == shared::BR_TF2D_VALUES &&
+                  TransferFunction2D::kGradients == shared::BR_TF2D_GRADIENTS,
+              "the 2D table's size differs from the shader's");
 namespace {
 
 using json = nlohmann::json;

@@ -1,8 +1,8 @@
 /// @file skip_maps.h
-/// Empty-space skipping structures at region granularity (DESIGN.md section 2): occupancy from
-/// region min/max and the transfer function, Chebyshev distance maps (isotropic, and one per
-/// ray octant), and the comparison methods. CPU builders here are the exact oracle of the GPU
-/// builder (gpu_skip_maps.h); a brute-force transform is the oracle of both.
+/// Empty-space skipping structures at region granularity (ARCHITECTURE.md, "Empty-space skipping"):
+/// occupancy from region min/max and the transfer function, Chebyshev distance maps (isotropic, and
+/// one per ray octant), and the comparison methods. CPU builders here are the exact oracle of the
+/// GPU builder (gpu_skip_maps.h); a brute-force transform is the oracle of both.
 #pragma once
 
 #include <cstdint>
