@@ -12,16 +12,6 @@
 namespace brickray {
 namespace {
 
-RenderSettings settings(Interpolation interp, int size) {
-    RenderSettings s;
-    s.width = s.height = size;
-    s.interpolation = interp;
-    s.stepVoxels = 0.5;
-    s.method = SkipMethod::Chebyshev;
-    s.transferFunction = TransferFunction::parse("ramp:0.15:0.8");
-    return s;
-}
-
 // The oracle of an out-of-core view reads the .brk file brick by brick: every image it makes must
 // be bit-identical to the oracle of the same voxels held densely, at level 0 and at a coarser
 // level, in every mode and both interpolations; dims 45 are not a multiple of B = 16, so the
@@ -39,7 +29,7 @@ TEST(ReferenceFromBrk, BitIdenticalToTheDenseOracle) {
             BrkLevelVoxels bricks(file, level);
             for (RenderMode mode : {RenderMode::Dvr, RenderMode::Iso, RenderMode::Mip})
                 for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
-                    RenderSettings s = settings(interp, 48);
+                    RenderSettings s = test::rampSettings(interp, 48);
                     s.mode = mode;
                     s.isoValue = float(dense.desc().valueMin +
                                        0.25 * (dense.desc().valueMax - dense.desc().valueMin));
@@ -66,7 +56,7 @@ TEST(ReferenceFromBrk, BitIdenticalToTheDenseOracle) {
 TEST(ReferenceFromBrk, ReadsOnlyTheBricksTheRaysReach) {
     BrkFile file(test::brickedFile("gen:shell:64", 16, "oracle_shell64"));
     BrkLevelVoxels bricks(file, 0);
-    RenderSettings s = settings(Interpolation::Linear, 1);
+    RenderSettings s = test::rampSettings(Interpolation::Linear, 1);
     renderReference(bricks, Camera::orbit(file.desc(0), 0.0, 0.0, 2.0), s);
     uint64_t dataBricks = file.metadata().levels[0].dataBricks;
     EXPECT_GT(bricks.bricksRead(), 0u);

@@ -27,13 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 RenderSettings settings(Interpolation interp, int size = 64) {
-    RenderSettings s;
-    s.width = s.height = size;
-    s.interpolation = interp;
-    s.stepVoxels = 0.5;
-    s.method = SkipMethod::Chebyshev;
-    s.transferFunction = TransferFunction::parse("ramp:0.15:0.8");
-    return s;
+    return test::rampSettings(interp, size);
 }
 
 uint64_t mib(double m) {

@@ -56,6 +56,16 @@ std::string brickedFile(const std::string& spec, int brickSize, const std::strin
     return path;
 }
 
+RenderSettings rampSettings(Interpolation interp, int size) {
+    RenderSettings s;
+    s.width = s.height = size;
+    s.interpolation = interp;
+    s.stepVoxels = 0.5;
+    s.method = SkipMethod::Chebyshev;
+    s.transferFunction = TransferFunction::parse("ramp:0.15:0.8");
+    return s;
+}
+
 std::unique_ptr<GpuSkipMaps> levelZeroSkipMaps(const BrkFile& file) {
     return std::make_unique<GpuSkipMaps>(ShaderLibrary(), file.regionGrid(0),
                                          file.layout(0).gridDims(), file.layout(0).brickSize);

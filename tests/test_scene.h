@@ -40,6 +40,10 @@ struct Scene {
 std::string brickedFile(const std::string& spec, int brickSize, const std::string& name,
                         brk::LodFilter filter = brk::LodFilter::Mean);
 
+/// A `size` x `size` frame with the chebyshev method, step 0.5 and a ramp over [0.15, 0.8] of
+/// the value range: the out-of-core suites' view.
+RenderSettings rampSettings(Interpolation interp, int size);
+
 /// The skip maps of level 0 of a .brk file (its stored region grid).
 std::unique_ptr<GpuSkipMaps> levelZeroSkipMaps(const BrkFile& file);
 
