@@ -21,7 +21,7 @@ cd "$work"
 csv="$work/scale.csv"
 {
   echo "# bench/scale.sh: $(nproc) cores, $(free -g | awk '/Mem:/ {print $2}') GiB, load before $(cut -d' ' -f1-3 /proc/loadavg)"
-  echo "# $("$brickray" --version); $(glxinfo -B 2>/dev/null | grep -m1 'renderer string' || echo 'GL renderer: see brickray render --stats-json')"
+  echo "# $("$brickray" --version)"
   echo "width,dims,vdb_bytes,brk_bytes,brick_s,brick_rss_mib,first_s,first_rss_mib,final_s,final_rss_mib,frames,final"
 } > "$csv"
 measure() {  # measure OUT CMD...: runs CMD, writes "seconds peak_rss_kib" to OUT
