@@ -126,7 +126,10 @@ expect_error() {  # expect_error PATTERN JSON
   local pattern="$1" err status
   printf '%s\n' "$2" > "$out/bad.json"
   err=$(view gen:vessels:32 --size 64x64 --script "$out/bad.json" 2>&1 >/dev/null); status=$?
-  err=$(printf '%s\n' "$err" | grep -v '^brickray: view final$')  # what a wait said before the error
+  # Drop what a wait said before the error, and xvfb-run's own cleanup complaint (a race in its
+  # removal of the auth directory; it is the harness speaking, not brickray).
+  err=$(printf '%s\n' "$err" | grep -v -e '^brickray: view final$' \
+    -e '^xvfb-run: error: problem while cleaning up temporary directory$')
   [ $status -ne 0 ] || fail "script '$2' exited 0"
   [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "script '$2' printed more than one line: $err"
   printf '%s' "$err" | grep -q -- "$pattern" || fail "script '$2': error '$err' lacks '$pattern'"
