@@ -6,11 +6,22 @@
 /// Library code never terminates the process for bad input; tools/ catches Error at main.
 #pragma once
 
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace brickray {
+
+/// How many characters of text from a file an error message quotes at most.
+inline constexpr size_t kQuotedChars = 80;
+
+/// Text from a file made safe to quote in a one-line error message: every byte outside
+/// printable ASCII becomes \xNN (newline, carriage return and tab become \n, \r, \t), and text
+/// whose escaped form is longer than `maxChars` is cut there and ends in "...". A corrupted
+/// header then cannot spill raw binary over several lines of a terminal.
+std::string printable(std::string_view text, size_t maxChars = kQuotedChars);
 
 /// Base of every error the library reports for bad input, I/O or the GL environment.
 class Error : public std::runtime_error {
@@ -18,11 +29,15 @@ class Error : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-/// A file could not be opened, read or written. The message names the file.
+/// A file could not be opened, read or written. The message names the file; it is one line
+/// of printable text (the path and `what` pass through printable(), uncut), whatever bytes a
+/// path named by a header or a library's message holds.
 class IoError : public Error {
   public:
     IoError(const std::string& path, const std::string& what)
-        : Error(path + ": " + what), path_(path) {}
+        : Error(printable(path, std::string_view::npos) + ": " +
+                printable(what, std::string_view::npos)),
+          path_(path) {}
     /// The file the error concerns.
     const std::string& path() const { return path_; }
 
