@@ -11,7 +11,6 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,11 +39,31 @@ std::string truncatedMessage(uint64_t offset, size_t wanted, uint64_t got) {
            " (needed " + std::to_string(offset + wanted) + ")";
 }
 
-/// A file descriptor closed on destruction.
+/// What a file that is not a regular file is, for messages.
+std::string kindOf(mode_t mode) {
+    if (S_ISDIR(mode)) return "a directory";
+    if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+    if (S_ISCHR(mode)) return "a character device";
+    if (S_ISBLK(mode)) return "a block device";
+    if (S_ISSOCK(mode)) return "a socket";
+    return "an unknown kind of file";
+}
+
+/// A regular file's descriptor, closed on destruction. Opened without blocking and checked
+/// with fstat, so that a FIFO or a device put in a file's place after requireFile() is refused
+/// instead of blocking the open or being read without end.
 class FileHandle {
   public:
-    explicit FileHandle(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY)) {
+    explicit FileHandle(const std::string& path)
+        : fd_(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC)) {
         if (fd_ < 0) throw IoError(path, "cannot open: " + errnoText());
+        struct stat info {};
+        if (::fstat(fd_, &info) != 0 || !S_ISREG(info.st_mode)) {
+            ::close(fd_);
+            throw IoError(path, "is " + kindOf(info.st_mode) + ", not a regular file");
+        }
+        // A regular file's reads ignore the flag; cleared so that the descriptor is ordinary.
+        ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
     }
     ~FileHandle() {
         if (fd_ >= 0) ::close(fd_);
@@ -240,12 +259,34 @@ std::unique_ptr<ByteReader> openInflateReader(const std::string& path, uint64_t 
     return std::make_unique<InflateReader>(path, start);
 }
 
+namespace {
+
+/// Why `path` cannot be read as a regular file, or "" when it can.
+std::string fileProblem(const std::string& path) {
+    struct stat info {};
+    if (::stat(path.c_str(), &info) != 0)
+        return errno == ENOENT || errno == ENOTDIR ? "no such file or directory"
+                                                   : "cannot stat: " + errnoText();
+    if (!S_ISREG(info.st_mode)) return "is " + kindOf(info.st_mode) + ", not a regular file";
+    if (::access(path.c_str(), R_OK) != 0) return "cannot read: " + errnoText();
+    return "";
+}
+
+}  // namespace
+
 void requireFile(const std::string& path) {
-    std::error_code error;
-    auto status = std::filesystem::status(path, error);
-    if (error || !std::filesystem::exists(status)) throw IoError(path, "no such file or directory");
-    if (!std::filesystem::is_regular_file(status)) throw IoError(path, "not a regular file");
-    if (::access(path.c_str(), R_OK) != 0) throw IoError(path, "cannot read: " + errnoText());
+    std::string problem = fileProblem(path);
+    if (!problem.empty()) throw IoError(path, problem);
+}
+
+std::string dataFilePath(const std::string& header, const std::string& name) {
+    // A NUL would end the name early for open(); other control bytes are no file name either.
+    if (std::any_of(name.begin(), name.end(), [](char c) { return uint8_t(c) < 0x20; }))
+        throw IoError(header, "data file name '" + printable(name) + "' holds control characters");
+    std::string path = resolveRelative(parentFolder(header), name);
+    std::string problem = fileProblem(path);
+    if (!problem.empty()) throw IoError(path, problem + " (the data file named by " + header + ")");
+    return path;
 }
 
 uint64_t fileSize(const std::string& path) {
@@ -256,16 +297,17 @@ uint64_t fileSize(const std::string& path) {
 
 std::string readHead(const std::string& path, size_t bytes, bool gunzip) {
     std::string head(bytes, '\0');
+    FileHandle file(path);
     if (gunzip) {
         // gzread is transparent for data that is not gzip, so this is safe on any file.
-        gzFile gz = gzopen(path.c_str(), "rb");
-        if (!gz) throw IoError(path, "cannot open: " + errnoText());
+        gzFile gz = gzdopen(file.fd(), "rb");
+        if (!gz) throw IoError(path, "cannot open gzip stream");
+        file.release();
         int got = gzread(gz, head.data(), unsigned(bytes));
         gzclose(gz);
         head.resize(size_t(std::max(got, 0)));
         return head;
     }
-    FileHandle file(path);
     ssize_t got = ::pread(file.fd(), head.data(), bytes, 0);
     head.resize(size_t(std::max<ssize_t>(got, 0)));
     return head;

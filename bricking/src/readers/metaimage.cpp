@@ -56,7 +56,7 @@ StoredType parseElementType(const std::string& path, const Fields& fields) {
     if (*type == "MET_FLOAT") return StoredType::F32;
     if (*type == "MET_DOUBLE") return StoredType::F64;
     throw IoError(path,
-                  "unsupported type " + *type +
+                  "unsupported type " + printable(*type) +
                       " (supported: MET_UCHAR, MET_SHORT, MET_USHORT, MET_FLOAT, MET_DOUBLE)");
 }
 
@@ -67,8 +67,8 @@ glm::dvec3 parseTriple(const std::string& path, const Fields& fields, const char
     if (!value) return fallback;
     std::vector<std::string> words = splitWords(*value);
     if (words.size() < size_t(ndims))
-        throw IoError(path, std::string("MetaImage ") + key + " '" + *value + "' has fewer than " +
-                                std::to_string(ndims) + " values");
+        throw IoError(path, std::string("MetaImage ") + key + " '" + printable(*value) +
+                                "' has fewer than " + std::to_string(ndims) + " values");
     for (int axis = 0; axis < ndims; ++axis)
         fallback[axis] = parseReal(path, key, words[size_t(axis)]);
     return fallback;
@@ -83,14 +83,16 @@ void parseGeometry(const std::string& path, const Fields& fields, VolumeDesc& de
         throw IoError(path, "MetaImage NDims " + std::to_string(ndims) + " not supported (2 or 3)");
     std::vector<std::string> sizes = splitWords(*dimSize);
     if (sizes.size() < size_t(ndims))
-        throw IoError(path, "MetaImage DimSize '" + *dimSize + "' has fewer than NDims values");
+        throw IoError(
+            path, "MetaImage DimSize '" + printable(*dimSize) + "' has fewer than NDims values");
     glm::i64vec3 dims(1);
     for (int axis = 0; axis < int(ndims); ++axis)
         dims[axis] = parseInteger(path, "DimSize", sizes[size_t(axis)]);
     requireValidDims(path, dims, "DimSize");
     if (const std::string* channels = find(fields, "elementnumberofchannels"))
         if (parseInteger(path, "ElementNumberOfChannels", *channels) != 1)
-            throw IoError(path, "MetaImage with " + *channels + " channels not supported (need 1)");
+            throw IoError(path, "MetaImage with " + printable(*channels) +
+                                    " channels not supported (need 1)");
     desc.dims = glm::ivec3(dims);
     // ElementSpacing is the distance between voxel centres; ElementSize its older stand-in.
     glm::dvec3 spacing = parseTriple(path, fields, "elementsize", int(ndims), glm::dvec3(1.0));
@@ -110,10 +112,8 @@ std::pair<std::string, uint64_t> locateData(const std::string& path, const Field
     if (name == "LOCAL") return {path, headerEnd};
     if (name.starts_with("LIST") || name.find('%') != std::string::npos ||
         splitWords(name).size() > 1)
-        throw IoError(path, "multi-file MetaImage data ('" + name + "') not supported");
-    std::string dataFile = resolveRelative(parentFolder(path), name);
-    requireFile(dataFile);
-    return {dataFile, 0};
+        throw IoError(path, "multi-file MetaImage data ('" + printable(name) + "') not supported");
+    return {dataFilePath(path, name), 0};
 }
 
 }  // namespace
@@ -136,7 +136,7 @@ std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
     int64_t headerSize = 0;
     if (const std::string* size = find(fields, "headersize"))
         headerSize = parseInteger(path, "HeaderSize", *size);
-    uint64_t dataBytes = uint64_t(desc.voxelCount()) * storedTypeSize(layout.type);
+    uint64_t dataBytes = voxelBytes(dataFile, desc, layout.type);
     if (headerSize == -1 && !compressed) {
         uint64_t size = fileSize(dataFile);
         start = size >= dataBytes ? size - dataBytes : 0;
@@ -148,8 +148,10 @@ std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
     std::string extra = compressed ? "zlib" : "";
     if (dataFile != path) extra += (extra.empty() ? "data " : " data ") + dataFile;
     desc.source = describeSource("mhd", path, desc, extra);
-    if (compressed)
+    if (compressed) {
+        requireInflatable(dataFile, start, 0, desc, layout.type, "zlib");
         return std::make_unique<DenseFileSource>(desc, layout, openInflateReader(dataFile, start));
+    }
     layout.dataOffset = start;
     requireDataBytes(dataFile, start, desc, layout.type);
     return std::make_unique<DenseFileSource>(desc, layout, openPlainReader(dataFile, 0));

@@ -12,6 +12,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
 
 #include <brickray/core/error.h>
@@ -163,8 +164,10 @@ glm::ivec3 volumeDims(const std::string& path, const NiftiHeader& header, int64_
     for (int axis = 0; axis < std::min<int>(3, int(rank)); ++axis)
         dims[axis] = header.dim[size_t(axis) + 1];
     requireValidDims(path, dims, "NIfTI dim");
-    volumes = 1;
-    for (int64_t i = 4; i <= rank; ++i) volumes *= std::max<int64_t>(header.dim[size_t(i)], 1);
+    volumes = 1;  // only described; saturates rather than overflows
+    for (int64_t i = 4; i <= rank; ++i)
+        if (__builtin_mul_overflow(volumes, std::max<int64_t>(header.dim[size_t(i)], 1), &volumes))
+            volumes = std::numeric_limits<int64_t>::max();
     return glm::ivec3(dims);
 }
 
@@ -209,7 +212,7 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     const bool gzip = isGzip(path);
     NiftiHeader header = parseHeader(path, readHead(path, size_t(kNifti2HeaderBytes), gzip));
     if (header.magic != "n+1" && header.magic != "n+2")
-        throw IoError(path, "NIfTI magic '" + header.magic +
+        throw IoError(path, "NIfTI magic '" + printable(header.magic) +
                                 "': only single-file NIfTI (.nii) is supported, not .hdr/.img");
     DenseLayout layout;
     layout.type = storedType(path, header.datatype);
@@ -218,6 +221,9 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     if (!(header.voxOffset >= headerBytes))  // also catches NaN
         throw IoError(path, "bad NIfTI vox_offset " + std::to_string(header.voxOffset) +
                                 " (the data cannot start inside the header)");
+    if (!(header.voxOffset < 0x1p63))  // a 32-bit float in NIfTI-1: converted only if it fits
+        throw IoError(path, "bad NIfTI vox_offset " + std::to_string(header.voxOffset) +
+                                " (beyond any file)");
     layout.dataOffset = uint64_t(std::floor(header.voxOffset));
     layout.scaled = header.slope != 0.0 && std::isfinite(header.slope) &&
                     std::isfinite(header.intercept) &&
@@ -231,7 +237,10 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     setNominalRange(desc, layout);
     setGeometry(header, desc);
     desc.source = describeSource("nifti", path, desc, orientationText(header, volumes, gzip));
-    if (gzip) return std::make_unique<DenseFileSource>(desc, layout, openGzipReader(path, 0));
+    if (gzip) {
+        requireInflatable(path, 0, layout.dataOffset, desc, layout.type, "gzip");
+        return std::make_unique<DenseFileSource>(desc, layout, openGzipReader(path, 0));
+    }
     requireDataBytes(path, layout.dataOffset, desc, layout.type);
     return std::make_unique<DenseFileSource>(desc, layout, openPlainReader(path, 0));
 }

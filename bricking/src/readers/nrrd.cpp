@@ -43,7 +43,7 @@ NrrdHeader parseHeader(const std::string& path) {
         size_t colon = line.find(": ");
         if (colon == std::string_view::npos)
             throw IoError(path, "bad NRRD header line " + std::to_string(i + 1) + ": '" +
-                                    std::string(line) + "'");
+                                    printable(line) + "'");
         header.fields[toLower(trim(line.substr(0, colon)))] =
             std::string(trim(line.substr(colon + 2)));
     }
@@ -73,7 +73,7 @@ StoredType parseType(const std::string& path, const NrrdHeader& header) {
         return StoredType::U16;
     if (name == "float") return StoredType::F32;
     if (name == "double") return StoredType::F64;
-    throw IoError(path, "unsupported type " + *type +
+    throw IoError(path, "unsupported type " + printable(*type) +
                             " (supported: uchar, short, ushort, float, "
                             "double)");
 }
@@ -84,7 +84,8 @@ Encoding parseEncoding(const std::string& path, const NrrdHeader& header) {
     std::string name = toLower(*encoding);
     if (name == "raw") return Encoding::Raw;
     if (name == "gzip" || name == "gz") return Encoding::Gzip;
-    throw IoError(path, "unsupported NRRD encoding '" + *encoding + "' (supported: raw, gzip)");
+    throw IoError(
+        path, "unsupported NRRD encoding '" + printable(*encoding) + "' (supported: raw, gzip)");
 }
 
 glm::ivec3 parseSizes(const std::string& path, const NrrdHeader& header) {
@@ -94,7 +95,8 @@ glm::ivec3 parseSizes(const std::string& path, const NrrdHeader& header) {
     int64_t n = parseInteger(path, "dimension", *dimension);
     std::vector<std::string> words = splitWords(*sizes);
     if ((n != 2 && n != 3) || words.size() != size_t(n))
-        throw IoError(path, "NRRD dimension " + std::to_string(n) + " with sizes '" + *sizes +
+        throw IoError(path, "NRRD dimension " + std::to_string(n) + " with sizes '" +
+                                printable(*sizes) +
                                 "' not supported (need 3D, or 2D read as one slice)");
     glm::i64vec3 dims(1);
     for (size_t axis = 0; axis < words.size(); ++axis)
@@ -108,13 +110,12 @@ std::optional<glm::dvec3> parseVector(const std::string& path, std::string_view 
     text = trim(text);
     if (text == "none") return std::nullopt;
     if (text.size() < 2 || text.front() != '(' || text.back() != ')')
-        throw IoError(path, "bad NRRD vector '" + std::string(text) + "'");
+        throw IoError(path, "bad NRRD vector '" + printable(text) + "'");
     std::string_view inner = text.substr(1, text.size() - 2);
     glm::dvec3 v(0.0);
     for (int axis = 0;; ++axis) {
         size_t comma = inner.find(',');
-        if (axis > 2)
-            throw IoError(path, "NRRD vector '" + std::string(text) + "' is not 2D or 3D");
+        if (axis > 2) throw IoError(path, "NRRD vector '" + printable(text) + "' is not 2D or 3D");
         v[axis] = parseReal(path, "vector", inner.substr(0, comma));
         if (comma == std::string_view::npos) break;
         inner = inner.substr(comma + 1);
@@ -177,9 +178,8 @@ std::pair<std::string, uint64_t> locateData(const std::string& path, const NrrdH
     if (const std::string* name = field(header, {"data file", "datafile"})) {
         if (name->starts_with("LIST") || name->find('%') != std::string::npos ||
             splitWords(*name).size() > 1)
-            throw IoError(path, "multi-file NRRD data ('" + *name + "') not supported");
-        dataFile = resolveRelative(parentFolder(path), *name);
-        requireFile(dataFile);
+            throw IoError(path, "multi-file NRRD data ('" + printable(*name) + "') not supported");
+        dataFile = dataFilePath(path, *name);
         start = 0;
     }
     if (const std::string* lines = field(header, {"line skip", "lineskip"}))
@@ -212,10 +212,11 @@ std::unique_ptr<ByteReader> openData(const std::string& path, const NrrdHeader& 
     if (encoding == Encoding::Gzip) {
         if (byteSkip < 0) throw IoError(path, "byte skip -1 is not allowed with gzip encoding");
         layout.dataOffset = uint64_t(byteSkip);
+        requireInflatable(dataFile, start, layout.dataOffset, desc, layout.type, "gzip");
         return openGzipReader(dataFile, start);
     }
     if (byteSkip < -1) throw IoError(path, "bad byte skip " + std::to_string(byteSkip));
-    const uint64_t dataBytes = uint64_t(desc.voxelCount()) * storedTypeSize(layout.type);
+    const uint64_t dataBytes = voxelBytes(dataFile, desc, layout.type);
     const uint64_t size = fileSize(dataFile);
     layout.dataOffset =
         byteSkip == -1 ? (size >= dataBytes ? size - dataBytes : 0) : start + uint64_t(byteSkip);

@@ -51,6 +51,7 @@ std::unique_ptr<VolumeSource> openRaw(const std::string& path, const ReaderOptio
     desc.spacing = options.spacing;
     desc.type = deliveredType(layout);
     setNominalRange(desc, layout);
+    requireValidDims(path, glm::i64vec3(desc.dims), "--dims");
     requireDataBytes(path, options.headerBytes, desc, layout.type);
     desc.source = describeSource("raw", path, desc, layout.bigEndian ? "big-endian" : "");
     return std::make_unique<DenseFileSource>(desc, layout, openPlainReader(path, 0));

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -45,8 +44,21 @@ T parseNumber(const std::string& path, std::string_view field, std::string_view 
     T value{};
     auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
     if (error != std::errc() || end != text.data() + text.size() || text.empty())
-        throw IoError(path, "bad " + std::string(field) + " value '" + std::string(text) + "'");
+        throw IoError(path, "bad " + std::string(field) + " value '" + printable(text) + "'");
     return value;
+}
+
+std::string dimsText(glm::ivec3 dims) {
+    return std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z);
+}
+
+/// a + b; throws IoError naming `path` when the sum of a header's offset and size wraps.
+uint64_t checkedSum(const std::string& path, uint64_t a, uint64_t b) {
+    uint64_t sum = 0;
+    if (__builtin_add_overflow(a, b, &sum))
+        throw IoError(path, "the header's data offset " + std::to_string(a) + " plus " +
+                                std::to_string(b) + " data bytes is more than 2^64 bytes");
+    return sum;
 }
 
 }  // namespace
@@ -111,16 +123,18 @@ void setNominalRange(VolumeDesc& desc, const DenseLayout& layout) {
 
 DenseFileSource::DenseFileSource(VolumeDesc desc, DenseLayout layout,
                                  std::unique_ptr<ByteReader> reader)
-    : desc_(std::move(desc)), layout_(layout), reader_(std::move(reader)) {
-    planeBytes_.resize(size_t(desc_.dims.x) * size_t(desc_.dims.y) * storedTypeSize(layout.type));
-}
+    : desc_(std::move(desc)),
+      layout_(layout),
+      reader_(std::move(reader)),
+      planeBytes_(size_t(desc_.dims.x) * size_t(desc_.dims.y) * storedTypeSize(layout.type)) {}
 
 void DenseFileSource::readSlab(int z0, int count, float* values, uint8_t* /*active*/) {
     BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
+    plane_.resize(planeBytes_);
     const size_t planeVoxels = size_t(desc_.dims.x) * size_t(desc_.dims.y);
     for (int i = 0; i < count; ++i) {
-        uint64_t offset = layout_.dataOffset + uint64_t(z0 + i) * planeBytes_.size();
-        reader_->read(offset, planeBytes_.data(), planeBytes_.size());
+        uint64_t offset = layout_.dataOffset + uint64_t(z0 + i) * planeBytes_;
+        reader_->read(offset, plane_.data(), planeBytes_);
         convertPlane(values + size_t(i) * planeVoxels);
     }
 }
@@ -130,8 +144,8 @@ bool DenseFileSource::readStoredSlab(int z0, int count, void* voxels) {
     // Stored as delivered: the same type (not f64, not scaled), so that readSlab() would
     // give exactly these values as floats.
     if (layout_.scaled || layout_.type == StoredType::F64) return false;
-    const size_t bytes = size_t(count) * planeBytes_.size();
-    reader_->read(layout_.dataOffset + uint64_t(z0) * planeBytes_.size(), voxels, bytes);
+    const size_t bytes = size_t(count) * planeBytes_;
+    reader_->read(layout_.dataOffset + uint64_t(z0) * planeBytes_, voxels, bytes);
     const size_t size = storedTypeSize(layout_.type);
     if (layout_.bigEndian != (std::endian::native == std::endian::big) && size > 1) {
         auto* p = static_cast<uint8_t*>(voxels);
@@ -143,7 +157,7 @@ bool DenseFileSource::readStoredSlab(int z0, int count, void* voxels) {
 void DenseFileSource::convertPlane(float* values) const {
     const bool swap = layout_.bigEndian != (std::endian::native == std::endian::big);
     const size_t n = size_t(desc_.dims.x) * size_t(desc_.dims.y);
-    const uint8_t* bytes = planeBytes_.data();
+    const uint8_t* bytes = plane_.data();
     switch (layout_.type) {
         case StoredType::U8:
             return convertValues<uint8_t>(bytes, n, false, layout_, values);
@@ -158,17 +172,42 @@ void DenseFileSource::convertPlane(float* values) const {
     }
 }
 
+uint64_t voxelBytes(const std::string& path, const VolumeDesc& desc, StoredType type) {
+    uint64_t bytes = 0;
+    if (__builtin_mul_overflow(uint64_t(desc.voxelCount()), storedTypeSize(type), &bytes))
+        throw IoError(path, "the header declares " + dimsText(desc.dims) + " voxels of " +
+                                std::to_string(storedTypeSize(type)) +
+                                " bytes: more than 2^64 bytes");
+    return bytes;
+}
+
 void requireDataBytes(const std::string& path, uint64_t offset, const VolumeDesc& desc,
                       StoredType type) {
-    uint64_t expected = offset + uint64_t(desc.voxelCount()) * storedTypeSize(type);
-    uint64_t actual = fileSize(path);
+    const uint64_t expected = checkedSum(path, offset, voxelBytes(path, desc, type));
+    const uint64_t actual = fileSize(path);
     if (actual < expected)
         throw IoError(path, "file is too short: expected " + std::to_string(expected) + " bytes (" +
-                                std::to_string(offset) + " header + " +
-                                std::to_string(desc.dims.x) + "x" + std::to_string(desc.dims.y) +
-                                "x" + std::to_string(desc.dims.z) + " voxels of " +
-                                std::to_string(storedTypeSize(type)) + " bytes), got " +
-                                std::to_string(actual));
+                                std::to_string(offset) + " header + " + dimsText(desc.dims) +
+                                " voxels of " + std::to_string(storedTypeSize(type)) +
+                                " bytes), got " + std::to_string(actual));
+}
+
+void requireInflatable(const std::string& path, uint64_t start, uint64_t offset,
+                       const VolumeDesc& desc, StoredType type, std::string_view stream) {
+    const uint64_t needed = checkedSum(path, offset, voxelBytes(path, desc, type));
+    const uint64_t size = fileSize(path);
+    const uint64_t compressed = size > start ? size - start : 0;
+    // Deflate codes at most 258 bytes with two bits (a one-bit length and a one-bit distance
+    // code), so no stream inflates beyond 1032 times its size (zlib's technical notes): a
+    // header that needs more is wrong, whatever the stream holds.
+    constexpr uint64_t kDeflateMaxRatio = 1032;
+    if (compressed < needed / kDeflateMaxRatio + (needed % kDeflateMaxRatio != 0))
+        throw IoError(path, "the header declares " + std::to_string(needed) + " bytes (" +
+                                std::to_string(offset) + " skipped + " + dimsText(desc.dims) +
+                                " voxels of " + std::to_string(storedTypeSize(type)) +
+                                " bytes), more than the " + std::to_string(compressed) + "-byte " +
+                                std::string(stream) +
+                                " stream can inflate to (deflate expands at most 1032:1)");
 }
 
 glm::dvec3 cornerFromFirstCentre(glm::dvec3 firstCentre, glm::dvec3 spacing) {
@@ -199,17 +238,22 @@ void requireValidDims(const std::string& path, glm::i64vec3 dims, std::string_vi
 
 TextHeader readTextHeader(const std::string& path, bool (*isLast)(std::string_view line),
                           size_t maxBytes) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path, "cannot open");
+    // Only the first maxBytes bytes are read: a file without newlines is not one huge line.
+    const std::string text = readHead(path, maxBytes, false);
+    const bool wholeFile = fileSize(path) <= text.size();
     TextHeader header;
-    for (std::string line; std::getline(in, line);) {
-        // A line without its newline is the end of the file: the position is the file size.
-        header.endOffset = in.eof() ? fileSize(path) : uint64_t(in.tellg());
-        if (header.endOffset > maxBytes)
+    for (size_t begin = 0; begin < text.size();) {
+        size_t newline = text.find('\n', begin);
+        // A line without its newline is the end of the file, or runs past the limit.
+        if (newline == std::string::npos && !wholeFile)
             throw IoError(path, "header longer than " + std::to_string(maxBytes) +
                                     " bytes: not a text header");
+        size_t end = newline == std::string::npos ? text.size() : newline;
+        header.endOffset = newline == std::string::npos ? text.size() : newline + 1;
+        std::string line = text.substr(begin, end - begin);
         if (!line.empty() && line.back() == '\r') line.pop_back();
         header.lines.push_back(line);
+        begin = header.endOffset;
         if (isLast(line)) {
             header.complete = true;
             break;

@@ -49,8 +49,12 @@ std::unique_ptr<ByteReader> openInflateReader(const std::string& path, uint64_t 
 
 /// Size of a file in bytes; throws IoError when it cannot be read.
 uint64_t fileSize(const std::string& path);
-/// Throws IoError unless `path` is a readable regular file.
+/// Throws IoError unless `path` is a readable regular file; the message says what it is
+/// instead (a directory, a FIFO, a device...).
 void requireFile(const std::string& path);
+/// The detached data file `name` that `header` names, resolved against the header's folder;
+/// throws IoError (naming both files) unless it is a readable regular file.
+std::string dataFilePath(const std::string& header, const std::string& name);
 /// Up to `bytes` first bytes of a file, decompressed when it is gzip (for format detection).
 std::string readHead(const std::string& path, size_t bytes, bool gunzip);
 
@@ -77,7 +81,8 @@ VoxelType deliveredType(const DenseLayout& layout);
 /// Nominal value range of a stored type (scaled when the layout is).
 void setNominalRange(VolumeDesc& desc, const DenseLayout& layout);
 
-/// A dense volume read plane by plane from a ByteReader: memory is one plane of stored bytes.
+/// A dense volume read plane by plane from a ByteReader: memory is one plane of stored bytes,
+/// allocated by the first readSlab() (opening costs nothing the header's size decides).
 class DenseFileSource final : public VolumeSource {
   public:
     DenseFileSource(VolumeDesc desc, DenseLayout layout, std::unique_ptr<ByteReader> reader);
@@ -92,12 +97,21 @@ class DenseFileSource final : public VolumeSource {
     VolumeDesc desc_;
     DenseLayout layout_;
     std::unique_ptr<ByteReader> reader_;
-    std::vector<uint8_t> planeBytes_;
+    size_t planeBytes_ = 0;       ///< stored bytes of one plane
+    std::vector<uint8_t> plane_;  ///< one plane for readSlab(), allocated on first use
 };
 
+/// Bytes of the voxels of `desc` stored as `type`; throws IoError when they overflow 64 bits.
+uint64_t voxelBytes(const std::string& path, const VolumeDesc& desc, StoredType type);
 /// Throws IoError when a plain data file is shorter than `offset` + the voxels of `desc`.
 void requireDataBytes(const std::string& path, uint64_t offset, const VolumeDesc& desc,
                       StoredType type);
+/// Throws IoError when `offset` + the voxels of `desc` are more bytes than the deflate stream
+/// (gzip or zlib, named by `stream`) from byte `start` of `path` to its end can inflate to.
+/// A compressed header's size is checked against the file like an uncompressed one's, before
+/// any buffer is sized by it.
+void requireInflatable(const std::string& path, uint64_t start, uint64_t offset,
+                       const VolumeDesc& desc, StoredType type, std::string_view stream);
 
 // ---- descriptions and geometry ------------------------------------------------------------
 

@@ -44,9 +44,17 @@ VoxelType voxelTypeOf(const std::string& where, const OIIO::ImageSpec& spec) {
                              " (supported: 8/16-bit unsigned, 16-bit signed, 32-bit float)");
 }
 
-/// Checks one slice against the first; `where` names it (a file, or "FILE page N").
-void checkSlice(const std::string& where, const OIIO::ImageSpec& spec, SliceFormat& format) {
+/// Checks one slice against the first; `where` names it (a file, or "FILE page N"), `file` is
+/// the file that holds it. An uncompressed slice must fit in its file (OpenImageIO itself only
+/// refuses images over its limits:imagesize_MB, 32 GB).
+void checkSlice(const std::string& where, const std::string& file, const OIIO::ImageSpec& spec,
+                SliceFormat& format) {
     voxelTypeOf(where, spec);
+    const uint64_t bytes = uint64_t(spec.width) * uint64_t(spec.height) * spec.format.size();
+    if (spec.get_string_attribute("compression") == "none" && bytes > fileSize(file))
+        throw IoError(where, "an uncompressed " + sizeText(spec.width, spec.height) +
+                                 " slice needs " + std::to_string(bytes) + " bytes, the file has " +
+                                 std::to_string(fileSize(file)));
     if (format.where.empty()) {
         format = {spec.width, spec.height, spec.format, where};
         return;
@@ -102,7 +110,6 @@ class TiffSource final : public VolumeSource {
         desc_.source =
             describeSource("tiff", path_, desc_,
                            multiPage_ ? "multi-page" : std::to_string(files_.size()) + " slices");
-        plane_.resize(size_t(format_.width) * size_t(format_.height) * format_.type.size());
     }
 
     VolumeDesc desc() const override { return desc_; }
@@ -120,7 +127,7 @@ class TiffSource final : public VolumeSource {
     int scanFiles() {
         for (const std::string& file : files_) {
             pageSpec_ = openImage(file)->spec();
-            checkSlice(file, pageSpec_, format_);
+            checkSlice(file, file, pageSpec_, format_);
         }
         pageSpec_ = openImage(files_.front())->spec();
         return int(files_.size());
@@ -130,7 +137,7 @@ class TiffSource final : public VolumeSource {
         input_ = openImage(path_);
         int pages = 0;
         while (input_->seek_subimage(pages, 0)) {
-            checkSlice(path_ + " page " + std::to_string(pages), input_->spec(), format_);
+            checkSlice(path_ + " page " + std::to_string(pages), path_, input_->spec(), format_);
             ++pages;
         }
         pageSpec_ = input_->spec(0, 0);
@@ -144,8 +151,10 @@ class TiffSource final : public VolumeSource {
         if (!multiPage_) {
             sliceInput = openImage(where);
             input = sliceInput.get();
-            checkSlice(where, input->spec(), format_);  // the file may have changed since open
+            checkSlice(where, where, input->spec(), format_);  // it may have changed since open
         }
+        // Allocated on first use: opening a stack costs nothing its headers' sizes decide.
+        plane_.resize(size_t(format_.width) * size_t(format_.height) * format_.type.size());
         int subimage = multiPage_ ? z : 0;
         if (!input->read_image(subimage, 0, 0, 1, format_.type, plane_.data()))
             throw IoError(where, "cannot read the slice: " + input->geterror());

@@ -66,7 +66,7 @@ class VdbSource final : public VolumeSource {
     VdbSource(const std::string& path, typename GridT::ConstPtr grid)
         : grid_(std::move(grid)), box_(grid_->evalActiveVoxelBoundingBox()) {
         if (box_.empty())
-            throw IoError(path, "grid '" + grid_->getName() + "' has no active voxels");
+            throw IoError(path, "grid '" + printable(grid_->getName()) + "' has no active voxels");
         openvdb::Coord dim = box_.dim();
         desc_.dims = {dim.x(), dim.y(), dim.z()};
         desc_.type = VoxelType::F32;
@@ -127,15 +127,20 @@ std::string chooseGrid(const std::string& path, openvdb::io::File& file, const s
     std::string names;
     for (auto name = file.beginName(); name != file.endName(); ++name) {
         openvdb::GridBase::Ptr meta = file.readGridMetadata(name.gridName());
-        names += (names.empty() ? "" : ", ") + name.gridName() + " (" + meta->valueType() + ")";
+        names += (names.empty() ? "" : ", ") + printable(name.gridName()) + " (" +
+                 printable(meta->valueType()) + ")";
         if (grid.empty() ? isSupportedGrid(*meta) : name.gridName() == grid) {
             if (!isSupportedGrid(*meta))
-                throw IoError(path, "grid '" + grid + "' has unsupported type " +
-                                        meta->valueType() + " (supported: float, double, int32)");
+                throw IoError(path, "grid '" + printable(grid) + "' has unsupported type " +
+                                        printable(meta->valueType()) +
+                                        " (supported: float, double, int32)");
             return name.gridName();
         }
     }
-    if (!grid.empty()) throw IoError(path, "no grid named '" + grid + "' (grids: " + names + ")");
+    // Every name is escaped and capped; so is the list, which a file can make long.
+    names = printable(names, 4 * kQuotedChars);
+    if (!grid.empty())
+        throw IoError(path, "no grid named '" + printable(grid) + "' (grids: " + names + ")");
     throw IoError(path, "no float, double or int32 grid (grids: " +
                             (names.empty() ? std::string("none") : names) + ")");
 }
