@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -34,10 +35,45 @@ std::string brickName(const BrickLayout& layout, int level, size_t index) {
     return "brick " + coords(layout.brickCoord(index)) + " of level " + std::to_string(level);
 }
 
+/// True when [offset, offset + size) lies inside [begin, begin + length), without wrapping.
+bool within(uint64_t offset, uint64_t size, uint64_t begin, uint64_t length) {
+    return offset >= begin && size <= length && offset - begin <= length - size;
+}
+
+/// Checks a level's directory entry against the metadata and the index before anything is
+/// sized by it: its dims and counts are the metadata's (computed in 64 bits, overflow
+/// refused) and its tables lie inside the index, so the tables' memory is bounded by the file.
+void checkLevelEntry(const std::string& path, const brk::FileHeader& header,
+                     const BrkMetadata& metadata, const std::string& name, const brk::LevelEntry& e,
+                     glm::ivec3 dims) {
+    const int64_t B = metadata.brickSize, R = metadata.regionSize;
+    uint64_t bricks = 1, regions = 1;
+    bool overflow = false;
+    for (int a = 0; a < 3; ++a) {
+        const int64_t regionDims = (int64_t(dims[a]) + R - 1) / R;
+        if (int64_t(e.dims[a]) != dims[a] || int64_t(e.regionDims[a]) != regionDims)
+            throw IoError(path, name + ": the index and the metadata disagree on the dims");
+        overflow |= __builtin_mul_overflow(bricks, uint64_t((dims[a] + B - 1) / B), &bricks);
+        overflow |= __builtin_mul_overflow(regions, uint64_t(regionDims), &regions);
+    }
+    if (overflow || e.brickCount != bricks || e.regionCount != regions)
+        throw IoError(path, name + ": wrong brick or region count in the index");
+    auto inIndex = [&](uint64_t offset, uint64_t count, uint64_t bytesEach) {
+        return count <= header.indexSize / bytesEach &&
+               within(offset, count * bytesEach, header.indexOffset, header.indexSize);
+    };
+    if (!inIndex(e.brickTableOffset, e.brickCount, sizeof(brk::BrickRecord)))
+        throw IoError(path, name + " brick table lies outside the index");
+    if (!inIndex(e.regionGridOffset, e.regionCount, brk::kRegionBytes))
+        throw IoError(path, name + " region grid lies outside the index");
+}
+
 }  // namespace
 
 BrkFile::BrkFile(const std::string& path) : path_(path) {
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    // Non-blocking, so that a FIFO given as the file is refused by fstat below instead of
+    // blocking the open; a regular file's reads ignore the flag.
+    fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
     if (fd_ < 0) throw IoError(path, std::string("cannot open: ") + std::strerror(errno));
     struct stat st {};
     if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -77,9 +113,12 @@ BrkFile& BrkFile::operator=(BrkFile&& other) noexcept {
 
 std::vector<uint8_t> BrkFile::readAt(uint64_t offset, uint64_t size,
                                      const std::string& what) const {
-    if (offset + size > actualSize_)
-        throw IoError(path_, "truncated at offset " + std::to_string(actualSize_) + " (expected " +
-                                 std::to_string(offset + size) + " bytes for " + what + ")");
+    // Checked before the buffer is allocated: nothing read is larger than the file.
+    if (!within(offset, size, 0, actualSize_))
+        throw IoError(path_,
+                      "truncated at offset " + std::to_string(actualSize_) + " (expected " +
+                          std::to_string(offset > UINT64_MAX - size ? UINT64_MAX : offset + size) +
+                          " bytes for " + what + ")");
     std::vector<uint8_t> bytes(size);
     size_t done = 0;
     while (done < size) {
@@ -156,6 +195,13 @@ void BrkFile::readMetadata() {
     if (m.apron < 1 || m.brickSize % m.regionSize != 0 || m.levels.size() != header_.levelCount)
         throw IoError(path_,
                       "metadata disagrees with the format (apron, region size or level count)");
+    // The brick size bounds the buffer every Data brick is decoded into.
+    if (m.brickSize > brk::kMaxBrickSize)
+        throw IoError(path_, "metadata: brick size " + std::to_string(m.brickSize) +
+                                 " is beyond the format's " + std::to_string(brk::kMaxBrickSize));
+    // The brick grid is computed in int: dims + B - 1 must not wrap.
+    if (glm::any(glm::greaterThan(m.desc.dims, glm::ivec3(INT_MAX - m.brickSize))))
+        throw IoError(path_, "metadata: dims " + coords(m.desc.dims) + " are too large");
 }
 
 void BrkFile::readIndex() {
@@ -164,7 +210,7 @@ void BrkFile::readIndex() {
         throw IoError(path_, "checksum mismatch in the index at offset " +
                                  std::to_string(header_.indexOffset));
     auto section = [&](uint64_t offset, uint64_t size, const std::string& what) {
-        if (offset < header_.indexOffset || offset + size > header_.indexOffset + header_.indexSize)
+        if (!within(offset, size, header_.indexOffset, header_.indexSize))
             throw IoError(path_, what + " lies outside the index");
         return index.data() + (offset - header_.indexOffset);
     };
@@ -174,16 +220,11 @@ void BrkFile::readIndex() {
         std::memcpy(&e,
                     section(header_.indexOffset + k * sizeof(e), sizeof(e), "the level directory"),
                     sizeof(e));
+        std::string name = "level " + std::to_string(k);
+        checkLevelEntry(path_, header_, metadata_, name, e, dims);
         Level level{BrickLayout(dims, metadata_.brickSize, metadata_.apron),
                     {},
                     RegionGrid(dims, metadata_.regionSize)};
-        std::string name = "level " + std::to_string(k);
-        for (int a = 0; a < 3; ++a)
-            if (int64_t(e.dims[a]) != dims[a] || int64_t(e.regionDims[a]) != level.regions.dims[a])
-                throw IoError(path_, name + ": the index and the metadata disagree on the dims");
-        if (e.brickCount != level.layout.brickCount() ||
-            e.regionCount != level.regions.minMax.size())
-            throw IoError(path_, name + ": wrong brick or region count in the index");
         level.records.resize(e.brickCount);
         std::memcpy(level.records.data(),
                     section(e.brickTableOffset, e.brickCount * sizeof(brk::BrickRecord),
@@ -207,14 +248,22 @@ void BrkFile::checkLevel(int k) const {
             throw IoError(path_,
                           brickName(level.layout, k, i) + ": bad kind or codec in the index");
         if (r.kind != uint8_t(BrickKind::Data)) continue;
-        bool inPayloads = r.payloadOffset >= header_.payloadOffset && r.storedSize > 0 &&
-                          r.payloadOffset + r.storedSize <= header_.metadataOffset &&
+        bool inPayloads = r.storedSize > 0 &&
+                          within(r.payloadOffset, r.storedSize, header_.payloadOffset,
+                                 header_.metadataOffset - header_.payloadOffset) &&
                           r.payloadOffset % header_.payloadAlignment == 0;
         bool rawSizeOk = r.codec != uint8_t(brk::Codec::None) || r.storedSize == storedBytes;
         if (!inPayloads || !rawSizeOk)
             throw IoError(path_, brickName(level.layout, k, i) + ": payload offset " +
                                      std::to_string(r.payloadOffset) + " size " +
                                      std::to_string(r.storedSize) + " is not a valid payload");
+        const brk::Codec codec = brk::Codec(r.codec);
+        if (storedBytes > brk::maxDecodedSize(codec, r.storedSize))
+            throw IoError(path_, brickName(level.layout, k, i) + ": a " +
+                                     std::to_string(r.storedSize) + "-byte " +
+                                     std::string(brk::codecName(codec)) +
+                                     " payload cannot decode to the brick's " +
+                                     std::to_string(storedBytes) + " bytes");
     }
 }
 
@@ -260,7 +309,15 @@ Brick BrkFile::readBrick(int level, size_t brickIndex) const {
         throw IoError(path_, "checksum mismatch in " + name + " at offset " +
                                  std::to_string(r.payloadOffset));
     brick.constant = 0.0f;
-    brick.payload.resize(lay.storedVoxels() * voxelTypeSize(metadata_.desc.type));
+    const size_t decodedBytes = lay.storedVoxels() * voxelTypeSize(metadata_.desc.type);
+    const uint64_t claimed =
+        brk::claimedDecodedSize(brk::Codec(r.codec), stored.data(), stored.size());
+    if (claimed != brk::kUnclaimedSize && claimed != decodedBytes)
+        throw IoError(path_, "cannot decode " + name + " at offset " +
+                                 std::to_string(r.payloadOffset) + ": its zstd frame claims " +
+                                 std::to_string(claimed) + " bytes, the brick holds " +
+                                 std::to_string(decodedBytes));
+    brick.payload.resize(decodedBytes);
     if (!brk::decodePayload(brk::Codec(r.codec), stored.data(), stored.size(), brick.payload.data(),
                             brick.payload.size()))
         throw IoError(path_, "cannot decode " + name + " at offset " +

@@ -51,8 +51,9 @@ Enum getEnum(const json& j, const char* key, const std::string& path, Parse pars
     std::string name = get<std::string>(j, key, path);
     try {
         return parse(name);
-    } catch (const InputError& e) {
-        throw IoError(path, std::string("metadata: '") + key + "': " + e.what());
+    } catch (const InputError& e) {  // e quotes the file's text: capped
+        throw IoError(
+            path, std::string("metadata: '") + key + "': " + printable(e.what(), 2 * kQuotedChars));
     }
 }
 

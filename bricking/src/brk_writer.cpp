@@ -47,8 +47,8 @@ uint64_t alignUp(uint64_t value, uint64_t alignment) {
 }
 
 void validate(const BrickingOptions& o) {
-    if (o.brickSize < 1 || o.brickSize > 512)
-        throw InputError("brick size must be between 1 and 512");
+    if (o.brickSize < 1 || o.brickSize > brk::kMaxBrickSize)
+        throw InputError("brick size must be between 1 and " + std::to_string(brk::kMaxBrickSize));
     if (o.apron < 1 || o.apron > o.brickSize)
         throw InputError(
             "apron must be between 1 (region min/max needs a one-voxel border) and the brick size");

@@ -64,6 +64,23 @@ size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size, u
     return 0;
 }
 
+uint64_t maxDecodedSize(Codec codec, uint64_t storedSize) {
+    constexpr uint64_t kLz4MaxRatio = 255, kZstdMaxRatio = 32768;
+    const uint64_t ratio = codec == Codec::Lz4    ? kLz4MaxRatio
+                           : codec == Codec::Zstd ? kZstdMaxRatio
+                                                  : 1;
+    return storedSize > UINT64_MAX / ratio ? UINT64_MAX : storedSize * ratio;
+}
+
+uint64_t claimedDecodedSize(Codec codec, const uint8_t* stored, size_t storedSize) {
+    if (codec != Codec::Zstd) return kUnclaimedSize;
+    // A payload is one frame with its content size (FORMAT.md); a frame that does not say,
+    // or no frame at all, claims nothing and fails to decode to the brick's size instead.
+    unsigned long long size = ZSTD_getFrameContentSize(stored, storedSize);
+    return size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN ? kUnclaimedSize
+                                                                              : uint64_t(size);
+}
+
 bool decodePayload(Codec codec, const uint8_t* stored, size_t storedSize, uint8_t* out,
                    size_t decodedSize) {
     switch (codec) {

@@ -20,6 +20,17 @@ size_t encodeBound(Codec codec, size_t size);
 /// stores the raw bytes with Codec::None.
 size_t encodePayload(Codec codec, int level, const uint8_t* data, size_t size, uint8_t* out);
 
+/// The most bytes `storedSize` bytes of `codec` can decode to, from the codec's format: LZ4
+/// writes a match of 255 more bytes per extra length byte (at most 255:1), a zstd block of up
+/// to 128 KiB can be a 4-byte RLE block (at most 32768:1). A payload whose brick needs more is
+/// corrupt, and is refused before a buffer is sized by the brick.
+uint64_t maxDecodedSize(Codec codec, uint64_t storedSize);
+
+/// The decoded size a payload's own header claims (the zstd frame content size), or
+/// kUnclaimedSize when the codec stores none (None, LZ4) or the frame does not say.
+uint64_t claimedDecodedSize(Codec codec, const uint8_t* stored, size_t storedSize);
+inline constexpr uint64_t kUnclaimedSize = UINT64_MAX;
+
 /// Decodes `stored` into exactly `decodedSize` bytes of `out`; false when the data is corrupt
 /// or does not decode to that size.
 bool decodePayload(Codec codec, const uint8_t* stored, size_t storedSize, uint8_t* out,

@@ -25,6 +25,10 @@ inline constexpr uint32_t kVersion = 2;
 /// O_DIRECT.
 inline constexpr uint32_t kDefaultPayloadAlignment = 4096;
 
+/// The largest brick size B the writer makes and the reader accepts: a brick's payload is
+/// decoded into (B + 2A)^3 voxels, so the format's own limit bounds that buffer.
+inline constexpr int kMaxBrickSize = 512;
+
 /// Payload codec of one brick (a brick whose encoding would not shrink is stored with None).
 enum class Codec : uint8_t { None = 0, Lz4 = 1, Zstd = 2 };
 /// Filter that makes level k+1 from level k.
