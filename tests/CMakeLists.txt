@@ -33,6 +33,7 @@ brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core PkgConfig::OII
 # Bricking-tool suites (readers, .brk format) register themselves here.
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
+brickray_test(test_bounds SOURCES test_bounds.cpp DEPS brickray::bricking ZLIB::ZLIB PkgConfig::XXHASH_TEST)
 brickray_test(test_skip_maps SOURCES test_skip_maps.cpp DEPS brickray::raycast)
 brickray_test(test_skipping SOURCES test_skipping.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_real_data SOURCES test_real_data.cpp DEPS brickray::raycast)
