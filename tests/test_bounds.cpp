@@ -140,11 +140,6 @@ void writeBytes(const std::string& path, const std::string& bytes) {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 
-std::string readBytes(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
 constexpr int kGzip = 31, kZlib = 15;  ///< deflateInit2's windowBits for each wrapper
 
 /// `bytes` deflated with a gzip or zlib wrapper.
@@ -256,6 +251,11 @@ TEST(Bounds, VoxelBytesThatWrapAreRefused) {
     ReaderOptions options;
     options.dims = {4194304, 2097152, 2097152}, options.type = "u8";
     expectCleanError([&] { openAndReadAll(raw, options); }, raw, {"too large"});
+    std::string nifti = niftiHeader(1, 1, 1) + "data", path = dir + "/offset.nii";
+    const float offset = 1e30f;  // a NIfTI-1 vox_offset that no uint64 can hold
+    std::memcpy(nifti.data() + 108, &offset, 4);
+    writeBytes(path, nifti);
+    expectCleanError([&] { openAndReadAll(path); }, path, {"bad NIfTI vox_offset"});
 }
 
 TEST(Bounds, GzipNiftiThatInflatesPastItsVolumeIsReadOnlyAsFarAsItsVolume) {
@@ -423,7 +423,8 @@ BrkBytes goodBrk(const std::string& dir, brk::Codec codec, int brickSize = 16) {
     o.brickSize = brickSize, o.codec = codec, o.syncToDisk = false;
     std::string path = dir + "/good_" + std::string(brk::codecName(codec)) + ".brk";
     brickVolumeToFile(*source, path, o);
-    return {readBytes(path)};
+    std::ifstream in(path, std::ios::binary);
+    return {std::string((std::istreambuf_iterator<char>(in)), {})};
 }
 
 /// Writes `brk` to `path`: opening it and reading every brick must fail saying `what`.

@@ -221,7 +221,7 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     if (!(header.voxOffset >= headerBytes))  // also catches NaN
         throw IoError(path, "bad NIfTI vox_offset " + std::to_string(header.voxOffset) +
                                 " (the data cannot start inside the header)");
-    if (!(header.voxOffset < 0x1p63))  // a 32-bit float in NIfTI-1: converted only if it fits
+    if (!(header.voxOffset < 0x1p63))  // an offset only if it fits (a NIfTI-1 float can be 1e30)
         throw IoError(path, "bad NIfTI vox_offset " + std::to_string(header.voxOffset) +
                                 " (beyond any file)");
     layout.dataOffset = uint64_t(std::floor(header.voxOffset));
