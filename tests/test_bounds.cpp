@@ -115,9 +115,8 @@ void expectCleanError(const std::function<void()>& body, const std::string& file
     SCOPED_TRACE(file);
     Outcome o = runLimited(body);
     ASSERT_EQ(o.kind, 'E') << describe(o);
-    const std::string& m = o.message;  // printable ASCII only, so no newline either
-    EXPECT_TRUE(std::all_of(m.begin(), m.end(), [](char c) { return c >= 0x20 && c < 0x7f; }))
-        << printable(m, 4000);
+    const std::string& m = o.message;  // nothing printable() would escape, so no newline either
+    EXPECT_EQ(printable(m, std::string::npos), m);
     EXPECT_LT(o.message.size(), 1000u) << "quoted text is not capped: " << o.message;
     EXPECT_NE(o.message.find(printable(file, std::string::npos)), std::string::npos) << o.message;
     for (const std::string& word : words)
@@ -199,6 +198,27 @@ TEST(Bounds, PrintableEscapesAndCaps) {
     EXPECT_EQ(printable(std::string(79, 'x') + "\x01", 80), std::string(79, 'x') + "...");
     EXPECT_EQ(printable(std::string(300, 'y'), std::string::npos), std::string(300, 'y'));
     EXPECT_EQ(IoError("a\nb", "bad\x1b[2J").what(), std::string("a\\nb: bad\\x1b[2J"));
+}
+
+TEST(Bounds, PrintableKeepsWellFormedUtf8AndEscapesTheRest) {
+    // Paths people use: accents, micro signs, CJK, emoji (2, 3 and 4 bytes).
+    const std::string path =
+        "/data/Sch\xc3\xa4"
+        "del \xc2\xb5"
+        "CT/\xe9\xaa\xa8 \xf0\x9f\xa6\xb4.nii";
+    EXPECT_EQ(printable(path), path);
+    EXPECT_EQ(IoError(path, "x").what(), path + ": x");
+    EXPECT_EQ(printable("\xc3("), "\\xc3(");                  // a lead byte without its tail
+    EXPECT_EQ(printable("\xa4"), "\\xa4");                    // a tail byte alone
+    EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");           // overlong '/'
+    EXPECT_EQ(printable("\xe0\x80\xaf"), "\\xe0\\x80\\xaf");  // overlong '/' in three bytes
+    EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a UTF-16 surrogate
+    EXPECT_EQ(printable("\xf4\x90\x80\x80"), "\\xf4\\x90\\x80\\x80");  // past U+10FFFF
+    EXPECT_EQ(printable("\xc2\x85"), "\\xc2\\x85");                    // NEL, a C1 control
+    EXPECT_EQ(printable("\xe9\xaa"), "\\xe9\\xaa");  // a sequence cut short at the end
+    // A character is never cut in half by the cap.
+    EXPECT_EQ(printable(std::string(79, 'x') + "\xc3\xa4", 80), std::string(79, 'x') + "...");
+    EXPECT_EQ(printable(std::string(78, 'x') + "\xc3\xa4", 80), std::string(78, 'x') + "\xc3\xa4");
 }
 
 // ---- headers that declare more than the file holds -----------------------------------------

@@ -17,10 +17,12 @@ namespace brickray {
 /// How many characters of text from a file an error message quotes at most.
 inline constexpr size_t kQuotedChars = 80;
 
-/// Text from a file made safe to quote in a one-line error message: every byte outside
-/// printable ASCII becomes \xNN (newline, carriage return and tab become \n, \r, \t), and text
-/// whose escaped form is longer than `maxChars` is cut there and ends in "...". A corrupted
-/// header then cannot spill raw binary over several lines of a terminal.
+/// Text from a file made safe to quote in a one-line error message: printable ASCII and
+/// well-formed UTF-8 (a path such as "Knochen/Schädel µCT.nii") are kept; every other byte
+/// becomes \xNN (control characters, C1 controls, bytes of broken or overlong sequences;
+/// newline, carriage return and tab become \n, \r, \t). Text whose result is longer than
+/// `maxChars` bytes is cut before the escape or character that would cross it and ends in
+/// "...". A corrupted header then cannot spill raw binary over several lines of a terminal.
 std::string printable(std::string_view text, size_t maxChars = kQuotedChars);
 
 /// Base of every error the library reports for bad input, I/O or the GL environment.
