@@ -56,7 +56,8 @@ def main():
     for i in front:
         r = rows[i]
         name = f'{r["dataset"]}: ' if len(datasets) > 1 else ""
-        ax.annotate(f'{name}{r["method"]} s{float(r["step"]):g} e{float(r["ert"]):g}', pts[i], textcoords="offset points",
+        jitter = " jitter" if r.get("jitter") == "1" else ""
+        ax.annotate(f'{name}{r["method"]} s{float(r["step"]):g} e{float(r["ert"]):g}{jitter}', pts[i], textcoords="offset points",
                     xytext=(8, -3), fontsize=7)
     handles = [matplotlib.lines.Line2D([], [], color=c, marker="o", linestyle="none", label=m)
                for m, c in METHOD_COLORS.items()]

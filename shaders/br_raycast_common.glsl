@@ -10,6 +10,11 @@ layout(std430, binding = BR_BIND_TF) readonly buffer BrTfBlock { vec4 br_tf[]; }
 layout(std430, binding = BR_BIND_STATS) buffer BrStatsBlock { uint br_stats[]; };
 layout(rgba32f, binding = BR_IMAGE_OUTPUT) uniform writeonly image2D br_output;
 
+/* World distance from the eye to the ray's origin o: the jitter of its first sample (0 without
+ * jitter). Samples lie at t_i = i * dt from o, that is br_rayStart + i * dt from the eye; levels of
+ * detail are chosen by the distance from the eye. */
+float br_rayStart = 0.0;
+
 /* World direction of the ray through the centre of pixel `pix` (row 0 at the top). */
 vec3 br_rayDirection(ivec2 pix) {
     vec2 size = vec2(br_p.imageSize.xy);

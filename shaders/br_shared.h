@@ -145,6 +145,21 @@ BR_CONST(BR_REAL, BR_HEADLIGHT_RIGHT, 0.25);
 BR_FUNC BR_RVEC3 br_headlight(BR_RVEC3 forward, BR_RVEC3 up, BR_RVEC3 right) {
     return normalize(-forward + BR_HEADLIGHT_UP * up + BR_HEADLIGHT_RIGHT * right);
 }
+/* Jitter (RenderSettings::jitter): each ray's lattice starts a fraction j in [0, 1) of a step
+ * later, from a hash of its pixel and the frame, so that the rings a regular lattice draws
+ * become noise that does not depend on the run. An integer hash (the PCG output permutation,
+ * Jarzynski and Olano 2020, "Hash functions for GPU rendering"), the same 32-bit arithmetic in
+ * C++ and GLSL, and j = (h >> 8) / 2^24, exact in float and in double: the GPU and the CPU
+ * reference start each ray at the same point. */
+BR_FUNC BR_UINT br_pcgHash(BR_UINT v) {
+    BR_UINT state = v * 747796405u + 2891336453u;
+    BR_UINT word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+BR_FUNC BR_REAL br_jitter(BR_UINT x, BR_UINT y, BR_UINT frame) {
+    BR_UINT h = br_pcgHash(x + br_pcgHash(y + br_pcgHash(frame)));
+    return BR_REAL(h >> 8u) * BR_REAL(1.0 / 16777216.0);
+}
 /* Offset h of the tetrahedron gradient, in voxels (of the level the sample wants): half a voxel
  * keeps every gradient sample inside a region's one-voxel border (BrRenderParams::modeParams.z). */
 BR_CONST(BR_REAL, BR_GRADIENT_OFFSET, 0.5);
@@ -180,7 +195,8 @@ struct BrRenderParams {
     BR_VEC4 tfMap;         /* x, y: tf coordinate = normalised sample * x + y; z: table size;
                             * w (BR_TF2D): gradient coordinate per normalised unit per voxel */
     BR_VEC4 atlasInvSize;  /* 1 / atlas size in texels; w: unused */
-    BR_IVEC4 imageSize;    /* x, y: width, height; z: interpolation mode */
+    BR_IVEC4 imageSize;    /* x, y: width, height; z: interpolation mode; w: 0, or jitter on
+                            * with frame w - 1 (br_jitter) */
     BR_IVEC4 volumeDims;   /* voxels per axis */
     BR_IVEC4 brick;        /* x: brick size B, y: apron A, z: slot edge B + 2A */
     BR_IVEC4 gridDims;     /* bricks per axis */

@@ -59,10 +59,11 @@ layout(std430, binding = BR_BIND_USED_STAMPS) buffer BrUsedStampBlock { uint br_
 /* The level the current sample wants (br_sampleAt reads it for refinement and gradients). */
 int br_wantLevel = 0;
 
-/* The coarsest level whose voxel is no larger than the pixel footprint at t times the bias,
+/* The coarsest level whose voxel is no larger than the pixel footprint at t (from the ray's
+ * origin, br_rayStart from the eye) times the bias,
  * moved by the manager's level shift, within the levels there are. */
 int br_levelAt(float t) {
-    float footprint = max(t, 0.0) * br_p.lodParams.x * br_p.lodParams.y;
+    float footprint = max(br_rayStart + t, 0.0) * br_p.lodParams.x * br_p.lodParams.y;
     int level = footprint > 1.0 ? int(floor(log2(footprint))) : 0;
     return clamp(level + br_p.pool.z, 0, br_p.residency.w - 1);
 }

@@ -71,9 +71,15 @@ void main() {
     ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
     if (pix.x >= br_p.imageSize.x || pix.y >= br_p.imageSize.y) return;
     vec3 dirWorld = br_rayDirection(pix);
-    vec3 o = br_p.eyeBox.xyz;
     vec3 d = dirWorld * br_p.invSpacing.xyz; /* box units per unit of world t */
     float dt = br_p.eyeBox.w;
+    /* With jitter the lattice starts a fraction of a step from the eye: o moves along the ray, and
+     * every method then walks the same shifted lattice (t from o; depth from the eye below). */
+    vec3 o = br_p.eyeBox.xyz;
+    if (br_p.imageSize.w != 0) {
+        br_rayStart = br_jitter(uint(pix.x), uint(pix.y), uint(br_p.imageSize.w - 1)) * dt;
+        o += br_rayStart * d;
+    }
     vec4 acc = vec4(0.0);
     float depth = BR_INF, mipMax = -BR_INF, mipT = BR_INF;
     uint samples = 0u, samplesEmpty = 0u, hit = 0u;
@@ -146,7 +152,7 @@ void main() {
     }
 #endif
     imageStore(br_output, pix, acc);
-    imageStore(br_depth, pix, vec4(depth));
+    imageStore(br_depth, pix, vec4(br_rayStart + depth));
     br_addStat(BR_STAT_SAMPLES, samples);
     br_addStat(BR_STAT_SAMPLES_EMPTY, samplesEmpty);
     br_addStat(BR_STAT_RAYS_HIT, hit);

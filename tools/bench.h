@@ -50,6 +50,7 @@ struct AccuracyOptions {
     std::vector<std::string> methods{"none",      "bricks",          "occupancy",
                                      "chebyshev", "chebyshev-aniso", "voxel-classified"};
     std::vector<double> steps{0.25, 0.5, 1.0, 2.0}, erts{1.0, 0.99, 0.95};
+    std::vector<int> jitters{0};  ///< 0: lattice from the eye, 1: RenderSettings::jitter
     double refStep = 0.125;
     bool exportPeer = false, images = false, reference = true;
     std::string csvName = "accuracy.csv";
@@ -111,6 +112,10 @@ constexpr int kBenchBrickSize = 32;
 /// and the fraction of channels more than 2/255 apart.
 struct Accuracy {
     double psnrDb = 0.0, fractionOver2 = 0.0;
+    /// PSNR after both images are box-filtered 4 x 4 (NaN unless the size is a multiple of 4):
+    /// the error a viewer sees from a few pixels away, where jitter's noise averages out and a
+    /// lattice's rings do not.
+    double psnrBox4Db = 0.0;
 };
 Accuracy compareImages(const Image& a, const Image& b);
 

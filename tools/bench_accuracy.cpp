@@ -15,8 +15,10 @@
 // the same frame: OUT/volume.raw (u8 when the volume is u8, else f32, x fastest) and
 // OUT/peer.json (dims, spacing, origin, transfer-function control points and the data range they
 // map to, camera, image size). --images writes each configuration's GPU image as
-// OUT/gpu_METHOD_sSTEP_eERT.png. --no-reference skips the CPU reference (timing only: PSNR 0).
-// PNGs are composited over black.
+// OUT/gpu_METHOD_sSTEP_eERT[_jitter].png. --no-reference skips the CPU reference (timing only:
+// PSNR 0). PNGs are composited over black. --jitter 0,1 measures every configuration with and
+// without RenderSettings::jitter; the CSV's psnr_box4_db compares both images box-filtered 4 x 4,
+// where jitter's noise averages out and a lattice's rings do not.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -89,6 +91,7 @@ void exportForPeer(const AccuracyOptions& o, const DenseVolume& volume, const Ca
 struct Config {
     SkipMethod method;
     double step, ert;
+    int jitter;
     std::vector<double> ms;
     RenderStats stats;
     Accuracy accuracy;
@@ -96,8 +99,9 @@ struct Config {
 
 std::string imageName(const Config& c) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "gpu_%s_s%g_e%g.png",
-                  std::string(skipMethodName(c.method)).c_str(), c.step, c.ert);
+    std::snprintf(buf, sizeof buf, "gpu_%s_s%g_e%g%s.png",
+                  std::string(skipMethodName(c.method)).c_str(), c.step, c.ert,
+                  c.jitter ? "_jitter" : "");
     return buf;
 }
 
@@ -222,10 +226,12 @@ int benchAccuracy(const AccuracyOptions& o) {
     std::vector<Config> configs;
     for (SkipMethod m : methods)
         for (double step : o.steps)
-            for (double ert : o.erts) configs.push_back({m, step, ert, {}, {}, {}});
+            for (double ert : o.erts)
+                for (int jitter : o.jitters) configs.push_back({m, step, ert, jitter, {}, {}, {}});
     for (int r = 0; r < o.rounds + 1; ++r)
         for (Config& c : configs) {
             s.method = c.method, s.stepVoxels = c.step, s.earlyTermination = c.ert;
+            s.jitter = c.jitter != 0;
             RenderStats st;
             Image image = gpu->render(raycaster, camera, s, &st, r == 0);
             c.stats = st;
@@ -253,13 +259,14 @@ int benchAccuracy(const AccuracyOptions& o) {
                   refStats.frameMs, o.rounds, 100.0 * occupied, gpu->describe().c_str());
     text += line;
     text +=
-        "dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2\n";
+        "dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2,"
+        "jitter,psnr_box4_db\n";
     for (const Config& c : configs) {
         Timing t = summarize(c.ms);
-        std::snprintf(line, sizeof line, "%s,%s,%g,%g,%.2f,%.2f,%.2f,%.2f,%.3f,%.6f\n",
+        std::snprintf(line, sizeof line, "%s,%s,%g,%g,%.2f,%.2f,%.2f,%.2f,%.3f,%.6f,%d,%.3f\n",
                       o.name.c_str(), std::string(skipMethodName(c.method)).c_str(), c.step, c.ert,
                       t.medianMs, t.minMs, t.maxMs, double(c.stats.samples) / double(c.stats.rays),
-                      c.accuracy.psnrDb, c.accuracy.fractionOver2);
+                      c.accuracy.psnrDb, c.accuracy.fractionOver2, c.jitter, c.accuracy.psnrBox4Db);
         text += line;
     }
     text.pop_back();  // writeTextFile ends the last line

@@ -20,7 +20,10 @@ Timing summarize(std::vector<double> ms) {
     return {ms[ms.size() / 2], ms.front(), ms.back()};
 }
 
-Accuracy compareImages(const Image& a, const Image& b) {
+namespace {
+
+/// PSNR over every channel (in 1/255) and the fraction of channels more than 2/255 apart.
+std::pair<double, double> psnrAndOver(const Image& a, const Image& b) {
     BR_CHECK_EQ(a.pixels.size(), b.pixels.size());
     double sumSq = 0.0;
     size_t over = 0, n = a.pixels.size() * 4;
@@ -33,6 +36,16 @@ Accuracy compareImages(const Image& a, const Image& b) {
     double mse = sumSq / double(n);
     return {mse == 0.0 ? INFINITY : 10.0 * std::log10(255.0 * 255.0 / mse),
             double(over) / double(n)};
+}
+
+}  // namespace
+
+Accuracy compareImages(const Image& a, const Image& b) {
+    auto [psnr, over] = psnrAndOver(a, b);
+    double box4 = NAN;
+    if (a.width % 4 == 0 && a.height % 4 == 0)
+        box4 = psnrAndOver(downsampleBox(a, 4), downsampleBox(b, 4)).first;
+    return {psnr, over, box4};
 }
 
 std::vector<SkipMethod> parseMethods(const std::vector<std::string>& names) {
@@ -145,6 +158,11 @@ Command addAccuracyCommand(CLI::App& bench) {
         ->capture_default_str();
     cmd->add_option("--erts", o->erts, "early-termination thresholds (1: off), comma-separated")
         ->delimiter(',')
+        ->capture_default_str();
+    cmd->add_option("--jitter", o->jitters,
+                    "0 (lattice from the eye), 1 (jittered, as render --jitter) or 0,1")
+        ->delimiter(',')
+        ->check(CLI::IsMember({0, 1}))
         ->capture_default_str();
     cmd->add_option("--ref-step", o->refStep, "the reference's sample spacing in voxels")
         ->capture_default_str();

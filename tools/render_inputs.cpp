@@ -45,6 +45,10 @@ void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
                    "as large as a pixel, +1 one level coarser (half the detail, an eighth of the "
                    "data), -1 one finer")
         ->capture_default_str();
+    cmd.add_flag("--jitter", o.jitter,
+                 "start each ray a fraction of a step later, from a hash of its pixel: the rings "
+                 "of a regular sample lattice become fine noise, identical in every run (the same "
+                 "for every frame of a sequence)");
 }
 
 void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
@@ -54,6 +58,7 @@ void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
     settings.mode = parseRenderMode(o.mode);
     settings.isoValue = o.iso;
     settings.regionSize = o.region;
+    settings.jitter = o.jitter;
 }
 
 double lodFactor(double levels) {

@@ -106,7 +106,8 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.tfMap =
         glm::vec4(float(typeScale / (range.y - range.x)), float(-range.x / (range.y - range.x)),
                   float(TransferFunction::kTableSize), float(gradientCoord));
-    p.imageSize = glm::ivec4(s.width, s.height, interpolationMode(s.interpolation), 0);
+    p.imageSize = glm::ivec4(s.width, s.height, interpolationMode(s.interpolation),
+                             s.jitter ? int(s.frame % 0x7fffffffu) + 1 : 0);
     p.volumeDims = glm::ivec4(desc.dims, 0);
     p.skip = glm::ivec4(methodCode(s.method), modeCode(s.mode), s.regionSize,
                         s.countEmptySamples ? shared::BR_FLAG_COUNT_EMPTY : 0);

@@ -92,6 +92,20 @@ class Renderer {
         double py = (1.0 - 2.0 * (y + 0.5) / s.height) * basis_.tanHalfFov;
         glm::dvec3 dir = glm::normalize(basis_.forward + px * basis_.right + py * basis_.up);
         Ray ray{eyeBox_, dir / volume_.desc().spacing};
+        // Jitter as raycast.comp does it: the origin moves along the ray, depth stays from the eye.
+        const double start =
+            s.jitter ? shared::br_jitter(uint32_t(x), uint32_t(y), s.frame % 0x7fffffffu) * dt_
+                     : 0.0;
+        ray.o += start * ray.d;
+        return trace(ray, start, dir, stats, depth);
+    }
+
+  private:
+    /// The lattice walk of pixel() along `ray` (samples at ray.o + i dt ray.d, ray.o `start`
+    /// from the eye); `depth` receives the world distance from the eye.
+    glm::dvec4 trace(const Ray& ray, double start, glm::dvec3 dir, RenderStats& stats,
+                     float& depth) const {
+        const RenderSettings& s = settings_;
         glm::dvec4 acc(0.0);
         depth = std::numeric_limits<float>::infinity();
         double tEnter, tExit;
@@ -119,7 +133,7 @@ class Renderer {
                 }
                 if (havePrev && (prev < s.isoValue) != (v < s.isoValue)) {
                     double th = refineCrossing(ray, t - dt_, t, prev - s.isoValue);
-                    depth = float(th);
+                    depth = float(start + th);
                     return shade(ray.o + th * ray.d, dir);
                 }
                 prev = v;
@@ -127,19 +141,18 @@ class Renderer {
                 continue;
             }
             glm::dvec4 c = table2d_.empty() ? classify(v) : classify2D(v, u);
-            if (c.a > 0.0 && std::isinf(depth)) depth = float(t);
+            if (c.a > 0.0 && std::isinf(depth)) depth = float(start + t);
             composite(acc, c);
             if (acc.a >= s.earlyTermination) break;
         }
         if (s.mode == RenderMode::Mip && mipMax > -std::numeric_limits<double>::infinity()) {
             glm::dvec4 c = classify(mipMax);
-            depth = float(mipT);
+            depth = float(start + mipT);
             return {glm::dvec3(c) * c.a, c.a};
         }
         return acc;
     }
 
-  private:
     /// The sample at box point u (clamp-to-edge outside the box).
     double value(glm::dvec3 u) const { return sampleValue(volume_, u, settings_.interpolation); }
 

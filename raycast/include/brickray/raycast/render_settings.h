@@ -57,6 +57,11 @@ struct RenderSettings {
     SkipMethod method = SkipMethod::None;
     int regionSize = 8;  ///< voxels per region edge (4, 8, 16): must divide the brick size
     bool countEmptySamples = false;  ///< fill RenderStats::samplesEmpty (one more fetch per sample)
+    /// Each ray's first sample a fraction of a step later, from a hash of its pixel and `frame`
+    /// (br_jitter in br_shared.h): the rings of a regular lattice become per-pixel noise, the
+    /// same in every run. The CPU reference jitters identically.
+    bool jitter = false;
+    uint32_t frame = 0;  ///< what the jitter hash takes besides the pixel (frames of a sequence)
 };
 
 /// Cost of one frame.
