@@ -122,6 +122,7 @@ BR_CONST(int, BR_STAT_LANES, 64);
 
 /* Flags in BrRenderParams::skip.w. */
 BR_CONST(int, BR_FLAG_COUNT_EMPTY, 1); /* count samples in empty regions (costs a fetch each) */
+BR_CONST(int, BR_FLAG_SHADE, 2);       /* DVR: Blinn-Phong on every visible sample (br_lit) */
 
 /* 2D transfer-function table (value x gradient magnitude), entry (i, j) at j * VALUES + i
  * (TransferFunction2D in raycast/include/brickray/raycast/transfer_function_2d.h). */
@@ -131,9 +132,10 @@ BR_CONST(int, BR_TF2D_GRADIENTS, 128);
 /* Isosurface refinement: bisection steps between the two lattice samples around a crossing. */
 BR_CONST(int, BR_ISO_BISECTIONS, 12);
 
-/* Isosurface shading, Blinn-Phong: albedo * (AMBIENT + DIFFUSE * n.l) + SPECULAR * (n.h)^EXPONENT
- * (br_shade() in raycast.comp and the reference renderer's shade(); the host passes the
- * exponent in BrRenderParams::light.w). */
+/* Shading of the isosurface and of shaded DVR (RenderSettings::shade), Blinn-Phong with the
+ * normal from the gradient, turned towards the viewer: albedo * (AMBIENT + DIFFUSE * n.l) +
+ * SPECULAR * (n.h)^EXPONENT (br_lit() in raycast.comp and the reference renderer's lit(); the
+ * host passes the exponent in BrRenderParams::light.w). */
 BR_CONST(BR_REAL, BR_SHADE_AMBIENT, 0.15);
 BR_CONST(BR_REAL, BR_SHADE_DIFFUSE, 0.75);
 BR_CONST(BR_REAL, BR_SHADE_SPECULAR, 0.25);

@@ -37,10 +37,11 @@ vec3 br_gradient(vec3 u) {
     return (k0 * v0 + k1 * v1 + k2 * v2 + k3 * v3) / (4.0 * h);
 }
 
-/* Blinn-Phong with the light given in world space (br_headlight(), computed on the host, and the
- * exponent BR_SHADE_EXPONENT in light.w); the normal faces the viewer. */
-vec4 br_shade(vec3 u, vec3 dirWorld, vec3 albedo) {
-    vec3 g = br_gradient(u) * br_p.invSpacing.xyz;  /* world-space gradient */
+/* Blinn-Phong of the box-unit gradient gBox, with the light given in world space (br_headlight(),
+ * computed on the host, and the exponent BR_SHADE_EXPONENT in light.w); the normal faces the
+ * viewer (a zero gradient faces it too). */
+vec3 br_lit(vec3 gBox, vec3 dirWorld, vec3 albedo) {
+    vec3 g = gBox * br_p.invSpacing.xyz;  /* world-space gradient */
     float len = length(g);
     vec3 n = len > 0.0 ? g / len : -dirWorld;
     if (dot(n, dirWorld) > 0.0) n = -n;
@@ -48,7 +49,12 @@ vec4 br_shade(vec3 u, vec3 dirWorld, vec3 albedo) {
     vec3 h = normalize(l - dirWorld);
     float diffuse = max(dot(n, l), 0.0);
     float specular = pow(max(dot(n, h), 0.0), br_p.light.w);
-    return vec4(albedo * (BR_SHADE_AMBIENT + BR_SHADE_DIFFUSE * diffuse) + vec3(BR_SHADE_SPECULAR * specular), 1.0);
+    return albedo * (BR_SHADE_AMBIENT + BR_SHADE_DIFFUSE * diffuse) + vec3(BR_SHADE_SPECULAR * specular);
+}
+
+/* The isosurface's colour at u: br_lit of the gradient there, opaque. */
+vec4 br_shade(vec3 u, vec3 dirWorld, vec3 albedo) {
+    return vec4(br_lit(br_gradient(u), dirWorld, albedo), 1.0);
 }
 
 /* Bisection on f(t) = value(t) - iso between lattice samples tA (below/above) and tB. */
@@ -131,10 +137,18 @@ void main() {
 #else
 #if BR_TF2D
             /* Box-unit gradient: the 2D table is over data units per voxel, whatever the spacing. */
-            vec4 s = br_classify2D(n, length(br_gradient(u)));
+            vec3 g = br_gradient(u);
+            vec4 s = br_classify2D(n, length(g));
 #else
             vec4 s = br_classify(n);
 #endif
+            /* Shaded DVR: only visible samples pay the gradient's four fetches. */
+            if (s.a > 0.0 && (br_p.skip.w & BR_FLAG_SHADE) != 0) {
+#if !BR_TF2D
+                vec3 g = br_gradient(u);
+#endif
+                s.rgb = br_lit(g, dirWorld, s.rgb);
+            }
             skip.transparent = s.a == 0.0;
             if (s.a > 0.0 && depth == BR_INF) depth = float(i) * dt;
             br_composite(acc, s);

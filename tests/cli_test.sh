@@ -180,16 +180,16 @@ awk -F, 'NR > 2 && $2 == 4 { small[$3] = $9 } NR > 2 && $2 == 8 { large[$3] = $9
 # has method none's PSNR at every step.
 mkdir -p "$out/acc"
 "$brickray" bench accuracy gen:shell:32 --tf ramp:0.95:1 --out "$out/acc" --size 24 --rounds 1 \
-  --methods none,chebyshev --steps 0.5,1 --erts 1 --jitter 0,1 >/dev/null || fail "bench accuracy exited non-zero"
+  --methods none,chebyshev --steps 0.5,1 --erts 1 --jitter 0,1 --shade 0,1 >/dev/null || fail "bench accuracy exited non-zero"
 "$brickray" bench accuracy "$out/s.brk" --tf ramp:0.95:1 --out "$out/acc" --csv brk.csv --size 24 \
   --rounds 1 --methods none,chebyshev --steps 1 --erts 1 --gpu-budget 16 >/dev/null ||
   fail "bench accuracy of a .brk exited non-zero"
-accuracy_header="dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2,jitter,psnr_box4_db"
-check_csv "$out/acc/accuracy.csv" "$accuracy_header" 8 3 5 6 7 8 9 12
+accuracy_header="dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2,jitter,psnr_box4_db,shade"
+check_csv "$out/acc/accuracy.csv" "$accuracy_header" 16 3 5 6 7 8 9 12
 check_csv "$out/acc/brk.csv" "$accuracy_header" 2 3 5 6 7 8 9 12
-[ -s "$out/acc/reference.png" ] || fail "bench accuracy wrote no reference.png"
+[ -s "$out/acc/reference.png" ] && [ -s "$out/acc/reference_shaded.png" ] || fail "bench accuracy wrote no reference.png or reference_shaded.png"
 for f in accuracy brk; do
-  awk -F, 'NR > 2 { p[$3 "," $11 "," $2] = $9; steps[$3 "," $11] = 1 }
+  awk -F, 'NR > 2 { p[$3 "," $11 "," $13 "," $2] = $9; steps[$3 "," $11 "," $13] = 1 }
     END { for (s in steps) if (p[s ",none"] != p[s ",chebyshev"]) exit 1 }' "$out/acc/$f.csv" ||
     fail "$f.csv: chebyshev's PSNR differs from none's: $(cat "$out/acc/$f.csv")"
 done

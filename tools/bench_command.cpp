@@ -164,6 +164,12 @@ Command addAccuracyCommand(CLI::App& bench) {
         ->delimiter(',')
         ->check(CLI::IsMember({0, 1}))
         ->capture_default_str();
+    cmd->add_option("--shade", o->shades,
+                    "0 (unshaded), 1 (shaded DVR, as render --shade, against a shaded reference) "
+                    "or 0,1")
+        ->delimiter(',')
+        ->check(CLI::IsMember({0, 1}))
+        ->capture_default_str();
     cmd->add_option("--ref-step", o->refStep, "the reference's sample spacing in voxels")
         ->capture_default_str();
     cmd->add_flag("--export", o->exportPeer,

@@ -45,6 +45,9 @@ void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
                    "as large as a pixel, +1 one level coarser (half the detail, an eighth of the "
                    "data), -1 one finer")
         ->capture_default_str();
+    cmd.add_flag("--shade", o.shade,
+                 "DVR: light every visible sample with the headlight (Blinn-Phong, the normal "
+                 "from the gradient, as the isosurface is lit)");
     cmd.add_flag("--jitter", o.jitter,
                  "start each ray a fraction of a step later, from a hash of its pixel: the rings "
                  "of a regular sample lattice become fine noise, identical in every run (the same "
@@ -59,6 +62,7 @@ void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
     settings.isoValue = o.iso;
     settings.regionSize = o.region;
     settings.jitter = o.jitter;
+    settings.shade = o.shade;
 }
 
 double lodFactor(double levels) {

@@ -110,7 +110,8 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
                              s.jitter ? int(s.frame % 0x7fffffffu) + 1 : 0);
     p.volumeDims = glm::ivec4(desc.dims, 0);
     p.skip = glm::ivec4(methodCode(s.method), modeCode(s.mode), s.regionSize,
-                        s.countEmptySamples ? shared::BR_FLAG_COUNT_EMPTY : 0);
+                        (s.countEmptySamples ? shared::BR_FLAG_COUNT_EMPTY : 0) |
+                            (s.shade ? shared::BR_FLAG_SHADE : 0));
     p.modeParams = glm::vec4(float(s.isoValue / typeScale), float(1.0 / typeScale),
                              float(shared::BR_GRADIENT_OFFSET), 0.0f);
     glm::dvec3 light = shared::br_headlight(basis.forward, basis.up, basis.right);

@@ -141,6 +141,7 @@ class Renderer {
                 continue;
             }
             glm::dvec4 c = table2d_.empty() ? classify(v) : classify2D(v, u);
+            if (c.a > 0.0 && s.shade) c = glm::dvec4(lit(gradient(u), dir, glm::dvec3(c)), c.a);
             if (c.a > 0.0 && std::isinf(depth)) depth = float(start + t);
             composite(acc, c);
             if (acc.a >= s.earlyTermination) break;
@@ -166,11 +167,15 @@ class Renderer {
         gradientCoord_ = 1.0 / gradientMax;
     }
 
+    /// The box-unit tetrahedron gradient at u, as br_gradient() takes it.
+    glm::dvec3 gradient(glm::dvec3 u) const {
+        auto sample = [&](glm::dvec3 p) { return value(p); };
+        return tetrahedronGradient(sample, u, glm::dvec3(volume_.desc().dims));
+    }
+
     /// br_classify2D(): the gradient at u as the shader takes it, then the bilinear lookup.
     glm::dvec4 classify2D(double v, glm::dvec3 u) const {
-        auto sample = [&](glm::dvec3 p) { return value(p); };
-        double g = glm::length(tetrahedronGradient(sample, u, glm::dvec3(volume_.desc().dims))) *
-                   gradientCoord_;
+        double g = glm::length(gradient(u)) * gradientCoord_;
         if (std::isnan(g)) g = 0.0;  // a NaN neighbour: the shader's clamp() returns 0
         return lookupTable2D(table2d_, (v - range_.x) / (range_.y - range_.x), g);
     }
@@ -190,12 +195,15 @@ class Renderer {
         return 0.5 * (tA + tB);
     }
 
-    /// Blinn-Phong with the tetrahedron gradient and the headlight, as br_shade() does; the
-    /// coefficients of br_shared.h are doubles here (BR_REAL), as the literals were.
+    /// The isosurface's colour at u, as br_shade() gives it: lit(), opaque.
     glm::dvec4 shade(glm::dvec3 u, glm::dvec3 dirWorld) const {
-        auto sample = [&](glm::dvec3 p) { return value(p); };
-        glm::dvec3 g = tetrahedronGradient(sample, u, glm::dvec3(volume_.desc().dims)) /
-                       volume_.desc().spacing;
+        return {lit(gradient(u), dirWorld, glm::dvec3(classify(settings_.isoValue))), 1.0};
+    }
+
+    /// Blinn-Phong of the box-unit gradient gBox with the headlight, as br_lit() does; the
+    /// coefficients of br_shared.h are doubles here (BR_REAL), as the literals were.
+    glm::dvec3 lit(glm::dvec3 gBox, glm::dvec3 dirWorld, glm::dvec3 albedo) const {
+        glm::dvec3 g = gBox / volume_.desc().spacing;
         double len = glm::length(g);
         glm::dvec3 n = len > 0.0 ? g / len : -dirWorld;
         if (glm::dot(n, dirWorld) > 0.0) n = -n;
@@ -203,10 +211,8 @@ class Renderer {
         glm::dvec3 half = glm::normalize(l - dirWorld);
         double diffuse = std::max(glm::dot(n, l), 0.0);
         double specular = std::pow(std::max(glm::dot(n, half), 0.0), shared::BR_SHADE_EXPONENT);
-        glm::dvec3 albedo(classify(settings_.isoValue));
-        return {albedo * (shared::BR_SHADE_AMBIENT + shared::BR_SHADE_DIFFUSE * diffuse) +
-                    glm::dvec3(shared::BR_SHADE_SPECULAR * specular),
-                1.0};
+        return albedo * (shared::BR_SHADE_AMBIENT + shared::BR_SHADE_DIFFUSE * diffuse) +
+               glm::dvec3(shared::BR_SHADE_SPECULAR * specular);
     }
 
     glm::dvec4 classify(double v) const {

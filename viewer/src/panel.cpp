@@ -55,6 +55,8 @@ bool renderingControls(ViewerSettings& s, ViewVolume& volume) {
         r.earlyTermination = ert;
         changed = true;
     }
+    changed |= ImGui::Checkbox("shade (dvr)", &r.shade);
+    ImGui::SameLine();
     changed |= ImGui::Checkbox("jitter", &r.jitter);
     changed |= ImGui::SliderInt("coarse 1/N", &s.coarseScale, 1, 8);
     changed |= ImGui::ColorEdit3("background", &s.background.x);

@@ -57,6 +57,10 @@ struct RenderSettings {
     SkipMethod method = SkipMethod::None;
     int regionSize = 8;  ///< voxels per region edge (4, 8, 16): must divide the brick size
     bool countEmptySamples = false;  ///< fill RenderStats::samplesEmpty (one more fetch per sample)
+    /// DVR only: every visible sample lit by the headlight (Blinn-Phong, as the isosurface is,
+    /// with the normal from the tetrahedron gradient), its transfer-function colour as albedo and
+    /// its opacity unchanged. Iso is always shaded; MIP never is.
+    bool shade = false;
     /// Each ray's first sample a fraction of a step later, from a hash of its pixel and `frame`
     /// (br_jitter in br_shared.h): the rings of a regular lattice become per-pixel noise, the
     /// same in every run. The CPU reference jitters identically.
