@@ -6,6 +6,7 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 set(BRICKRAY_FORMAT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_slabs.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_tiles.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_metadata.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_output.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_writer.cpp

@@ -9,3 +9,13 @@ pkg_check_modules(XXHASH_TEST REQUIRED IMPORTED_TARGET libxxhash)  # corruption 
 find_package(TBB REQUIRED)
 target_link_libraries(test_format PRIVATE PkgConfig::XXHASH_TEST TBB::tbb)
 add_test(NAME format_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_cli_test.sh $<TARGET_FILE:brickray>)
+# The tiled bricking path of sparse sources against the slab path (byte identity), with the
+# writer's private headers for the downsampler's shortcut.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+brickray_test(test_sparse_bricking SOURCES test_sparse_bricking.cpp
+  DEPS brickray::bricking OpenVDB::openvdb)
+target_include_directories(test_sparse_bricking PRIVATE ${PROJECT_SOURCE_DIR}/bricking/src)
+# Bricking RSS against width, in forked children (its own binary: no TBB threads before fork).
+brickray_test(test_sparse_memory SOURCES test_sparse_memory.cpp
+  DEPS brickray::bricking OpenVDB::openvdb)

@@ -84,9 +84,9 @@ class PlaneWindow {
 
 /// Calls cutRow() for each brick row from `nextRow` on whose planes the window holds, in z
 /// order, then advances `nextRow` and drops the planes that no later row needs.
-template <typename T, typename CutRow>
-void forEachCompleteRow(const BrickLayout& layout, PlaneWindow<T>& window, int& nextRow,
-                        CutRow&& cutRow) {
+/// Window: a PlaneWindow or a TiledWindow.
+template <typename Window, typename CutRow>
+void forEachCompleteRow(const BrickLayout& layout, Window& window, int& nextRow, CutRow&& cutRow) {
     const int rows = layout.gridDims().z;
     while (nextRow < rows && window.zEnd() >= rowPlanesEnd(layout, nextRow)) {
         cutRow();

@@ -31,6 +31,7 @@
 #include "brk_metadata.h"
 #include "brk_output.h"
 #include "brk_slabs.h"
+#include "brk_tiles.h"
 #include "checksum.h"
 #include "codec.h"
 #include "large_buffer.h"
@@ -75,15 +76,20 @@ struct BrickSlot {
 template <typename T>
 struct LevelState {
     /// `readAhead`: room for the next row's B planes too (level 0 reads them while the
-    /// current row is processed).
-    LevelState(glm::ivec3 dims, const BrickingOptions& o, bool sparse, bool readAhead)
+    /// current row is processed). `tiled`: planes of xy tiles instead (tiles), no read-ahead.
+    LevelState(glm::ivec3 dims, const BrickingOptions& o, bool sparse, bool readAhead, bool tiled)
         : layout(dims, o.brickSize, o.apron),
-          window(dims, layout.storedEdge() + (readAhead ? layout.brickSize : 0), sparse),
+          window(dims, tiled ? 0 : layout.storedEdge() + (readAhead ? layout.brickSize : 0),
+                 sparse && !tiled),
+          tiles(tiled ? std::make_unique<brk::TiledWindow>(dims, o.brickSize, layout.storedEdge())
+                      : nullptr),
           rows{std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)),
                std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y))} {}
     BrickLayout layout;
     brk::PlaneWindow<T> window;
+    std::unique_ptr<brk::TiledWindow> tiles;         // the tiled path's window
     std::optional<brk::Downsampler<T>> downsampler;  // towards the next level, if any
+    std::optional<brk::TiledDownsampler> tiledDownsampler;
     LevelEntry entry{};
     int nextRow = 0;
     /// Brick rows alternate between two sets of slots: one is cut while the previous one is
@@ -104,6 +110,7 @@ class SlabBricker {
           out_(out),
           desc_(source.desc()),
           sparse_(source.sparse()),
+          tiled_(std::is_same_v<T, float> && sparse_ && !options.slabPath),
           levelSet_(options.levelSet || source.levelSet()),
           lodFilter_(
               options.lodFilter.value_or(levelSet_ ? brk::LodFilter::Mean : brk::LodFilter::Max)),
@@ -132,8 +139,9 @@ class SlabBricker {
         int count = brkLevelCount(desc_.dims, options_.brickSize, options_.maxLevels);
         glm::ivec3 dims = desc_.dims;
         for (int k = 0; k < count; ++k, dims = brk::halveDims(dims)) {
-            levels_.emplace_back(dims, options_, sparse_, k == 0);
-            if (k + 1 < count)
+            levels_.emplace_back(dims, options_, sparse_, k == 0, tiled_);
+            if (k + 1 < count && tiled_) levels_.back().tiledDownsampler.emplace(dims, lodFilter_);
+            if (k + 1 < count && !tiled_)
                 levels_.back().downsampler.emplace(dims, lodFilter_, desc_.type, sparse_);
         }
         uint64_t offset = indexOffset_ + levels_.size() * sizeof(LevelEntry);
@@ -181,6 +189,7 @@ class SlabBricker {
     /// is read on another thread while the current one goes through the cascade: reading
     /// (I/O, conversion) and cutting then overlap, and the ring keeps both apart.
     void readSource() {
+        if (tiled_) return readTiledSource();
         const BrickLayout& layout = levels_[0].layout;
         int rows = layout.gridDims().z, z0 = 0, count = brk::rowPlanesEnd(layout, 0);
         readPlanes(z0, count);
@@ -206,6 +215,37 @@ class SlabBricker {
                 options_.progress(uint64_t(nextZ0) * planeBytes(), sourceBytes());
             z0 = nextZ0, count = nextCount;
         }
+    }
+
+    /// The tiled path: one slab of tiles per brick row, read and then cut (no read-ahead: the
+    /// reader runs on all cores, and a second slab would be memory that follows the width).
+    void readTiledSource() {
+        brk::TiledWindow& window = *levels_[0].tiles;
+        const BrickLayout& layout = levels_[0].layout;
+        for (int row = 0, z0 = 0; row < layout.gridDims().z; ++row) {
+            int count = brk::rowPlanesEnd(layout, row) - z0;
+            BR_CHECK(window.hasRoomUpTo(z0 + count - 1));
+            brk::WindowTileSink sink(window, z0, count);
+            // count is 0 for a last row whose planes the previous read already brought.
+            if (count > 0 && !source_.readTiles(z0, count, options_.brickSize, sink))
+                brk::readTilesThroughSlab(source_, z0, count, window);
+            window.commit(count);
+            tiledPlanesArrived(0, z0, count);
+            z0 += count;
+            if (options_.progress) options_.progress(uint64_t(z0) * planeBytes(), sourceBytes());
+        }
+    }
+
+    void tiledPlanesArrived(size_t k, int z0, int count) {
+        LevelState<T>& level = levels_[k];
+        for (int z = z0; z < z0 + count && level.tiledDownsampler; ++z) {
+            brk::TiledWindow& next = *levels_[k + 1].tiles;
+            if (!level.tiledDownsampler->push(*level.tiles, z, next)) continue;
+            next.commit(1);
+            tiledPlanesArrived(k + 1, next.zEnd() - 1, 1);
+        }
+        brk::forEachCompleteRow(level.layout, *level.tiles, level.nextRow,
+                                [&] { cutRow(k, level); });
     }
 
     /// Planes [z0, z0 + count) of level k are in its window: downsample them into level k+1
@@ -246,16 +286,33 @@ class SlabBricker {
         const BrickLayout& layout = level.layout;
         const size_t count = layout.storedVoxels(), bytes = count * sizeof(T);
         const bool raw = options_.codec == brk::Codec::None;
+        BrickRecord& r = slot.record;
+        r = BrickRecord{};
+        BrickKind kind = BrickKind::Data;
+        float uniformValue = 0.0f;
+        bool active = false;
+        if (level.tiles && brk::uniformBrick(*level.tiles, layout, b, uniformValue, active)) {
+            // Classified from the tiles; the slot's payload buffer is not kept for it (the
+            // memory of the row then follows its data bricks).
+            slot.stored = brk::LargeBuffer<uint8_t>(kDirect);
+            kind = active ? BrickKind::Constant : BrickKind::Empty;
+            r.kind = uint8_t(kind), r.constant = uniformValue;
+            brk::accumulateStoredRegions<T>(kind, r.constant, nullptr, {b.x, b.y, 0}, layout,
+                                            rowGrid);
+            if (k == 0) addInteriorToStats(layout, b, kind, r.constant, nullptr);
+            return;
+        }
         std::vector<T>& scratch = scratch_.local();
         slot.stored.reserve(alignUp(brk::encodeBound(options_.codec, bytes), kDirect));
         if (!raw) scratch.resize(count);
         // The stored buffer of a brick is new[]-allocated, so aligned for any voxel type.
         T* voxels = raw ? reinterpret_cast<T*>(slot.stored.data()) : scratch.data();
-        bool active = brk::gatherBrick(level.window, layout, b, voxels);
+        if constexpr (std::is_same_v<T, float>)
+            active = level.tiles ? brk::gatherTiledBrick(*level.tiles, layout, b, voxels)
+                                 : brk::gatherBrick(level.window, layout, b, voxels);
+        else
+            active = brk::gatherBrick(level.window, layout, b, voxels);
 
-        BrickRecord& r = slot.record;
-        r = BrickRecord{};
-        BrickKind kind = BrickKind::Data;
         if (brk::allSameBits(voxels, count)) {
             kind = active ? BrickKind::Constant : BrickKind::Empty;
             r.constant = float(voxels[0]);
@@ -414,6 +471,7 @@ class SlabBricker {
     brk::OutputFile& out_;
     VolumeDesc desc_;
     bool sparse_;
+    bool tiled_;  // sparse f32 source through tiled windows (else the slab path)
     bool levelSet_;
     brk::LodFilter lodFilter_;
     brk::ValueStats stats_;

@@ -8,10 +8,13 @@
 /// size, and the grid is never densified. Active tiles count as active voxels. The
 /// file is opened with delayed loading: leaf buffers are read from disk when a slab first
 /// touches them.
+#include <cstring>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 #include <openvdb/openvdb.h>
+#include <tbb/parallel_for.h>
 
 #include <brickray/core/error.h>
 
@@ -46,6 +49,41 @@ void visitValues(const NodeT& node, const openvdb::CoordBBox& box,
             tile.intersect(box);
             if (tile.empty()) continue;
             for (auto c = tile.begin(); c; ++c) write(*c, *it, it.isValueOn());
+        }
+    }
+}
+
+/// What covers a box of voxels: one value (as readSlab() gives it, in float) and flag, or more.
+struct Cover {
+    bool mixed = false;
+    bool any = false;
+    float value = 0.0f;
+    bool active = false;
+    uint64_t voxels = 0;
+    void add(float v, bool on, uint64_t count) {
+        if (any && (std::memcmp(&v, &value, sizeof(float)) != 0 || on != active)) mixed = true;
+        any = true, value = v, active = on, voxels += count;
+    }
+};
+
+/// Adds to `cover` the tiles of `node` that overlap `box`, descending into children; stops
+/// (mixed) at the first leaf, whose voxels are not looked at. readSlab() writes inactive
+/// background tiles as the background, so they count as float(background).
+template <typename NodeT>
+void coverBox(const NodeT& node, const openvdb::CoordBBox& box,
+              const typename NodeT::ValueType& background, Cover& cover) {
+    if constexpr (NodeT::LEVEL == 0) {
+        cover.mixed = true;
+    } else {
+        for (auto it = node.cbeginChildOn(); it && !cover.mixed; ++it)
+            if (box.hasOverlap(it->getNodeBoundingBox())) coverBox(*it, box, background, cover);
+        for (auto it = node.cbeginValueAll(); it && !cover.mixed; ++it) {
+            auto tile = openvdb::CoordBBox::createCube(it.getCoord(), NodeT::ChildNodeType::DIM);
+            tile.intersect(box);
+            if (tile.empty()) continue;
+            bool on = it.isValueOn();
+            float value = float(!on && *it == background ? background : *it);
+            cover.add(value, on, tile.volume());
         }
     }
 }
@@ -109,6 +147,48 @@ class VdbSource final : public VolumeSource {
             if (active) active[index] = uint8_t(on);
         };
         visitValues(grid_->tree().root(), slab, grid_->background(), write);
+    }
+
+    /// Each tile column is covered by one value (found from the tree's tiles, without visiting
+    /// voxels) or filled as readSlab() fills it from the nodes that overlap it.
+    bool readTiles(int z0, int count, int edge, TileSink& sink) override {
+        BR_CHECK(z0 >= 0 && count > 0 && z0 + count <= desc_.dims.z && edge > 0);
+        const int tilesX = (desc_.dims.x + edge - 1) / edge,
+                  tilesY = (desc_.dims.y + edge - 1) / edge;
+        const auto background = grid_->background();
+        const size_t voxels = size_t(edge) * size_t(edge) * size_t(count);
+        tbb::parallel_for(0, tilesY, [&](int ty) {
+            std::vector<float> values(voxels);
+            std::vector<uint8_t> active(voxels);
+            for (int tx = 0; tx < tilesX; ++tx) {
+                openvdb::Coord low = box_.min().offsetBy(tx * edge, ty * edge, z0);
+                openvdb::Coord high = openvdb::Coord::minComponent(
+                    low.offsetBy(edge - 1, edge - 1, count - 1), box_.max());
+                const openvdb::CoordBBox tile(low, high);
+                Cover cover;
+                coverBox(grid_->tree().root(), tile, background, cover);
+                if (!cover.mixed && cover.voxels < tile.volume())
+                    cover.add(float(background), false, tile.volume() - cover.voxels);
+                if (!cover.mixed) {
+                    sink.uniform(tx, ty, cover.value, cover.active);
+                    continue;
+                }
+                std::fill(values.begin(), values.end(), float(background));
+                std::fill(active.begin(), active.end(), uint8_t(0));
+                auto write = [&](const openvdb::Coord& c, const typename GridT::ValueType& value,
+                                 bool on) {
+                    size_t index =
+                        (size_t(c.z() - low.z()) * size_t(edge) + size_t(c.y() - low.y())) *
+                            size_t(edge) +
+                        size_t(c.x() - low.x());
+                    values[index] = float(value);
+                    active[index] = uint8_t(on);
+                };
+                visitValues(grid_->tree().root(), tile, background, write);
+                sink.dense(tx, ty, values.data(), active.data());
+            }
+        });
+        return true;
     }
 
   private:

@@ -36,6 +36,9 @@ struct BrickingOptions {
     int maxLevels = 0;  ///< 0: down to a single brick
     uint32_t payloadAlignment = brk::kDefaultPayloadAlignment;
     bool overwrite = false;  ///< replace an existing output (otherwise it is an error)
+    /// Sparse sources too through windows of dense z-planes (as dense sources), not of xy tiles
+    /// that follow what is occupied. Both write the same bytes; this one is the reference.
+    bool slabPath = false;
     bool syncToDisk = true;  ///< fsync before the rename, so a crash never leaves a torn file
     BrickingProgress progress;
 };

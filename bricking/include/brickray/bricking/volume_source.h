@@ -12,6 +12,19 @@
 
 namespace brickray {
 
+/// Where a sparse source writes a slab cut into square xy tiles (VolumeSource::readTiles()):
+/// tile (tx, ty) covers x in [tx * edge, (tx + 1) * edge) and y likewise, clipped to the
+/// volume. Called concurrently for distinct tiles, once per tile.
+class TileSink {
+  public:
+    virtual ~TileSink() = default;
+    /// Every voxel of the tile in every plane of the slab holds `value` and is `active` (or not).
+    virtual void uniform(int tx, int ty, float value, bool active) = 0;
+    /// The tile's voxels: edge * edge * count values (x fastest, then y, then z) and flags alike,
+    /// what readSlab() gives for them; entries past the volume's border are ignored.
+    virtual void dense(int tx, int ty, const float* values, const uint8_t* active) = 0;
+};
+
 /// A volume read slab by slab.
 class VolumeSource {
   public:
@@ -29,6 +42,13 @@ class VolumeSource {
     /// detour through float. Returns false, writing nothing, where the source cannot (the
     /// default; then readSlab() is used). Only for sources that are not sparse().
     virtual bool readStoredSlab(int /*z0*/, int /*count*/, void* /*voxels*/) { return false; }
+    /// Planes [z0, z0 + count) of a sparse() source into `sink`, tile by tile, with the values
+    /// and flags readSlab() gives, in time that follows what the source stores: a tile that
+    /// one value covers is reported uniform without visiting its voxels. Returns false,
+    /// writing nothing, where the source cannot (the default).
+    virtual bool readTiles(int /*z0*/, int /*count*/, int /*edge*/, TileSink& /*sink*/) {
+        return false;
+    }
     /// True for sources with inactive voxels (OpenVDB grids): bricks with no active voxel
     /// become Empty bricks.
     virtual bool sparse() const { return false; }

@@ -1,0 +1,218 @@
+// The tiled bricking path of sparse (OpenVDB) sources against the slab path: for every input
+// and option set, the two .brk files must be equal byte for byte (header, index, records,
+// region grids, payloads, checksums, metadata). Inputs are made with OpenVDB here: level sets,
+// fog volumes with active tiles, int32 and double grids, NaN and -0 voxels, VDB tiles of
+// different values meeting inside one window tile.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetPlatonic.h>
+
+#include <brickray/bricking/brk_file.h>
+#include <brickray/bricking/brk_writer.h>
+#include <brickray/bricking/readers.h>
+
+#include "brk_slabs.h"
+#include "brk_tiles.h"
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string dir() {
+    std::string d = test::outputDir() + "/sparse_bricking";
+    fs::create_directories(d);
+    return d;
+}
+
+std::vector<char> bytesOf(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string writeVdb(const std::string& name, openvdb::GridBase::Ptr grid) {
+    openvdb::initialize();
+    grid->setName(name);
+    std::string path = dir() + "/" + name + ".vdb";
+    openvdb::io::File(path).write({grid});
+    return path;
+}
+
+/// Bricks `vdb` through both paths; expects equal bytes and returns the brick kinds counted.
+BrkLevelInfo expectSameBytes(const std::string& vdb, BrickingOptions o) {
+    o.overwrite = true, o.syncToDisk = false;
+    std::string tiled = vdb + ".tiled.brk", slab = vdb + ".slab.brk";
+    auto source = openVolumeSource(vdb);
+    o.slabPath = false;
+    brickVolumeToFile(*source, tiled, o);
+    source = openVolumeSource(vdb);
+    o.slabPath = true;
+    brickVolumeToFile(*source, slab, o);
+    std::vector<char> a = bytesOf(tiled), b = bytesOf(slab);
+    EXPECT_GT(a.size(), 0u);
+    EXPECT_TRUE(a == b) << vdb << ": tiled " << a.size() << " bytes, slab " << b.size();
+    BrkLevelInfo sum;
+    BrkFile file(tiled);
+    for (const BrkLevelInfo& level : file.metadata().levels) {
+        sum.dataBricks += level.dataBricks, sum.emptyBricks += level.emptyBricks;
+        sum.constantBricks += level.constantBricks;
+    }
+    return sum;
+}
+
+openvdb::FloatGrid::Ptr dodecahedron(float scale, float halfWidth) {
+    openvdb::initialize();
+    return openvdb::tools::createLevelSetPlatonic<openvdb::FloatGrid>(
+        12, scale, openvdb::Vec3f(-9.3f, -31.1f, 4.7f), 1.0f, halfWidth);
+}
+
+TEST(SparseBricking, LevelSetOptionSweep) {
+    std::string vdb = writeVdb("dodeca_w3", dodecahedron(37.0f, 3.0f));
+    struct Case {
+        int brickSize, apron;
+        brk::Codec codec;
+        brk::LodFilter filter;
+    };
+    for (Case c : {Case{8, 1, brk::Codec::None, brk::LodFilter::Mean},
+                   Case{8, 3, brk::Codec::Lz4, brk::LodFilter::Max},
+                   Case{16, 2, brk::Codec::Zstd, brk::LodFilter::Mean},
+                   Case{16, 4, brk::Codec::None, brk::LodFilter::Max},
+                   Case{32, 1, brk::Codec::Zstd, brk::LodFilter::Max},
+                   Case{32, 4, brk::Codec::Lz4, brk::LodFilter::Mean}}) {
+        SCOPED_TRACE(std::to_string(c.brickSize) + "/" + std::to_string(c.apron));
+        BrickingOptions o;
+        o.brickSize = c.brickSize, o.apron = c.apron, o.codec = c.codec, o.lodFilter = c.filter;
+        o.regionSize = std::min(8, c.brickSize);
+        BrkLevelInfo kinds = expectSameBytes(vdb, o);
+        // Not trivially equal: data bricks, and Empty ones (inside and outside) where bricks
+        // are small enough to miss the band.
+        EXPECT_GT(kinds.dataBricks, 0u);
+        if (c.brickSize < 32) {
+            EXPECT_GT(kinds.emptyBricks, 0u);
+        }
+    }
+}
+
+TEST(SparseBricking, NarrowBandOfOneVoxel) {
+    BrickingOptions o;
+    o.brickSize = 16;
+    EXPECT_GT(expectSameBytes(writeVdb("dodeca_w1", dodecahedron(29.0f, 1.0f)), o).dataBricks, 0u);
+}
+
+/// Active tiles of two values, leaves with values that vary, NaN and -0 voxels.
+openvdb::FloatGrid::Ptr fog() {
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    auto& tree = grid->tree();
+    tree.addTile(1, openvdb::Coord(-16, 0, 0), 0.5f, true);  // 8^3 tiles side by side
+    tree.addTile(1, openvdb::Coord(-8, 0, 0), 0.75f, true);
+    tree.addTile(1, openvdb::Coord(0, 0, 0), 0.5f, false);
+    tree.addTile(2, openvdb::Coord(128, 0, 0), 2.0f, true);  // a 128^3 tile
+    for (int i = 0; i < 400; ++i) {
+        openvdb::Coord c((i * 37) % 150 - 20, (i * 11) % 40, (i * 7) % 30);
+        tree.setValue(c, std::sin(float(i)));
+    }
+    tree.setValue(openvdb::Coord(3, 3, 3), std::numeric_limits<float>::quiet_NaN());
+    tree.setValue(openvdb::Coord(4, 3, 3), -0.0f);
+    tree.setValueOff(openvdb::Coord(5, 3, 3), -0.0f);
+    tree.setValue(openvdb::Coord(140, 5, 5), -0.0f);
+    return grid;
+}
+
+TEST(SparseBricking, FogWithTilesNanAndNegativeZero) {
+    std::string vdb = writeVdb("fog", fog());
+    for (brk::LodFilter filter : {brk::LodFilter::Mean, brk::LodFilter::Max})
+        for (int apron : {1, 2}) {
+            BrickingOptions o;
+            o.brickSize = 16, o.apron = apron, o.lodFilter = filter;
+            BrkLevelInfo kinds = expectSameBytes(vdb, o);
+            EXPECT_GT(kinds.constantBricks, 0u);
+            EXPECT_GT(kinds.dataBricks, 0u);
+        }
+}
+
+/// Tiles of different values meeting inside one window tile (the box starts off the VDB
+/// node grid, so window tiles straddle VDB tiles), and a uniform -0 region.
+TEST(SparseBricking, TilesOfDifferentValuesInOneWindowTile) {
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(1.0f);
+    auto& tree = grid->tree();
+    tree.setValue(openvdb::Coord(-5, -3, -2), 7.0f);  // the box starts here
+    for (int x = 0; x < 6; ++x)
+        for (int z = 0; z < 3; ++z)
+            tree.addTile(1, openvdb::Coord(8 * x, 0, 8 * z), x % 3 == 0 ? -0.0f : float(x % 2),
+                         x != 4);
+    tree.addTile(1, openvdb::Coord(0, 8, 0), -1.0f, false);  // inactive, not the background
+    tree.setValue(openvdb::Coord(60, 20, 30), 3.0f);
+    BrickingOptions o;
+    o.brickSize = 8, o.apron = 1;
+    expectSameBytes(writeVdb("tiles_meet", grid), o);
+    o.brickSize = 16, o.apron = 3, o.lodFilter = brk::LodFilter::Max;
+    expectSameBytes(writeVdb("tiles_meet", grid), o);
+}
+
+TEST(SparseBricking, Int32AndDoubleGrids) {
+    openvdb::initialize();
+    auto ints = openvdb::Int32Grid::create(-3);
+    auto doubles = openvdb::DoubleGrid::create(0.25);
+    ints->tree().addTile(1, openvdb::Coord(8, 8, 8), 9, true);
+    doubles->tree().addTile(1, openvdb::Coord(8, 8, 8), 1.0 + 1e-12, true);
+    doubles->tree().addTile(1, openvdb::Coord(16, 8, 8), 1.0, true);  // the same as a float
+    for (int i = 0; i < 300; ++i) {
+        openvdb::Coord c((i * 13) % 50, (i * 7) % 33, (i * 3) % 41);
+        ints->tree().setValue(c, i - 150);
+        doubles->tree().setValue(c, 1.0 / (i + 1));
+    }
+    BrickingOptions o;
+    o.brickSize = 8;
+    expectSameBytes(writeVdb("ints", ints), o);
+    expectSameBytes(writeVdb("doubles", doubles), o);
+}
+
+TEST(SparseBricking, BoxSmallerThanOneBrick) {
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(2.0f);
+    grid->tree().setValue(openvdb::Coord(-1, 2, 3), 1.0f);
+    grid->tree().setValue(openvdb::Coord(3, 6, 4), -1.0f);
+    BrickingOptions o;
+    o.brickSize = 16, o.apron = 2;
+    expectSameBytes(writeVdb("small", grid), o);
+}
+
+/// The shortcut for uniform coarse tiles against the dense Downsampler: a uniform volume of
+/// odd dims (blocks of 8, 4, 2 and 1 voxels) downsampled densely gives filterUniform()'s value.
+TEST(SparseBricking, UniformCoarseValueIsTheDenseDownsamplersValue) {
+    const float nan = std::numeric_limits<float>::quiet_NaN(),
+                inf = std::numeric_limits<float>::infinity();
+    for (brk::LodFilter filter : {brk::LodFilter::Mean, brk::LodFilter::Max})
+        for (float v : {1.5f, -0.0f, 0.0f, nan, -nan, inf, -inf, 1e-40f, 3.4e38f, -7.25f}) {
+            const glm::ivec3 dims(3, 3, 3);
+            brk::Downsampler<float> down(dims, filter, VoxelType::F32, true);
+            std::vector<float> plane(9, v);
+            std::vector<uint8_t> mask(9, 1);
+            for (int z = 0; z < 3; ++z) {
+                if (!down.push(z, plane.data(), mask.data())) continue;
+                for (int i = 0; i < 4; ++i) {
+                    float dense = down.coarse()[i];
+                    int n = (z == 1 ? 2 : 1) * (i % 2 == 0 ? 2 : 1) * (i / 2 == 0 ? 2 : 1);
+                    float shortcut = brk::filterUniform(v, n, filter);
+                    EXPECT_EQ(std::memcmp(&dense, &shortcut, 4), 0)
+                        << v << " n " << n << ": " << dense << " vs " << shortcut;
+                }
+            }
+        }
+}
+
+}  // namespace
+}  // namespace brickray

@@ -1,0 +1,118 @@
+// Bricking memory of sparse sources follows what is occupied, not the box: level sets of one
+// dodecahedron at two widths 4x apart are bricked in forked children, each of which measures
+// its peak RSS (VmHWM) with the grid loaded and again after bricking. The box's planes grow
+// 16x from one to the other, the surface's cross-section in a plane (the dense tiles of a
+// brick row) 4x. A binary of its own: the parent never starts TBB's threads, so the children
+// fork from a process with one thread. BRICKRAY_TEST_SLAB_PATH=1 forces the slab path (the
+// test must then fail).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetPlatonic.h>
+
+#include <brickray/bricking/brk_writer.h>
+#include <brickray/bricking/readers.h>
+
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// VmHWM of this process in KiB.
+long peakRssKib() {
+    std::ifstream in("/proc/self/status");
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+    return -1;
+}
+
+/// Runs `body` in a forked child that writes two numbers back; returns them.
+template <typename Body>
+std::pair<long, long> inChild(Body body) {
+    int fds[2];
+    EXPECT_EQ(::pipe(fds), 0);
+    pid_t pid = ::fork();
+    if (pid == 0) {
+        ::close(fds[0]);
+        std::pair<long, long> r{-1, -1};
+        try {
+            r = body();
+        } catch (...) {
+        }
+        ssize_t n = ::write(fds[1], &r, sizeof(r));
+        ::_exit(n == sizeof(r) ? 0 : 1);
+    }
+    ::close(fds[1]);
+    std::pair<long, long> r{-1, -1};
+    EXPECT_EQ(::read(fds[0], &r, sizeof(r)), ssize_t(sizeof(r)));
+    ::close(fds[0]);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    return r;
+}
+
+/// A narrow-band dodecahedron about `width` voxels across, written once.
+std::string levelSet(int width) {
+    std::string dir = test::outputDir() + "/sparse_memory";
+    fs::create_directories(dir);
+    std::string path = dir + "/dodeca_" + std::to_string(width) + ".vdb";
+    if (fs::exists(path)) return path;
+    inChild([&] {
+        openvdb::initialize();
+        auto grid = openvdb::tools::createLevelSetPlatonic<openvdb::FloatGrid>(
+            12, 0.5f * float(width), openvdb::Vec3f(0.3f, -1.1f, 0.7f), 1.0f, 3.0f);
+        grid->setName("dodecahedron");
+        openvdb::io::File(path + ".tmp").write({grid});
+        fs::rename(path + ".tmp", path);
+        return std::pair<long, long>{0, 0};
+    });
+    return path;
+}
+
+/// (peak RSS with the grid loaded, peak RSS after bricking) in KiB, in a child.
+std::pair<long, long> brickInChild(const std::string& vdb, bool slabPath) {
+    return inChild([&] {
+        auto source = openVolumeSource(vdb);
+        // Load every leaf (the reader loads them lazily) through one plane at a time.
+        VolumeDesc desc = source->desc();
+        {
+            std::vector<float> plane(size_t(desc.dims.x) * size_t(desc.dims.y));
+            std::vector<uint8_t> active(plane.size());
+            for (int z = 0; z < desc.dims.z; ++z)
+                source->readSlab(z, 1, plane.data(), active.data());
+        }
+        long loaded = peakRssKib();
+        BrickingOptions o;
+        o.brickSize = 16, o.overwrite = true, o.syncToDisk = false, o.slabPath = slabPath;
+        brickVolumeToFile(*source, vdb + ".brk", o);
+        return std::pair<long, long>{loaded, peakRssKib()};
+    });
+}
+
+TEST(SparseBrickingMemory, GrowsFarLessThanTheBox) {
+    const bool slab = std::getenv("BRICKRAY_TEST_SLAB_PATH") != nullptr;
+    auto [smallLoaded, smallPeak] = brickInChild(levelSet(128), slab);
+    auto [largeLoaded, largePeak] = brickInChild(levelSet(512), slab);
+    ASSERT_GT(smallLoaded, 0);
+    ASSERT_GT(largeLoaded, 0);
+    // At least 1 MiB, so that a tiny working set does not make the ratio noise.
+    double small = std::max(1024.0, double(smallPeak - smallLoaded));
+    double large = std::max(1024.0, double(largePeak - largeLoaded));
+    std::cout << "bricking RSS above the loaded grid: width 128 " << small / 1024
+              << " MiB, width 512 " << large / 1024 << " MiB (" << large / small
+              << "x; grid loaded " << smallLoaded / 1024 << ", " << largeLoaded / 1024 << " MiB)\n";
+    EXPECT_LT(large / small, 6.0);
+}
+
+}  // namespace
+}  // namespace brickray
