@@ -162,6 +162,26 @@ TEST(SparseBricking, TilesOfDifferentValuesInOneWindowTile) {
     expectSameBytes(writeVdb("tiles_meet", grid), o);
 }
 
+/// Large uniform regions of -0 and of a NaN with a payload: the coarse levels turn them into
+/// +0 (mean) and the canonical NaN, which the shortcut for uniform coarse tiles must give too.
+TEST(SparseBricking, UniformNegativeZeroAndNanRegions) {
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    uint32_t bits = 0x7fc01234u;  // a quiet NaN with a payload
+    float nan;
+    std::memcpy(&nan, &bits, sizeof(nan));
+    grid->tree().addTile(2, openvdb::Coord(0, 0, 0), -0.0f, true);
+    grid->tree().addTile(2, openvdb::Coord(128, 0, 0), nan, true);
+    grid->tree().setValue(openvdb::Coord(100, 60, 70), 5.0f);
+    grid->tree().setValue(openvdb::Coord(3, 130, 2), 1.0f);
+    std::string vdb = writeVdb("zero_nan", grid);
+    for (brk::LodFilter filter : {brk::LodFilter::Mean, brk::LodFilter::Max}) {
+        BrickingOptions o;
+        o.brickSize = 16, o.lodFilter = filter;
+        EXPECT_GT(expectSameBytes(vdb, o).constantBricks, 0u);
+    }
+}
+
 TEST(SparseBricking, Int32AndDoubleGrids) {
     openvdb::initialize();
     auto ints = openvdb::Int32Grid::create(-3);

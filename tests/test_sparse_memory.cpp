@@ -111,7 +111,11 @@ TEST(SparseBrickingMemory, GrowsFarLessThanTheBox) {
     std::cout << "bricking RSS above the loaded grid: width 128 " << small / 1024
               << " MiB, width 512 " << large / 1024 << " MiB (" << large / small
               << "x; grid loaded " << smallLoaded / 1024 << ", " << largeLoaded / 1024 << " MiB)\n";
-    EXPECT_LT(large / small, 6.0);
+    // Bound: the width ratio. The tiled path's working set follows the dense tiles of a brick
+    // row, the surface's cross-section (measured 2.7x to 3.0x); the slab path's follows the
+    // planes (measured 6.6x at these widths, 16x asymptotically). RSS does not depend on the
+    // machine's load, and more cores add the same per-thread scratch at both widths.
+    EXPECT_LT(large / small, 4.0);
 }
 
 }  // namespace

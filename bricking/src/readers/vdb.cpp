@@ -53,40 +53,99 @@ void visitValues(const NodeT& node, const openvdb::CoordBBox& box,
     }
 }
 
-/// What covers a box of voxels: one value (as readSlab() gives it, in float) and flag, or more.
-struct Cover {
-    bool mixed = false;
-    bool any = false;
-    float value = 0.0f;
-    bool active = false;
-    uint64_t voxels = 0;
-    void add(float v, bool on, uint64_t count) {
-        if (any && (std::memcmp(&v, &value, sizeof(float)) != 0 || on != active)) mixed = true;
-        any = true, value = v, active = on, voxels += count;
-    }
-};
+/// The voxels of a box of a grid, block by block of leaf size, through an accessor: a box
+/// that one tile holds costs one query, one that tiles cover a query per block, and only the
+/// leaves are visited voxel by voxel. Gives exactly the values and flags readSlab() gives.
+template <typename GridT>
+class BoxReader {
+  public:
+    using Tree = typename GridT::TreeType;
+    using Value = typename GridT::ValueType;
+    using Leaf = typename Tree::LeafNodeType;
+    explicit BoxReader(const GridT& grid)
+        : accessor_(grid.tree()), background_(grid.background()) {}
 
-/// Adds to `cover` the tiles of `node` that overlap `box`, descending into children; stops
-/// (mixed) at the first leaf, whose voxels are not looked at. readSlab() writes inactive
-/// background tiles as the background, so they count as float(background).
-template <typename NodeT>
-void coverBox(const NodeT& node, const openvdb::CoordBBox& box,
-              const typename NodeT::ValueType& background, Cover& cover) {
-    if constexpr (NodeT::LEVEL == 0) {
-        cover.mixed = true;
-    } else {
-        for (auto it = node.cbeginChildOn(); it && !cover.mixed; ++it)
-            if (box.hasOverlap(it->getNodeBoundingBox())) coverBox(*it, box, background, cover);
-        for (auto it = node.cbeginValueAll(); it && !cover.mixed; ++it) {
-            auto tile = openvdb::CoordBBox::createCube(it.getCoord(), NodeT::ChildNodeType::DIM);
-            tile.intersect(box);
-            if (tile.empty()) continue;
-            bool on = it.isValueOn();
-            float value = float(!on && *it == background ? background : *it);
-            cover.add(value, on, tile.volume());
+    /// True when every voxel of `box` has one value and flag (set to them). Leaves are not
+    /// looked into: a box that one overlaps is not uniform for this test.
+    bool uniform(const openvdb::CoordBBox& box, float& value, bool& active) {
+        int depth = accessor_.getValueDepth(box.min());
+        if (depth == int(Tree::DEPTH) - 1) return false;  // a leaf's voxel
+        if (tileBox(box.min(), depth).isInside(box)) {
+            read(box.min(), value, active);
+            return true;
+        }
+        bool first = true;
+        for (auto block : blocks(box)) {
+            if (accessor_.probeConstLeaf(block)) return false;
+            float v;
+            bool on;
+            read(block, v, on);
+            if (!first && (std::memcmp(&v, &value, sizeof(float)) != 0 || on != active))
+                return false;
+            value = v, active = on, first = false;
+        }
+        return true;
+    }
+
+    /// Writes the voxels of `box` (x fastest, then y, z; the arrays are `stride` voxels wide
+    /// and `rows` high) that readSlab() writes; the others keep what they hold (the background,
+    /// inactive).
+    void fill(const openvdb::CoordBBox& box, float* values, uint8_t* active, size_t stride,
+              size_t rows) {
+        auto put = [&](const openvdb::Coord& c, const Value& v, bool on) {
+            if (!on && v == background_) return;
+            size_t i =
+                (size_t(c.z() - box.min().z()) * rows + size_t(c.y() - box.min().y())) * stride +
+                size_t(c.x() - box.min().x());
+            values[i] = float(v), active[i] = uint8_t(on);
+        };
+        for (auto block : blocks(box)) {
+            openvdb::CoordBBox part = openvdb::CoordBBox::createCube(block, Leaf::DIM);
+            part.intersect(box);
+            const Leaf* leaf = accessor_.probeConstLeaf(block);
+            if (leaf) {
+                for (auto c = part.begin(); c; ++c)
+                    put(*c, leaf->getValue(*c), leaf->isValueOn(*c));
+                continue;
+            }
+            Value v = accessor_.getValue(block);
+            bool on = accessor_.isValueOn(block);
+            for (auto c = part.begin(); c; ++c) put(*c, v, on);
         }
     }
-}
+
+  private:
+    /// The leaf-aligned blocks that overlap `box`, by their first voxel.
+    static std::vector<openvdb::Coord> blocks(const openvdb::CoordBBox& box) {
+        std::vector<openvdb::Coord> out;
+        const int dim = int(Leaf::DIM);
+        openvdb::Coord lo = box.min() & ~(dim - 1), hi = box.max() & ~(dim - 1);
+        for (int z = lo.z(); z <= hi.z(); z += dim)
+            for (int y = lo.y(); y <= hi.y(); y += dim)
+                for (int x = lo.x(); x <= hi.x(); x += dim) out.emplace_back(x, y, z);
+        return out;
+    }
+
+    /// The tile that holds voxel c, found at `depth` (-1: the background outside the root's
+    /// table, which comes in root-child-sized cubes too).
+    static openvdb::CoordBBox tileBox(const openvdb::Coord& c, int depth) {
+        using Root = typename Tree::RootNodeType;
+        using Upper = typename Root::ChildNodeType;
+        using Lower = typename Upper::ChildNodeType;
+        int dim = depth <= 0 ? int(Upper::DIM) : depth == 1 ? int(Lower::DIM) : int(Leaf::DIM);
+        return openvdb::CoordBBox::createCube(c & ~(dim - 1), dim);
+    }
+
+    /// The value and flag readSlab() gives a voxel outside any leaf.
+    void read(const openvdb::Coord& c, float& value, bool& active) {
+        Value v = accessor_.getValue(c);
+        active = accessor_.isValueOn(c);
+        value = float(!active && v == background_ ? background_ : v);
+    }
+
+    openvdb::tree::ValueAccessor<const Tree, false> accessor_;
+    Value background_;
+};
 
 /// True when the index-to-world map has no rotation or shear (VolumeDesc can express it).
 bool isAxisAligned(const openvdb::math::Transform& transform) {
@@ -158,6 +217,7 @@ class VdbSource final : public VolumeSource {
         const auto background = grid_->background();
         const size_t voxels = size_t(edge) * size_t(edge) * size_t(count);
         tbb::parallel_for(0, tilesY, [&](int ty) {
+            BoxReader<GridT> reader(*grid_);
             std::vector<float> values(voxels);
             std::vector<uint8_t> active(voxels);
             for (int tx = 0; tx < tilesX; ++tx) {
@@ -165,26 +225,15 @@ class VdbSource final : public VolumeSource {
                 openvdb::Coord high = openvdb::Coord::minComponent(
                     low.offsetBy(edge - 1, edge - 1, count - 1), box_.max());
                 const openvdb::CoordBBox tile(low, high);
-                Cover cover;
-                coverBox(grid_->tree().root(), tile, background, cover);
-                if (!cover.mixed && cover.voxels < tile.volume())
-                    cover.add(float(background), false, tile.volume() - cover.voxels);
-                if (!cover.mixed) {
-                    sink.uniform(tx, ty, cover.value, cover.active);
+                float value = 0.0f;
+                bool on = false;
+                if (reader.uniform(tile, value, on)) {
+                    sink.uniform(tx, ty, value, on);
                     continue;
                 }
                 std::fill(values.begin(), values.end(), float(background));
                 std::fill(active.begin(), active.end(), uint8_t(0));
-                auto write = [&](const openvdb::Coord& c, const typename GridT::ValueType& value,
-                                 bool on) {
-                    size_t index =
-                        (size_t(c.z() - low.z()) * size_t(edge) + size_t(c.y() - low.y())) *
-                            size_t(edge) +
-                        size_t(c.x() - low.x());
-                    values[index] = float(value);
-                    active[index] = uint8_t(on);
-                };
-                visitValues(grid_->tree().root(), tile, background, write);
+                reader.fill(tile, values.data(), active.data(), size_t(edge), size_t(edge));
                 sink.dense(tx, ty, values.data(), active.data());
             }
         });
