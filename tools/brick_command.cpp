@@ -105,6 +105,9 @@ Command addBrickCommand(CLI::App& app) {
     cmd->add_flag("--level-set", b.levelSet,
                   "the volume is a signed distance field (OpenVDB level sets are found by "
                   "their grid class): coarse levels keep its zero crossing");
+    cmd->add_flag("--slab-path", b.slabPath,
+                  "sparse sources too through dense z-planes (the reference path: the same "
+                  "bytes, memory that follows the box)");
     cmd->add_option("--levels", b.maxLevels, "at most this many levels (0: down to one brick)")
         ->capture_default_str();
     cmd->add_option("--align", b.payloadAlignment, "payload alignment in bytes (power of two)")
