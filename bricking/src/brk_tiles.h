@@ -1,5 +1,5 @@
 // The tiled counterparts of brk_slabs.h, for sparse sources: a level's window of z-planes in
-// which each plane is a grid of xy tiles of edge B (aligned to the level's brick grid), each
+// which each plane is a grid of xy tiles (aligned to the level's brick grid: tileEdge()), each
 // either uniform (one value, one active flag, no voxels) or dense (B*B voxels and flags from a
 // shared pool). Memory then follows the tiles that hold more than one value, not X*Y. Bricks
 // whose stored block touches only uniform tiles of one value are classified without
@@ -22,6 +22,12 @@
 #include <brickray/bricking/volume_source.h>
 
 namespace brickray::brk {
+
+/// The tile edge for bricks of edge B: 16 or 8 where they divide B (closer to a narrow band
+/// than B, at 16 bytes per tile and plane), else B. Tiles stay aligned to the brick grid.
+inline int tileEdge(int brickSize) {
+    return brickSize % 16 == 0 ? 16 : brickSize % 8 == 0 ? 8 : brickSize;
+}
 
 /// Dense tile storage, recycled: a block holds edge^2 floats then edge^2 flags.
 class TileBlockPool {

@@ -81,7 +81,8 @@ struct LevelState {
         : layout(dims, o.brickSize, o.apron),
           window(dims, tiled ? 0 : layout.storedEdge() + (readAhead ? layout.brickSize : 0),
                  sparse && !tiled),
-          tiles(tiled ? std::make_unique<brk::TiledWindow>(dims, o.brickSize, layout.storedEdge())
+          tiles(tiled ? std::make_unique<brk::TiledWindow>(dims, brk::tileEdge(o.brickSize),
+                                                           layout.storedEdge())
                       : nullptr),
           rows{std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)),
                std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y))} {}
@@ -227,7 +228,7 @@ class SlabBricker {
             BR_CHECK(window.hasRoomUpTo(z0 + count - 1));
             brk::WindowTileSink sink(window, z0, count);
             // count is 0 for a last row whose planes the previous read already brought.
-            if (count > 0 && !source_.readTiles(z0, count, options_.brickSize, sink))
+            if (count > 0 && !source_.readTiles(z0, count, window.edge(), sink))
                 brk::readTilesThroughSlab(source_, z0, count, window);
             window.commit(count);
             tiledPlanesArrived(0, z0, count);
