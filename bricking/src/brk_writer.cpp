@@ -7,6 +7,10 @@
 /// in parallel into per-brick slots; offsets are assigned and bytes written in brick order
 /// afterwards, so the output is the same whatever the thread timing.
 ///
+/// Sparse f32 sources (OpenVDB) go through the same cascade with windows of xy tiles instead
+/// of dense planes (brk_tiles.h): the same bytes, memory and time that follow the occupied
+/// tiles. BrickingOptions::slabPath keeps the dense windows for them, as the reference.
+///
 /// File order: header (patched last), index (its size is known from the dims before any
 /// voxel is read, so rows of brick records and region grids are written in place as rows
 /// complete and nothing grows with Z in memory), payloads, and the metadata JSON at the end
