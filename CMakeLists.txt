@@ -9,6 +9,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(BRICKRAY_WERROR "Treat warnings as errors" ON)
 option(BRICKRAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BRICKRAY_TESTS "Build the tests" ON)
+# The fuzz preset: clang, libFuzzer, and only core, bricking and the harnesses in fuzz/.
+option(BRICKRAY_FUZZ "Build only the libFuzzer harnesses (fuzz/; needs clang)" OFF)
 
 include(cmake/BrickrayTarget.cmake)
 
@@ -23,8 +25,10 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 # The viewer (viewer/ only): GLFW windows and Dear ImGui (Debian's static libimgui with its GLFW
 # and OpenGL 3 backends).
-pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+if(NOT BRICKRAY_FUZZ)
+  pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+endif()
 
 if(BRICKRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -35,8 +39,19 @@ endif()
 # edit needs no rebuild and a missing or broken shader is reported with its path.
 set(BRICKRAY_SHADER_DIR "${CMAKE_CURRENT_SOURCE_DIR}/shaders")
 
+if(BRICKRAY_FUZZ)
+  # Coverage instrumentation everywhere; the harnesses link libFuzzer itself (fuzz/).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(bricking)
+if(BRICKRAY_FUZZ)
+  add_subdirectory(fuzz)  # and nothing else: no GL renderer, viewer, tools or test suites
+  return()
+endif()
 add_subdirectory(residency)
 add_subdirectory(raycast)
 add_subdirectory(viewer)
@@ -49,4 +64,5 @@ add_subdirectory(examples)
 
 if(BRICKRAY_TESTS)
   add_subdirectory(tests)
+  add_subdirectory(fuzz)  # the harnesses replay their corpora (crash inputs included) as tests
 endif()

@@ -13,6 +13,7 @@ BRICKRAY_PACKAGES=(
   libglfw3-dev libimgui-dev libstb-dev                           # brickray view (imgui needs stb)
   xvfb xauth                                                     # the viewer's test: xvfb-run
   libgtest-dev clang-format                                      # tests; the format check
+  clang                                                          # the fuzz preset (libFuzzer)
 )
 
 brickray_missing_packages() {

@@ -3,6 +3,7 @@
 # release build, then under AddressSanitizer + UndefinedBehaviorSanitizer.
 #   scripts/test.sh            both builds (what CI runs)
 #   scripts/test.sh release    one preset only (release or asan)
+#   scripts/test.sh fuzz       the libFuzzer harnesses only (below)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh
@@ -12,6 +13,17 @@ bash scripts/fetch_data.sh >&2 || echo "warning: could not fetch the real volume
 # The tree is formatted (.clang-format); a change that is not fails here, before any build.
 echo "== format: clang-format --dry-run -Werror" >&2
 git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run -Werror
+# fuzz: the libFuzzer harnesses (fuzz/, clang) built by the fuzz preset and run on their corpora
+# for BRICKRAY_CI_FUZZ_SECONDS (default 15) each, two at a time (scripts/fuzz.sh), after the
+# suites when no preset is named.
+run_fuzz() {
+  echo "== fuzz: build and run" >&2
+  BRICKRAY_FUZZ_JOBS=2 bash scripts/fuzz.sh "${BRICKRAY_CI_FUZZ_SECONDS:-15}"
+}
+if [ "${1:-}" = fuzz ]; then
+  run_fuzz
+  exit 0
+fi
 presets=("${@:-release asan}")
 # shellcheck disable=SC2206
 presets=(${presets[@]})
@@ -28,3 +40,4 @@ for preset in "${presets[@]}"; do
     ctest --preset "$preset" -j "$(nproc)"
   fi
 done
+if [ $# -eq 0 ]; then run_fuzz; fi
