@@ -11,13 +11,14 @@ target_link_libraries(brickray_fuzz_util PUBLIC brickray::bricking brickray::cor
 brickray_warnings(brickray_fuzz_util)
 
 # The parsers that live outside core and bricking: 2D transfer functions and the render settings
-# (raycast), viewer scripts (viewer) and the command line's specs (tools). The fuzz build has no
+# and skipping-method names (raycast), viewer scripts (viewer) and the command line's specs (tools). The fuzz build has no
 # GL renderer, viewer or tool, so it compiles just these files.
 set(BRICKRAY_FUZZ_TOOLS_SOURCES ${PROJECT_SOURCE_DIR}/tools/render_inputs.cpp)
 if(BRICKRAY_FUZZ)
   add_library(brickray_fuzz_parsers STATIC ${BRICKRAY_FUZZ_TOOLS_SOURCES}
     ${PROJECT_SOURCE_DIR}/raycast/src/transfer_function_2d.cpp
     ${PROJECT_SOURCE_DIR}/raycast/src/render_settings.cpp
+    ${PROJECT_SOURCE_DIR}/raycast/src/skip_maps.cpp
     ${PROJECT_SOURCE_DIR}/viewer/src/script.cpp)
   target_include_directories(brickray_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR}/raycast/include
     ${PROJECT_SOURCE_DIR}/viewer/include)

@@ -38,7 +38,7 @@ def raw_seeds():
     put("raw", "u8", bytes([0, 4, 3, 2, 0]) + d)
     put("raw", "u8-header16", bytes([0, 4, 3, 2, 16]) + b"H" * 16 + d)
     put("raw", "u16-big", bytes([1 | 4, 3, 2, 1, 4]) + b"HEAD" + struct.pack(">24H", *range(24)))
-    put("raw", "f32", bytes([3, 2, 2, 1, 0]) + struct.pack("<8f", *[0.5 * i for i in range(8)]))
+    put("raw", "f32", bytes([3, 1, 1, 1, 0]) + struct.pack("<8f", *[0.5 * i for i in range(8)]))
 
 
 def nrrd_header(dims, type_, encoding, extra=""):
@@ -51,13 +51,13 @@ def nrrd_seeds():
     d = voxels(dims)
     put("nrrd", "attached-raw", nrrd_header(dims, "uchar", "raw", "spacings: 1 2 0.5\n\n").encode() + d)
     put("nrrd", "attached-gzip", nrrd_header(dims, "uchar", "gzip", "space origin: (1,2,3)\n\n").encode() +
-        gzip.compress(d))
+        gzip.compress(d, mtime=0))
     put("nrrd", "attached-short-big", nrrd_header(dims, "short", "raw", "endian: big\nmin: 0\nmax: 250\n\n").encode() +
         struct.pack(">60h", *range(-30, 30)))
     put("nrrd", "detached-raw", nrrd_header(dims, "uchar", "raw", "data file: data.raw\n").encode() + DATA_MARKER + d)
     put("nrrd", "detached-gzip-skip", nrrd_header(dims, "float", "gzip",
         "space directions: (1,0,0) (0,2,0) (0,0,1)\nbyte skip: 4\ndata file: data.raw\n").encode() +
-        DATA_MARKER + gzip.compress(b"SKIP" + struct.pack("<60f", *range(60))))
+        DATA_MARKER + gzip.compress(b"SKIP" + struct.pack("<60f", *range(60)), mtime=0))
     put("nrrd", "detached-lineskip", nrrd_header(dims, "uchar", "raw", "line skip: 1\ndatafile: data.raw\n").encode() +
         DATA_MARKER + b"a line\n" + d)
 
@@ -90,10 +90,10 @@ def nifti_seeds():
     two = nifti2(dims, 4, 16, struct.pack("<60h", *range(-30, 30)))
     put("nifti", "nifti1-plain", b"\0" + one)
     put("nifti", "nifti1-gzip-by-harness", b"\1" + one)
-    put("nifti", "nifti1-gzip", b"\2" + gzip.compress(one))
+    put("nifti", "nifti1-gzip", b"\2" + gzip.compress(one, mtime=0))
     put("nifti", "nifti1-f32-slope", b"\0" + nifti1(dims, 16, 32, struct.pack("<60f", *range(60)), slope=2.0))
     put("nifti", "nifti2-plain", b"\0" + two)
-    put("nifti", "nifti2-gzip", b"\2" + gzip.compress(two))
+    put("nifti", "nifti2-gzip", b"\2" + gzip.compress(two, mtime=0))
 
 
 def mha_header(dims, type_, data_file, extra=""):
