@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
     for (const fs::path& input : inputs) {
         std::ifstream in(input, std::ios::binary);
         std::vector<char> bytes{std::istreambuf_iterator<char>(in), {}};
-        if (!in.eof()) {
+        if (!in) {
             std::fprintf(stderr, "replay: cannot read %s\n", input.c_str());
             return 1;
         }

@@ -45,3 +45,6 @@ brickray_test(test_reference_brk SOURCES test_reference_brk.cpp DEPS brickray::r
 brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast brickray_test_scene OpenVDB::openvdb)
 # The pool's budget plan is a pure function: no GL.
 brickray_test(test_pool_plan SOURCES test_pool_plan.cpp DEPS brickray::residency brickray_test_scene)
+# The fuzz campaign's findings on the inputs that found them (fuzz/corpus/*/regress-*).
+brickray_test(test_fuzz_findings SOURCES test_fuzz_findings.cpp DEPS brickray::raycast)
+target_compile_definitions(test_fuzz_findings PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -210,7 +210,8 @@ CameraPath CameraPath::readJson(const std::string& path) {
     json doc;
     try {
         doc = json::parse(in);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // Not only parse_error: a number beyond double's range ("1e400") is out_of_range (406).
         throw IoError(path, std::string("invalid JSON: ") + e.what());
     }
     if (!doc.is_object() || !doc.contains("keyframes") || !doc["keyframes"].is_array())

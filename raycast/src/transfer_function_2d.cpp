@@ -29,7 +29,8 @@ json loadJson(const std::string& path) {
     if (!in) throw IoError(path, "cannot open 2D transfer function");
     try {
         return json::parse(in);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // Not only parse_error: a number beyond double's range ("1e400") is out_of_range (406).
         throw IoError(path, std::string("invalid JSON: ") + e.what());
     }
 }

@@ -1,0 +1,88 @@
+// The findings of the fuzz campaign (docs/RELIABILITY.md, "Fuzzing"), each checked on the input
+// that found it, kept in fuzz/corpus/NAME/regress-*: the parser must answer with one line that
+// names the file and the problem, an Error, not a crash or a stray exception type. (ctest's
+// fuzz_replay_NAME also runs these inputs through the harnesses; this states what they expect.)
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include <brickray/core/camera.h>
+#include <brickray/core/error.h>
+#include <brickray/core/transfer_function.h>
+#include <brickray/raycast/transfer_function_2d.h>
+
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+std::string readCorpusFile(const std::string& harness, const std::string& name) {
+    std::ifstream in(std::string(BRICKRAY_SOURCE_DIR) + "/fuzz/corpus/" + harness + "/" + name,
+                     std::ios::binary);
+    EXPECT_TRUE(in) << harness << "/" << name;
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// Writes `bytes` as `name` in the test's folder and returns the path.
+std::string writeInput(const std::string& name, const std::string& bytes) {
+    std::string dir = test::outputDir() + "/fuzz_findings";
+    std::filesystem::create_directories(dir);
+    std::string path = dir + "/" + name;
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+}
+
+// `parse(path)` must throw an IoError of one line naming `path` and containing `words`.
+void expectOneLineIoError(const std::string& path, const std::function<void()>& parse,
+                          const std::string& words) {
+    try {
+        parse();
+        ADD_FAILURE() << path << " was accepted";
+    } catch (const IoError& e) {
+        std::string message = e.what();
+        EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+        EXPECT_NE(message.find(words), std::string::npos) << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+}
+
+// Finding 1: a JSON number beyond double's range ("3e1008") made nlohmann::json throw
+// out_of_range (406), which the JSON readers did not catch: std::terminate. The fuzz_tf input
+// starts with its mode byte (1: a preset file).
+TEST(FuzzFindings, NumberOverflowInParaViewPreset) {
+    std::string path =
+        writeInput("preset.json", readCorpusFile("tf", "regress-json-number-overflow").substr(1));
+    expectOneLineIoError(
+        path, [&] { TransferFunction::parse(path); }, "number overflow");
+}
+
+TEST(FuzzFindings, NumberOverflowIn2dTransferFunction) {
+    std::string path =
+        writeInput("tf2d.json", readCorpusFile("tf2d", "regress-json-number-overflow"));
+    expectOneLineIoError(
+        path, [&] { TransferFunction2D::readJson(path); }, "number overflow");
+}
+
+TEST(FuzzFindings, NumberOverflowInCameraPath) {
+    std::string path =
+        writeInput("path.json", readCorpusFile("camera_path", "regress-json-number-overflow"));
+    expectOneLineIoError(
+        path, [&] { CameraPath::readJson(path); }, "number overflow");
+}
+
+// The same files with the number in range parse: the error above is the number's, not the file's.
+TEST(FuzzFindings, NumbersInRangeParse) {
+    std::string preset =
+        writeInput("preset-ok.json", R"({"RGBPoints": [-3e300, 0, 0, 0, 1e300, 1, 1, 1]})");
+    EXPECT_EQ(TransferFunction::parse(preset).colors.size(), 2u);
+    std::string path = writeInput("path-ok.json", R"({"keyframes": [{"time": 1e300,
+        "eye": [0, 0, 5], "center": [0, 0, 0], "up": [0, 1, 0]}]})");
+    EXPECT_EQ(CameraPath::readJson(path).keyframes().size(), 1u);
+}
+
+}  // namespace
+}  // namespace brickray
