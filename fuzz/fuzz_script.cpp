@@ -14,7 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     clearScratch();
     if (!tf2d.empty()) writeScratch("tf2d.json", tf2d);
     std::string path = writeScratch("script.json", script);
-    // Relative names in the script (a tf2d file) resolve against the working directory.
+    // Relative names in the script (a tf2d file) resolve against the working directory; so the
+    // corpus and artifact paths given to this harness must be absolute (scripts/fuzz.sh).
     std::filesystem::current_path(scratchDir());
     expectOnlyErrors([&] {
         viewer::Script parsed = viewer::readScript(path);

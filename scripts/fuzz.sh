@@ -18,7 +18,8 @@ shift || true
 harnesses=("$@")
 [ ${#harnesses[@]} -eq 0 ] && harnesses=(brk raw nrrd nifti metaimage tiff tf tf2d camera_path script specs)
 jobs=${BRICKRAY_FUZZ_JOBS:-1}
-out=${BRICKRAY_FUZZ_OUT:-build/fuzz/runs}
+# Absolute: fuzz_script works in its scratch folder (relative names in a script resolve there).
+out=$(realpath -m "${BRICKRAY_FUZZ_OUT:-build/fuzz/runs}")
 
 echo "== fuzz: build (clang)" >&2
 brickray_build fuzz >/dev/null
