@@ -23,7 +23,7 @@ out=$(realpath -m "${BRICKRAY_FUZZ_OUT:-build/fuzz/runs}")
 
 echo "== fuzz: build (clang)" >&2
 brickray_build fuzz >/dev/null
-rm -rf "$out"
+rm -rf "$out/corpus" "$out/findings"
 mkdir -p "$out/findings"
 
 max_len() {  # the .brk seeds are the largest inputs
