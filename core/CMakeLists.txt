@@ -1,6 +1,7 @@
 brickray_library(core
   SOURCES
     src/error.cpp
+    src/atomic_file.cpp
     src/version.cpp
     src/volume.cpp
     src/camera.cpp

@@ -29,6 +29,10 @@ brickray_test(test_render SOURCES test_render.cpp DEPS brickray::raycast brickra
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:brickray>)
 add_test(NAME view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_test.sh $<TARGET_FILE:brickray>)  # under xvfb-run
 brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core PkgConfig::OIIO)
+# Temporary-and-rename output: real write failures (RLIMIT_FSIZE) leave the previous file.
+brickray_test(test_atomic_file SOURCES test_atomic_file.cpp DEPS brickray::core)
+# A real kill -9 at seeded random moments of `brick` and `render`: no partial output, ever.
+add_test(NAME kill_write COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:brickray>)
 
 # Bricking-tool suites (readers, .brk format) register themselves here.
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers.cmake)

@@ -22,13 +22,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/readers.h>
+#include <brickray/core/atomic_file.h>
 #include <brickray/core/error.h>
 #include <brickray/raycast/gpu_raycaster.h>
 #include <brickray/raycast/reference_renderer.h>
@@ -51,16 +52,15 @@ void exportForPeer(const AccuracyOptions& o, const DenseVolume& volume, const Ca
                    const RenderSettings& s) {
     const VolumeDesc& d = volume.desc();
     bool u8 = d.type == VoxelType::U8;
-    std::ofstream raw(o.outDir + "/volume.raw", std::ios::binary);
+    const std::vector<float>& values = volume.values();
+    std::string raw;
     if (u8) {
-        std::vector<uint8_t> bytes(volume.values().size());
-        for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = uint8_t(volume.values()[i]);
-        raw.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        raw.resize(values.size());
+        for (size_t i = 0; i < values.size(); ++i) raw[i] = char(uint8_t(values[i]));
     } else {
-        raw.write(reinterpret_cast<const char*>(volume.values().data()),
-                  std::streamsize(volume.values().size() * sizeof(float)));
+        raw.assign(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
     }
-    if (!raw) throw IoError(o.outDir + "/volume.raw", "cannot write");
+    writeFileAtomically(o.outDir + "/volume.raw", raw);
     glm::dvec2 range = transferRange(s.transferFunction, d);
     std::string colors, opacities;
     for (const ColorPoint& c : s.transferFunction.colors)
@@ -70,7 +70,7 @@ void exportForPeer(const AccuracyOptions& o, const DenseVolume& volume, const Ca
     for (const OpacityPoint& p : s.transferFunction.opacities)
         opacities += (opacities.empty() ? "" : ", ") + std::string("[") + std::to_string(p.x) +
                      ", " + std::to_string(p.alpha) + "]";
-    std::ofstream json(o.outDir + "/peer.json");
+    std::ostringstream json;
     json << "{\n  \"name\": \"" << o.name << "\",\n  \"raw\": \"volume.raw\",\n  \"type\": \""
          << (u8 ? "u8" : "f32") << "\",\n  \"dims\": [" << d.dims.x << ", " << d.dims.y << ", "
          << d.dims.z << "],\n  \"spacing\": " << vec3Json(d.spacing)
@@ -83,7 +83,7 @@ void exportForPeer(const AccuracyOptions& o, const DenseVolume& volume, const Ca
          << s.height
          << "],\n  \"min_spacing\": " << std::min({d.spacing.x, d.spacing.y, d.spacing.z})
          << "\n}\n";
-    if (!json) throw IoError(o.outDir + "/peer.json", "cannot write");
+    writeFileAtomically(o.outDir + "/peer.json", json.str());
 }
 
 struct Config {

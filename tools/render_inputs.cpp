@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include <brickray/bricking/brk_file.h>
 #include <brickray/bricking/readers.h>
+#include <brickray/core/atomic_file.h>
 #include <brickray/core/error.h>
 
 #include <CLI/CLI.hpp>
@@ -114,15 +114,7 @@ LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int reg
 }
 
 void writeTextFile(const std::string& path, const std::string& text) {
-    std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::trunc);
-        if (!(out << text << "\n")) {
-            std::filesystem::remove(tmp);
-            throw IoError(path, "cannot write file");
-        }
-    }
-    std::filesystem::rename(tmp, path);
+    writeFileAtomically(path, text + "\n");
 }
 
 }  // namespace brickray::tools

@@ -70,8 +70,9 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize);
 /// file keeps its own, whatever --brick-size says).
 LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int regionSize);
 
-/// Writes `text` and a newline to `path` through `path`.tmp and a rename, so that a failed or
-/// interrupted write never leaves a partial file under the real name. Throws IoError.
+/// Writes `text` and a newline to `path` through writeFileAtomically (a unique temporary and a
+/// rename), so that a failed or interrupted write never leaves a partial file under the real
+/// name. Throws IoError.
 void writeTextFile(const std::string& path, const std::string& text);
 
 }  // namespace brickray::tools

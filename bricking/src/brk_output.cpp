@@ -24,50 +24,31 @@ std::string errnoText() {
     return std::strerror(errno);
 }
 
-std::string parentOf(const std::string& path) {
-    std::filesystem::path parent = std::filesystem::path(path).parent_path();
-    return parent.empty() ? "." : parent.string();
-}
-
-void syncFolder(const std::string& folder) {
-    int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY);
-    if (fd < 0) return;  // the rename is done; a folder we cannot open cannot be synced either
-    ::fsync(fd);
-    ::close(fd);
+/// The checks before the temporary is made: an existing output is refused without --force
+/// (the message is the tool's), the rest is AtomicFile's.
+const std::string& checkedOutput(const std::string& path, bool overwrite) {
+    std::error_code ec;
+    if (!overwrite && !std::filesystem::is_directory(path, ec) && std::filesystem::exists(path, ec))
+        throw IoError(path, "output exists (refusing to overwrite it without --force)");
+    return path;
 }
 
 }  // namespace
 
-OutputFile::OutputFile(const std::string& path, bool overwrite)
-    : path_(path), overwrite_(overwrite) {
-    std::error_code ec;
-    std::string folder = parentOf(path);
-    if (!std::filesystem::is_directory(folder, ec))
-        throw IoError(path, "output directory '" + folder + "' does not exist");
-    if (std::filesystem::is_directory(path, ec)) throw IoError(path, "output is a directory");
-    if (!overwrite && std::filesystem::exists(path, ec))
-        throw IoError(path, "output exists (refusing to overwrite it without --force)");
-    std::vector<char> name(path.begin(), path.end());
-    for (char c : std::string(".tmp-XXXXXX")) name.push_back(c);
-    name.push_back('\0');
-    fd_ = ::mkstemp(name.data());
-    if (fd_ < 0)
-        throw IoError(path, "cannot create a temporary file in '" + folder + "': " + errnoText());
-    tmp_ = name.data();
-    ::fchmod(fd_, 0644);  // mkstemp makes 0600; a volume file is for everyone to read
-    directFd_ = ::open(tmp_.c_str(), O_WRONLY | O_DIRECT | O_CLOEXEC);  // -1: buffered only
+OutputFile::OutputFile(const std::string& path, bool overwrite, bool sync)
+    : path_(path), file_(checkedOutput(path, overwrite), {.sync = sync, .replace = overwrite}) {
+    // -1: not supported, buffered writes only
+    directFd_ = ::open(file_.temporaryPath().c_str(), O_WRONLY | O_DIRECT | O_CLOEXEC);
 }
 
 OutputFile::~OutputFile() {
     if (directFd_ >= 0) ::close(directFd_);
-    if (fd_ >= 0) ::close(fd_);
-    if (!committed_ && !tmp_.empty()) ::unlink(tmp_.c_str());
 }
 
 void OutputFile::writeAt(uint64_t offset, const void* data, size_t size) {
     const char* bytes = static_cast<const char*>(data);
     while (size > 0) {
-        ssize_t n = ::pwrite(fd_, bytes, size, off_t(offset));
+        ssize_t n = ::pwrite(file_.fd(), bytes, size, off_t(offset));
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0) {
             if (n == 0) errno = ENOSPC;  // a write that makes no progress: the disk is full
@@ -84,7 +65,7 @@ void OutputFile::writeGatherAt(uint64_t offset,
     bool direct = directFd_ >= 0 && aligned(offset);
     for (const auto& [data, size] : pieces)
         direct = direct && aligned(reinterpret_cast<uintptr_t>(data)) && aligned(size);
-    writeGather(direct ? directFd_ : fd_, offset, pieces);
+    writeGather(direct ? directFd_ : file_.fd(), offset, pieces);
 }
 
 void OutputFile::writeGather(int fd, uint64_t offset,
@@ -115,7 +96,7 @@ void OutputFile::writeGather(int fd, uint64_t offset,
 void OutputFile::readAt(uint64_t offset, void* data, size_t size) {
     char* bytes = static_cast<char*>(data);
     while (size > 0) {
-        ssize_t n = ::pread(fd_, bytes, size, off_t(offset));
+        ssize_t n = ::pread(file_.fd(), bytes, size, off_t(offset));
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0)
             throw IoError(path_, "cannot read back the temporary at offset " +
@@ -125,21 +106,9 @@ void OutputFile::readAt(uint64_t offset, void* data, size_t size) {
     }
 }
 
-void OutputFile::commit(bool sync) {
-    // ENOSPC can surface only at fsync or close on some file systems: both are checked.
-    if (sync && ::fsync(fd_) != 0) throw IoError(path_, "cannot flush to disk: " + errnoText());
+void OutputFile::commit() {
     if (directFd_ >= 0) ::close(directFd_), directFd_ = -1;
-    int fd = fd_;
-    fd_ = -1;
-    if (::close(fd) != 0) throw IoError(path_, "cannot close: " + errnoText());
-    int rc = overwrite_
-                 ? ::rename(tmp_.c_str(), path_.c_str())
-                 : ::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, path_.c_str(), RENAME_NOREPLACE);
-    if (rc != 0 && errno == EEXIST)
-        throw IoError(path_, "output appeared while bricking (not overwritten)");
-    if (rc != 0) throw IoError(path_, "cannot rename the temporary into place: " + errnoText());
-    committed_ = true;
-    if (sync) syncFolder(parentOf(path_));
+    file_.commit();
 }
 
 ValueStats::ValueStats(VoxelType type)

@@ -12,17 +12,19 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <brickray/bricking/brk_file.h>
+#include <brickray/core/atomic_file.h>
 #include <brickray/core/volume.h>
 
 namespace brickray::brk {
 
-/// `path`.tmp-XXXXXX, written with pwrite and renamed to `path` by commit(). Until then the
-/// destructor removes the temporary, so a failure (or a crash before the rename) never leaves
-/// a file under the final name. Errors are IoError(path, ...).
+/// An AtomicFile (`path`.tmp-XXXXXX) written with pwrite and renamed to `path` by commit().
+/// Until then the destructor removes the temporary, so a failure (or a crash before the
+/// rename) never leaves a file under the final name. Errors are IoError(path, ...).
 class OutputFile {
   public:
-    /// Checks that the folder exists and that `path` does not (unless overwrite).
-    OutputFile(const std::string& path, bool overwrite);
+    /// Checks that the folder exists and that `path` does not (unless overwrite); `sync`:
+    /// fsync before the rename.
+    OutputFile(const std::string& path, bool overwrite, bool sync);
     ~OutputFile();
     OutputFile(const OutputFile&) = delete;
     OutputFile& operator=(const OutputFile&) = delete;
@@ -36,19 +38,17 @@ class OutputFile {
     static constexpr size_t kDirectAlignment = 4096;
     void readAt(uint64_t offset, void* data, size_t size);
     /// fsync (if sync), close and rename onto the final path.
-    void commit(bool sync);
+    void commit();
     const std::string& path() const { return path_; }
-    const std::string& temporaryPath() const { return tmp_; }
+    const std::string& temporaryPath() const { return file_.temporaryPath(); }
 
   private:
-    std::string path_, tmp_;
     void writeGather(int fd, uint64_t offset,
                      const std::vector<std::pair<const void*, size_t>>& pieces);
 
-    int fd_ = -1;
+    std::string path_;
+    AtomicFile file_;
     int directFd_ = -1;  // the temporary opened again with O_DIRECT (-1: not supported)
-    bool overwrite_;
-    bool committed_ = false;
 };
 
 /// Range and histogram of stored level-0 values (NaN and infinities excluded), accumulated

@@ -448,10 +448,10 @@ BrickingResult brickVolumeToFile(VolumeSource& source, const std::string& path,
     validate(options);
     VolumeDesc desc = source.desc();
     BrickLayout(desc.dims, options.brickSize, options.apron);  // throws for bad dims
-    brk::OutputFile out(path, options.overwrite);
+    brk::OutputFile out(path, options.overwrite, options.syncToDisk);
     BrickingResult result = brk::withStorageType(
         desc.type, [&](auto t) { return SlabBricker<decltype(t)>(source, options, out).run(); });
-    out.commit(options.syncToDisk);
+    out.commit();
     return result;
 }
 

@@ -10,6 +10,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <brickray/core/atomic_file.h>
 #include <brickray/core/error.h>
 
 namespace brickray {
@@ -35,31 +36,20 @@ glm::u8vec4 toRgba8(glm::vec4 p, glm::vec3 background) {
 
 namespace {
 
-/// Opens the writer on a temporary beside `path`, runs `write`, then renames into place, so that a
-/// failure never leaves a file that looks whole.
+/// Opens the writer on an AtomicFile's temporary (it keeps the extension: OpenImageIO picks
+/// the format by it), runs `write`, then renames into place, so that a failure never leaves a
+/// file that looks whole.
 template <typename Write>
 void writeAtomically(const std::string& path, Write&& write) {
-    std::filesystem::path parent = std::filesystem::path(path).parent_path();
-    if (!parent.empty() && !std::filesystem::is_directory(parent))
-        throw IoError(path, "output directory does not exist");
-    std::string ext = lowerExtension(path);
-    std::string tmp =
-        (parent / ("." + std::filesystem::path(path).filename().string() + ".tmp" + ext)).string();
+    AtomicFile file(path, {.suffix = lowerExtension(path)});
+    const std::string& tmp = file.temporaryPath();
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw IoError(path, "cannot create an image writer: " + OIIO::geterror());
     bool ok = write(*out, tmp);
     std::string err = ok ? std::string() : out->geterror();
     ok = out->close() && ok;
-    if (!ok) {
-        std::filesystem::remove(tmp);
-        throw IoError(path, "cannot write image: " + (err.empty() ? out->geterror() : err));
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp);
-        throw IoError(path, "cannot rename the finished image into place: " + ec.message());
-    }
+    if (!ok) throw IoError(path, "cannot write image: " + (err.empty() ? out->geterror() : err));
+    file.commit();
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <brickray/core/atomic_file.h>
 #include <brickray/core/error.h>
 
 namespace brickray {
@@ -283,27 +284,6 @@ std::vector<OpacityPoint> paddedOpacities(const TransferFunction& tf) {
     if (lo > 0.0) points.insert(points.begin(), {0.0, points.front().alpha});
     if (hi < 1.0) points.push_back({1.0, points.back().alpha});
     return points;
-}
-
-void writeFileAtomically(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp";
-    std::error_code ignored;
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw IoError(path, "cannot create " + tmp + ": " + errnoMessage());
-        out << text;
-        out.close();
-        if (!out) {
-            std::filesystem::remove(tmp, ignored);
-            throw IoError(path, "cannot write " + tmp);
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ignored);
-        throw IoError(path, "cannot rename " + tmp + " into place: " + ec.message());
-    }
 }
 
 }  // namespace

@@ -7,13 +7,13 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 
 #include <imgui.h>
 #include <imgui_stdlib.h>
 #include <nlohmann/json.hpp>
 
+#include <brickray/core/atomic_file.h>
 #include <brickray/core/error.h>
 #include <brickray/raycast/render_settings.h>
 
@@ -434,8 +434,7 @@ void writeTransferFunction2D(const TransferFunction2D& tf, const std::string& pa
     }
     if (tf.hasRange()) doc["range"] = {tf.rangeLo, tf.rangeHi};
     if (tf.gradientMax > 0.0) doc["gradientMax"] = tf.gradientMax;
-    std::ofstream out(path, std::ios::trunc);
-    if (!(out << doc.dump(2) << "\n")) throw IoError(path, "cannot write the 2D transfer function");
+    writeFileAtomically(path, doc.dump(2) + "\n");
 }
 
 }  // namespace brickray::viewer
