@@ -77,7 +77,9 @@ run() {
 }
 
 csv="$work/bricking.csv"
-echo "type,dims,bytes,run,seconds,mb_per_s,time_vs_cat,rss_mib,output_ratio" > "$csv.tmp"
+csv_tmp=$(mktemp "$csv.tmp-XXXXXX")  # unique, renamed onto $csv when every row is in
+chmod 644 "$csv_tmp"
+echo "type,dims,bytes,run,seconds,mb_per_s,time_vs_cat,rss_mib,output_ratio" > "$csv_tmp"
 results=()
 for type in u8 u16; do
   bytes=$([ $type = u8 ] && echo 1 || echo 2)
@@ -101,13 +103,13 @@ for type in u8 u16; do
     mbs=$(echo "$size / $s / 1000000" | bc -l)
     ratio=$(echo "$s / $cat_s" | bc -l)
     outr=$(echo "$(stat -c %s "$out") / $size" | bc -l)
-    printf "%s,1024x1024x%d,%d,%s,%.3f,%.1f,%.3f,%d,%.4f\n" $type $z $size $label "$s" "$mbs" "$ratio" "$rss" "$outr" >> "$csv.tmp"
+    printf "%s,1024x1024x%d,%d,%s,%.3f,%.1f,%.3f,%d,%.4f\n" $type $z $size $label "$s" "$mbs" "$ratio" "$rss" "$outr" >> "$csv_tmp"
     row+=" | $(printf "%.1f s, %.0f MB/s, %.2fx cat's time, %d MiB RSS" "$s" "$mbs" "$ratio" "$rss")"
     [ "$label" = cat ] || [ "$label" = copy ] || rm -f "out_$label.brk"
   done
   results+=("$row |")
 done
-mv "$csv.tmp" "$csv"
+mv "$csv_tmp" "$csv"
 echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "| volume | size | read (cat) | copy (dd oflag=direct) | brick --codec none | brick --codec lz4 | brick --codec zstd |"
 echo "|---|---|---|---|---|---|---|"

@@ -120,12 +120,10 @@ TEST(AtomicFile, ExceptionBeforeCommitRemovesTheTemporary) {
 TEST(AtomicFile, TwoWritersOfOneTargetUseTwoTemporaries) {
     fs::path folder = freshFolder();
     std::string target = (folder / "shot.png").string();
-    AtomicFile first(target, {.suffix = ".png"}), second(target, {.suffix = ".png"});
+    AtomicFile first(target), second(target);
     EXPECT_NE(first.temporaryPath(), second.temporaryPath());
-    for (const AtomicFile* file : {&first, &second}) {
+    for (const AtomicFile* file : {&first, &second})  // never taken for an image by *.png
         EXPECT_EQ(file->temporaryPath().rfind(target + ".tmp-", 0), 0u) << file->temporaryPath();
-        EXPECT_EQ(fs::path(file->temporaryPath()).extension(), ".png");
-    }
     first.write("first");
     second.write("second");
     second.commit();

@@ -57,16 +57,16 @@ void syncFolder(const std::string& folder) {
 }  // namespace
 
 AtomicFile::AtomicFile(std::string target, AtomicFileOptions options)
-    : target_(std::move(target)), options_(std::move(options)) {
+    : target_(std::move(target)), options_(options) {
     std::error_code ec;
     std::string folder = folderOf(target_);
     if (!std::filesystem::is_directory(folder, ec))
         throw IoError(target_, "output directory '" + folder + "' does not exist");
     if (std::filesystem::is_directory(target_, ec)) throw IoError(target_, "output is a directory");
-    std::string name = target_ + ".tmp-XXXXXX" + options_.suffix;
+    std::string name = target_ + ".tmp-XXXXXX";
     std::vector<char> buffer(name.begin(), name.end());
     buffer.push_back('\0');
-    fd_ = ::mkostemps(buffer.data(), int(options_.suffix.size()), O_CLOEXEC);
+    fd_ = ::mkostemp(buffer.data(), O_CLOEXEC);
     if (fd_ < 0)
         throw IoError(target_,
                       "cannot create a temporary file in '" + folder + "': " + errnoText());
@@ -113,7 +113,7 @@ void AtomicFile::commit() {
 
 void writeFileAtomically(const std::string& target, std::string_view bytes,
                          AtomicFileOptions options) {
-    AtomicFile file(target, std::move(options));
+    AtomicFile file(target, options);
     file.write(bytes);
     file.commit();
 }

@@ -36,14 +36,14 @@ glm::u8vec4 toRgba8(glm::vec4 p, glm::vec3 background) {
 
 namespace {
 
-/// Opens the writer on an AtomicFile's temporary (it keeps the extension: OpenImageIO picks
-/// the format by it), runs `write`, then renames into place, so that a failure never leaves a
-/// file that looks whole.
+/// Opens the writer on an AtomicFile's temporary, runs `write`, then renames into place, so that
+/// a failure never leaves a file that looks whole. The writer is chosen by the target's
+/// extension: the temporary's name (`frame.png.tmp-XXXXXX`) must not look like an image.
 template <typename Write>
 void writeAtomically(const std::string& path, Write&& write) {
-    AtomicFile file(path, {.suffix = lowerExtension(path)});
+    AtomicFile file(path);
     const std::string& tmp = file.temporaryPath();
-    auto out = OIIO::ImageOutput::create(tmp);
+    auto out = OIIO::ImageOutput::create(path);
     if (!out) throw IoError(path, "cannot create an image writer: " + OIIO::geterror());
     bool ok = write(*out, tmp);
     std::string err = ok ? std::string() : out->geterror();

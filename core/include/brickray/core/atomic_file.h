@@ -1,6 +1,6 @@
 /// @file atomic_file.h
 /// Every file brickray writes goes through here: the bytes go to a unique temporary beside
-/// the target (`<target>.tmp-XXXXXX[suffix]`, made with mkstemp, so two processes writing
+/// the target (`<target>.tmp-XXXXXX`, made with mkstemp, so two processes writing
 /// one target never share a temporary), and only a complete file is renamed onto the target.
 /// Until commit() the destructor removes the temporary, so an error or an exception leaves
 /// the previous file (or none) untouched. A kill -9 before the rename leaves the previous
@@ -21,9 +21,6 @@ struct AtomicFileOptions {
     /// Replace an existing target (rename). When false the rename fails if the target
     /// appeared meanwhile (renameat2 RENAME_NOREPLACE) and the old file is kept.
     bool replace = true;
-    /// Appended to the temporary's name, for writers that choose the format by extension
-    /// (".png": `a.png.tmp-XXXXXX.png`).
-    std::string suffix = {};
 };
 
 /// A temporary beside `target`, renamed onto it by commit(). Errors are IoError naming the
