@@ -61,7 +61,7 @@ AtomicFile::AtomicFile(std::string target, AtomicFileOptions options)
     std::error_code ec;
     std::string folder = folderOf(target_);
     if (!std::filesystem::is_directory(folder, ec))
-        throw IoError(target_, "output directory '" + folder + "' does not exist");
+        throw IoError(target_, "output directory does not exist");
     if (std::filesystem::is_directory(target_, ec)) throw IoError(target_, "output is a directory");
     std::string name = target_ + ".tmp-XXXXXX";
     std::vector<char> buffer(name.begin(), name.end());
