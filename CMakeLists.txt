@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BRICKRAY_WERROR "Treat warnings as errors" ON)
 option(BRICKRAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BRICKRAY_TSAN "Build with ThreadSanitizer (the tsan preset; see tests/tsan.supp)" OFF)
 option(BRICKRAY_TESTS "Build the tests" ON)
 
 include(cmake/BrickrayTarget.cmake)
@@ -29,6 +30,13 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 if(BRICKRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(BRICKRAY_TSAN)
+  if(BRICKRAY_SANITIZE)
+    message(FATAL_ERROR "ThreadSanitizer and AddressSanitizer cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # Shaders are loaded at run time from this folder (or $BRICKRAY_SHADER_DIR), so that a shader

@@ -4,7 +4,7 @@ brickray_test(test_format SOURCES test_format.cpp test_format_faults.cpp format_
 # The memory test runs the brickray binary in a child process (wait4 gives its peak RSS).
 add_dependencies(test_format brickray)
 target_compile_definitions(test_format PRIVATE BRICKRAY_EXE="$<TARGET_FILE:brickray>"
-  $<$<BOOL:${BRICKRAY_SANITIZE}>:BRICKRAY_SANITIZED>)
+  $<$<OR:$<BOOL:${BRICKRAY_SANITIZE}>,$<BOOL:${BRICKRAY_TSAN}>>:BRICKRAY_SANITIZED>)
 pkg_check_modules(XXHASH_TEST REQUIRED IMPORTED_TARGET libxxhash)  # corruption tests reseal checksums
 find_package(TBB REQUIRED)
 target_link_libraries(test_format PRIVATE PkgConfig::XXHASH_TEST TBB::tbb)

@@ -158,9 +158,10 @@ class SlabBricker {
     /// the storage type: straight from the source where it can (one read per piece), else as
     /// floats through a staging buffer of a few MiB, encoded (rounded and clamped) once, so
     /// that classification, regions and the next level all see the values the file stores.
+    /// Runs on the read-ahead thread while the cascade drops planes (zBegin) on this one, so it
+    /// touches only the planes it fills: the caller checks the room before it starts.
     void readPlanes(int z0, int count) {
         brk::PlaneWindow<T>& window = levels_[0].window;
-        BR_CHECK(window.hasRoomUpTo(z0 + count - 1));
         const size_t plane = window.planeVoxels();
         for (int z = z0; z < z0 + count;) {
             int n = std::min(z0 + count - z, window.contiguousFrom(z));
@@ -183,6 +184,7 @@ class SlabBricker {
     void readSource() {
         const BrickLayout& layout = levels_[0].layout;
         int rows = layout.gridDims().z, z0 = 0, count = brk::rowPlanesEnd(layout, 0);
+        BR_CHECK(levels_[0].window.hasRoomUpTo(count - 1));
         readPlanes(z0, count);
         for (int row = 0; row < rows; ++row) {
             levels_[0].window.commit(count);
@@ -191,6 +193,10 @@ class SlabBricker {
             // A thread of its own, not a TBB worker: while it waits for the disk, both cores
             // stay with the bricks.
             std::future<void> readAhead;
+            // The next slab must fit beside every plane the current row still uses; checked
+            // here, before the read-ahead starts (ThreadSanitizer found the check racing
+            // dropBelow() when the reading thread made it).
+            BR_CHECK(nextCount == 0 || levels_[0].window.hasRoomUpTo(nextZ0 + nextCount - 1));
             if (nextCount > 0)
                 readAhead = std::async(std::launch::async, [this, nextZ0, nextCount] {
                     readPlanes(nextZ0, nextCount);
