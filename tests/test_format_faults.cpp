@@ -156,6 +156,9 @@ class FailingSource final : public VolumeSource {
 
 TEST_F(Format, FailuresLeaveNoFile) {
     std::string path = outPath("fail.brk");
+    // A run killed while bricking here (a sanitizer halting the process) leaves its stray
+    // temporary (docs/RELIABILITY.md, "Writing files"); this run must judge only its own.
+    for (const std::string& stale : leftovers("fail.brk")) fs::remove(stale);
     FailingSource failing;
     EXPECT_THROW(brickVolumeToFile(failing, path), IoError);
     EXPECT_TRUE(leftovers("fail.brk").empty());
