@@ -19,3 +19,5 @@ target_include_directories(test_sparse_bricking PRIVATE ${PROJECT_SOURCE_DIR}/br
 # Bricking RSS against width, in forked children (its own binary: no TBB threads before fork).
 brickray_test(test_sparse_memory SOURCES test_sparse_memory.cpp
   DEPS brickray::bricking OpenVDB::openvdb)
+target_compile_definitions(test_sparse_memory PRIVATE
+  $<$<OR:$<BOOL:${BRICKRAY_SANITIZE}>,$<BOOL:${BRICKRAY_TSAN}>>:BRICKRAY_SANITIZED>)

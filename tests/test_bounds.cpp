@@ -53,8 +53,8 @@ std::string describe(const Outcome& o) {
     return names[kinds.find(o.kind)] + (o.message.empty() ? "" : ": " + o.message);
 }
 
-/// The process's address-space size from /proc/self/status, in bytes.
-uint64_t addressSpaceBytes() {
+/// The process's address-space size from /proc/self/status, in bytes (unused under ASan).
+[[maybe_unused]] uint64_t addressSpaceBytes() {
     std::ifstream status("/proc/self/status");
     for (std::string line; std::getline(status, line);)
         if (line.starts_with("VmSize:")) return std::stoull(line.substr(7)) * 1024;

@@ -100,6 +100,9 @@ std::pair<long, long> brickInChild(const std::string& vdb, bool slabPath) {
 }
 
 TEST(SparseBrickingMemory, GrowsFarLessThanTheBox) {
+#ifdef BRICKRAY_SANITIZED
+    GTEST_SKIP() << "sanitizer shadow memory and quarantine make RSS meaningless";
+#endif
     const bool slab = std::getenv("BRICKRAY_TEST_SLAB_PATH") != nullptr;
     auto [smallLoaded, smallPeak] = brickInChild(levelSet(128), slab);
     auto [largeLoaded, largePeak] = brickInChild(levelSet(512), slab);
