@@ -32,14 +32,6 @@ RenderSettings shadeSettings(int size, const std::string& tf, bool shade) {
     return s;
 }
 
-/// World direction of the ray through pixel (x, y), as the ray caster and the reference take it.
-glm::dvec3 rayDirection(const CameraBasis& b, const RenderSettings& s, int x, int y) {
-    double aspect = double(s.width) / double(s.height);
-    double px = (2.0 * (x + 0.5) / s.width - 1.0) * b.tanHalfFov * aspect;
-    double py = (1.0 - 2.0 * (y + 0.5) / s.height) * b.tanHalfFov;
-    return glm::normalize(b.forward + px * b.right + py * b.up);
-}
-
 // value = x on a ramp: the gradient is +x everywhere away from the x faces (the transfer
 // function shows values 12 to 27 only, far from them), so every visible sample of a ray has the
 // same normal n (+x or -x, whichever faces the eye) and the same lighting. Compositing is linear
@@ -64,7 +56,7 @@ TEST_F(GlTest, ShadedRampIsTheUnshadedOneLitByItsOneNormal) {
                 glm::dvec4 u = plain.at(x, y), v = shaded.at(x, y);
                 ASSERT_EQ(u.a, v.a) << "opacity changed at " << x << "," << y;
                 if (u.a < 0.05) continue;
-                glm::dvec3 dir = rayDirection(b, s, x, y);
+                glm::dvec3 dir = camera.rayDirection(x, y, s.width, s.height);
                 glm::dvec3 n(dir.x > 0.0 ? -1.0 : 1.0, 0.0, 0.0);  // +x, turned to the eye
                 double diffuse = std::max(glm::dot(n, light), 0.0);
                 double specular = std::pow(std::max(glm::dot(n, glm::normalize(light - dir)), 0.0),
