@@ -21,3 +21,6 @@ brickray_test(test_sparse_memory SOURCES test_sparse_memory.cpp
   DEPS brickray::bricking OpenVDB::openvdb)
 target_compile_definitions(test_sparse_memory PRIVATE
   $<$<OR:$<BOOL:${BRICKRAY_SANITIZE}>,$<BOOL:${BRICKRAY_TSAN}>>:BRICKRAY_SANITIZED>)
+# Value range and histograms count Empty bricks at their value (the file's and the viewer's).
+brickray_test(test_value_range SOURCES test_value_range.cpp
+  DEPS brickray::bricking brickray::viewer OpenVDB::openvdb)

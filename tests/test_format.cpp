@@ -283,16 +283,13 @@ TEST_F(Format, ConstantEmptyAndHistogram) {
     EXPECT_EQ(file.metadata().background, 0.0);
     EXPECT_FALSE(file.metadata().levelSet);
     EXPECT_EQ(file.metadata().lodFilter, brk::LodFilter::Max);  // auto: not a level set
-    // Histogram: every stored level-0 voxel outside Empty bricks, exact for u8.
+    // Histogram: every level-0 voxel, those of Empty bricks at their value (the background),
+    // exact for u8: the dense volume's histogram.
     const BrkHistogram& h = file.metadata().histogram;
     std::vector<uint64_t> expected(256, 0);
-    BrickedVolume bricks = file.readBrickedVolume(0);
     for (int z = 0; z < 40; ++z)
         for (int y = 0; y < 40; ++y)
             for (int x = 0; x < 40; ++x) {
-                if (bricks.bricks[bricks.layout.brickIndex(glm::ivec3(x, y, z) / 8)].kind ==
-                    BrickKind::Empty)
-                    continue;
                 double w = (h.max - h.min) / 256.0;
                 expected[size_t(std::min(255.0, std::floor((v.at(x, y, z) - h.min) / w)))]++;
             }

@@ -347,10 +347,10 @@ class SlabBricker {
     }
 
     /// Level-0 interior voxels (not the apron, not past the volume) into the value statistics.
+    /// An Empty brick counts at its value, the background it stands for, as a Constant one does.
     void addInteriorToStats(const BrickLayout& layout, glm::ivec3 b, BrickKind kind, float constant,
                             const T* voxels) {
-        if (kind == BrickKind::Empty) return;  // inactive voxels hold no data
-        if (kind == BrickKind::Constant) {
+        if (kind != BrickKind::Data) {
             glm::ivec3 size = layout.interiorSize(b);
             stats_.addRepeated(constant, size_t(size.x) * size_t(size.y) * size_t(size.z));
             return;

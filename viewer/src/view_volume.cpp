@@ -118,7 +118,7 @@ VolumeHistograms computeHistograms(const BrickedVolume& volume) {
         glm::ivec3 coord = layout.brickCoord(i);
         if (brick.kind == BrickKind::Data) {
             addDataBrick(b, volume, brick, coord, stride);
-        } else if (brick.kind == BrickKind::Constant) {
+        } else {  // Constant, or Empty: the background it stands for
             glm::ivec3 n = layout.interiorSize(coord);
             glm::ivec3 sampled = (n + stride - 1) / stride;
             b.add(brick.constant, 0.0,

@@ -79,7 +79,8 @@ std::unique_ptr<ViewVolume> makeResidentVolume(BrickedVolume bricked, RegionGrid
 /// change starts a new manager. Needs a current GL context.
 std::unique_ptr<ViewVolume> makeStreamingVolume(const std::string& brkPath, glm::ivec2 windowSize);
 
-/// The histograms of a bricked volume (interior voxels; subsampled for large volumes).
+/// The histograms of a bricked volume (interior voxels, Empty and Constant bricks at their value;
+/// subsampled for large volumes).
 VolumeHistograms computeHistograms(const BrickedVolume& volume);
 
 }  // namespace brickray::viewer
