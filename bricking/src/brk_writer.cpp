@@ -14,7 +14,8 @@
 /// File order: header (patched last), index (its size is known from the dims before any
 /// voxel is read, so rows of brick records and region grids are written in place as rows
 /// complete and nothing grows with Z in memory), payloads, and the metadata JSON at the end
-/// (the value range and histogram are known only then).
+/// (the value range and histogram are known only then). The metadata, the level directory and
+/// the header are written by brk_trailer.cpp.
 #include <brickray/bricking/brk_writer.h>
 
 #include <algorithm>
@@ -32,10 +33,11 @@
 #include <brickray/core/error.h>
 #include <brickray/core/version.h>
 
-#include "brk_metadata.h"
+#include "brk_level_state.h"
 #include "brk_output.h"
 #include "brk_slabs.h"
 #include "brk_tiles.h"
+#include "brk_trailer.h"
 #include "checksum.h"
 #include "codec.h"
 #include "large_buffer.h"
@@ -45,7 +47,9 @@ namespace brickray {
 namespace {
 
 using brk::BrickRecord;
+using brk::BrickSlot;
 using brk::LevelEntry;
+using brk::LevelState;
 
 uint64_t alignUp(uint64_t value, uint64_t alignment) {
     return (value + alignment - 1) / alignment * alignment;
@@ -66,42 +70,6 @@ void validate(const BrickingOptions& o) {
         throw InputError("zstd level must be between 1 and 19");
     if (o.maxLevels < 0) throw InputError("maximum level count must not be negative");
 }
-
-/// One brick of the row being processed: its record and stored bytes until the row is written.
-struct BrickSlot {
-    BrickRecord record{};
-    /// Payload as stored in its first record.storedSize bytes, then zeros up to a multiple of
-    /// the direct-I/O alignment. Page-aligned and never shrunk, so allocated once, not per row.
-    /// With codec none the brick is gathered here directly, as voxels of the storage type.
-    brk::LargeBuffer<uint8_t> stored{brk::OutputFile::kDirectAlignment};
-};
-
-/// The bricking state of one level of detail. T: the storage type (float for f32).
-template <typename T>
-struct LevelState {
-    /// `readAhead`: room for the next row's B planes too (level 0 reads them while the
-    /// current row is processed). `tiled`: planes of xy tiles instead (tiles), no read-ahead.
-    LevelState(glm::ivec3 dims, const BrickingOptions& o, bool sparse, bool readAhead, bool tiled)
-        : layout(dims, o.brickSize, o.apron),
-          window(dims, tiled ? 0 : layout.storedEdge() + (readAhead ? layout.brickSize : 0),
-                 sparse && !tiled),
-          tiles(tiled ? std::make_unique<brk::TiledWindow>(dims, brk::tileEdge(o.brickSize),
-                                                           layout.storedEdge())
-                      : nullptr),
-          rows{std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)),
-               std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y))} {}
-    BrickLayout layout;
-    brk::PlaneWindow<T> window;
-    std::unique_ptr<brk::TiledWindow> tiles;         // the tiled path's window
-    std::optional<brk::Downsampler<T>> downsampler;  // towards the next level, if any
-    std::optional<brk::TiledDownsampler> tiledDownsampler;
-    LevelEntry entry{};
-    int nextRow = 0;
-    /// Brick rows alternate between two sets of slots: one is cut while the previous one is
-    /// still being written (writeRow()).
-    std::vector<BrickSlot> rows[2];
-    BrkLevelInfo info;
-};
 
 /// Voxels stay in their storage type T from the source to the file: nothing is converted to
 /// float and back (integer min/max, sums and comparisons are exact, so this gives the bytes
@@ -440,41 +408,11 @@ class SlabBricker {
 
     /// Metadata after the payloads, the level directory, then the header that seals it all.
     uint64_t writeTrailer() {
-        std::string json = brk::metadataToJson(metadata());
-        uint64_t metadataOffset = nextPayload_;
-        out_.writeAt(metadataOffset, json.data(), json.size());
         std::vector<LevelEntry> directory;
         for (const LevelState<T>& level : levels_) directory.push_back(level.entry);
-        out_.writeAt(indexOffset_, directory.data(), directory.size() * sizeof(LevelEntry));
-
-        brk::FileHeader h{};
-        std::memcpy(h.magic, brk::kMagic, sizeof(h.magic));
-        h.version = brk::kVersion;
-        h.headerSize = sizeof(brk::FileHeader);
-        h.indexOffset = indexOffset_, h.indexSize = indexSize_, h.indexChecksum = indexChecksum();
-        h.metadataOffset = metadataOffset, h.metadataSize = json.size();
-        h.metadataChecksum = brk::checksum(json.data(), json.size());
-        h.payloadOffset = payloadOffset_;
-        h.fileSize = metadataOffset + json.size();
-        h.levelCount = uint32_t(levels_.size());
-        h.payloadAlignment = options_.payloadAlignment;
-        h.headerChecksum = brk::checksum(&h, offsetof(brk::FileHeader, headerChecksum));
-        out_.writeAt(0, &h, sizeof(h));
-        return h.fileSize;
-    }
-
-    /// The index was written in pieces as rows completed, level by level interleaved; read it
-    /// back in order to checksum it (about 1/60 of the level-0 bytes of a u8 volume, and
-    /// normally still in the page cache).
-    uint64_t indexChecksum() {
-        brk::IncrementalChecksum sum;
-        std::vector<uint8_t> chunk(1 << 20);
-        for (uint64_t at = 0; at < indexSize_; at += chunk.size()) {
-            size_t n = size_t(std::min<uint64_t>(chunk.size(), indexSize_ - at));
-            out_.readAt(indexOffset_ + at, chunk.data(), n);
-            sum.update(chunk.data(), n);
-        }
-        return sum.digest();
+        return brk::writeTrailer(
+            out_, metadata(), directory,
+            {indexOffset_, indexSize_, payloadOffset_, nextPayload_, options_.payloadAlignment});
     }
 
     VolumeSource& source_;
