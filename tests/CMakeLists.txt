@@ -37,7 +37,7 @@ add_test(NAME kill_write COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $
 # Bricking-tool suites (readers, .brk format) register themselves here.
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/format.cmake)
-brickray_test(test_bounds SOURCES test_bounds.cpp DEPS brickray::bricking ZLIB::ZLIB PkgConfig::XXHASH_TEST)
+brickray_test(test_bounds SOURCES test_bounds.cpp test_bounds_brk.cpp bounds_test_util.cpp DEPS brickray::bricking ZLIB::ZLIB PkgConfig::XXHASH_TEST)
 brickray_test(test_skip_maps SOURCES test_skip_maps.cpp DEPS brickray::raycast)
 brickray_test(test_skipping SOURCES test_skipping.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_jitter SOURCES test_jitter.cpp DEPS brickray::raycast brickray_test_scene)

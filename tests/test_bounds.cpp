@@ -1,143 +1,34 @@
 // Every resource bounded before it is spent (docs/RELIABILITY.md lists the checks): small
-// malformed volumes and .brk files, each opened and read in a child process whose address
-// space may grow by at most 256 MiB and which is killed after 10 s, must fail with one short
-// printable line that names the file.
-#include <fcntl.h>
+// malformed volumes, each opened and read in a child process whose address space may grow by
+// at most 256 MiB and which is killed after 10 s (bounds_test_util.h), must fail with one
+// short printable line that names the file. The .brk files are test_bounds_brk.cpp's.
 #include <gtest/gtest.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
-#include <xxhash.h>
 #include <zlib.h>
 
-#include <chrono>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <functional>
-#include <nlohmann/json.hpp>
 #include <tuple>
 
 #include <brickray/bricking/brk_file.h>
-#include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 
-#include "test_util.h"
+#include "bounds_test_util.h"
 
 namespace brickray {
 namespace {
 
 namespace fs = std::filesystem;
-
-constexpr uint64_t kMemoryBudgetBytes = uint64_t(256) << 20;
-constexpr int kDeadlineSeconds = 10;
-
-// ---- running a body under the limits -------------------------------------------------------
-
-/// How a body run by runLimited() ended: its kind ('E' brickray::Error, 'N' no exception,
-/// 'M' std::bad_alloc, 'X' another exception, 'C' a crash, 'T' killed at the deadline) and the
-/// exception's message.
-struct Outcome {
-    char kind = 'C';
-    std::string message;
-};
-
-std::string describe(const Outcome& o) {
-    const std::string kinds = "ENMXCT";
-    const char* names[] = {"brickray::Error",      "no error", "std::bad_alloc",
-                           "some other exception", "a crash",  "no end within 10 s"};
-    return names[kinds.find(o.kind)] + (o.message.empty() ? "" : ": " + o.message);
-}
-
-/// The process's address-space size from /proc/self/status, in bytes (unused under ASan).
-[[maybe_unused]] uint64_t addressSpaceBytes() {
-    std::ifstream status("/proc/self/status");
-    for (std::string line; std::getline(status, line);)
-        if (line.starts_with("VmSize:")) return std::stoull(line.substr(7)) * 1024;
-    return 0;
-}
-
-/// Runs `body` in a forked child whose address space may grow by kMemoryBudgetBytes (so any
-/// larger allocation fails) and which is killed after kDeadlineSeconds.
-Outcome runLimited(const std::function<void()>& body) {
-    int fds[2];
-    if (::pipe(fds) != 0) return {'C', "pipe failed"};
-    pid_t pid = ::fork();
-    if (pid == 0) {
-        ::close(fds[0]);
-#if !defined(__SANITIZE_ADDRESS__)  // ASan reserves terabytes of shadow memory
-        const rlimit limit{addressSpaceBytes() + kMemoryBudgetBytes, RLIM_INFINITY};
-        ::setrlimit(RLIMIT_AS, &limit);
-#endif
-        std::string report = "N";
-        try {
-            body();
-        } catch (const Error& e) {
-            report = std::string("E") + e.what();
-        } catch (const std::bad_alloc&) {
-            report = "M";
-        } catch (const std::exception& e) {
-            report = std::string("X") + e.what();
-        }
-        _exit(::write(fds[1], report.data(), report.size()) < 0 ? 2 : 0);
-    }
-    ::close(fds[1]);
-    std::string report;
-    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kDeadlineSeconds);
-    for (char buffer[4096];;) {
-        auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-            deadline - std::chrono::steady_clock::now());
-        pollfd p{fds[0], POLLIN, 0};
-        if (left.count() <= 0 || ::poll(&p, 1, int(left.count())) == 0) {
-            ::kill(pid, SIGKILL);
-            report = "T";
-            break;
-        }
-        ssize_t n = ::read(fds[0], buffer, sizeof(buffer));
-        if (n <= 0) break;
-        report.append(buffer, size_t(n));
-    }
-    ::close(fds[0]);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (report.empty() || (report != "T" && !WIFEXITED(status))) return {'C', ""};
-    return {report[0], report.substr(1)};
-}
-
-/// `body` fails, within the limits, with one short printable line that names `file` and holds
-/// every one of `words`.
-void expectCleanError(const std::function<void()>& body, const std::string& file,
-                      std::initializer_list<std::string> words) {
-    SCOPED_TRACE(file);
-    Outcome o = runLimited(body);
-    ASSERT_EQ(o.kind, 'E') << describe(o);
-    const std::string& m = o.message;  // nothing printable() would escape, so no newline either
-    EXPECT_EQ(printable(m, std::string::npos), m);
-    EXPECT_LT(o.message.size(), 1000u) << "quoted text is not capped: " << o.message;
-    EXPECT_NE(o.message.find(printable(file, std::string::npos)), std::string::npos) << o.message;
-    for (const std::string& word : words)
-        EXPECT_NE(o.message.find(word), std::string::npos)
-            << "no '" << word << "' in " << o.message;
-}
+using test::describe;
+using test::expectCleanError;
+using test::folder;
+using test::Outcome;
+using test::runLimited;
+using test::writeBytes;
 
 // ---- writing inputs ------------------------------------------------------------------------
-
-/// This test's own folder under test::outputDir(), emptied.
-std::string folder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    fs::path dir = fs::path(test::outputDir()) / "bounds" / info->name();
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir.string();
-}
-
-void writeBytes(const std::string& path, const std::string& bytes) {
-    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
-}
 
 constexpr int kGzip = 31, kZlib = 15;  ///< deflateInit2's windowBits for each wrapper
 
@@ -385,133 +276,6 @@ TEST(Bounds, QuotedFileContentIsEscapedAndCapped) {
     for (const Case& c : cases) {
         writeBytes(c.path, c.bytes);
         expectCleanError([&] { openAndReadAll(c.path); }, c.path, {c.words});
-    }
-}
-
-// ---- .brk files that claim more than they hold ---------------------------------------------
-
-/// A small .brk file's bytes, edited and resealed (checksums recomputed) by the tests.
-struct BrkBytes {
-    std::string bytes;
-
-    template <typename T>
-    T at(size_t offset) const {
-        T value;
-        std::memcpy(&value, bytes.data() + offset, sizeof(T));
-        return value;
-    }
-    template <typename T>
-    void put(size_t offset, const T& value) {
-        std::memcpy(bytes.data() + offset, &value, sizeof(T));
-    }
-    brk::FileHeader header() const { return at<brk::FileHeader>(0); }
-    /// Sets one metadata field (the metadata is the last section).
-    void setMetadata(const char* key, const nlohmann::json& value) {
-        brk::FileHeader h = header();
-        auto metadata = nlohmann::json::parse(bytes.substr(h.metadataOffset, h.metadataSize));
-        metadata[key] = value;
-        std::string text = metadata.dump(1);
-        bytes = bytes.substr(0, h.metadataOffset) + text;
-        h.metadataSize = text.size(), h.fileSize = bytes.size();
-        h.metadataChecksum = XXH3_64bits(text.data(), text.size());
-        reseal(h);
-    }
-    /// Edits the record of level 0's first Data brick stored with `codec`.
-    void editDataRecord(brk::Codec codec, const std::function<void(brk::BrickRecord&)>& edit) {
-        auto level = at<brk::LevelEntry>(header().indexOffset);
-        for (size_t i = 0; i < level.brickCount; ++i) {
-            size_t offset = level.brickTableOffset + i * sizeof(brk::BrickRecord);
-            auto r = at<brk::BrickRecord>(offset);
-            if (r.kind != uint8_t(BrickKind::Data) || r.codec != uint8_t(codec)) continue;
-            edit(r);
-            put(offset, r);
-            return reseal(header());
-        }
-        ADD_FAILURE() << "no Data brick stored with " << brk::codecName(codec);
-    }
-    void reseal(brk::FileHeader h) {
-        h.indexChecksum = XXH3_64bits(bytes.data() + h.indexOffset, h.indexSize);
-        h.headerChecksum = XXH3_64bits(&h, offsetof(brk::FileHeader, headerChecksum));
-        put(0, h);
-    }
-};
-
-/// gen:vessels bricked with `codec` and B = `brickSize` into `dir`; its bytes.
-BrkBytes goodBrk(const std::string& dir, brk::Codec codec, int brickSize = 16) {
-    std::unique_ptr<VolumeSource> source = openVolumeSource("gen:vessels:40");
-    BrickingOptions o;
-    o.brickSize = brickSize, o.codec = codec, o.syncToDisk = false;
-    std::string path = dir + "/good_" + std::string(brk::codecName(codec)) + ".brk";
-    brickVolumeToFile(*source, path, o);
-    std::ifstream in(path, std::ios::binary);
-    return {std::string((std::istreambuf_iterator<char>(in)), {})};
-}
-
-/// Writes `brk` to `path`: opening it and reading every brick must fail saying `what`.
-void expectRefused(const BrkBytes& brk, const std::string& path, const std::string& what) {
-    writeBytes(path, brk.bytes);
-    expectCleanError(
-        [&] {
-            BrkFile file(path);
-            for (int k = 0; k < file.levelCount(); ++k)
-                for (size_t i = 0; i < file.layout(k).brickCount(); ++i) file.readBrick(k, i);
-        },
-        path, {what});
-}
-
-TEST(Bounds, BrkMetadataDimsBeyondTheIndexAreRefusedBeforeAllocating) {
-    std::string dir = folder();
-    BrkBytes brk = goodBrk(dir, brk::Codec::Zstd);
-    brk.setMetadata("dims", {8388608, 8388608, 8});  // 2^40 regions of 8 bytes: 8 TiB
-    expectRefused(brk, dir + "/dims.brk", "disagree on the dims");
-}
-
-TEST(Bounds, BrkBrickSizeBeyondTheFormatIsRefused) {
-    std::string dir = folder();
-    BrkBytes brk = goodBrk(dir, brk::Codec::Zstd);
-    brk.setMetadata("brick_size", 1024);  // a 1026^3 decode buffer per Data brick
-    expectRefused(brk, dir + "/brick_size.brk", "brick size 1024");
-}
-
-TEST(Bounds, BrkPayloadOffsetThatWrapsIsRefusedAtOpen) {
-    std::string dir = folder();
-    BrkBytes brk = goodBrk(dir, brk::Codec::Zstd);
-    const uint64_t alignment = brk.header().payloadAlignment;
-    // Aligned, and offset + size wraps past 2^64 to 16.
-    brk.editDataRecord(brk::Codec::Zstd, [&](brk::BrickRecord& r) {
-        r.payloadOffset = UINT64_MAX - alignment + 1, r.storedSize = uint32_t(alignment + 16);
-    });
-    expectRefused(brk, dir + "/wrap.brk", "is not a valid payload");
-}
-
-TEST(Bounds, BrkZstdFrameClaimingATerabyteIsRefusedBeforeDecoding) {
-    std::string dir = folder();
-    BrkBytes brk = goodBrk(dir, brk::Codec::Zstd);
-    // A zstd frame: magic, single segment with an 8-byte content size of 2^40, one last RLE
-    // block of 128 KiB.
-    std::string frame = {'\x28', '\xb5', '\x2f', '\xfd', '\xe0'};
-    for (int i = 0; i < 8; ++i) frame += char((uint64_t(1) << 40) >> (8 * i));
-    frame += {'\x03', '\x00', '\x10', '\x00'};
-    brk.editDataRecord(brk::Codec::Zstd, [&](brk::BrickRecord& r) {
-        std::memcpy(brk.bytes.data() + r.payloadOffset, frame.data(), frame.size());
-        r.storedSize = uint32_t(frame.size());
-        r.checksum = XXH3_64bits(frame.data(), frame.size());
-    });
-    expectRefused(brk, dir + "/claim.brk", "claims 1099511627776 bytes");
-}
-
-TEST(Bounds, BrkPayloadTooSmallForItsBrickIsRefusedAtOpen) {
-    std::string dir = folder();
-    // LZ4 decodes at most 255 bytes per stored byte, zstd 32768: bricks of 18^3 and 66^3 bytes.
-    for (auto [codec, brickSize] :
-         {std::pair(brk::Codec::Lz4, 16), std::pair(brk::Codec::Zstd, 64)}) {
-        BrkBytes brk = goodBrk(dir, codec, brickSize);
-        brk.editDataRecord(codec, [&](brk::BrickRecord& r) {
-            r.storedSize = 1;
-            r.checksum = XXH3_64bits(brk.bytes.data() + r.payloadOffset, 1);
-        });
-        expectRefused(brk, dir + "/small_" + std::string(brk::codecName(codec)) + ".brk",
-                      "cannot decode to the brick's");
     }
 }
 
