@@ -1,5 +1,5 @@
 // Bricks a volume into a .brk file and reads it back: open any source the readers know (a file
-// or gen:NAME:SIZE), stream it into bricks with levels of detail, then describe what was stored.
+// or gen:NAME:SIZE), brick it slab by slab with levels of detail, then describe what was stored.
 //   example_brick_volume SOURCE OUT.brk
 #include <cstdio>
 

@@ -208,7 +208,7 @@ long peakRssKiB(std::vector<std::string> args) {
 
 /// The bound of docs/FORMAT.md for a u8 volume with X*Y planes, B=32, A=1, 4 KiB alignment.
 double boundBytes(glm::ivec3 dims, int levels) {
-    // docs/FORMAT.md, "Memory bound of the streamed writer", for u8 (s = 1), no mask, 2 threads.
+    // docs/FORMAT.md, "Memory bound of the slab-wise writer", for u8 (s = 1), no mask, 2 threads.
     const double B = 32, E = 34, s = 1, page = 4096, MiB = 1024 * 1024;
     double total = 16 * MiB + 4 * MiB + 2 * (E * E * E * (4 + 2 * s) + 2 * MiB);
     glm::dvec2 plane(dims.x, dims.y);
