@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fetches the real volumes of DATA.md into a cache folder and checks them:
+# Fetches the real volumes the tests and benchmarks use into a cache folder and checks them:
 #   ch2better.nii.gz  MRI head, 301x370x316 u8 (from mricron-data)
 #   stent_128x128x256_i16.raw  CT of a stented aorta, int16, x fastest (from python3-imageio's
 #                     stent.npz, converted: the .npy inside is C order (z,y,x), so x is already
