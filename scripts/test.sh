@@ -35,7 +35,9 @@ for preset in "${presets[@]}"; do
     # LeakSanitizer's tracer thread now and then crashes while llvmpipe's threads exit
     # ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error") after a test
     # has passed; a real leak or error fails the rerun too, so one rerun is allowed.
-    ctest --preset "$preset" -j "$(nproc)" --repeat until-pass:2
+    # CI-sized (BRICKRAY_TEST_QUICK): the slowest cases cover fewer levels, frames and kills
+    # here, each against its oracle; the release run above covers them in full.
+    BRICKRAY_TEST_QUICK=1 ctest --preset "$preset" -j "$(nproc)" --repeat until-pass:2
   else
     ctest --preset "$preset" -j "$(nproc)"
   fi

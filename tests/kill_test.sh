@@ -13,6 +13,10 @@ trap 'rm -rf "$out"' EXIT
 . "$(dirname "$0")/cli_helpers.sh"  # fail
 
 seed="${BRICKRAY_KILL_SEED:-$(($(date +%s%N) % 1000000))}"
+# Kills per kind: 6 (3 without a previous file); CI-sized (BRICKRAY_TEST_QUICK, the sanitizer
+# run) 2 (1), one at a random moment and one where the writing and the rename happen.
+rounds=6 fresh_rounds=3
+if [ -n "${BRICKRAY_TEST_QUICK:-}" ] && [ "${BRICKRAY_TEST_QUICK}" != 0 ]; then rounds=2 fresh_rounds=1; fi
 echo "kill_test: seed $seed (rerun with BRICKRAY_KILL_SEED=$seed)"
 RANDOM=$seed
 
@@ -99,7 +103,7 @@ prev="$out/previous.brk" next="$out/complete.brk" target="$out/brk/volume.brk"
 "$brickray" brick --quiet "$src" "$prev" --codec lz4 --levels 1 || fail "brick (previous)"
 ms=$(timed brick --quiet "$src" "$next" --codec zstd)
 echo "kill_test: brick $src takes ${ms} ms uninterrupted"
-for round in 1 2 3 4 5 6; do
+for round in $(seq "$rounds"); do
   cp "$prev" "$target"
   t=$(random_moment "$ms" "$round")
   kill_at "$t" brick --quiet --force "$src" "$target" --codec zstd
@@ -109,7 +113,7 @@ for round in 1 2 3 4 5 6; do
   [ -e "$target" ] && ! "$brickray" verify --quiet "$target" >/dev/null 2>&1 &&
     fail "brick round $round: $target does not verify"
 done
-for round in 1 2 3; do  # no previous file: none or the complete new one
+for round in $(seq "$fresh_rounds"); do  # no previous file: none or the complete new one
   rm -f "$target"
   t=$(random_moment "$ms" "$round")
   kill_at "$t" brick --quiet "$src" "$target" --codec zstd
@@ -130,7 +134,7 @@ echo "kill_test: render takes ${ms} ms uninterrupted"
 # The oracle needs a deterministic renderer: a second run must give the same bytes.
 "$brickray" "${render_args[@]}" --out "$out/again.png" >/dev/null 2>&1
 cmp -s "$out/again.png" "$out/complete.png" || fail "two renders differ; the check cannot work"
-for round in 1 2 3 4 5 6; do
+for round in $(seq "$rounds"); do
   cp "$out/previous.png" "$out/img/frame.png"
   cp "$out/previous.json" "$out/img/stats.json"
   t=$(random_moment "$ms" "$round")

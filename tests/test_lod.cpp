@@ -111,10 +111,11 @@ class LevelSetLod : public test::GlTest {
     /// Shader-exact interpolation, so that a brick's slot cannot change a bit: any difference
     /// is a skip that left out a sample that counts (coarse levels read beyond level 0's
     /// regions; the maps are read with a margin for them).
+    /// CI-sized (test::quick()): levels 0 and 2 only.
     void expectMethodsMatchNone(const RenderSettings& base, const std::string& what) {
         const SkipMethod methods[] = {SkipMethod::Bricks, SkipMethod::Occupancy,
                                       SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso};
-        for (int k = 0; k <= 3; ++k) {
+        for (int k = 0; k <= 3; k += test::quick() ? 2 : 1) {
             RenderSettings s = base;
             s.method = SkipMethod::None;
             std::vector<float> noneDepth;
@@ -221,7 +222,9 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneAtEveryLevel) {
     RenderSettings dvrBand = dvr;
     dvrBand.transferFunction =
         TransferFunction::parse("points:0,0;0.3,0;0.4,0.05;0.5,0.05;0.55,0;1,0");
-    for (std::string path : {levelSetFile(), levelSetFile(brk::LodFilter::Max)}) {
+    std::vector<std::string> paths = {levelSetFile(), levelSetFile(brk::LodFilter::Max)};
+    if (test::quick()) paths.pop_back();  // CI-sized: the level set's own filter only
+    for (const std::string& path : paths) {
         useFile(path);
         for (const RenderSettings* s : {&iso, &dvr, &isoBackground, &dvrBand})
             expectMethodsMatchNone(*s, path);

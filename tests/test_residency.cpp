@@ -165,7 +165,7 @@ TEST_F(Residency, AccountedMemoryNeverExceedsTheBudgetOnARandomPath) {
             ADD_FAILURE() << "budget " << budget << ": " << e.what();
             continue;
         }
-        for (int frame = 0; frame < 200; ++frame) {
+        for (int frame = 0; frame < (test::quick() ? 50 : 200); ++frame) {
             // A new view every 5 frames, so that some views converge and some are cut short.
             static Camera camera;
             if (frame % 5 == 0) {

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <string_view>
 
 #include <gtest/gtest.h>
 
@@ -30,6 +31,11 @@ std::string outputDir() {
         env && *env ? env : std::filesystem::temp_directory_path() / "brickray-test";
     std::filesystem::create_directories(dir);
     return dir.string();
+}
+
+bool quick() {
+    const char* env = std::getenv("BRICKRAY_TEST_QUICK");
+    return env && *env && std::string_view(env) != "0";
 }
 
 ImageDiff compareImages(const Image& a, const Image& b, double threshold) {

@@ -18,6 +18,11 @@ bool hasContext();
 /// Folder for images that tests write ($BRICKRAY_TEST_OUT or a temp folder); created on demand.
 std::string outputDir();
 
+/// True when the suite runs CI-sized ($BRICKRAY_TEST_QUICK set, and not "0"): the slowest cases
+/// then cover fewer levels, views, frames or rounds, each still against its oracle.
+/// scripts/test.sh sets it for the sanitizer run only; the release run covers the full cases.
+bool quick();
+
 /// Differences of two images in 8-bit units of their premultiplied RGBA channels.
 struct ImageDiff {
     double maxAbs = 0.0;      ///< largest channel difference, in 1/255
