@@ -15,19 +15,13 @@ set -eu
 brickray=$(realpath "$1")
 widths="${2:-256 512 1024 2048}"
 work="${3:-/tmp/brickray-scale}"
-command -v vdb_tool >/dev/null || { echo "scale.sh: needs vdb_tool (apt-get install libopenvdb-tools)" >&2; exit 1; }
+. "$here/sparse_common.sh"
+needs_vdb_tool scale.sh
 mkdir -p "$work"
 cd "$work"
 csv="$work/scale.csv"
-{
-  echo "# bench/scale.sh: $(nproc) cores, $(free -g | awk '/Mem:/ {print $2}') GiB, load before $(cut -d' ' -f1-3 /proc/loadavg)"
-  echo "# $("$brickray" --version)"
-  echo "width,dims,vdb_bytes,brk_bytes,brick_s,brick_rss_mib,first_s,first_rss_mib,final_s,final_rss_mib,frames,final"
-} > "$csv"
-measure() {  # measure OUT CMD...: runs CMD, writes "seconds peak_rss_kib" to OUT
-  local out="$1"; shift
-  /usr/bin/time -f "%e %M" -o "$out" "$@" >/dev/null
-}
+csv_preamble scale.sh "$brickray" \
+  "width,dims,vdb_bytes,brk_bytes,brick_s,brick_rss_mib,first_s,first_rss_mib,final_s,final_rss_mib,frames,final" > "$csv"
 for w in $widths; do
   vdb="ico_$w.vdb" brk="ico_$w.brk"
   [ -f "$vdb" ] || vdb_tool -platonic faces=12 dim="$w" scale=2 center=0.3,-1.1,0.7 -write "$vdb" >/dev/null
