@@ -54,3 +54,5 @@ brickray_test(test_pool_plan SOURCES test_pool_plan.cpp DEPS brickray::residency
 # The fuzz campaign's findings on the inputs that found them (fuzz/corpus/*/regress-*).
 brickray_test(test_fuzz_findings SOURCES test_fuzz_findings.cpp DEPS brickray::raycast)
 target_compile_definitions(test_fuzz_findings PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The out-of-core soak (issue 15): random view, budget and fault changes; BRICKRAY_SOAK_FRAMES.
+brickray_test(test_soak SOURCES test_soak.cpp soak_reader.cpp DEPS brickray::raycast brickray_test_scene)
