@@ -178,10 +178,12 @@ class Soak : public test::GlTest {
                 reader_->armStall(kStallMs);  // after the pinned loads: a frame's read
         }
         if (t == 45) {
-            stallPending_ = true;  // taken by the next read of a frame (a new view asks for some)
-            reader_->armStall(kStallMs);
+            // A fresh manager over a close view: its first frames read, and the first read
+            // sleeps while the frames go on.
+            stallPending_ = true;
             view_.camera = Camera::orbit(file_->desc(0), 120, -20, 1.2);
-            manager_->resetLevelShift();
+            view_.lodBias = 0.3;
+            newManager(rng, out, budgets_.back());
         }
         if (t == 65) {
             reader_->setRates(errorRate_ = 0, shortRate_ = 0);
@@ -199,16 +201,17 @@ class Soak : public test::GlTest {
         return t >= 40 && t < 85;
     }
 
-    void newManager(std::mt19937& rng, SoakResult& out) {
+    /// A manager at `budget`, or (0) at a random one of budgets_.
+    void newManager(std::mt19937& rng, SoakResult& out, uint64_t budget = 0) {
         closeManager(out);
         // The fitting budget twice as often: the image oracle needs views that fit.
-        uint64_t budget =
-            budgets_[std::min<size_t>(std::uniform_int_distribution<size_t>(0, 3)(rng), 2)];
+        size_t pick = std::min<size_t>(std::uniform_int_distribution<size_t>(0, 3)(rng), 2);
+        if (budget == 0) budget = budgets_[pick];
         reader_ = std::make_shared<test::FaultInjectingReader>(*file_, uint32_t(rng()));
         reader_->swapPayloads(swap_);
         reader_->setRates(errorRate_, shortRate_);
-        if (stallPending_) reader_->armStall(kStallMs);  // after the pinned loads: a frame's read
         manager_ = std::make_unique<ResidencyManager>(*file_, reader_, options(budget));
+        if (stallPending_) reader_->armStall(kStallMs);  // after the pinned loads: a frame's read
         ++out.managers;
     }
     /// Bad bricks reported once each, naming the file; none read again after it failed.
