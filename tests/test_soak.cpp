@@ -211,6 +211,7 @@ class Soak : public test::GlTest {
         reader_->swapPayloads(swap_);
         reader_->setRates(errorRate_, shortRate_);
         manager_ = std::make_unique<ResidencyManager>(*file_, reader_, options(budget));
+        budget_ = budget;
         if (stallPending_) reader_->armStall(kStallMs);  // after the pinned loads: a frame's read
         ++out.managers;
     }
@@ -276,8 +277,8 @@ class Soak : public test::GlTest {
         uint64_t residency =
             v.pool->bytes() + v.pageTable->bytes() + v.constants.bytes() + v.feedback->bytes();
         uint64_t held = residency + maps_->bytes() + GpuRaycaster::frameBytes(view_.settings);
-        check(held > m.budget() || m.accountedBytes() > m.budget(), out.budgetViolations, out,
-              frame, "over the budget");
+        check(held > budget_ || m.accountedBytes() > budget_ || m.budget() != budget_,
+              out.budgetViolations, out, frame, "over the budget");
         check(residency + reservedBytes() != m.accountedBytes() || maps_->bytes() > mapsBound(),
               out.sumMismatches, out, frame, "sums differ");
         check(r.bricksResident > uint64_t(m.capacity()), out.capacityViolations, out, frame,
@@ -326,6 +327,7 @@ class Soak : public test::GlTest {
     std::unique_ptr<GpuSkipMaps> maps_;
     GpuBrickedVolume all_;
     std::vector<uint64_t> budgets_;
+    uint64_t budget_ = 0;  ///< what the soak gave the current manager
     View view_;
     bool swap_ = false;
     double errorRate_ = 0, shortRate_ = 0;
