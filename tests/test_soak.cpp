@@ -141,16 +141,12 @@ class Soak : public test::GlTest {
                 break;
             }
             case 2: {
-                SkipMethod methods[] = {SkipMethod::None,           SkipMethod::Bricks,
-                                        SkipMethod::Occupancy,      SkipMethod::Chebyshev,
-                                        SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified};
-                s.method = methods[pick(6)];
+                s.method = kMethods[pick(6)];
                 view_.exact = s.method != SkipMethod::VoxelClassified;
                 break;
             }
             case 3: {
-                RenderMode modes[] = {RenderMode::Dvr, RenderMode::Iso, RenderMode::Mip};
-                s.mode = modes[pick(3)];
+                s.mode = kModes[pick(3)];
                 const VolumeDesc& d = file_->desc(0);
                 s.isoValue = d.valueMin + uniform(0.3, 0.6) * (d.valueMax - d.valueMin);
                 s.interpolation = pick(2) ? Interpolation::Nearest : Interpolation::LinearExact;
@@ -174,8 +170,7 @@ class Soak : public test::GlTest {
             errorRate_ = rate(rng);
             shortRate_ = rate(rng);
             reader_->setRates(errorRate_, shortRate_);
-            if (stallPending_)
-                reader_->armStall(kStallMs);  // after the pinned loads: a frame's read
+            if (stallPending_) reader_->armStall(kStallMs);  // one not yet taken: try again
         }
         if (t == 45) {
             // A fresh manager over a close view: its first frames read, and the first read
