@@ -360,7 +360,8 @@ void print(const SoakResult& r, uint32_t seed, double seconds) {
 }
 
 TEST_F(Soak, RandomChangesAndFaultsKeepBudgetImagesAndReports) {
-    int frames = envInt("BRICKRAY_SOAK_FRAMES", 300);
+    // 300 frames (three rounds of the fault schedule); CI-sized (test::quick()) two rounds.
+    int frames = envInt("BRICKRAY_SOAK_FRAMES", test::quick() ? 200 : 300);
     uint32_t seed = uint32_t(envInt("BRICKRAY_SOAK_SEED", 1));
     auto start = std::chrono::steady_clock::now();
     SoakResult r = run(frames, seed);
