@@ -72,5 +72,9 @@ add_subdirectory(examples)
 
 if(BRICKRAY_TESTS)
   add_subdirectory(tests)
-  add_subdirectory(fuzz)  # the harnesses replay their corpora (crash inputs included) as tests
+  # The harnesses replay their corpora (crash inputs included) as tests in the sanitizer build,
+  # where a memory error shows; the fuzz preset runs them on the same corpora under ASan too.
+  if(BRICKRAY_SANITIZE)
+    add_subdirectory(fuzz)
+  endif()
 endif()

@@ -1,7 +1,8 @@
 # libFuzzer harnesses, one executable per input brickray reads (docs/RELIABILITY.md, "Fuzzing").
-# In the fuzz preset (BRICKRAY_FUZZ, clang) they link libFuzzer; in every other build the same
+# In the fuzz preset (BRICKRAY_FUZZ, clang) they link libFuzzer; in the asan build the same
 # harnesses replay their committed corpora, crash inputs kept as regression tests included, as
-# the ctest cases fuzz_replay_NAME (replay_main.cpp), so the release and asan suites check them.
+# the ctest cases fuzz_replay_NAME (replay_main.cpp), so the sanitizer suite checks them (the
+# release build leaves them out: the same inputs, without the sanitizers).
 find_package(ZLIB REQUIRED)
 
 set(BRICKRAY_FUZZ_HARNESSES brk raw nrrd nifti metaimage tiff tf tf2d camera_path script specs)

@@ -4,6 +4,8 @@
 #   scripts/test.sh            both builds (what CI runs)
 #   scripts/test.sh release    one preset only (release or asan)
 #   scripts/test.sh fuzz       the libFuzzer harnesses only (below)
+# The slowest cases run CI-sized (BRICKRAY_TEST_QUICK: fewer levels, frames and kills, each
+# still against its oracle) in both builds; BRICKRAY_TEST_FULL=1 runs them at full size.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh
@@ -24,6 +26,7 @@ if [ "${1:-}" = fuzz ]; then
   run_fuzz
   exit 0
 fi
+if [ "${BRICKRAY_TEST_FULL:-0}" != 1 ]; then export BRICKRAY_TEST_QUICK=1; fi
 presets=("${@:-release asan}")
 # shellcheck disable=SC2206
 presets=(${presets[@]})
@@ -35,9 +38,7 @@ for preset in "${presets[@]}"; do
     # LeakSanitizer's tracer thread now and then crashes while llvmpipe's threads exit
     # ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error") after a test
     # has passed; a real leak or error fails the rerun too, so one rerun is allowed.
-    # CI-sized (BRICKRAY_TEST_QUICK): the slowest cases cover fewer levels, frames and kills
-    # here, each against its oracle; the release run above covers them in full.
-    BRICKRAY_TEST_QUICK=1 ctest --preset "$preset" -j "$(nproc)" --repeat until-pass:2
+    ctest --preset "$preset" -j "$(nproc)" --repeat until-pass:2
   else
     ctest --preset "$preset" -j "$(nproc)"
   fi

@@ -47,8 +47,8 @@ target_compile_definitions(test_real_data PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT
 brickray_test(test_tf2d SOURCES test_tf2d.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_residency SOURCES test_residency.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_reference_brk SOURCES test_reference_brk.cpp DEPS brickray::raycast brickray_test_scene)
-# Levels of detail on a level set made with OpenVDB in the test (OpenVDB found by readers.cmake).
-brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast brickray_test_scene OpenVDB::openvdb)
+# Levels of detail on a level set made with OpenVDB in the test (vdb_test_grids.h).
+brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast brickray_test_scene brickray_test_vdb)
 # The pool's budget plan is a pure function: no GL.
 brickray_test(test_pool_plan SOURCES test_pool_plan.cpp DEPS brickray::residency brickray_test_scene)
 # The fuzz campaign's findings on the inputs that found them (fuzz/corpus/*/regress-*).

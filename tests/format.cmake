@@ -11,16 +11,14 @@ target_link_libraries(test_format PRIVATE PkgConfig::XXHASH_TEST TBB::tbb)
 add_test(NAME format_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_cli_test.sh $<TARGET_FILE:brickray>)
 # The tiled bricking path of sparse sources against the slab path (byte identity), with the
 # writer's private headers for the downsampler's shortcut.
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-find_package(OpenVDB REQUIRED)
 brickray_test(test_sparse_bricking SOURCES test_sparse_bricking.cpp
-  DEPS brickray::bricking OpenVDB::openvdb)
+  DEPS brickray::bricking brickray_test_vdb)
 target_include_directories(test_sparse_bricking PRIVATE ${PROJECT_SOURCE_DIR}/bricking/src)
 # Bricking RSS against width, in forked children (its own binary: no TBB threads before fork).
 brickray_test(test_sparse_memory SOURCES test_sparse_memory.cpp
-  DEPS brickray::bricking OpenVDB::openvdb)
+  DEPS brickray::bricking brickray_test_vdb)
 target_compile_definitions(test_sparse_memory PRIVATE
   $<$<OR:$<BOOL:${BRICKRAY_SANITIZE}>,$<BOOL:${BRICKRAY_TSAN}>>:BRICKRAY_SANITIZED>)
 # Value range and histograms count Empty bricks at their value (the file's and the viewer's).
 brickray_test(test_value_range SOURCES test_value_range.cpp
-  DEPS brickray::bricking brickray::viewer OpenVDB::openvdb)
+  DEPS brickray::bricking brickray::viewer brickray_test_vdb)

@@ -13,8 +13,8 @@ trap 'rm -rf "$out"' EXIT
 . "$(dirname "$0")/cli_helpers.sh"  # fail
 
 seed="${BRICKRAY_KILL_SEED:-$(($(date +%s%N) % 1000000))}"
-# Kills per kind: 6 (3 without a previous file); CI-sized (BRICKRAY_TEST_QUICK, the sanitizer
-# run) 2 (1), one at a random moment and one where the writing and the rename happen.
+# Kills per kind: 6 (3 without a previous file); CI-sized (BRICKRAY_TEST_QUICK, as CI
+# runs) 2 (1), one at a random moment and one where the writing and the rename happen.
 rounds=6 fresh_rounds=3
 if [ -n "${BRICKRAY_TEST_QUICK:-}" ] && [ "${BRICKRAY_TEST_QUICK}" != 0 ]; then rounds=2 fresh_rounds=1; fi
 echo "kill_test: seed $seed (rerun with BRICKRAY_KILL_SEED=$seed)"

@@ -3,9 +3,14 @@
 find_package(ZLIB REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
+# Every suite's OpenVDB grids are made in this one object (vdb_test_grids.h has no OpenVDB
+# types): OpenVDB's templates cost 30-100 s of compile time in each file that makes a grid.
+add_library(brickray_test_vdb STATIC vdb_test_grids.cpp vdb_test_levelset.cpp)
+target_link_libraries(brickray_test_vdb PUBLIC glm::glm PRIVATE OpenVDB::openvdb)
+brickray_warnings(brickray_test_vdb)
 
 brickray_test(test_readers
   SOURCES test_readers.cpp test_readers_stacks.cpp reader_test_files.cpp
-  DEPS brickray::bricking PkgConfig::OIIO OpenVDB::openvdb ZLIB::ZLIB)
+  DEPS brickray::bricking PkgConfig::OIIO brickray_test_vdb ZLIB::ZLIB)
 # The real volumes of scripts/fetch_data.sh default to data-cache/ at the repository root.
 target_compile_definitions(test_readers PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,9 +12,6 @@
 #include <filesystem>
 #include <optional>
 
-#include <openvdb/openvdb.h>
-#include <openvdb/tools/LevelSetPlatonic.h>
-
 #include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
@@ -24,6 +21,7 @@
 
 #include "test_scene.h"
 #include "test_util.h"
+#include "vdb_test_grids.h"
 
 namespace brickray {
 namespace {
@@ -51,12 +49,8 @@ std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
     std::string brk = dir + "/dodecahedron" +
                       (filter ? "_" + std::string(brk::lodFilterName(*filter)) : "") + ".brk";
     if (fs::exists(brk)) return brk;
-    openvdb::initialize();
-    auto grid = openvdb::tools::createLevelSetPlatonic<openvdb::FloatGrid>(
-        12, 56.0f, openvdb::Vec3f(9.3f, -31.1f, 4.7f), 1.0f, 3.0f);
-    grid->setName("dodecahedron");
     std::string vdb = brk + ".vdb";
-    openvdb::io::File(vdb).write({grid});
+    test::writePlatonicLevelSet(vdb, "dodecahedron", 12, 56.0f, {9.3f, -31.1f, 4.7f}, 1.0f, 3.0f);
     brickInto(vdb, brk, filter);
     return brk;
 }

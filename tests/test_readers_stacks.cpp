@@ -6,13 +6,13 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
-#include <openvdb/openvdb.h>
 
 #include <brickray/bricking/generators.h>
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 
 #include "reader_test_files.h"
+#include "vdb_test_grids.h"
 
 namespace brickray::test {
 namespace {
@@ -129,21 +129,15 @@ TEST(Readers, TiffMultiPageMismatchNamesThePage) {
 
 /// A sparse grid: scattered active voxels (one negative, one far corner), one active 8^3
 /// tile, and one inactive voxel holding a value that is not the background.
-template <typename GridT>
-typename GridT::Ptr makeSparseGrid(const std::string& name) {
-    using V = typename GridT::ValueType;
-    auto grid = GridT::create(V(-3));
-    grid->setName(name);
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.25));
-    auto accessor = grid->getAccessor();
-    accessor.setValueOn(openvdb::Coord(-5, 2, 7), V(11));
-    accessor.setValueOn(openvdb::Coord(9, -4, 20), V(-250));
-    accessor.setValueOn(openvdb::Coord(3, 3, 3), V(0));  // active and equal to nothing special
-    accessor.setValueOn(openvdb::Coord(12, 10, 1), V(77));
+test::VdbGrid sparseGrid(test::VdbType type, const std::string& name) {
+    test::VdbGrid grid{name, type, -3.0, 0.25, {}};
+    grid.on({-5, 2, 7}, 11).on({9, -4, 20}, -250);
+    grid.on({3, 3, 3}, 0);  // active and equal to nothing special
+    grid.on({12, 10, 1}, 77);
     // Inactive but not the background: reads as its value (a level set's interior is an
     // inactive -background), with an inactive flag.
-    accessor.setValueOff(openvdb::Coord(4, 4, 4), V(555));
-    grid->tree().addTile(1, openvdb::Coord(16, 0, 8), V(42), true);
+    grid.off({4, 4, 4}, 555);
+    grid.tile(1, {16, 0, 8}, 42, true);
     return grid;
 }
 
@@ -157,14 +151,10 @@ std::map<std::array<int, 3>, float> expectedActive() {
     return active;
 }
 
-template <typename GridT>
-void checkSparseGrid(const std::string& folder, const std::string& typeName) {
+void checkSparseGrid(test::VdbType type, const std::string& folder, const std::string& typeName) {
     SCOPED_TRACE(typeName);
-    openvdb::initialize();
     std::string path = folder + "/" + typeName + ".vdb";
-    openvdb::GridPtrVec grids = {makeSparseGrid<openvdb::BoolGrid>("mask"),
-                                 makeSparseGrid<GridT>("density")};
-    openvdb::io::File(path).write(grids);
+    test::writeVdb(path, {sparseGrid(test::VdbType::Bool, "mask"), sparseGrid(type, "density")});
 
     auto source = openVolumeSource(path);
     VolumeDesc desc = source->desc();
@@ -202,21 +192,18 @@ void checkSparseGrid(const std::string& folder, const std::string& typeName) {
 
 TEST(Readers, VdbSparseGridsOfEveryType) {
     std::string folder = testFolder();
-    checkSparseGrid<openvdb::FloatGrid>(folder, "float");
-    checkSparseGrid<openvdb::DoubleGrid>(folder, "double");
-    checkSparseGrid<openvdb::Int32Grid>(folder, "int32");
+    checkSparseGrid(test::VdbType::Float, folder, "float");
+    checkSparseGrid(test::VdbType::Double, folder, "double");
+    checkSparseGrid(test::VdbType::Int32, folder, "int32");
 }
 
 TEST(Readers, VdbGridSelection) {
     std::string folder = testFolder();
-    openvdb::initialize();
     std::string path = folder + "/two.vdb";
-    auto small = openvdb::FloatGrid::create(0.0f);
-    small->setName("small");
-    small->tree().setValue(openvdb::Coord(0, 0, 0), 1.0f);
-    openvdb::GridPtrVec grids = {makeSparseGrid<openvdb::BoolGrid>("mask"),
-                                 makeSparseGrid<openvdb::FloatGrid>("density"), small};
-    openvdb::io::File(path).write(grids);
+    test::VdbGrid small{"small", test::VdbType::Float, 0.0, 1.0, {}};
+    small.on({0, 0, 0}, 1);
+    test::writeVdb(path, {sparseGrid(test::VdbType::Bool, "mask"),
+                          sparseGrid(test::VdbType::Float, "density"), small});
     ReaderOptions options;
     options.grid = "small";
     EXPECT_EQ(openVolumeSource(path, options)->desc().dims, glm::ivec3(1));

@@ -14,9 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <openvdb/openvdb.h>
-#include <openvdb/tools/LevelSetPlatonic.h>
-
 #include <brickray/bricking/brk_file.h>
 #include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
@@ -24,6 +21,7 @@
 #include "brk_slabs.h"
 #include "brk_tiles.h"
 #include "test_util.h"
+#include "vdb_test_grids.h"
 
 namespace brickray {
 namespace {
@@ -41,11 +39,10 @@ std::vector<char> bytesOf(const std::string& path) {
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-std::string writeVdb(const std::string& name, openvdb::GridBase::Ptr grid) {
-    openvdb::initialize();
-    grid->setName(name);
+std::string writeVdb(const std::string& name, test::VdbGrid grid) {
+    grid.name = name;
     std::string path = dir() + "/" + name + ".vdb";
-    openvdb::io::File(path).write({grid});
+    test::writeVdb(path, {grid});
     return path;
 }
 
@@ -71,14 +68,15 @@ BrkLevelInfo expectSameBytes(const std::string& vdb, BrickingOptions o) {
     return sum;
 }
 
-openvdb::FloatGrid::Ptr dodecahedron(float scale, float halfWidth) {
-    openvdb::initialize();
-    return openvdb::tools::createLevelSetPlatonic<openvdb::FloatGrid>(
-        12, scale, openvdb::Vec3f(-9.3f, -31.1f, 4.7f), 1.0f, halfWidth);
+/// A narrow-band dodecahedron written as NAME.vdb.
+std::string dodecahedron(const std::string& name, float scale, float halfWidth) {
+    std::string path = dir() + "/" + name + ".vdb";
+    test::writePlatonicLevelSet(path, name, 12, scale, {-9.3f, -31.1f, 4.7f}, 1.0f, halfWidth);
+    return path;
 }
 
 TEST(SparseBricking, LevelSetOptionSweep) {
-    std::string vdb = writeVdb("dodeca_w3", dodecahedron(37.0f, 3.0f));
+    std::string vdb = dodecahedron("dodeca_w3", 37.0f, 3.0f);
     struct Case {
         int brickSize, apron;
         brk::Codec codec;
@@ -107,26 +105,22 @@ TEST(SparseBricking, LevelSetOptionSweep) {
 TEST(SparseBricking, NarrowBandOfOneVoxel) {
     BrickingOptions o;
     o.brickSize = 16;
-    EXPECT_GT(expectSameBytes(writeVdb("dodeca_w1", dodecahedron(29.0f, 1.0f)), o).dataBricks, 0u);
+    EXPECT_GT(expectSameBytes(dodecahedron("dodeca_w1", 29.0f, 1.0f), o).dataBricks, 0u);
 }
 
 /// Active tiles of two values, leaves with values that vary, NaN and -0 voxels.
-openvdb::FloatGrid::Ptr fog() {
-    openvdb::initialize();
-    auto grid = openvdb::FloatGrid::create(0.0f);
-    auto& tree = grid->tree();
-    tree.addTile(1, openvdb::Coord(-16, 0, 0), 0.5f, true);  // 8^3 tiles side by side
-    tree.addTile(1, openvdb::Coord(-8, 0, 0), 0.75f, true);
-    tree.addTile(1, openvdb::Coord(0, 0, 0), 0.5f, false);
-    tree.addTile(2, openvdb::Coord(128, 0, 0), 2.0f, true);  // a 128^3 tile
-    for (int i = 0; i < 400; ++i) {
-        openvdb::Coord c((i * 37) % 150 - 20, (i * 11) % 40, (i * 7) % 30);
-        tree.setValue(c, std::sin(float(i)));
-    }
-    tree.setValue(openvdb::Coord(3, 3, 3), std::numeric_limits<float>::quiet_NaN());
-    tree.setValue(openvdb::Coord(4, 3, 3), -0.0f);
-    tree.setValueOff(openvdb::Coord(5, 3, 3), -0.0f);
-    tree.setValue(openvdb::Coord(140, 5, 5), -0.0f);
+test::VdbGrid fog() {
+    test::VdbGrid grid;
+    grid.tile(1, {-16, 0, 0}, 0.5, true);  // 8^3 tiles side by side
+    grid.tile(1, {-8, 0, 0}, 0.75, true);
+    grid.tile(1, {0, 0, 0}, 0.5, false);
+    grid.tile(2, {128, 0, 0}, 2.0, true);  // a 128^3 tile
+    for (int i = 0; i < 400; ++i)
+        grid.on({(i * 37) % 150 - 20, (i * 11) % 40, (i * 7) % 30}, std::sin(float(i)));
+    grid.on({3, 3, 3}, std::numeric_limits<float>::quiet_NaN());
+    grid.on({4, 3, 3}, -0.0);
+    grid.off({5, 3, 3}, -0.0);
+    grid.on({140, 5, 5}, -0.0);
     return grid;
 }
 
@@ -145,16 +139,13 @@ TEST(SparseBricking, FogWithTilesNanAndNegativeZero) {
 /// Tiles of different values meeting inside one window tile (the box starts off the VDB
 /// node grid, so window tiles straddle VDB tiles), and a uniform -0 region.
 TEST(SparseBricking, TilesOfDifferentValuesInOneWindowTile) {
-    openvdb::initialize();
-    auto grid = openvdb::FloatGrid::create(1.0f);
-    auto& tree = grid->tree();
-    tree.setValue(openvdb::Coord(-5, -3, -2), 7.0f);  // the box starts here
+    test::VdbGrid grid{"", test::VdbType::Float, 1.0, 1.0, {}};
+    grid.on({-5, -3, -2}, 7.0);  // the box starts here
     for (int x = 0; x < 6; ++x)
         for (int z = 0; z < 3; ++z)
-            tree.addTile(1, openvdb::Coord(8 * x, 0, 8 * z), x % 3 == 0 ? -0.0f : float(x % 2),
-                         x != 4);
-    tree.addTile(1, openvdb::Coord(0, 8, 0), -1.0f, false);  // inactive, not the background
-    tree.setValue(openvdb::Coord(60, 20, 30), 3.0f);
+            grid.tile(1, {8 * x, 0, 8 * z}, x % 3 == 0 ? -0.0 : double(x % 2), x != 4);
+    grid.tile(1, {0, 8, 0}, -1.0, false);  // inactive, not the background
+    grid.on({60, 20, 30}, 3.0);
     BrickingOptions o;
     o.brickSize = 8, o.apron = 1;
     expectSameBytes(writeVdb("tiles_meet", grid), o);
@@ -165,15 +156,13 @@ TEST(SparseBricking, TilesOfDifferentValuesInOneWindowTile) {
 /// Large uniform regions of -0 and of a NaN with a payload: the coarse levels turn them into
 /// +0 (mean) and the canonical NaN, which the shortcut for uniform coarse tiles must give too.
 TEST(SparseBricking, UniformNegativeZeroAndNanRegions) {
-    openvdb::initialize();
-    auto grid = openvdb::FloatGrid::create(0.0f);
     uint32_t bits = 0x7fc01234u;  // a quiet NaN with a payload
     float nan;
     std::memcpy(&nan, &bits, sizeof(nan));
-    grid->tree().addTile(2, openvdb::Coord(0, 0, 0), -0.0f, true);
-    grid->tree().addTile(2, openvdb::Coord(128, 0, 0), nan, true);
-    grid->tree().setValue(openvdb::Coord(100, 60, 70), 5.0f);
-    grid->tree().setValue(openvdb::Coord(3, 130, 2), 1.0f);
+    test::VdbGrid grid;
+    grid.tile(2, {0, 0, 0}, -0.0, true);
+    grid.tile(2, {128, 0, 0}, nan, true);
+    grid.on({100, 60, 70}, 5.0).on({3, 130, 2}, 1.0);
     std::string vdb = writeVdb("zero_nan", grid);
     for (brk::LodFilter filter : {brk::LodFilter::Mean, brk::LodFilter::Max}) {
         BrickingOptions o;
@@ -183,16 +172,15 @@ TEST(SparseBricking, UniformNegativeZeroAndNanRegions) {
 }
 
 TEST(SparseBricking, Int32AndDoubleGrids) {
-    openvdb::initialize();
-    auto ints = openvdb::Int32Grid::create(-3);
-    auto doubles = openvdb::DoubleGrid::create(0.25);
-    ints->tree().addTile(1, openvdb::Coord(8, 8, 8), 9, true);
-    doubles->tree().addTile(1, openvdb::Coord(8, 8, 8), 1.0 + 1e-12, true);
-    doubles->tree().addTile(1, openvdb::Coord(16, 8, 8), 1.0, true);  // the same as a float
+    test::VdbGrid ints{"", test::VdbType::Int32, -3.0, 1.0, {}};
+    test::VdbGrid doubles{"", test::VdbType::Double, 0.25, 1.0, {}};
+    ints.tile(1, {8, 8, 8}, 9, true);
+    doubles.tile(1, {8, 8, 8}, 1.0 + 1e-12, true);
+    doubles.tile(1, {16, 8, 8}, 1.0, true);  // the same as a float
     for (int i = 0; i < 300; ++i) {
-        openvdb::Coord c((i * 13) % 50, (i * 7) % 33, (i * 3) % 41);
-        ints->tree().setValue(c, i - 150);
-        doubles->tree().setValue(c, 1.0 / (i + 1));
+        glm::ivec3 c((i * 13) % 50, (i * 7) % 33, (i * 3) % 41);
+        ints.on(c, i - 150);
+        doubles.on(c, 1.0 / (i + 1));
     }
     BrickingOptions o;
     o.brickSize = 8;
@@ -201,10 +189,8 @@ TEST(SparseBricking, Int32AndDoubleGrids) {
 }
 
 TEST(SparseBricking, BoxSmallerThanOneBrick) {
-    openvdb::initialize();
-    auto grid = openvdb::FloatGrid::create(2.0f);
-    grid->tree().setValue(openvdb::Coord(-1, 2, 3), 1.0f);
-    grid->tree().setValue(openvdb::Coord(3, 6, 4), -1.0f);
+    test::VdbGrid grid{"", test::VdbType::Float, 2.0, 1.0, {}};
+    grid.on({-1, 2, 3}, 1.0).on({3, 6, 4}, -1.0);
     BrickingOptions o;
     o.brickSize = 16, o.apron = 2;
     expectSameBytes(writeVdb("small", grid), o);

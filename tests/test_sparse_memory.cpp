@@ -14,13 +14,11 @@
 #include <fstream>
 #include <string>
 
-#include <openvdb/openvdb.h>
-#include <openvdb/tools/LevelSetPlatonic.h>
-
 #include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
 
 #include "test_util.h"
+#include "vdb_test_grids.h"
 
 namespace brickray {
 namespace {
@@ -68,11 +66,8 @@ std::string levelSet(int width) {
     std::string path = dir + "/dodeca_" + std::to_string(width) + ".vdb";
     if (fs::exists(path)) return path;
     inChild([&] {
-        openvdb::initialize();
-        auto grid = openvdb::tools::createLevelSetPlatonic<openvdb::FloatGrid>(
-            12, 0.5f * float(width), openvdb::Vec3f(0.3f, -1.1f, 0.7f), 1.0f, 3.0f);
-        grid->setName("dodecahedron");
-        openvdb::io::File(path + ".tmp").write({grid});
+        test::writePlatonicLevelSet(path + ".tmp", "dodecahedron", 12, 0.5f * float(width),
+                                    {0.3f, -1.1f, 0.7f}, 1.0f, 3.0f);
         fs::rename(path + ".tmp", path);
         return std::pair<long, long>{0, 0};
     });

@@ -20,7 +20,8 @@ std::string outputDir();
 
 /// True when the suite runs CI-sized ($BRICKRAY_TEST_QUICK set, and not "0"): the slowest cases
 /// then cover fewer levels, views, frames or rounds, each still against its oracle.
-/// scripts/test.sh sets it for the sanitizer run only; the release run covers the full cases.
+/// scripts/test.sh (CI) sets it for both builds; BRICKRAY_TEST_FULL=1 there, or a plain ctest,
+/// runs the full cases.
 bool quick();
 
 /// Differences of two images in 8-bit units of their premultiplied RGBA channels.

@@ -8,14 +8,13 @@
 #include <filesystem>
 #include <string>
 
-#include <openvdb/openvdb.h>
-
 #include <brickray/bricking/brk_file.h>
 #include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
 #include <brickray/viewer/view_volume.h>
 
 #include "test_util.h"
+#include "vdb_test_grids.h"
 
 namespace brickray {
 namespace {
@@ -29,20 +28,17 @@ constexpr int kBrick = 16;
 /// box: every other brick of the box holds only inactive background, so it is Empty, and no
 /// Data brick's interior holds the background.
 std::string twoCubes() {
-    openvdb::initialize();
-    auto grid = openvdb::FloatGrid::create(kBackground);
-    auto acc = grid->getAccessor();
+    test::VdbGrid grid{"two_cubes", test::VdbType::Float, kBackground, 1.0, {}};
     for (int corner : {0, 48})
         for (int z = 0; z < kBrick; ++z)
             for (int y = 0; y < kBrick; ++y)
                 for (int x = 0; x < kBrick; ++x)
-                    acc.setValue(openvdb::Coord(corner + x, corner + y, corner + z),
-                                 1.0f + float(x + 2 * y + 3 * z) / 128.0f);
-    grid->setName("two_cubes");
+                    grid.on(glm::ivec3(corner) + glm::ivec3(x, y, z),
+                            1.0f + float(x + 2 * y + 3 * z) / 128.0f);
     std::string dir = test::outputDir() + "/value_range";
     fs::create_directories(dir);
     std::string path = dir + "/two_cubes.vdb";
-    openvdb::io::File(path).write({grid});
+    test::writeVdb(path, {grid});
     return path;
 }
 

@@ -1,0 +1,72 @@
+#include "vdb_test_grids.h"
+
+#include <openvdb/openvdb.h>
+
+namespace brickray::test {
+
+VdbGrid& VdbGrid::on(glm::ivec3 at, double value) {
+    edits.push_back({Edit::On, at, value});
+    return *this;
+}
+
+VdbGrid& VdbGrid::off(glm::ivec3 at, double value) {
+    edits.push_back({Edit::Off, at, value});
+    return *this;
+}
+
+VdbGrid& VdbGrid::tile(int level, glm::ivec3 at, double value, bool active) {
+    edits.push_back({Edit::Tile, at, value, level, active});
+    return *this;
+}
+
+namespace {
+
+template <typename GridT>
+openvdb::GridBase::Ptr build(const VdbGrid& spec) {
+    using V = typename GridT::ValueType;
+    auto grid = GridT::create(V(spec.background));
+    grid->setName(spec.name);
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(spec.voxelSize));
+    auto& tree = grid->tree();
+    for (const VdbGrid::Edit& e : spec.edits) {
+        openvdb::Coord c(e.at.x, e.at.y, e.at.z);
+        V v = V(e.value);
+        switch (e.kind) {
+            case VdbGrid::Edit::On:
+                tree.setValueOn(c, v);
+                break;
+            case VdbGrid::Edit::Off:
+                tree.setValueOff(c, v);
+                break;
+            case VdbGrid::Edit::Tile:
+                tree.addTile(openvdb::Index(e.tileLevel), c, v, e.tileActive);
+        }
+    }
+    return grid;
+}
+
+}  // namespace
+
+void writeVdb(const std::string& path, const std::vector<VdbGrid>& grids) {
+    openvdb::initialize();
+    openvdb::GridPtrVec out;
+    for (const VdbGrid& g : grids) {
+        switch (g.type) {
+            case VdbType::Bool:
+                out.push_back(build<openvdb::BoolGrid>(g));
+                break;
+            case VdbType::Float:
+                out.push_back(build<openvdb::FloatGrid>(g));
+                break;
+            case VdbType::Double:
+                out.push_back(build<openvdb::DoubleGrid>(g));
+                break;
+            case VdbType::Int32:
+                out.push_back(build<openvdb::Int32Grid>(g));
+                break;
+        }
+    }
+    openvdb::io::File(path).write(out);
+}
+
+}  // namespace brickray::test
