@@ -15,6 +15,14 @@ option(BRICKRAY_FUZZ "Build only the libFuzzer harnesses (fuzz/; needs clang)" O
 
 include(cmake/BrickrayTarget.cmake)
 
+# LLVM's lld where it is installed (scripts/setup.sh installs it): it links a test executable in a
+# quarter of GNU ld's time, and the builds link about 40 of them. GNU ld otherwise.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld BRICKRAY_HAVE_LLD)
+if(BRICKRAY_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 BRICKRAY_PACKAGES=(
-  g++ cmake make pkg-config
+  g++ cmake make pkg-config lld                                  # lld: faster links
   libepoxy-dev libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri   # headless GL 4.5 (llvmpipe)
   libglm-dev nlohmann-json3-dev libcli11-dev
   libopenimageio-dev                                             # PNG / EXR / TIFF
