@@ -46,10 +46,6 @@ struct RenderOptions : RenderInputOptions {
     int supersample = 1;  ///< N x N rays per pixel, box-filtered
 };
 
-bool isBrkFile(const std::string& path) {
-    return std::filesystem::path(path).extension() == ".brk";
-}
-
 /// The cameras of the frames to render: a camera path sampled into --frames, a full azimuth
 /// orbit of --orbit-frames from the --orbit start (or the default), or one camera.
 std::vector<Camera> frameCameras(const RenderOptions& o, const VolumeDesc& desc) {

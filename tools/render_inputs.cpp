@@ -14,13 +14,10 @@
 #include <CLI/CLI.hpp>
 
 namespace brickray::tools {
-namespace {
 
 bool isBrkFile(const std::string& path) {
     return std::filesystem::path(path).extension() == ".brk";
 }
-
-}  // namespace
 
 void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
     cmd.add_option("--tf", o.tf,

@@ -56,6 +56,8 @@ struct LoadedVolume {
 
 /// Parses --size "WxH"; throws InputError.
 glm::ivec2 parseSize(const std::string& s);
+/// True when `path` names a .brk file (by its extension), read brick by brick.
+bool isBrkFile(const std::string& path);
 /// Parses --background "R,G,B"; throws InputError.
 glm::vec3 parseColor(const std::string& s);
 /// The residency manager's level-of-detail factor, 2^levels, of --lod-bias LEVELS (in levels,
