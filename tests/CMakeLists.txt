@@ -55,4 +55,6 @@ brickray_test(test_pool_plan SOURCES test_pool_plan.cpp DEPS brickray::residency
 brickray_test(test_fuzz_findings SOURCES test_fuzz_findings.cpp DEPS brickray::raycast)
 target_compile_definitions(test_fuzz_findings PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The out-of-core soak (issue 15): random view, budget and fault changes; BRICKRAY_SOAK_FRAMES.
+# Viewer scripts: their input files resolve beside the script.
+brickray_test(test_script SOURCES test_script.cpp DEPS brickray::viewer)
 brickray_test(test_soak SOURCES test_soak.cpp soak_reader.cpp DEPS brickray::raycast brickray_test_scene)

@@ -2,6 +2,7 @@
 // mistake in action 7 is reported before actions 0-6 have spent minutes rendering.
 #include <brickray/viewer/script.h>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 
@@ -21,7 +22,8 @@ const std::set<std::string> kKeys = {"orbit", "zoom",   "pan",  "reset",      "f
 
 struct ActionReader {
     const json& object;
-    std::string context;  ///< "FILE: action N: "
+    std::string context;           ///< "FILE: action N: "
+    std::filesystem::path folder;  ///< the script's, against which input files resolve
 
     [[noreturn]] void fail(const std::string& message) const {
         throw InputError(context + message);
@@ -42,6 +44,11 @@ struct ActionReader {
         if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
             fail(std::string("\"") + key + "\": expected [number, number]");
         return {v[0].get<double>(), v[1].get<double>()};
+    }
+    /// A file the action reads: a relative path is taken beside the script.
+    std::string inputFile(const char* key) const {
+        std::filesystem::path p = string(key);
+        return p.is_absolute() ? p.string() : (folder / p).lexically_normal().string();
     }
     bool flag(const char* key) const {
         const json& v = object.at(key);
@@ -73,10 +80,11 @@ void readCamera(const ActionReader& r, ScriptAction& a) {
 void readRendering(const ActionReader& r, ScriptAction& a) {
     if (r.object.contains("tf")) {
         a.tf = r.string("tf");
+        if (a.tf->ends_with(".json")) a.tf = r.inputFile("tf");  // a preset file, not a spec
         r.checked([&] { return TransferFunction::parse(*a.tf); });
     }
     if (r.object.contains("tf2d")) {
-        a.tf2d = r.string("tf2d");
+        a.tf2d = r.inputFile("tf2d");
         r.checked([&] { return TransferFunction2D::readJson(*a.tf2d); });
     }
     if (r.object.contains("mode"))
@@ -127,7 +135,8 @@ Script readScript(const std::string& path) {
         throw InputError(path + ": expected {\"actions\": [...]}");
     Script script{path, {}};
     for (const json& object : doc["actions"]) {
-        ActionReader r{object, scriptContext(script, script.actions.size())};
+        ActionReader r{object, scriptContext(script, script.actions.size()),
+                       std::filesystem::path(path).parent_path()};
         if (!object.is_object() || object.empty())
             r.fail("expected an object such as {\"zoom\": 1.2}");
         for (const auto& item : object.items())

@@ -22,8 +22,11 @@ struct ScriptAction {
     std::optional<double> zoom;       ///< factor (> 1 comes closer)
     std::optional<glm::dvec2> pan;    ///< fractions of the image height
     bool reset = false, fit = false;
-    std::optional<std::string> tf;    ///< TransferFunction::parse spec (1D; turns 2D off)
-    std::optional<std::string> tf2d;  ///< TransferFunction2D JSON file (turns 2D on)
+    /// TransferFunction::parse spec (1D; turns 2D off); a relative .json preset path is made
+    /// relative to the script's folder when read.
+    std::optional<std::string> tf;
+    /// TransferFunction2D JSON file (turns 2D on), resolved beside the script like `tf`.
+    std::optional<std::string> tf2d;
     std::optional<RenderMode> mode;
     std::optional<double> iso;  ///< data units
     std::optional<SkipMethod> method;
@@ -32,7 +35,7 @@ struct ScriptAction {
     /// "final": hold the script until the displayed frame is final; a number: that many frames.
     bool waitFinal = false;
     int waitFrames = 0;
-    std::optional<std::string> screenshot;  ///< PNG of the rendered volume image
+    std::optional<std::string> screenshot;  ///< PNG of the rendered volume image (path as given)
     bool screenshotWindow = false;          ///< with "window": true, the whole window instead
 };
 
