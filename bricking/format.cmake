@@ -12,6 +12,7 @@ set(BRICKRAY_FORMAT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_writer.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_trailer.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_file.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_file_regions.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_verify.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/checksum.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/codec.cpp)

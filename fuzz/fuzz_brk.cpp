@@ -1,6 +1,6 @@
 // libFuzzer harness: the .brk open, read and verify path (BrkFile, readBrick, verifyBrkFile).
 // Input: one control byte, then the file. Control bit 0 recomputes every checksum the file
-// carries (header, metadata, index, payloads) before it is written, and bit 1 also sets
+// carries (header, metadata, index, regions, payloads) before it is written, and bit 1 also sets
 // fileSize to the actual size, so that mutations reach the metadata, index and codec checks
 // behind the checksums instead of stopping at the first mismatch; with bit 0 clear the file is
 // written as it came (the checksum checks themselves).
@@ -56,6 +56,8 @@ void repairChecksums(std::string& file, bool fixFileSize) {
         h.metadataChecksum = brk::checksum(file.data() + h.metadataOffset, h.metadataSize);
     if (inside<char>(file, h.indexOffset, h.indexSize))
         h.indexChecksum = brk::checksum(file.data() + h.indexOffset, h.indexSize);
+    if (inside<char>(file, h.regionOffset, h.regionSize))
+        h.regionChecksum = brk::checksum(file.data() + h.regionOffset, h.regionSize);
     h.headerChecksum = brk::checksum(&h, offsetof(brk::FileHeader, headerChecksum));
     std::memcpy(file.data(), &h, sizeof h);
 }
@@ -90,6 +92,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         readEveryBrick(brk);
         verify = brk.metadata().desc.voxelCount() <= kMaxVerifyVoxels &&
                  storedBrickBytes(brk.metadata()) <= kMaxBrickBytes;
+        // Region grids over the box: at the stored size and at the brick size (merged).
+        for (int k = 0; verify && k < brk.levelCount(); ++k) {
+            brk.regionGrid(k, brk.metadata().regionSize);
+            brk.regionGrid(k, brk.metadata().brickSize);
+        }
     });
     if (verify) expectOnlyErrors([&] { verifyBrkFile(path); });
     return 0;

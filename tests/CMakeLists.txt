@@ -45,7 +45,7 @@ brickray_test(test_shade SOURCES test_shade.cpp DEPS brickray::raycast brickray_
 brickray_test(test_real_data SOURCES test_real_data.cpp DEPS brickray::raycast)
 target_compile_definitions(test_real_data PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 brickray_test(test_tf2d SOURCES test_tf2d.cpp DEPS brickray::raycast brickray_test_scene)
-brickray_test(test_residency SOURCES test_residency.cpp DEPS brickray::raycast brickray_test_scene)
+brickray_test(test_residency SOURCES test_residency.cpp test_streaming_open.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_reference_brk SOURCES test_reference_brk.cpp DEPS brickray::raycast brickray_test_scene)
 # Levels of detail on a level set made with OpenVDB in the test (OpenVDB found by readers.cmake).
 brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast brickray_test_scene OpenVDB::openvdb)

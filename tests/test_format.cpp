@@ -169,7 +169,7 @@ TEST_F(Format, ApronsAndRegionsMatchBruteForce) {
     BrkFile file(brickToFile(v, "regions.brk", o));
     for (int k = 0; k < file.levelCount(); ++k) {
         DenseVolume dense = file.readDense(k);
-        RegionGrid expected = computeRegionMinMaxDense(dense, 4), actual = file.regionGrid(k);
+        RegionGrid expected = computeRegionMinMaxDense(dense, 4), actual = file.regionGrid(k, 4);
         ASSERT_EQ(expected.dims, actual.dims);
         for (size_t i = 0; i < expected.minMax.size(); ++i)
             ASSERT_EQ(expected.minMax[i], actual.minMax[i]) << "level " << k << " region " << i;
@@ -205,7 +205,7 @@ TEST_F(Format, NativeTypedRegionsEqualBruteForceForEveryType) {
             BrkFile file(path);
             for (int k = 0; k < file.levelCount(); ++k) {
                 RegionGrid expected = computeRegionMinMaxDense(file.readDense(k), 4);
-                const RegionGrid& actual = file.regionGrid(k);
+                RegionGrid actual = file.regionGrid(k, 4);
                 ASSERT_EQ(expected.dims, actual.dims);
                 for (size_t i = 0; i < expected.minMax.size(); ++i)
                     ASSERT_TRUE(sameBits(expected.minMax[i].x, actual.minMax[i].x) &&
@@ -279,7 +279,7 @@ TEST_F(Format, ConstantEmptyAndHistogram) {
     EXPECT_EQ(level0.emptyBricks + level0.constantBricks + level0.dataBricks, 125u);
     // Regions of empty bricks hold their value (the background, 0 here), so that a transfer
     // function that makes the background visible draws them; the file records the background.
-    EXPECT_EQ(file.regionGrid(0).minMax[0], glm::vec2(0.0f, 0.0f));
+    EXPECT_EQ(file.regionGrid(0, o.regionSize).minMax[0], glm::vec2(0.0f, 0.0f));
     EXPECT_EQ(file.metadata().background, 0.0);
     EXPECT_FALSE(file.metadata().levelSet);
     EXPECT_EQ(file.metadata().lodFilter, brk::LodFilter::Max);  // auto: not a level set

@@ -82,6 +82,7 @@ TEST_F(Format, FlippedBitsAreDetected) {
         {40, "checksum mismatch in the header"},
         {header_.indexOffset + 3, "checksum mismatch in the index"},
         {header_.metadataOffset + 10, "checksum mismatch in the metadata"},
+        {header_.regionOffset + 5, "checksum mismatch in the region section"},
         {r.payloadOffset + 777, "checksum mismatch in brick (1,1,0) of level 0 at offset " +
                                     std::to_string(r.payloadOffset)}};
     for (const Case& c : cases) {
@@ -93,16 +94,69 @@ TEST_F(Format, FlippedBitsAreDetected) {
     }
 }
 
-TEST_F(Format, VersionOneFilesAreRefusedWithWhatToDo) {
-    // Version 1 drew Empty bricks transparent and recorded no background: a reader of version 2
-    // must not draw such a file as if its Empty bricks held their value.
+TEST_F(Format, OlderVersionsAreRefusedWithWhatToDo) {
+    // Version 1 drew Empty bricks transparent and recorded no background: a later reader must
+    // not draw such a file as if its Empty bricks held their value. Version 2 stored region
+    // grids over the whole box where version 3 has its region section.
+    makeGoodFile();
+    for (auto [version, what] :
+         {std::pair{1u, "brick the source again"}, std::pair{2u, "rebrick with this version"}}) {
+        std::string bytes = bytes_;
+        uint32_t v = version;
+        std::memcpy(bytes.data() + offsetof(brk::FileHeader, version), &v, sizeof v);
+        writeAll(bad_, bytes);
+        expectDetected("format version " + std::to_string(version));
+        expectDetected(what);
+    }
+}
+
+TEST_F(Format, RegionBlocksOutOfOrderAreRefusedAtOpen) {
+    // Two Data bricks' region blocks swapped, the index resealed: only the order check sees it.
     makeGoodFile();
     std::string bytes = bytes_;
-    uint32_t one = 1;
-    std::memcpy(bytes.data() + offsetof(brk::FileHeader, version), &one, sizeof one);
+    brk::LevelEntry e;
+    std::memcpy(&e, bytes.data() + header_.indexOffset, sizeof(e));
+    std::vector<size_t> data;
+    for (size_t i = 0; i < e.brickCount && data.size() < 2; ++i)
+        if (recordOf(0, i).kind == uint8_t(BrickKind::Data)) data.push_back(i);
+    ASSERT_EQ(data.size(), 2u);
+    for (int j = 0; j < 2; ++j) {
+        brk::BrickRecord r = recordOf(0, data[size_t(j)]);
+        r.regionBlock = uint32_t(1 - j);
+        std::memcpy(bytes.data() + e.brickTableOffset + data[size_t(j)] * sizeof(r), &r, sizeof(r));
+    }
+    resealIndex(bytes);
     writeAll(bad_, bytes);
-    expectDetected("format version 1");
-    expectDetected("brick the source again");
+    expectDetected("region block 1, expected 0");
+}
+
+TEST_F(Format, VerifyFindsAWrongStoredRegionBehindValidChecksums) {
+    // The max of one stored region raised, the region section resealed: the file opens, only
+    // verify's recomputation from the brick can see it.
+    makeGoodFile();
+    std::string bytes = bytes_;
+    float max;
+    const uint64_t at = header_.regionOffset + 4;  // level 0, first Data brick, region 0's max
+    std::memcpy(&max, bytes.data() + at, sizeof max);
+    max += 1.0f;
+    std::memcpy(bytes.data() + at, &max, sizeof max);
+    brk::FileHeader h;
+    std::memcpy(&h, bytes.data(), sizeof(h));
+    h.regionChecksum = XXH3_64bits(bytes.data() + h.regionOffset, h.regionSize);
+    h.headerChecksum = XXH3_64bits(&h, offsetof(brk::FileHeader, headerChecksum));
+    std::memcpy(bytes.data(), &h, sizeof(h));
+    writeAll(bad_, bytes);
+    BrkFile file(bad_);  // opens: every checksum is valid
+    size_t first = 0;
+    while (file.record(0, first).kind != uint8_t(BrickKind::Data)) ++first;
+    glm::ivec3 b = file.layout(0).brickCoord(first);
+    glm::ivec3 r = b * (file.metadata().brickSize / file.metadata().regionSize);
+    std::string verify = errorOf([&] { verifyBrkFile(bad_); });
+    std::string where = "region (" + std::to_string(r.x) + "," + std::to_string(r.y) + "," +
+                        std::to_string(r.z) + ") of level 0 (in brick (" + std::to_string(b.x) +
+                        "," + std::to_string(b.y) + "," + std::to_string(b.z) + "))";
+    EXPECT_NE(verify.find(where), std::string::npos) << verify;
+    EXPECT_NE(verify.find("its brick gives"), std::string::npos) << verify;
 }
 
 TEST_F(Format, VerifyFindsWrongApronsAndLevelsBehindValidChecksums) {

@@ -9,6 +9,7 @@
 //  - a pool the single-texture limit cannot hold is clamped, says so, and draws the same image.
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 
@@ -17,6 +18,7 @@
 
 #include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
+#include <brickray/bricking/region_minmax.h>
 #include <brickray/core/error.h>
 #include <brickray/raycast/reference_renderer.h>
 #include <brickray/raycast/streaming_render.h>
@@ -59,6 +61,59 @@ std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
     openvdb::io::File(vdb).write({grid});
     brickInto(vdb, brk, filter);
     return brk;
+}
+
+/// BrkFile::regionGrid(level, size), built from the stored Data-brick regions, against the grid
+/// brute-forced from every brick at the stored R and then coarsened: bit for bit, at every
+/// level and every size from R to twice the brick size.
+void expectRegionGridsEqualCoarsenedBricks(const std::string& path) {
+    SCOPED_TRACE(path);
+    BrkFile file(path);
+    const int R = file.metadata().regionSize, B = file.metadata().brickSize;
+    for (int k = 0; k < file.levelCount(); ++k) {
+        const RegionGrid fine = computeRegionMinMax(file.readBrickedVolume(k), R);
+        for (int size = R; size <= 2 * B; size *= 2) {
+            RegionGrid expected = coarsenRegionGrid(fine, size), actual = file.regionGrid(k, size);
+            ASSERT_EQ(actual.regionSize, size);
+            ASSERT_EQ(actual.dims, expected.dims) << "level " << k << " size " << size;
+            ASSERT_EQ(std::memcmp(actual.minMax.data(), expected.minMax.data(),
+                                  expected.minMax.size() * sizeof(glm::vec2)),
+                      0)
+                << "level " << k << " size " << size;
+        }
+    }
+}
+
+/// `source` bricked at brick size B and region size R into the LOD test folder.
+std::string brickedWithRegions(const std::string& source, const std::string& name, int B, int R) {
+    std::string path = test::outputDir() + "/lod/" + name + ".brk";
+    std::unique_ptr<VolumeSource> volume = openVolumeSource(source);
+    BrickingOptions o;
+    o.brickSize = B, o.regionSize = R;
+    o.codec = brk::Codec::Lz4;
+    o.syncToDisk = false;
+    o.overwrite = true;
+    brickVolumeToFile(*volume, path, o);
+    return path;
+}
+
+TEST(RegionGrids, BuiltFromDataBricksEqualTheCoarsenedBruteForce) {
+    // Dims that B does not divide (partial edge bricks, regions past the box), several levels,
+    // every brick kind, a level set whose Empty bricks stand for the background.
+    fs::create_directories(test::outputDir() + "/lod");
+    std::string levelSetVdb = levelSetFile() + ".vdb";
+    for (const std::string& path :
+         {brickedWithRegions("gen:sphere:40", "regions_sphere", 16, 2),
+          brickedWithRegions("gen:shell:45x37x29", "regions_shell", 8, 1),
+          brickedWithRegions("gen:vessels:70x33x50", "regions_vessels", 16, 4),
+          brickedWithRegions(levelSetVdb, "regions_levelset", 16, 2), levelSetFile()}) {
+        BrkFile file(path);
+        const BrkLevelInfo& l0 = file.metadata().levels[0];
+        EXPECT_GT(l0.dataBricks, 0u);
+        EXPECT_GT(l0.constantBricks + l0.emptyBricks, 0u);
+        EXPECT_GT(file.levelCount(), 1);
+        expectRegionGridsEqualCoarsenedBricks(path);
+    }
 }
 
 RenderSettings isoSettings(Interpolation interp) {

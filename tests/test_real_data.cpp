@@ -42,15 +42,15 @@ TEST_F(GlTest, RealMriThroughBrickVerifyAndRender) {
     BrickedVolume bricked = file.readBrickedVolume(0);
     DenseVolume dense = file.readDense(0);
     GpuBrickedVolume gpu = uploadAll(bricked);
-    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0), bricked.layout.gridDims(),
-                     bricked.layout.brickSize);
+    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0, file.metadata().regionSize),
+                     bricked.layout.gridDims(), bricked.layout.brickSize);
     GpuRaycaster raycaster;
     RenderSettings s;
     s.width = 96;
     s.height = 80;
     s.transferFunction = TransferFunction::parse("default");
     s.method = SkipMethod::Chebyshev;
-    s.regionSize = file.regionGrid(0).regionSize;
+    s.regionSize = file.metadata().regionSize;
     Camera camera = Camera::orbit(file.desc(0), 200, 15, 2.2);
     RenderStats stats;
     Image image = raycaster.render(gpu, &maps, camera, s, &stats);

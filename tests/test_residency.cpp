@@ -419,8 +419,8 @@ TEST(ResidencyLarge, SixteenTimesMoreBricksThanSlotsRendersTheFittingView) {
     uint64_t bricks = file.layout(0).brickCount();
     RenderSettings s = settings(Interpolation::Nearest, 48);
     s.transferFunction = TransferFunction::parse("ramp:0.3:0.9");
-    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0), file.layout(0).gridDims(),
-                     file.layout(0).brickSize);
+    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0, file.metadata().regionSize),
+                     file.layout(0).gridDims(), file.layout(0).brickSize);
     ResidencyOptions o;
     uint64_t slot = BrickPool::slotBytes(file.layout(0).storedEdge(), file.desc(0).type) + 8;
     o.otherGpuBytes = maps.bytes() + GpuRaycaster::frameBytes(s);

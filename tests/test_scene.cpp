@@ -67,7 +67,8 @@ RenderSettings rampSettings(Interpolation interp, int size) {
 }
 
 std::unique_ptr<GpuSkipMaps> levelZeroSkipMaps(const BrkFile& file) {
-    return std::make_unique<GpuSkipMaps>(ShaderLibrary(), file.regionGrid(0),
+    return std::make_unique<GpuSkipMaps>(ShaderLibrary(),
+                                         file.regionGrid(0, file.metadata().regionSize),
                                          file.layout(0).gridDims(), file.layout(0).brickSize);
 }
 

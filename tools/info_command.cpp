@@ -155,14 +155,14 @@ int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
     s.method = parseSkipMethod(o.method);
     s.mode = parseRenderMode(o.mode);
     s.isoValue = o.iso;
-    s.regionSize = std::max(o.region, file.regionGrid(0).regionSize);
+    s.regionSize = std::max(o.region, file.metadata().regionSize);
     validate(s);
     const double lod = lodFactor(o.lodBias);
     const VolumeDesc& desc = file.desc(0);
     Camera camera = parseCamera(o.camera, o.orbit, desc);
     auto context = gl::Context::createHeadless(false);
-    GpuSkipMaps maps(ShaderLibrary(), coarsenRegionGrid(file.regionGrid(0), s.regionSize),
-                     file.layout(0).gridDims(), file.layout(0).brickSize);
+    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0, s.regionSize), file.layout(0).gridDims(),
+                     file.layout(0).brickSize);
     GpuRaycaster raycaster;
     WorkingSet ws = measureWorkingSet(file, raycaster, &maps, camera, s, lod);
     if (o.json) {

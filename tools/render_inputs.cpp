@@ -101,9 +101,9 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize) 
         BrkFile file(spec);
         v.desc = file.desc(0);
         v.bricked = file.readBrickedVolume(0);
-        const RegionGrid& stored = file.regionGrid(0);
-        v.regions =
-            stored.regionSize == regionSize ? stored : computeRegionMinMax(v.bricked, regionSize);
+        v.regions = file.metadata().regionSize == regionSize
+                        ? file.regionGrid(0, regionSize)
+                        : computeRegionMinMax(v.bricked, regionSize);
         return v;
     }
     DenseVolume dense = readWholeVolume(spec);

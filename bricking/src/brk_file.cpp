@@ -42,30 +42,33 @@ bool within(uint64_t offset, uint64_t size, uint64_t begin, uint64_t length) {
 
 /// Checks a level's directory entry against the metadata and the index before anything is
 /// sized by it: its dims and counts are the metadata's (computed in 64 bits, overflow
-/// refused) and its tables lie inside the index, so the tables' memory is bounded by the file.
+/// refused), its brick table lies inside the index and its regions inside the region section,
+/// so the memory they take is bounded by the file. (That the region count is the level's Data
+/// bricks' is checked by checkLevel, once the records are read.)
 void checkLevelEntry(const std::string& path, const brk::FileHeader& header,
                      const BrkMetadata& metadata, const std::string& name, const brk::LevelEntry& e,
                      glm::ivec3 dims) {
     const int64_t B = metadata.brickSize, R = metadata.regionSize;
-    uint64_t bricks = 1, regions = 1;
+    uint64_t bricks = 1;
     bool overflow = false;
     for (int a = 0; a < 3; ++a) {
         const int64_t regionDims = (int64_t(dims[a]) + R - 1) / R;
         if (int64_t(e.dims[a]) != dims[a] || int64_t(e.regionDims[a]) != regionDims)
             throw IoError(path, name + ": the index and the metadata disagree on the dims");
         overflow |= __builtin_mul_overflow(bricks, uint64_t((dims[a] + B - 1) / B), &bricks);
-        overflow |= __builtin_mul_overflow(regions, uint64_t(regionDims), &regions);
     }
-    if (overflow || e.brickCount != bricks || e.regionCount != regions)
-        throw IoError(path, name + ": wrong brick or region count in the index");
-    auto inIndex = [&](uint64_t offset, uint64_t count, uint64_t bytesEach) {
-        return count <= header.indexSize / bytesEach &&
-               within(offset, count * bytesEach, header.indexOffset, header.indexSize);
+    if (overflow || e.brickCount != bricks)
+        throw IoError(path, name + ": wrong brick count in the index");
+    auto inSection = [](uint64_t offset, uint64_t count, uint64_t bytesEach, uint64_t begin,
+                        uint64_t length) {
+        return count <= length / bytesEach && within(offset, count * bytesEach, begin, length);
     };
-    if (!inIndex(e.brickTableOffset, e.brickCount, sizeof(brk::BrickRecord)))
+    if (!inSection(e.brickTableOffset, e.brickCount, sizeof(brk::BrickRecord), header.indexOffset,
+                   header.indexSize))
         throw IoError(path, name + " brick table lies outside the index");
-    if (!inIndex(e.regionGridOffset, e.regionCount, brk::kRegionBytes))
-        throw IoError(path, name + " region grid lies outside the index");
+    if (!inSection(e.regionsOffset, e.regionCount, brk::kRegionBytes, header.regionOffset,
+                   header.regionSize))
+        throw IoError(path, name + " regions lie outside the region section");
 }
 
 }  // namespace
@@ -151,6 +154,11 @@ void BrkFile::readHeader() {
                       "transparent whatever the transfer function); brick the source "
                       "again to get version " +
                           std::to_string(brk::kVersion));
+    if (header_.version == 2)
+        throw IoError(path_,
+                      "format version 2 (region grids over the whole box), rebrick with this "
+                      "version to get version " +
+                          std::to_string(brk::kVersion));
     if (header_.version != brk::kVersion)
         throw IoError(path_, "unsupported version " + std::to_string(header_.version) +
                                  " (this build reads version " + std::to_string(brk::kVersion) +
@@ -172,9 +180,11 @@ void BrkFile::readHeader() {
     };
     uint32_t a = header_.payloadAlignment;
     if (!inside(header_.indexOffset, header_.indexSize) ||
-        !inside(header_.metadataOffset, header_.metadataSize) || header_.levelCount < 1 || a == 0 ||
+        !inside(header_.metadataOffset, header_.metadataSize) ||
+        !inside(header_.regionOffset, header_.regionSize) || header_.levelCount < 1 || a == 0 ||
         (a & (a - 1)) != 0 || header_.payloadOffset < header_.indexOffset + header_.indexSize ||
-        header_.payloadOffset > header_.metadataOffset)
+        header_.payloadOffset > header_.regionOffset ||
+        header_.regionOffset + header_.regionSize > header_.metadataOffset)
         throw IoError(path_, "header describes sections outside the file");
 }
 
@@ -214,6 +224,11 @@ void BrkFile::readIndex() {
             throw IoError(path_, what + " lies outside the index");
         return index.data() + (offset - header_.indexOffset);
     };
+    std::vector<uint8_t> regions =
+        readAt(header_.regionOffset, header_.regionSize, "the region section");
+    if (brk::checksum(regions.data(), regions.size()) != header_.regionChecksum)
+        throw IoError(path_, "checksum mismatch in the region section at offset " +
+                                 std::to_string(header_.regionOffset));
     glm::ivec3 dims = metadata_.desc.dims;
     for (uint32_t k = 0; k < header_.levelCount; ++k, dims = brk::halveDims(dims)) {
         brk::LevelEntry e;
@@ -222,18 +237,17 @@ void BrkFile::readIndex() {
                     sizeof(e));
         std::string name = "level " + std::to_string(k);
         checkLevelEntry(path_, header_, metadata_, name, e, dims);
-        Level level{BrickLayout(dims, metadata_.brickSize, metadata_.apron),
-                    {},
-                    RegionGrid(dims, metadata_.regionSize)};
+        Level level{BrickLayout(dims, metadata_.brickSize, metadata_.apron), {}, {}};
         level.records.resize(e.brickCount);
         std::memcpy(level.records.data(),
                     section(e.brickTableOffset, e.brickCount * sizeof(brk::BrickRecord),
                             name + " brick table"),
                     e.brickCount * sizeof(brk::BrickRecord));
-        std::memcpy(
-            level.regions.minMax.data(),
-            section(e.regionGridOffset, e.regionCount * brk::kRegionBytes, name + " region grid"),
-            e.regionCount * brk::kRegionBytes);
+        // Inside the section: checkLevelEntry checked it.
+        level.dataRegions.resize(e.regionCount);
+        std::memcpy(level.dataRegions.data(),
+                    regions.data() + (e.regionsOffset - header_.regionOffset),
+                    e.regionCount * brk::kRegionBytes);
         levels_.push_back(std::move(level));
         checkLevel(int(k));
     }
@@ -242,15 +256,22 @@ void BrkFile::readIndex() {
 void BrkFile::checkLevel(int k) const {
     const Level& level = levels_[size_t(k)];
     size_t storedBytes = level.layout.storedVoxels() * voxelTypeSize(metadata_.desc.type);
+    uint64_t dataBricks = 0;
     for (size_t i = 0; i < level.records.size(); ++i) {
         const brk::BrickRecord& r = level.records[i];
         if (r.kind > uint8_t(BrickKind::Data) || r.codec > uint8_t(brk::Codec::Zstd))
             throw IoError(path_,
                           brickName(level.layout, k, i) + ": bad kind or codec in the index");
-        if (r.kind != uint8_t(BrickKind::Data)) continue;
+        const bool data = r.kind == uint8_t(BrickKind::Data);
+        if (r.regionBlock != (data ? dataBricks : 0))
+            throw IoError(path_, brickName(level.layout, k, i) + ": region block " +
+                                     std::to_string(r.regionBlock) + ", expected " +
+                                     std::to_string(data ? dataBricks : 0));
+        if (!data) continue;
+        ++dataBricks;
         bool inPayloads = r.storedSize > 0 &&
                           within(r.payloadOffset, r.storedSize, header_.payloadOffset,
-                                 header_.metadataOffset - header_.payloadOffset) &&
+                                 header_.regionOffset - header_.payloadOffset) &&
                           r.payloadOffset % header_.payloadAlignment == 0;
         bool rawSizeOk = r.codec != uint8_t(brk::Codec::None) || r.storedSize == storedBytes;
         if (!inPayloads || !rawSizeOk)
@@ -265,6 +286,12 @@ void BrkFile::checkLevel(int k) const {
                                      " payload cannot decode to the brick's " +
                                      std::to_string(storedBytes) + " bytes");
     }
+    const uint64_t perBrick = brk::regionsPerBrick(metadata_.brickSize, metadata_.regionSize);
+    if (level.dataRegions.size() != dataBricks * perBrick)
+        throw IoError(path_, "level " + std::to_string(k) + " stores " +
+                                 std::to_string(level.dataRegions.size()) + " regions, its " +
+                                 std::to_string(dataBricks) + " Data bricks have " +
+                                 std::to_string(dataBricks * perBrick));
 }
 
 VolumeDesc BrkFile::desc(int level) const {
@@ -279,11 +306,6 @@ const BrickLayout& BrkFile::layout(int level) const {
         throw InputError(path_ + ": no level " + std::to_string(level) + " (the file has " +
                          std::to_string(levelCount()) + ")");
     return levels_[size_t(level)].layout;
-}
-
-const RegionGrid& BrkFile::regionGrid(int level) const {
-    layout(level);
-    return levels_[size_t(level)].regions;
 }
 
 const brk::BrickRecord& BrkFile::record(int level, size_t brickIndex) const {

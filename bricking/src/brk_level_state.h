@@ -57,6 +57,9 @@ struct LevelState {
     /// still being written (SlabBricker::writeRow in brk_writer.cpp).
     std::vector<BrickSlot> rows[2];
     BrkLevelInfo info;
+    /// The regions of the Data bricks cut so far, in brick order (the level's part of the
+    /// region section, written after the payloads).
+    std::vector<glm::vec2> dataRegions;
 };
 
 }  // namespace brickray::brk

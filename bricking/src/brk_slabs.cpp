@@ -64,6 +64,30 @@ size_t rowFirstRegion(const BrickLayout& layout, int brickRow, const RegionGrid&
     return size_t(brickRow) * regionPlanesPerRow * size_t(rowGrid.dims.x) * size_t(rowGrid.dims.y);
 }
 
+glm::ivec3 rowBrick(const BrickLayout& layout, size_t i) {
+    const size_t gx = size_t(layout.gridDims().x);
+    return {int(i % gx), int(i / gx), 0};
+}
+
+void appendBrickRegions(const RegionGrid& rowGrid, glm::ivec3 brickInRow, int brickSize,
+                        std::vector<glm::vec2>& out) {
+    const int perBrick = brickSize / rowGrid.regionSize;
+    const glm::ivec3 first = brickInRow * perBrick;
+    const float inf = std::numeric_limits<float>::infinity();
+    for (int z = 0; z < perBrick; ++z)
+        for (int y = 0; y < perBrick; ++y)
+            for (int x = 0; x < perBrick; ++x) {
+                glm::ivec3 r = first + glm::ivec3(x, y, z);
+                bool inside = glm::all(glm::lessThan(r, rowGrid.dims));
+                out.push_back(inside ? rowGrid.minMax[rowGrid.index(r)] : glm::vec2(inf, -inf));
+            }
+}
+
+glm::vec2 constantRegion(float constant) {
+    const float inf = std::numeric_limits<float>::infinity();
+    return std::isnan(constant) ? glm::vec2(inf, -inf) : glm::vec2(constant);
+}
+
 template <typename T>
 bool gatherBrick(const PlaneWindow<T>& window, const BrickLayout& layout, glm::ivec3 b, T* out) {
     const int edge = layout.storedEdge();

@@ -38,6 +38,15 @@ int rowPlanesEnd(const BrickLayout& layout, int brickRow);
 RegionGrid rowRegionGrid(const BrickLayout& layout, int brickRow, int regionSize);
 /// Index in the level's region grid of the first region of brick row `brickRow`.
 size_t rowFirstRegion(const BrickLayout& layout, int brickRow, const RegionGrid& rowGrid);
+/// Brick `i` of a row (0 first) as coordinates in that row's grid (z = 0).
+glm::ivec3 rowBrick(const BrickLayout& layout, size_t i);
+/// Appends the (B/R)^3 regions one Data brick stores (brk::regionsPerBrick, x fastest) from
+/// its row's grid: (+inf, -inf) for those beyond the grid (past the level's box).
+void appendBrickRegions(const RegionGrid& rowGrid, glm::ivec3 brickInRow, int brickSize,
+                        std::vector<glm::vec2>& out);
+/// The region of an Empty or Constant brick of value `constant`: (c, c), or (+inf, -inf) for
+/// NaN (a region with no value).
+glm::vec2 constantRegion(float constant);
 
 /// The z-planes [zBegin(), zEnd()) of one level in a ring of `capacityPlanes` planes of X*Y
 /// voxels of type T (and of active flags for sparse sources), appended in increasing z and

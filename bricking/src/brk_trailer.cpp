@@ -30,7 +30,7 @@ uint64_t indexChecksum(OutputFile& out, const FileSections& sections) {
 uint64_t writeTrailer(OutputFile& out, const BrkMetadata& metadata,
                       const std::vector<LevelEntry>& directory, const FileSections& sections) {
     std::string json = metadataToJson(metadata);
-    uint64_t metadataOffset = sections.payloadEnd;
+    uint64_t metadataOffset = sections.regionOffset + sections.regionSize;
     out.writeAt(metadataOffset, json.data(), json.size());
     out.writeAt(sections.indexOffset, directory.data(), directory.size() * sizeof(LevelEntry));
 
@@ -43,6 +43,8 @@ uint64_t writeTrailer(OutputFile& out, const BrkMetadata& metadata,
     h.metadataOffset = metadataOffset, h.metadataSize = json.size();
     h.metadataChecksum = checksum(json.data(), json.size());
     h.payloadOffset = sections.payloadOffset;
+    h.regionOffset = sections.regionOffset, h.regionSize = sections.regionSize;
+    h.regionChecksum = sections.regionChecksum;
     h.fileSize = metadataOffset + json.size();
     h.levelCount = uint32_t(directory.size());
     h.payloadAlignment = sections.payloadAlignment;

@@ -7,7 +7,8 @@
 /// that
 ///  - every stored brick is compared voxel by voxel with the block recut from its neighbours'
 ///    interiors (the apron, clamped at the border),
-///  - every region min/max is recomputed from the stored brick,
+///  - every Data brick's stored regions are recomputed from the stored brick (an Empty or
+///    Constant brick stores none: its regions are its constant by definition),
 ///  - every voxel of level k+1 is compared with the filter applied to level k.
 #include <brickray/bricking/brk_file.h>
 
@@ -189,7 +190,7 @@ class Verifier {
             if (stored[i].kind == BrickKind::Data)
                 report_.payloadBytes += file_.record(int(k), firstBrick + i).storedSize;
         }
-        checkRegions(k, bz, rowGrid);
+        checkRegions(k, firstBrick, rowGrid);
     }
 
     /// The stored block against the block recut from the interiors; "" when they agree.
@@ -218,20 +219,30 @@ class Verifier {
         return {};
     }
 
-    void checkRegions(size_t k, int bz, const RegionGrid& rowGrid) {
-        const RegionGrid& stored = file_.regionGrid(int(k));
-        size_t first = brk::rowFirstRegion(levels_[k].layout, bz, rowGrid);
-        for (size_t i = 0; i < rowGrid.minMax.size(); ++i) {
-            glm::vec2 a = stored.minMax[first + i], e = rowGrid.minMax[i];
-            if (sameBits(a.x, e.x) && sameBits(a.y, e.y)) continue;
-            size_t r = first + i, rx = size_t(stored.dims.x), ry = size_t(stored.dims.y);
-            glm::ivec3 rc(int(r % rx), int(r / rx % ry), int(r / (rx * ry)));
-            fail("region " + coords(rc) + " of level " + std::to_string(k) + " (in brick " +
-                 coords(rc * stored.regionSize / levels_[k].layout.brickSize) + ") stores [" +
-                 valueText(a.x) + ", " + valueText(a.y) + "], its bricks give [" + valueText(e.x) +
-                 ", " + valueText(e.y) + "]");
+    /// The stored regions of the row's Data bricks against those recomputed into `rowGrid`
+    /// ((+inf, -inf) past the box).
+    void checkRegions(size_t k, size_t firstBrick, const RegionGrid& rowGrid) {
+        const BrickLayout& layout = levels_[k].layout;
+        const int perBrick = layout.brickSize / rowGrid.regionSize;
+        std::vector<glm::vec2> expected;
+        for (size_t i = 0; i < size_t(layout.gridDims().x) * size_t(layout.gridDims().y); ++i) {
+            if (file_.record(int(k), firstBrick + i).kind != uint8_t(BrickKind::Data)) continue;
+            std::span<const glm::vec2> stored = file_.dataBrickRegions(int(k), firstBrick + i);
+            expected.clear();
+            brk::appendBrickRegions(rowGrid, brk::rowBrick(layout, i), layout.brickSize, expected);
+            for (size_t j = 0; j < stored.size(); ++j) {
+                glm::vec2 a = stored[j], e = expected[j];
+                if (sameBits(a.x, e.x) && sameBits(a.y, e.y)) continue;
+                glm::ivec3 local(int(j) % perBrick, int(j) / perBrick % perBrick,
+                                 int(j) / (perBrick * perBrick));
+                glm::ivec3 b = layout.brickCoord(firstBrick + i);
+                fail("region " + coords(b * perBrick + local) + " of level " + std::to_string(k) +
+                     " (in brick " + coords(b) + ") stores [" + valueText(a.x) + ", " +
+                     valueText(a.y) + "], its brick gives [" + valueText(e.x) + ", " +
+                     valueText(e.y) + "]");
+            }
+            report_.regions += stored.size();
         }
-        report_.regions += rowGrid.minMax.size();
     }
 
     const BrkFile& file_;

@@ -12,9 +12,11 @@
 /// tiles. BrickingOptions::slabPath keeps the dense windows for them, as the reference.
 ///
 /// File order: header (patched last), index (its size is known from the dims before any
-/// voxel is read, so rows of brick records and region grids are written in place as rows
-/// complete and nothing grows with Z in memory), payloads, and the metadata JSON at the end
-/// (the value range and histogram are known only then). The metadata, the level directory and
+/// voxel is read, so rows of brick records are written in place as rows complete and nothing
+/// grows with Z in memory), payloads, the region section (the regions of Data bricks only,
+/// kept in memory until the payloads are out: (B/R)^3 * 8 bytes per Data brick, 1/256 of its
+/// f32 voxels at R = 8) and the metadata JSON at the end (the value range and histogram are
+/// known only then). The metadata, the level directory and
 /// the header are written by brk_trailer.cpp.
 #include <brickray/bricking/brk_writer.h>
 
@@ -97,6 +99,7 @@ class SlabBricker {
         finishPayloadWrite();
         for (const LevelState<T>& level : levels_)
             BR_CHECK_EQ(level.nextRow, level.layout.gridDims().z);
+        writeRegionSection();
         uint64_t fileBytes = writeTrailer();
         return {int(levels_.size()), fileBytes, sourceBytes()};
     }
@@ -125,10 +128,8 @@ class SlabBricker {
                 e.dims[a] = uint32_t(level.layout.volumeDims[a]),
                 e.regionDims[a] = uint32_t(grid.dims[a]);
             e.brickCount = level.layout.brickCount();
-            e.regionCount = grid.minMax.size();
             e.brickTableOffset = offset;
-            e.regionGridOffset = offset + e.brickCount * sizeof(BrickRecord);
-            offset = e.regionGridOffset + e.regionCount * brk::kRegionBytes;
+            offset += e.brickCount * sizeof(BrickRecord);
             level.info.dims = level.layout.volumeDims;
         }
         indexSize_ = offset - indexOffset_;
@@ -326,7 +327,8 @@ class SlabBricker {
         stats_.addInterior(voxels, layout, b);
     }
 
-    /// Payloads of the row in brick order, then its brick records and region planes in place.
+    /// Payloads of the row in brick order, then its brick records in place; the regions of its
+    /// Data bricks are appended to the level's.
     /// The payloads go out with one gathering write (no copy into a row buffer; padding from
     /// a block of zeros) on a thread of its own, while the next row is cut into the other set
     /// of slots; records and region planes are written here. One payload write at a time.
@@ -340,6 +342,9 @@ class SlabBricker {
             records[i] = slot.record;
             countBrick(level.info, slot);
             if (slot.record.kind != uint8_t(BrickKind::Data)) continue;
+            records[i].regionBlock = nextRegionBlock(level);
+            brk::appendBrickRegions(rowGrid, brk::rowBrick(level.layout, i), level.layout.brickSize,
+                                    level.dataRegions);
             records[i].payloadOffset = cursor;
             uint64_t next = alignUp(cursor + slot.record.storedSize, options_.payloadAlignment);
             // The slot's own zero tail first (whole direct-I/O blocks), then the zero block.
@@ -362,10 +367,34 @@ class SlabBricker {
         uint64_t firstBrick = level.layout.brickIndex({0, 0, bz});
         out_.writeAt(level.entry.brickTableOffset + firstBrick * sizeof(BrickRecord),
                      records.data(), records.size() * sizeof(BrickRecord));
-        uint64_t firstRegion = brk::rowFirstRegion(level.layout, bz, rowGrid);
+    }
+
+    /// The next Data brick's ordinal in its level (its block in the region section).
+    static uint32_t nextRegionBlock(LevelState<T>& level) {
+        uint64_t block = level.info.dataBricks - 1;  // countBrick() has counted this one
+        if (block > UINT32_MAX)
+            throw InputError("a level has over " + std::to_string(UINT32_MAX) +
+                             " Data bricks, the format's limit (use a larger brick size)");
+        return uint32_t(block);
+    }
+
+    /// Every level's Data-brick regions, level by level, after the payloads.
+    void writeRegionSection() {
         static_assert(sizeof(glm::vec2) == brk::kRegionBytes);
-        out_.writeAt(level.entry.regionGridOffset + firstRegion * brk::kRegionBytes,
-                     rowGrid.minMax.data(), rowGrid.minMax.size() * brk::kRegionBytes);
+        regionOffset_ = nextPayload_;
+        brk::IncrementalChecksum sum;
+        uint64_t at = regionOffset_;
+        for (LevelState<T>& level : levels_) {
+            const uint64_t bytes = level.dataRegions.size() * brk::kRegionBytes;
+            level.entry.regionsOffset = at;
+            level.entry.regionCount = level.dataRegions.size();
+            out_.writeAt(at, level.dataRegions.data(), bytes);
+            sum.update(level.dataRegions.data(), bytes);
+            at += bytes;
+            level.dataRegions = {};
+        }
+        regionChecksum_ = sum.digest();
+        regionSize_ = at - regionOffset_;
     }
 
     void finishPayloadWrite() {
@@ -410,9 +439,9 @@ class SlabBricker {
     uint64_t writeTrailer() {
         std::vector<LevelEntry> directory;
         for (const LevelState<T>& level : levels_) directory.push_back(level.entry);
-        return brk::writeTrailer(
-            out_, metadata(), directory,
-            {indexOffset_, indexSize_, payloadOffset_, nextPayload_, options_.payloadAlignment});
+        return brk::writeTrailer(out_, metadata(), directory,
+                                 {indexOffset_, indexSize_, payloadOffset_, regionOffset_,
+                                  regionSize_, regionChecksum_, options_.payloadAlignment});
     }
 
     VolumeSource& source_;
@@ -432,6 +461,7 @@ class SlabBricker {
     std::vector<float> staging_;
     const uint64_t indexOffset_ = sizeof(brk::FileHeader);
     uint64_t indexSize_ = 0, payloadOffset_ = 0, nextPayload_ = 0;
+    uint64_t regionOffset_ = 0, regionSize_ = 0, regionChecksum_ = 0;
     static constexpr size_t kDirect = brk::OutputFile::kDirectAlignment;
     static constexpr size_t kZeroBytes = size_t(64) << 10;
     brk::LargeBuffer<uint8_t> zeros_{kZeroBytes, kDirect};

@@ -61,12 +61,21 @@ size_t GpuSkipMaps::bytes() const {
     return total + voxelOccupancy_.bytes();  // the voxel-classified comparison's own map
 }
 
-size_t GpuSkipMaps::maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid) {
+size_t GpuSkipMaps::bytesFor(glm::ivec3 regionDims, glm::ivec3 brickGrid, SkipMethod method) {
     size_t regions = size_t(regionDims.x) * size_t(regionDims.y) * size_t(regionDims.z);
     size_t bricks = size_t(brickGrid.x) * size_t(brickGrid.y) * size_t(brickGrid.z);
     size_t one = regions * gl::formatSize(gl::Format::R8UI);
+    size_t maps = kBaseMaps + (method == SkipMethod::ChebyshevAniso ? kOctantMaps : 0) +
+                  (method == SkipMethod::VoxelClassified ? 1 : 0);
     return regions * gl::formatSize(gl::Format::RG32F) + bricks * gl::formatSize(gl::Format::R8UI) +
-           (kBaseMaps + kOctantMaps + 1) * one;
+           maps * one;
+}
+
+size_t GpuSkipMaps::maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid) {
+    // Every map: the octant maps and the voxel-classified one.
+    return bytesFor(regionDims, brickGrid, SkipMethod::ChebyshevAniso) +
+           bytesFor(regionDims, brickGrid, SkipMethod::VoxelClassified) -
+           bytesFor(regionDims, brickGrid, SkipMethod::None);
 }
 
 void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {

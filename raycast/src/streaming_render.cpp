@@ -5,6 +5,7 @@
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
+#include <brickray/residency/pool_plan.h>
 
 namespace brickray {
 
@@ -29,25 +30,35 @@ StreamedFrame renderStreaming(ResidencyManager& residency, GpuRaycaster& raycast
 
 StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const BrickReader>& reader,
                               const RenderSettings& settings, ResidencyOptions options) {
-    const RegionGrid& stored = file.regionGrid(0);
-    int brickSize = file.layout(0).brickSize;
-    if (settings.regionSize < stored.regionSize)
+    const int stored = file.metadata().regionSize, brickSize = file.layout(0).brickSize;
+    if (settings.regionSize < stored)
         throw InputError(file.path() + ": regions of " + std::to_string(settings.regionSize) +
-                         " voxels are finer than the file's (" + std::to_string(stored.regionSize) +
-                         ")");
+                         " voxels are finer than the file's (" + std::to_string(stored) + ")");
+    // The region size from the grids' dims alone (at 8192 wide the finest maps take GBs):
+    // nothing is built until it is chosen.
+    const glm::ivec3 dims = file.desc(0).dims, bricks = file.layout(0).gridDims();
+    auto mapsBytes = [&](int region) {
+        return GpuSkipMaps::bytesFor((dims + region - 1) / region, bricks, settings.method);
+    };
+    int region = settings.regionSize;
+    while (mapsBytes(region) * 8 > options.gpuBudget && region * 2 <= brickSize) region *= 2;
+    options.otherGpuBytes += mapsBytes(region) + GpuRaycaster::frameBytes(settings);
+    // The budget's floor, before the maps and the page table are built: a budget too small is
+    // refused at once, with the message the manager would give.
+    planPool(file, options, residencyTableBytes(file), PoolLimits::current());
+
     StreamingVolume out;
+    out.regionSize = region;
+    out.maps = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file.regionGrid(0, region), bricks,
+                                             brickSize);
+    // Built now for the settings' method (voxel classification needs the resident volume, so
+    // its map is built by the first frame).
     RenderSettings s = settings;
-    for (int region = settings.regionSize;; region *= 2) {
-        s.regionSize = region;
-        out.maps = std::make_unique<GpuSkipMaps>(ShaderLibrary(), coarsenRegionGrid(stored, region),
-                                                 file.layout(0).gridDims(), brickSize);
-        // Built now for the settings' method, so that bytes() is what the frames will hold.
-        if (settings.method != SkipMethod::VoxelClassified)
-            out.maps->ensure(GpuRaycaster::skipRequest(file.desc(0), s));
-        out.regionSize = region;
-        if (out.maps->bytes() * 8 <= options.gpuBudget || region * 2 > brickSize) break;
+    s.regionSize = region;
+    if (settings.method != SkipMethod::VoxelClassified) {
+        out.maps->ensure(GpuRaycaster::skipRequest(file.desc(0), s));
+        BR_CHECK_EQ(out.maps->bytes(), mapsBytes(region));
     }
-    options.otherGpuBytes += out.maps->bytes() + GpuRaycaster::frameBytes(settings);
     out.residency = std::make_unique<ResidencyManager>(file, reader, options);
     return out;
 }
@@ -117,11 +128,9 @@ RegionGrid coarsenRegionGrid(const RegionGrid& grid, int regionSize) {
                       glm::vec2(inf, -inf));
     for (int z = 0; z < grid.dims.z; ++z)
         for (int y = 0; y < grid.dims.y; ++y)
-            for (int x = 0; x < grid.dims.x; ++x) {
-                glm::vec2 v = grid.minMax[grid.index({x, y, z})];
-                glm::vec2& o = out.minMax[out.index(glm::ivec3(x, y, z) / f)];
-                o = {std::min(o.x, v.x), std::max(o.y, v.y)};
-            }
+            for (int x = 0; x < grid.dims.x; ++x)
+                mergeRange(out.minMax[out.index(glm::ivec3(x, y, z) / f)],
+                           grid.minMax[grid.index({x, y, z})]);
     return out;
 }
 

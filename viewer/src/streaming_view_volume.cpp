@@ -76,18 +76,17 @@ class StreamingViewVolume final : public ViewVolume {
     const GpuBrickedVolume& gpu() const override { return residency_->volume(); }
 
     GpuSkipMaps& skipMaps(int regionSize) override {
-        int stored = file_.regionGrid(0).regionSize;
+        int stored = file_.metadata().regionSize;
         if (regionSize < stored)
             throw InputError(file_.path() + ": regions of " + std::to_string(regionSize) +
                              " voxels are finer than the file's (" + std::to_string(stored) + ")");
         auto it = maps_.find(regionSize);
         if (it == maps_.end())
             it = maps_
-                     .emplace(
-                         std::piecewise_construct, std::forward_as_tuple(regionSize),
-                         std::forward_as_tuple(
-                             ShaderLibrary(), coarsenRegionGrid(file_.regionGrid(0), regionSize),
-                             file_.layout(0).gridDims(), file_.layout(0).brickSize))
+                     .emplace(std::piecewise_construct, std::forward_as_tuple(regionSize),
+                              std::forward_as_tuple(
+                                  ShaderLibrary(), file_.regionGrid(0, regionSize),
+                                  file_.layout(0).gridDims(), file_.layout(0).brickSize))
                      .first;
         return it->second;
     }
@@ -117,7 +116,7 @@ class StreamingViewVolume final : public ViewVolume {
     /// Every skip map of every region size the file allows, at its largest.
     uint64_t mapsBytesBound() const {
         uint64_t total = 0;
-        for (int r = file_.regionGrid(0).regionSize; r <= file_.layout(0).brickSize; r *= 2)
+        for (int r = file_.metadata().regionSize; r <= file_.layout(0).brickSize; r *= 2)
             total +=
                 GpuSkipMaps::maxBytes((file_.desc(0).dims + r - 1) / r, file_.layout(0).gridDims());
         return total;

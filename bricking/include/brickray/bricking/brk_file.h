@@ -1,12 +1,14 @@
 /// @file brk_file.h
-/// Reading a .brk file (docs/FORMAT.md): open validates the header, the metadata and the index
-/// against their checksums and holds the index (brick tables and region grids) in memory;
+/// Reading a .brk file (docs/FORMAT.md): open validates the header, the metadata, the index and
+/// the region section against their checksums and holds the brick tables and the Data bricks'
+/// regions in memory (region grids over a level's box are built on request, at the size asked);
 /// bricks are read on demand with pread, so one BrkFile serves many loader threads. Every
 /// failure is an IoError naming the file and, where relevant, the level, brick and offset.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -66,7 +68,15 @@ class BrkFile {
     /// Description of a level (dims halve per level; spacing doubles accordingly).
     VolumeDesc desc(int level) const;
     const BrickLayout& layout(int level) const;
-    const RegionGrid& regionGrid(int level) const;
+    /// The region grid of a level's box at `regionSize` voxels per region (a power-of-two
+    /// multiple of the stored R, any size): Empty and Constant bricks give their constant, Data
+    /// bricks their stored regions merged. Built directly at that size, in memory of the result
+    /// (equal bit for bit to coarsenRegionGrid of the grid at R). Throws InputError for a level
+    /// the file does not have or a size that is not such a multiple.
+    RegionGrid regionGrid(int level, int regionSize) const;
+    /// The (B/R)^3 stored regions of a Data brick (brk::regionsPerBrick, x fastest; those past
+    /// the box are (+inf, -inf)). Throws InputError for a brick that is not Data.
+    std::span<const glm::vec2> dataBrickRegions(int level, size_t brickIndex) const;
     const brk::BrickRecord& record(int level, size_t brickIndex) const;
 
     /// Reads one brick: checks the payload checksum and decodes it. Thread-safe.
@@ -80,12 +90,13 @@ class BrkFile {
     struct Level {
         BrickLayout layout;
         std::vector<brk::BrickRecord> records;
-        RegionGrid regions;
+        std::vector<glm::vec2> dataRegions;  ///< regionsPerBrick per Data brick, in brick order
     };
     void readHeader();
     void readMetadata();
     void readIndex();
     void checkLevel(int level) const;
+    void mergeBrickRegions(int level, size_t brickIndex, RegionGrid& grid) const;
     std::vector<uint8_t> readAt(uint64_t offset, uint64_t size, const std::string& what) const;
 
     std::string path_;

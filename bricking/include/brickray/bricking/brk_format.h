@@ -17,10 +17,11 @@ static_assert(std::endian::native == std::endian::little,
 
 /// The first 8 bytes of every .brk file.
 inline constexpr char kMagic[8] = {'B', 'R', 'I', 'C', 'K', 'R', 'A', 'Y'};
-/// The version this code writes and the only one it reads. Version 2: an Empty brick stands
-/// for its `constant` (the background) like a Constant brick, its regions hold that value, and
-/// the metadata records `background` and `level_set`. Version 1 drew Empty bricks transparent.
-inline constexpr uint32_t kVersion = 2;
+/// The version this code writes and the only one it reads. Version 3: regions are stored for
+/// Data bricks only, in a region section of their own after the payloads (an Empty or Constant
+/// brick's regions are its constant). Version 2 stored a region grid over each level's whole
+/// box in the index; version 1 drew Empty bricks transparent.
+inline constexpr uint32_t kVersion = 3;
 /// Default alignment of payloads (and of the first payload), so that they can be read with
 /// O_DIRECT.
 inline constexpr uint32_t kDefaultPayloadAlignment = 4096;
@@ -58,20 +59,24 @@ struct FileHeader {
     uint64_t fileSize;          ///< total size of the file in bytes
     uint32_t levelCount;        ///< levels of detail, >= 1
     uint32_t payloadAlignment;  ///< every payload offset is a multiple of this (a power of two)
-    uint8_t reserved[32];       ///< zero
+    uint64_t regionOffset;      ///< region section: every level's Data-brick regions
+    uint64_t regionSize;        ///< bytes
+    uint64_t regionChecksum;    ///< XXH3-64 of the region section
+    uint8_t reserved[8];        ///< zero
     uint64_t headerChecksum;    ///< XXH3-64 of bytes [0, 120) of the header
 };
 static_assert(sizeof(FileHeader) == 128);
+static_assert(offsetof(FileHeader, regionOffset) == 88);
 static_assert(offsetof(FileHeader, headerChecksum) == 120);
 
 /// One entry of the level directory (the start of the index), 64 bytes.
 struct LevelEntry {
     uint32_t dims[3];           ///< voxels per axis of this level
-    uint32_t regionDims[3];     ///< regions per axis: ceil(dims / R)
+    uint32_t regionDims[3];     ///< regions per axis of the level's box: ceil(dims / R)
     uint64_t brickTableOffset;  ///< absolute offset of brickCount BrickRecords
     uint64_t brickCount;        ///< ceil(dims.x/B) * ceil(dims.y/B) * ceil(dims.z/B)
-    uint64_t regionGridOffset;  ///< absolute offset of regionCount (min, max) float pairs
-    uint64_t regionCount;       ///< regionDims.x * regionDims.y * regionDims.z
+    uint64_t regionsOffset;     ///< absolute offset of regionCount (min, max) float pairs
+    uint64_t regionCount;       ///< Data bricks of the level * (B/R)^3
     uint8_t reserved[8];        ///< zero
 };
 static_assert(sizeof(LevelEntry) == 64);
@@ -84,11 +89,20 @@ struct BrickRecord {
     float constant;          ///< value of a Constant (or Empty) brick, in data units
     uint8_t kind;            ///< 0 Empty, 1 Constant, 2 Data (BrickKind)
     uint8_t codec;           ///< Codec of the payload (0 without payload)
-    uint8_t reserved[6];     ///< zero
+    uint8_t reserved[2];     ///< zero
+    uint32_t regionBlock;    ///< Data: its ordinal among the level's Data bricks; else 0
 };
+static_assert(offsetof(BrickRecord, regionBlock) == 28);
 static_assert(sizeof(BrickRecord) == 32);
 
 /// Bytes of one region of a region grid: a (min, max) pair of floats.
 inline constexpr uint64_t kRegionBytes = 8;
+
+/// Regions one Data brick stores: (B/R)^3, x fastest, the brick's region (0,0,0) first. Those
+/// of a partial edge brick that lie beyond the level's box hold (+inf, -inf).
+inline constexpr uint64_t regionsPerBrick(int brickSize, int regionSize) {
+    const uint64_t n = uint64_t(brickSize / regionSize);
+    return n * n * n;
+}
 
 }  // namespace brickray::brk

@@ -6,6 +6,7 @@
 /// function without reading a voxel.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -30,6 +31,13 @@ struct RegionGrid {
         return (size_t(r.z) * size_t(dims.y) + size_t(r.y)) * size_t(dims.x) + size_t(r.x);
     }
 };
+
+/// Widens `into` by `range`: the smaller min and the larger max, -0 below +0, so that the
+/// result does not depend on the order in which ranges are merged.
+inline void mergeRange(glm::vec2& into, glm::vec2 range) {
+    if (range.x < into.x || (range.x == into.x && std::signbit(range.x))) into.x = range.x;
+    if (range.y > into.y || (range.y == into.y && !std::signbit(range.y))) into.y = range.y;
+}
 
 /// Writes the regions of one brick into `grid` (R must divide the brick size and the apron must
 /// be at least 1). Regions beyond the volume are not written.

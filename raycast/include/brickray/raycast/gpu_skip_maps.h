@@ -78,6 +78,10 @@ class GpuSkipMaps {
     size_t bytes() const;
     /// The most bytes() can reach for these grids (every map built, octant maps included).
     static size_t maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid);
+    /// What bytes() is once the maps are built for `method` (octant maps for ChebyshevAniso,
+    /// the voxel-classified map for VoxelClassified), from the dims alone: a region size can
+    /// be chosen against a budget before any map exists.
+    static size_t bytesFor(glm::ivec3 regionDims, glm::ivec3 brickGrid, SkipMethod method);
 
     /// Reads back an r8ui map (tests).
     static std::vector<uint8_t> download(const gl::Texture& map);

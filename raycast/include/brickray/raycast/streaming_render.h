@@ -40,11 +40,12 @@ struct StreamingVolume {
     int regionSize = 8;  ///< of the skip maps: render with settings.regionSize set to it
 };
 
-/// Builds the skip maps for `settings` from the file's stored level-0 regions, coarsened (up to
-/// the brick size) until they take at most an eighth of options.gpuBudget, then the manager,
-/// with the maps and the frame buffers of `settings` counted in options.otherGpuBytes.
-/// Throws InputError when settings.regionSize is finer than the file's regions or the budget is
-/// too small.
+/// Picks the skip maps' region size for `settings` from the dims alone (doubled from
+/// settings.regionSize, up to the brick size, until the maps take at most an eighth of
+/// options.gpuBudget), checks the budget's floor, then builds the maps once from the file's
+/// level-0 regions at that size and the manager, with the maps and the frame buffers of
+/// `settings` counted in options.otherGpuBytes. Throws InputError when settings.regionSize is
+/// finer than the file's regions or the budget is too small (before anything is built).
 StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const BrickReader>& reader,
                               const RenderSettings& settings, ResidencyOptions options);
 
@@ -71,7 +72,8 @@ WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSk
                              int levelShift = 0);
 
 /// A region grid merged to a coarser region size (a power-of-two multiple of the grid's):
-/// each region's range is the union of the ranges it covers, so occupancy stays conservative.
+/// each region's range is the union of the ranges it covers (mergeRange), so occupancy stays
+/// conservative. BrkFile::regionGrid(level, size) builds the same grid straight from a file.
 RegionGrid coarsenRegionGrid(const RegionGrid& grid, int regionSize);
 
 }  // namespace brickray

@@ -45,6 +45,11 @@ struct PoolPlan {
     std::string note() const;
 };
 
+/// Bytes of the page table and the constant-value texture a manager of `file` creates (the
+/// `tableBytes` of planPool), from the index alone: the budget can be checked before anything
+/// is built.
+uint64_t residencyTableBytes(const BrkFile& file);
+
 /// Plans the pool of `file` under `options`; `tableBytes` are the bytes of the page table and
 /// the constant-value texture. Throws InputError (naming the file and the budget it needs)
 /// when the pool cannot hold the coarsest level.

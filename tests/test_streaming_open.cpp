@@ -1,0 +1,91 @@
+// Opening a .brk for streaming without building what a choice needs first: the skip maps'
+// bytes from the dims equal bytes() of built maps for every method, the residency tables' bytes
+// from the index equal the textures the manager creates, and a budget too small is refused by
+// openStreaming with the manager's own message (before any skip map or page table is built).
+#include <functional>
+#include <string>
+
+#include <brickray/core/error.h>
+#include <brickray/raycast/streaming_render.h>
+#include <brickray/residency/pool_plan.h>
+#include <brickray/residency/residency_manager.h>
+
+#include "test_scene.h"
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+/// The message of the exception `f` throws ("" when it throws none).
+std::string messageOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return {};
+}
+
+class StreamingOpen : public test::GlTest {
+  protected:
+    void SetUp() override {
+        test::GlTest::SetUp();
+        path_ = test::brickedFile("gen:vessels:96", 16, "vessels96_b16");
+        file_ = std::make_unique<BrkFile>(path_);
+    }
+    std::string path_;
+    std::unique_ptr<BrkFile> file_;
+};
+
+TEST_F(StreamingOpen, SkipMapBytesFromTheDimsEqualTheBuiltMaps) {
+    const BrickLayout& layout = file_->layout(0);
+    GpuBrickedVolume all = uploadAllLevels(*file_, {false, 0}, 1.0);
+    GpuRaycaster raycaster;
+    Camera camera = Camera::orbit(file_->desc(0), 30, 20, 2.2);
+    for (int region = file_->metadata().regionSize; region <= layout.brickSize; region *= 2)
+        for (SkipMethod method :
+             {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
+              SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified}) {
+            SCOPED_TRACE("region " + std::to_string(region) + " method " +
+                         std::to_string(int(method)));
+            GpuSkipMaps maps(ShaderLibrary(), file_->regionGrid(0, region), layout.gridDims(),
+                             layout.brickSize);
+            RenderSettings s = test::rampSettings(Interpolation::Nearest, 16);
+            s.method = method;
+            s.regionSize = region;
+            all.feedback->resetCounters();
+            raycaster.render(all, &maps, camera, s);  // builds what the method needs
+            EXPECT_EQ(GpuSkipMaps::bytesFor((layout.volumeDims + region - 1) / region,
+                                            layout.gridDims(), method),
+                      maps.bytes());
+        }
+}
+
+TEST_F(StreamingOpen, TableBytesFromTheIndexEqualTheManagersTextures) {
+    ResidencyOptions o;
+    o.gpuBudget = uint64_t(64) << 20;
+    ResidencyManager m(*file_, std::make_shared<BrkFileReader>(*file_), o);
+    EXPECT_EQ(residencyTableBytes(*file_),
+              m.volume().pageTable->bytes() + m.volume().constants.bytes());
+}
+
+TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
+    RenderSettings s = test::rampSettings(Interpolation::Nearest, 64);
+    ResidencyOptions o;
+    o.gpuBudget = uint64_t(1) << 17;  // 0.125 MiB
+    const BrickLayout& layout = file_->layout(0);
+    std::string opened =
+        messageOf([&] { openStreaming(*file_, std::make_shared<BrkFileReader>(*file_), s, o); });
+    // The coarsest maps (regions of the brick size) are what openStreaming settles for here.
+    uint64_t maps = GpuSkipMaps::bytesFor(
+        (layout.volumeDims + layout.brickSize - 1) / layout.brickSize, layout.gridDims(), s.method);
+    ASSERT_GT(maps * 8, o.gpuBudget);
+    o.otherGpuBytes = maps + GpuRaycaster::frameBytes(s);
+    std::string managed =
+        messageOf([&] { ResidencyManager(*file_, std::make_shared<BrkFileReader>(*file_), o); });
+    EXPECT_NE(opened.find("needs at least"), std::string::npos) << opened;
+    EXPECT_EQ(opened, managed);
+}
+
+}  // namespace
+}  // namespace brickray
