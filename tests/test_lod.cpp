@@ -46,10 +46,17 @@ void brickInto(const std::string& source, const std::string& path,
     fs::rename(path + ".building", path);
 }
 
+/// The folder of this suite's files; the format version in its name, so that a file cached by
+/// a build of another version is not reused.
+std::string lodDir() {
+    std::string dir = test::outputDir() + "/lod-v" + std::to_string(brk::kVersion);
+    fs::create_directories(dir);
+    return dir;
+}
+
 /// A narrow-band level set of a dodecahedron written as .vdb and bricked, once per process.
 std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
-    std::string dir = test::outputDir() + "/lod";
-    fs::create_directories(dir);
+    std::string dir = lodDir();
     std::string brk = dir + "/dodecahedron" +
                       (filter ? "_" + std::string(brk::lodFilterName(*filter)) : "") + ".brk";
     if (fs::exists(brk)) return brk;
@@ -86,7 +93,7 @@ void expectRegionGridsEqualCoarsenedBricks(const std::string& path) {
 
 /// `source` bricked at brick size B and region size R into the LOD test folder.
 std::string brickedWithRegions(const std::string& source, const std::string& name, int B, int R) {
-    std::string path = test::outputDir() + "/lod/" + name + ".brk";
+    std::string path = lodDir() + "/" + name + ".brk";
     std::unique_ptr<VolumeSource> volume = openVolumeSource(source);
     BrickingOptions o;
     o.brickSize = B, o.regionSize = R;
@@ -100,7 +107,6 @@ std::string brickedWithRegions(const std::string& source, const std::string& nam
 TEST(RegionGrids, BuiltFromDataBricksEqualTheCoarsenedBruteForce) {
     // Dims that B does not divide (partial edge bricks, regions past the box), several levels,
     // every brick kind, a level set whose Empty bricks stand for the background.
-    fs::create_directories(test::outputDir() + "/lod");
     std::string levelSetVdb = levelSetFile() + ".vdb";
     for (const std::string& path :
          {brickedWithRegions("gen:sphere:40", "regions_sphere", 16, 2),
@@ -290,8 +296,7 @@ TEST_F(LevelSetLod, ThinFeaturesOfAMaxFilteredLevelAreNotSkipped) {
     // Thin bright vessels through max-filtered levels: a coarse voxel carries a vessel's value
     // up to 2^(k+1) voxels from it, into regions level 0 calls empty; without the margin the
     // distance maps skip those samples (172 of 25,600 pixels differed at LOD bias 2).
-    std::string path = test::outputDir() + "/lod/vessels96_max.brk";
-    fs::create_directories(test::outputDir() + "/lod");
+    std::string path = lodDir() + "/vessels96_max.brk";
     if (!fs::exists(path)) brickInto("gen:vessels:96", path, brk::LodFilter::Max);
     useFile(path);
     RenderSettings dvr = isoSettings(Interpolation::LinearExact);

@@ -333,7 +333,7 @@ TEST_F(Residency, BadBricksAreReportedOnceAndDrawnCoarser) {
 
 TEST_F(Residency, FlippedBitsOnDiskAreCaughtByTheChecksum) {
     // A copy of the file with a bit flipped in the payload of several Data bricks.
-    std::string copy = test::outputDir() + "/residency/flipped.brk";
+    std::string copy = (fs::path(path_).parent_path() / "flipped.brk").string();
     fs::copy_file(path_, copy, fs::copy_options::overwrite_existing);
     std::vector<size_t> data;
     for (size_t i = 0; i < file_->layout(0).brickCount(); ++i)

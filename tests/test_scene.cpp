@@ -38,7 +38,9 @@ Image Scene::render(const Camera& c, const RenderSettings& s, RenderStats* stats
 std::string brickedFile(const std::string& spec, int brickSize, const std::string& name,
                         brk::LodFilter filter) {
     namespace fs = std::filesystem;
-    std::string dir = outputDir() + "/residency";
+    // The format version in the folder: a file cached by a build of another version is not
+    // reused (it would be refused).
+    std::string dir = outputDir() + "/residency-v" + std::to_string(brk::kVersion);
     fs::create_directories(dir);
     std::string path = dir + "/" + name + ".brk";
     if (fs::exists(path)) return path;

@@ -72,7 +72,7 @@ TEST_F(StreamingOpen, TableBytesFromTheIndexEqualTheManagersTextures) {
 TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
     RenderSettings s = test::rampSettings(Interpolation::Nearest, 64);
     ResidencyOptions o;
-    o.gpuBudget = uint64_t(1) << 17;  // 0.125 MiB
+    o.gpuBudget = uint64_t(1) << 14;  // 16 KiB
     const BrickLayout& layout = file_->layout(0);
     std::string opened =
         messageOf([&] { openStreaming(*file_, std::make_shared<BrkFileReader>(*file_), s, o); });
