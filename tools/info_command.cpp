@@ -115,6 +115,8 @@ void printJson(const BrkFile& file) {
     j["file"] = file.path();
     j["file_bytes"] = h.fileSize;
     j["format_version"] = h.version;
+    j["index_bytes"] = h.indexSize;
+    j["region_bytes"] = h.regionSize;  // the Data bricks' regions (format 3)
     const BrkMetadata& m = file.metadata();
     j["dims"] = {m.desc.dims.x, m.desc.dims.y, m.desc.dims.z};
     j["type"] = std::string(voxelTypeName(m.desc.type));
