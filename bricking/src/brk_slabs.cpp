@@ -59,11 +59,6 @@ RegionGrid rowRegionGrid(const BrickLayout& layout, int brickRow, int regionSize
     return RegionGrid({dims.x, dims.y, layout.interiorSize({0, 0, brickRow}).z}, regionSize);
 }
 
-size_t rowFirstRegion(const BrickLayout& layout, int brickRow, const RegionGrid& rowGrid) {
-    size_t regionPlanesPerRow = size_t(layout.brickSize / rowGrid.regionSize);
-    return size_t(brickRow) * regionPlanesPerRow * size_t(rowGrid.dims.x) * size_t(rowGrid.dims.y);
-}
-
 glm::ivec3 rowBrick(const BrickLayout& layout, size_t i) {
     const size_t gx = size_t(layout.gridDims().x);
     return {int(i % gx), int(i / gx), 0};

@@ -36,8 +36,6 @@ int rowPlanesEnd(const BrickLayout& layout, int brickRow);
 /// The regions of one brick row as a grid of their own: the level's X and Y, the row's
 /// interior planes in z (its z = 0 is the row's first region plane).
 RegionGrid rowRegionGrid(const BrickLayout& layout, int brickRow, int regionSize);
-/// Index in the level's region grid of the first region of brick row `brickRow`.
-size_t rowFirstRegion(const BrickLayout& layout, int brickRow, const RegionGrid& rowGrid);
 /// Brick `i` of a row (0 first) as coordinates in that row's grid (z = 0).
 glm::ivec3 rowBrick(const BrickLayout& layout, size_t i);
 /// Appends the (B/R)^3 regions one Data brick stores (brk::regionsPerBrick, x fastest) from

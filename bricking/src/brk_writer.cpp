@@ -16,8 +16,8 @@
 /// grows with Z in memory), payloads, the region section (the regions of Data bricks only,
 /// kept in memory until the payloads are out: (B/R)^3 * 8 bytes per Data brick, 1/256 of its
 /// f32 voxels at R = 8) and the metadata JSON at the end (the value range and histogram are
-/// known only then). The metadata, the level directory and
-/// the header are written by brk_trailer.cpp.
+/// known only then). The metadata, the level directory and the header are written by
+/// brk_trailer.cpp.
 #include <brickray/bricking/brk_writer.h>
 
 #include <algorithm>
@@ -331,7 +331,7 @@ class SlabBricker {
     /// Data bricks are appended to the level's.
     /// The payloads go out with one gathering write (no copy into a row buffer; padding from
     /// a block of zeros) on a thread of its own, while the next row is cut into the other set
-    /// of slots; records and region planes are written here. One payload write at a time.
+    /// of slots; records are written here. One payload write at a time.
     void writeRow(LevelState<T>& level, int bz, const RegionGrid& rowGrid) {
         std::vector<BrickSlot>& row = level.rows[bz % 2];
         std::vector<std::pair<const void*, size_t>> pieces;
