@@ -243,11 +243,13 @@ void BrkFile::readIndex() {
                     section(e.brickTableOffset, e.brickCount * sizeof(brk::BrickRecord),
                             name + " brick table"),
                     e.brickCount * sizeof(brk::BrickRecord));
-        // Inside the section: checkLevelEntry checked it.
+        // Inside the section: checkLevelEntry checked it. (A level without Data bricks stores
+        // none, and memcpy must not see the empty vector's null data.)
         level.dataRegions.resize(e.regionCount);
-        std::memcpy(level.dataRegions.data(),
-                    regions.data() + (e.regionsOffset - header_.regionOffset),
-                    e.regionCount * brk::kRegionBytes);
+        if (e.regionCount > 0)
+            std::memcpy(level.dataRegions.data(),
+                        regions.data() + (e.regionsOffset - header_.regionOffset),
+                        e.regionCount * brk::kRegionBytes);
         levels_.push_back(std::move(level));
         checkLevel(int(k));
     }
