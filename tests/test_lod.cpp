@@ -9,11 +9,13 @@
 //  - a pool the single-texture limit cannot hold is clamped, says so, and draws the same image.
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 
 #include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
+#include <brickray/bricking/region_minmax.h>
 #include <brickray/core/error.h>
 #include <brickray/raycast/reference_renderer.h>
 #include <brickray/raycast/streaming_render.h>
@@ -42,10 +44,17 @@ void brickInto(const std::string& source, const std::string& path,
     fs::rename(path + ".building", path);
 }
 
+/// The folder of this suite's files; the format version in its name, so that a file cached by
+/// a build of another version is not reused.
+std::string lodDir() {
+    std::string dir = test::outputDir() + "/lod-v" + std::to_string(brk::kVersion);
+    fs::create_directories(dir);
+    return dir;
+}
+
 /// A narrow-band level set of a dodecahedron written as .vdb and bricked, once per process.
 std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
-    std::string dir = test::outputDir() + "/lod";
-    fs::create_directories(dir);
+    std::string dir = lodDir();
     std::string brk = dir + "/dodecahedron" +
                       (filter ? "_" + std::string(brk::lodFilterName(*filter)) : "") + ".brk";
     if (fs::exists(brk)) return brk;
@@ -53,6 +62,58 @@ std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
     test::writePlatonicLevelSet(vdb, "dodecahedron", 12, 56.0f, {9.3f, -31.1f, 4.7f}, 1.0f, 3.0f);
     brickInto(vdb, brk, filter);
     return brk;
+}
+
+/// BrkFile::regionGrid(level, size), built from the stored Data-brick regions, against the grid
+/// brute-forced from every brick at the stored R and then coarsened: bit for bit, at every
+/// level and every size from R to twice the brick size.
+void expectRegionGridsEqualCoarsenedBricks(const std::string& path) {
+    SCOPED_TRACE(path);
+    BrkFile file(path);
+    const int R = file.metadata().regionSize, B = file.metadata().brickSize;
+    for (int k = 0; k < file.levelCount(); ++k) {
+        const RegionGrid fine = computeRegionMinMax(file.readBrickedVolume(k), R);
+        for (int size = R; size <= 2 * B; size *= 2) {
+            RegionGrid expected = coarsenRegionGrid(fine, size), actual = file.regionGrid(k, size);
+            ASSERT_EQ(actual.regionSize, size);
+            ASSERT_EQ(actual.dims, expected.dims) << "level " << k << " size " << size;
+            ASSERT_EQ(std::memcmp(actual.minMax.data(), expected.minMax.data(),
+                                  expected.minMax.size() * sizeof(glm::vec2)),
+                      0)
+                << "level " << k << " size " << size;
+        }
+    }
+}
+
+/// `source` bricked at brick size B and region size R into the LOD test folder.
+std::string brickedWithRegions(const std::string& source, const std::string& name, int B, int R) {
+    std::string path = lodDir() + "/" + name + ".brk";
+    std::unique_ptr<VolumeSource> volume = openVolumeSource(source);
+    BrickingOptions o;
+    o.brickSize = B, o.regionSize = R;
+    o.codec = brk::Codec::Lz4;
+    o.syncToDisk = false;
+    o.overwrite = true;
+    brickVolumeToFile(*volume, path, o);
+    return path;
+}
+
+TEST(RegionGrids, BuiltFromDataBricksEqualTheCoarsenedBruteForce) {
+    // Dims that B does not divide (partial edge bricks, regions past the box), several levels,
+    // every brick kind, a level set whose Empty bricks stand for the background.
+    std::string levelSetVdb = levelSetFile() + ".vdb";
+    for (const std::string& path :
+         {brickedWithRegions("gen:sphere:40", "regions_sphere", 16, 2),
+          brickedWithRegions("gen:shell:45x37x29", "regions_shell", 8, 1),
+          brickedWithRegions("gen:vessels:70x33x50", "regions_vessels", 16, 4),
+          brickedWithRegions(levelSetVdb, "regions_levelset", 16, 2), levelSetFile()}) {
+        BrkFile file(path);
+        const BrkLevelInfo& l0 = file.metadata().levels[0];
+        EXPECT_GT(l0.dataBricks, 0u);
+        EXPECT_GT(l0.constantBricks + l0.emptyBricks, 0u);
+        EXPECT_GT(file.levelCount(), 1);
+        expectRegionGridsEqualCoarsenedBricks(path);
+    }
 }
 
 RenderSettings isoSettings(Interpolation interp) {
@@ -229,8 +290,7 @@ TEST_F(LevelSetLod, ThinFeaturesOfAMaxFilteredLevelAreNotSkipped) {
     // Thin bright vessels through max-filtered levels: a coarse voxel carries a vessel's value
     // up to 2^(k+1) voxels from it, into regions level 0 calls empty; without the margin the
     // distance maps skip those samples (172 of 25,600 pixels differed at LOD bias 2).
-    std::string path = test::outputDir() + "/lod/vessels96_max.brk";
-    fs::create_directories(test::outputDir() + "/lod");
+    std::string path = lodDir() + "/vessels96_max.brk";
     if (!fs::exists(path)) brickInto("gen:vessels:96", path, brk::LodFilter::Max);
     useFile(path);
     RenderSettings dvr = isoSettings(Interpolation::LinearExact);

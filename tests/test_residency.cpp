@@ -333,7 +333,7 @@ TEST_F(Residency, BadBricksAreReportedOnceAndDrawnCoarser) {
 
 TEST_F(Residency, FlippedBitsOnDiskAreCaughtByTheChecksum) {
     // A copy of the file with a bit flipped in the payload of several Data bricks.
-    std::string copy = test::outputDir() + "/residency/flipped.brk";
+    std::string copy = (fs::path(path_).parent_path() / "flipped.brk").string();
     fs::copy_file(path_, copy, fs::copy_options::overwrite_existing);
     std::vector<size_t> data;
     for (size_t i = 0; i < file_->layout(0).brickCount(); ++i)
@@ -419,8 +419,8 @@ TEST(ResidencyLarge, SixteenTimesMoreBricksThanSlotsRendersTheFittingView) {
     uint64_t bricks = file.layout(0).brickCount();
     RenderSettings s = settings(Interpolation::Nearest, 48);
     s.transferFunction = TransferFunction::parse("ramp:0.3:0.9");
-    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0), file.layout(0).gridDims(),
-                     file.layout(0).brickSize);
+    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0, file.metadata().regionSize),
+                     file.layout(0).gridDims(), file.layout(0).brickSize);
     ResidencyOptions o;
     uint64_t slot = BrickPool::slotBytes(file.layout(0).storedEdge(), file.desc(0).type) + 8;
     o.otherGpuBytes = maps.bytes() + GpuRaycaster::frameBytes(s);

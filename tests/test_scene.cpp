@@ -38,7 +38,9 @@ Image Scene::render(const Camera& c, const RenderSettings& s, RenderStats* stats
 std::string brickedFile(const std::string& spec, int brickSize, const std::string& name,
                         brk::LodFilter filter) {
     namespace fs = std::filesystem;
-    std::string dir = outputDir() + "/residency";
+    // The format version in the folder: a file cached by a build of another version is not
+    // reused (it would be refused).
+    std::string dir = outputDir() + "/residency-v" + std::to_string(brk::kVersion);
     fs::create_directories(dir);
     std::string path = dir + "/" + name + ".brk";
     if (fs::exists(path)) return path;
@@ -67,7 +69,8 @@ RenderSettings rampSettings(Interpolation interp, int size) {
 }
 
 std::unique_ptr<GpuSkipMaps> levelZeroSkipMaps(const BrkFile& file) {
-    return std::make_unique<GpuSkipMaps>(ShaderLibrary(), file.regionGrid(0),
+    return std::make_unique<GpuSkipMaps>(ShaderLibrary(),
+                                         file.regionGrid(0, file.metadata().regionSize),
                                          file.layout(0).gridDims(), file.layout(0).brickSize);
 }
 

@@ -115,6 +115,8 @@ void printJson(const BrkFile& file) {
     j["file"] = file.path();
     j["file_bytes"] = h.fileSize;
     j["format_version"] = h.version;
+    j["index_bytes"] = h.indexSize;
+    j["region_bytes"] = h.regionSize;  // the Data bricks' regions (format 3)
     const BrkMetadata& m = file.metadata();
     j["dims"] = {m.desc.dims.x, m.desc.dims.y, m.desc.dims.z};
     j["type"] = std::string(voxelTypeName(m.desc.type));
@@ -155,14 +157,14 @@ int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
     s.method = parseSkipMethod(o.method);
     s.mode = parseRenderMode(o.mode);
     s.isoValue = o.iso;
-    s.regionSize = std::max(o.region, file.regionGrid(0).regionSize);
+    s.regionSize = std::max(o.region, file.metadata().regionSize);
     validate(s);
     const double lod = lodFactor(o.lodBias);
     const VolumeDesc& desc = file.desc(0);
     Camera camera = parseCamera(o.camera, o.orbit, desc);
     auto context = gl::Context::createHeadless(false);
-    GpuSkipMaps maps(ShaderLibrary(), coarsenRegionGrid(file.regionGrid(0), s.regionSize),
-                     file.layout(0).gridDims(), file.layout(0).brickSize);
+    GpuSkipMaps maps(ShaderLibrary(), file.regionGrid(0, s.regionSize), file.layout(0).gridDims(),
+                     file.layout(0).brickSize);
     GpuRaycaster raycaster;
     WorkingSet ws = measureWorkingSet(file, raycaster, &maps, camera, s, lod);
     if (o.json) {
