@@ -1,6 +1,7 @@
 brickray_library(residency
   SOURCES
     src/brick_pool.cpp
+    src/page_directory.cpp
     src/page_table.cpp
     src/gpu_volume.cpp
     src/level_table.cpp

@@ -80,6 +80,26 @@ BR_FUNC bool br_missingIsBad(BR_UINT payload) {
     return (payload & BR_MISSING_BAD) != 0u;
 }
 
+/* The sparse page table (PageDirectory, PageTable): each level's brick grid is cut into blocks
+ * of BR_PAGE_BLOCK^3 entries, each level's first z a multiple of it. The directory (R32UI, one
+ * entry per block, levels stacked along z) holds either the block's one entry, when all of its
+ * entries are the same Empty or Constant entry (those kinds leave bit 31 clear), or BR_DIR_BLOCK
+ * with the block's coordinates in the block atlas (R32UI, BR_PAGE_BLOCK^3 texels per block),
+ * 10 bits per axis as a slot's. 16: one directory entry per 4096 bricks, and a stored block of
+ * 16 KiB, small beside a brick slot (docs/BENCHMARKS.md "A sparse page directory"). */
+BR_CONST(int, BR_PAGE_BLOCK, 16);
+BR_CONST(BR_UINT, BR_DIR_BLOCK, 0x80000000u);
+BR_FUNC bool br_dirIsBlock(BR_UINT dirEntry) {
+    return (dirEntry & BR_DIR_BLOCK) != 0u;
+}
+BR_FUNC BR_UINT br_encodeDirBlock(BR_UVEC3 block) {
+    return BR_DIR_BLOCK | block.x | (block.y << BR_SLOT_COORD_BITS) |
+           (block.z << (2u * BR_SLOT_COORD_BITS));
+}
+BR_FUNC BR_UVEC3 br_dirBlock(BR_UINT dirEntry) {
+    return br_entrySlot(dirEntry);
+}
+
 /* Width of the 2D layout of the constant-value texture. */
 BR_CONST(int, BR_CONSTANTS_WIDTH, 1024);
 
@@ -232,15 +252,16 @@ BR_CONST(int, BR_BIND_REQUEST_STAMPS,
          6); /* storage: uint per brick id, the last frame it was requested */
 BR_CONST(int, BR_BIND_USED_STAMPS, 7); /* storage: uint per slot, the last frame it was used */
 BR_CONST(int, BR_UNIT_ATLAS, 0);       /* sampler3D: brick pool atlas (or the dense volume) */
-BR_CONST(int, BR_UNIT_PAGE_TABLE, 1);  /* usampler3D: page table */
+BR_CONST(int, BR_UNIT_PAGE_TABLE, 1);  /* usampler3D: page directory */
 BR_CONST(int, BR_UNIT_CONSTANTS, 2);   /* sampler3D: constant brick values */
 BR_CONST(int, BR_UNIT_MINMAX, 3);      /* sampler3D rg32f: region min/max, data units */
 BR_CONST(int, BR_UNIT_OCCUPANCY, 4);   /* usampler3D: region occupancy */
 BR_CONST(int, BR_UNIT_BRICK_OCC, 5);   /* usampler3D: brick occupancy */
 BR_CONST(int, BR_UNIT_DISTANCE, 6); /* usampler3D: isotropic (or voxel-classified) distance map */
 BR_CONST(int, BR_UNIT_OCTANTS, 7);  /* usampler3D: the 8 octant maps stacked (regionDims.w axis) */
-BR_CONST(int, BR_IMAGE_OUTPUT, 0);  /* image2D rgba32f */
-BR_CONST(int, BR_IMAGE_DEPTH, 1);   /* image2D r32f: depth (world distance) of the first hit */
+BR_CONST(int, BR_UNIT_PAGE_BLOCKS, 8); /* usampler3D: the page table's block atlas */
+BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
+BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
 /* The skip-map passes (skip_*.comp): each reads one r8ui map and writes another. The occupancy
  * pass reads the region min/max at BR_UNIT_MINMAX and the table's alpha prefix sum (or summed
  * area) at storage binding 0, which no ray-casting storage block uses (BR_BIND_PARAMS is a
@@ -250,6 +271,9 @@ BR_CONST(int, BR_IMAGE_MAP_OUT, 1);     /* uimage3D r8ui: the map a pass writes 
 BR_CONST(int, BR_BIND_ALPHA_PREFIX, 0); /* storage: uint prefix[] of (alpha > 0) */
 
 #ifdef __cplusplus
+static_assert(((BR_PAGE_CONSTANT << BR_PAGE_KIND_SHIFT) | BR_PAGE_PAYLOAD_MASK) < BR_DIR_BLOCK &&
+                  (BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT) >= BR_DIR_BLOCK,
+              "a uniform directory entry (Empty or Constant) must leave BR_DIR_BLOCK clear");
 static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16,
               "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared

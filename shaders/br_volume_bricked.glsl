@@ -9,7 +9,8 @@
 #define BR_VOLUME_BRICKED_GLSL
 
 layout(binding = BR_UNIT_ATLAS) uniform sampler3D br_atlas;
-layout(binding = BR_UNIT_PAGE_TABLE) uniform usampler3D br_pageTable;
+layout(binding = BR_UNIT_PAGE_TABLE) uniform usampler3D br_pageDirectory;
+layout(binding = BR_UNIT_PAGE_BLOCKS) uniform usampler3D br_pageBlocks;
 layout(binding = BR_UNIT_CONSTANTS) uniform sampler3D br_constants;
 
 /* The brick a ray is in and what the page table said about it. With levels of detail, `brick`
@@ -42,13 +43,23 @@ void br_decodeEntry(inout BrCursor c, uint entry) {
     }
 }
 
+/* The page-table entry at stacked page coordinates p (>= 0): the directory entry of p's block,
+ * which is the entry itself for a uniform block, else a second fetch from the block atlas. Once
+ * per brick entered, never per sample. */
+uint br_pageLookup(ivec3 p) {
+    uint d = texelFetch(br_pageDirectory, p / BR_PAGE_BLOCK, 0).r;
+    if (!br_dirIsBlock(d)) return d;
+    ivec3 block = ivec3(br_dirBlock(d)) * BR_PAGE_BLOCK;
+    return texelFetch(br_pageBlocks, block + (p & (BR_PAGE_BLOCK - 1)), 0).r;
+}
+
 /* Reads the page-table entry of brick b (level 0) into the cursor. */
 void br_enterBrick(inout BrCursor c, ivec3 b) {
     c.brick = b;
     c.drawn = b;
     c.level = 0;
     c.entered++;
-    br_decodeEntry(c, texelFetch(br_pageTable, b, 0).r);
+    br_decodeEntry(c, br_pageLookup(b));
 }
 
 #if BR_LOD
@@ -74,7 +85,7 @@ ivec3 br_brickAtLevel(vec3 u, int level) {
 }
 
 uint br_pageEntry(int level, ivec3 b) {
-    return texelFetch(br_pageTable, b + ivec3(0, 0, br_p.levelGrid[level].w), 0).r;
+    return br_pageLookup(b + ivec3(0, 0, br_p.levelGrid[level].w));
 }
 
 /* Asks for a missing brick once per frame (the stamp dedupes across rays); bad bricks are

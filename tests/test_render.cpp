@@ -242,7 +242,7 @@ ProbeResult probeRamp(bool dense, Interpolation interp, int brickSize) {
         p.gridDims = glm::ivec4(bricked.layout.gridDims(), 0);
         p.atlasInvSize = glm::vec4(1.0f / glm::vec3(gpuBricked.pool->atlas().size()), 0.0f);
         gpuBricked.pool->atlas().bindSampler(shared::BR_UNIT_ATLAS);
-        gpuBricked.pageTable->texture().bindSampler(shared::BR_UNIT_PAGE_TABLE);
+        gpuBricked.pageTable->bind();
         gpuBricked.constants.bindSampler(shared::BR_UNIT_CONSTANTS);
     }
     gl::Buffer params(sizeof p, &p);

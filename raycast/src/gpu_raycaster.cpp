@@ -255,7 +255,7 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     // Voxel classification reads the volume as this frame samples it: the same parameters,
     // table and textures, which it binds itself.
     params_.upload(0, sizeof(BrRenderParams), &frame.params);
-    VolumeBindings bindings{params_, frame.table, volume.pool->atlas(), volume.pageTable->texture(),
+    VolumeBindings bindings{params_, frame.table, volume.pool->atlas(), *volume.pageTable,
                             volume.constants};
     double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings), &bindings) : 0.0;
     // Known only once the octant maps exist (run() uploads the parameters again).

@@ -20,7 +20,7 @@ void VolumeBindings::bind() const {
     params.bindUniform(shared::BR_BIND_PARAMS);
     table.bindStorage(shared::BR_BIND_TF);
     atlas.bindSampler(shared::BR_UNIT_ATLAS);
-    pageTable.bindSampler(shared::BR_UNIT_PAGE_TABLE);
+    pageTable.bind();
     constants.bindSampler(shared::BR_UNIT_CONSTANTS);
 }
 

@@ -26,7 +26,7 @@ std::vector<GpuLevel> planLevels(const BrkFile& file) {
         level.grid = file.layout(k).gridDims();
         level.pageZ = z;
         level.firstId = uint32_t(id);
-        z += level.grid.z;
+        z += roundUpTo(level.grid.z, shared::BR_PAGE_BLOCK);  // no page block holds two levels
         id += file.layout(k).brickCount();
         levels.push_back(level);
     }
@@ -34,13 +34,6 @@ std::vector<GpuLevel> planLevels(const BrkFile& file) {
         throw InputError(file.path() + ": " + std::to_string(id) +
                          " bricks exceed the page table's brick ids");
     return levels;
-}
-
-glm::ivec3 stackedPageDims(const std::vector<GpuLevel>& levels) {
-    glm::ivec3 dims(1, 1, 0);
-    for (const GpuLevel& l : levels)
-        dims = {std::max(dims.x, l.grid.x), std::max(dims.y, l.grid.y), dims.z + l.grid.z};
-    return dims;
 }
 
 glm::ivec3 pageCoord(const GpuLevel& level, size_t index) {
@@ -56,8 +49,19 @@ uint32_t ConstantValues::entry(float value) {
     return PageTable::constantEntry(it->second);
 }
 
-void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, PageTable& table,
-                    ConstantValues& constants) {
+PageDirectory initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels,
+                             ConstantValues& constants) {
+    std::vector<PageExtent> extents;
+    for (const GpuLevel& l : levels) extents.push_back({l.grid, l.pageZ});
+    // Every entry starts as the first non-Data brick's (the background, mostly), so that the
+    // blocks stored are those where entries differ from it, not every block.
+    uint32_t fill = PageTable::emptyEntry();
+    for (size_t i = 0; i < file.layout(0).brickCount(); ++i)
+        if (BrickKind(file.record(0, i).kind) != BrickKind::Data) {
+            fill = constants.entry(file.record(0, i).constant);
+            break;
+        }
+    PageDirectory table(std::move(extents), fill, shared::BR_PAGE_BLOCK);
     for (size_t k = 0; k < levels.size(); ++k) {
         size_t count = file.layout(int(k)).brickCount();
         for (size_t i = 0; i < count; ++i) {
@@ -71,6 +75,8 @@ void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, Pa
                 table.set(p, constants.entry(r.constant));
         }
     }
+    table.compact();
+    return table;
 }
 
 GpuBrickedVolume stackedVolume(const BrkFile& file) {
@@ -79,9 +85,8 @@ GpuBrickedVolume stackedVolume(const BrkFile& file) {
     gpu.layout = file.layout(0);
     gpu.stacked = true;
     gpu.levels = planLevels(file);
-    gpu.pageTable = std::make_unique<PageTable>(stackedPageDims(gpu.levels));
     ConstantValues constants;
-    initialEntries(file, gpu.levels, *gpu.pageTable, constants);
+    gpu.pageTable = std::make_unique<PageTable>(initialEntries(file, gpu.levels, constants));
     gpu.constants = uploadConstants(constants.values, gpu.desc.type);
     for (const BrkLevelInfo& l : file.metadata().levels) {
         gpu.constantBricks += int(l.constantBricks);

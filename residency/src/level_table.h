@@ -14,9 +14,6 @@ namespace brickray::detail {
 /// Every level of `file` with its place in the stacked page table and its first brick id.
 std::vector<GpuLevel> planLevels(const BrkFile& file);
 
-/// The stacked page table's size: the largest grid in x and y, all levels after each other in z.
-glm::ivec3 stackedPageDims(const std::vector<GpuLevel>& levels);
-
 /// The values of Constant and Empty bricks, deduplicated by bit pattern, in the order of the
 /// constant-value texture.
 struct ConstantValues {
@@ -26,10 +23,10 @@ struct ConstantValues {
     uint32_t entry(float value);
 };
 
-/// Writes every brick's initial entry: Constant for Constant and Empty bricks (an Empty brick
-/// stands for its value, the background) or, for Data, Missing with the brick's id.
-void initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels, PageTable& table,
-                    ConstantValues& constants);
+/// Every brick's initial entry, compacted: Constant for Constant and Empty bricks (an Empty
+/// brick stands for its value, the background) or, for Data, Missing with the brick's id.
+PageDirectory initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels,
+                             ConstantValues& constants);
 
 /// A GPU volume of every level of `file` with its stacked page table filled by
 /// initialEntries() (not yet uploaded) and its constants uploaded; no pool, no feedback.

@@ -1,4 +1,10 @@
+// The page table on the GPU (page_table.h). The atlas holds exactly the stored blocks, laid out
+// as a near-square sheet of blocks (then more sheets along z), so that its size is a function of
+// the block count alone: the budget (residencyTableBytes) predicts it before any upload.
 #include <brickray/residency/page_table.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
@@ -7,25 +13,95 @@ namespace brickray {
 
 using namespace shared;
 
+namespace {
+/// Atlas edge in texels: GL 4.5's least GL_MAX_3D_TEXTURE_SIZE, so that every driver takes it.
+constexpr int kAtlasMaxTexels = 2048;
+
+/// Blocks per axis of an atlas of `count` blocks (at least one, so that a sampler is bound).
+glm::ivec3 atlasArrangement(size_t count) {
+    int perAxis = kAtlasMaxTexels / BR_PAGE_BLOCK;
+    int64_t n = int64_t(std::max<size_t>(count, 1));
+    int64_t x = std::min<int64_t>(int64_t(std::ceil(std::sqrt(double(n)))), perAxis);
+    int64_t y = std::min<int64_t>((n + x - 1) / x, perAxis);
+    int64_t z = (n + x * y - 1) / (x * y);
+    if (z > perAxis)
+        throw GlError("the page table's " + std::to_string(count) +
+                      " blocks exceed one block atlas");
+    return {int(x), int(y), int(z)};
+}
+
+glm::ivec3 blockCoord(glm::ivec3 arrangement, size_t n) {
+    size_t ax = size_t(arrangement.x), ay = size_t(arrangement.y);
+    return {int(n % ax), int((n / ax) % ay), int(n / (ax * ay))};
+}
+}  // namespace
+
 PageTable::PageTable(glm::ivec3 gridDims)
-    : gridDims_(gridDims),
-      entries_(size_t(gridDims.x) * size_t(gridDims.y) * size_t(gridDims.z), emptyEntry()),
-      texture_(gridDims, gl::Format::R32UI, false) {
-    sync();
+    : PageTable(PageDirectory({{gridDims, 0}}, emptyEntry(), BR_PAGE_BLOCK)) {}
+
+PageTable::PageTable(PageDirectory entries) : entries_(std::move(entries)) {
+    BR_CHECK_EQ(entries_.blockEdge(), BR_PAGE_BLOCK);
+    if (entries_.grew()) entries_.compact();
+    directory_ = gl::Texture(entries_.dirDims(), gl::Format::R32UI, false);
+    rebuild();
 }
 
 void PageTable::set(glm::ivec3 b, uint32_t entry) {
-    entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) +
-             size_t(b.x)] = entry;
+    entries_.set(b, entry);
+    if (entries_.grew()) return;  // a block was stored: sync() compacts and uploads everything
+    uint32_t d = entries_.directoryEntry(b / BR_PAGE_BLOCK);
+    if (PageDirectory::isStored(d)) dirtyBlocks_[PageDirectory::storedIndex(d)] = 1;
 }
 
-uint32_t PageTable::get(glm::ivec3 b) const {
-    return entries_[(size_t(b.z) * size_t(gridDims_.y) + size_t(b.y)) * size_t(gridDims_.x) +
-                    size_t(b.x)];
+void PageTable::rebuild() {
+    atlasBlocks_ = atlasArrangement(entries_.blockCount());
+    glm::ivec3 texels = atlasBlocks_ * BR_PAGE_BLOCK;
+    if (blocks_.size() != texels) blocks_ = gl::Texture(texels, gl::Format::R32UI, false);
+    dirtyBlocks_.assign(entries_.blockCount(), 1);
+    dirtyDirectory_ = true;
 }
 
 void PageTable::sync() {
-    texture_.upload(glm::ivec3(0), gridDims_, entries_.data());
+    if (entries_.grew()) {
+        entries_.compact();
+        rebuild();
+    }
+    if (dirtyDirectory_) {
+        // Stored blocks by their place in the atlas, uniform ones as they are.
+        glm::ivec3 dims = entries_.dirDims();
+        std::vector<uint32_t> texels;
+        texels.reserve(size_t(dims.x) * size_t(dims.y) * size_t(dims.z));
+        for (int z = 0; z < dims.z; ++z)
+            for (int y = 0; y < dims.y; ++y)
+                for (int x = 0; x < dims.x; ++x) {
+                    uint32_t d = entries_.directoryEntry({x, y, z});
+                    if (PageDirectory::isStored(d))
+                        d = br_encodeDirBlock(
+                            glm::uvec3(blockCoord(atlasBlocks_, PageDirectory::storedIndex(d))));
+                    texels.push_back(d);
+                }
+        directory_.upload(glm::ivec3(0), dims, texels.data());
+        dirtyDirectory_ = false;
+    }
+    glm::ivec3 edge(BR_PAGE_BLOCK);
+    for (size_t n = 0; n < dirtyBlocks_.size(); ++n) {
+        if (!dirtyBlocks_[n]) continue;
+        blocks_.upload(blockCoord(atlasBlocks_, n) * BR_PAGE_BLOCK, edge, entries_.blockData(n));
+        dirtyBlocks_[n] = 0;
+    }
+}
+
+void PageTable::bind() const {
+    directory_.bindSampler(BR_UNIT_PAGE_TABLE);
+    blocks_.bindSampler(BR_UNIT_PAGE_BLOCKS);
+}
+
+size_t PageTable::bytesFor(const PageDirectory& entries) {
+    glm::ivec3 d = entries.dirDims();
+    glm::ivec3 a = atlasArrangement(entries.blockCount());
+    size_t dirEntries = size_t(d.x) * size_t(d.y) * size_t(d.z);
+    size_t blocks = size_t(a.x) * size_t(a.y) * size_t(a.z);
+    return (dirEntries + blocks * entries.blockEntries()) * gl::formatSize(gl::Format::R32UI);
 }
 
 uint32_t PageTable::emptyEntry() {

@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
-#include <unordered_set>
 
 #include <brickray/core/error.h>
 #include <brickray/core/gl.h>
 #include <brickray/residency/brick_pool.h>
+#include <brickray/residency/page_table.h>
 #include <brickray/residency/residency_manager.h>
 
 #include "level_table.h"
@@ -38,19 +37,12 @@ bool holdsPinned(const PoolPlan& plan) {
 }  // namespace
 
 uint64_t residencyTableBytes(const BrkFile& file) {
-    const glm::ivec3 page = detail::stackedPageDims(detail::planLevels(file));
-    std::unordered_set<uint32_t> constants;  // by bit pattern, as ConstantValues keeps them
-    for (int k = 0; k < file.levelCount(); ++k)
-        for (size_t i = 0; i < file.layout(k).brickCount(); ++i) {
-            const brk::BrickRecord& r = file.record(k, i);
-            if (BrickKind(r.kind) == BrickKind::Data) continue;
-            uint32_t bits;
-            std::memcpy(&bits, &r.constant, sizeof bits);
-            constants.insert(bits);
-        }
-    return uint64_t(page.x) * uint64_t(page.y) * uint64_t(page.z) *
-               gl::formatSize(gl::Format::R32UI) +
-           detail::constantsBytes(constants.size(), file.desc(0).type);
+    // The entries the residency manager starts from; residency changes only Data bricks' entries,
+    // which lie in stored blocks already, so the page table keeps this size.
+    detail::ConstantValues constants;
+    PageDirectory entries = detail::initialEntries(file, detail::planLevels(file), constants);
+    return PageTable::bytesFor(entries) +
+           detail::constantsBytes(constants.values.size(), file.desc(0).type);
 }
 
 PoolLimits PoolLimits::current() {

@@ -11,6 +11,7 @@
 #include <brickray/core/gl.h>
 #include <brickray/core/shader.h>
 #include <brickray/raycast/skip_maps.h>
+#include <brickray/residency/page_table.h>
 
 namespace brickray {
 
@@ -39,7 +40,7 @@ struct VolumeBindings {
     const gl::Buffer& params;      ///< BrRenderParams of the frame, uploaded (uniform block)
     const gl::Buffer& table;       ///< the frame's transfer-function table (storage)
     const gl::Texture& atlas;      ///< brick-pool atlas
-    const gl::Texture& pageTable;  ///< page table
+    const PageTable& pageTable;    ///< page table (directory and block atlas)
     const gl::Texture& constants;  ///< constant brick values
     /// Binds each at its unit of br_shared.h (BR_BIND_PARAMS, BR_BIND_TF, BR_UNIT_ATLAS, ...).
     void bind() const;
