@@ -26,6 +26,7 @@ brickray_test(test_transfer_function SOURCES test_transfer_function.cpp DEPS bri
 brickray_test(test_generators SOURCES test_generators.cpp DEPS brickray::bricking)
 brickray_test(test_gl SOURCES test_gl.cpp DEPS brickray::raycast)
 brickray_test(test_render SOURCES test_render.cpp DEPS brickray::raycast brickray_test_scene)
+brickray_test(test_page_table SOURCES test_page_table.cpp DEPS brickray::raycast brickray_test_scene brickray_test_vdb)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:brickray>)
 add_test(NAME view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_test.sh $<TARGET_FILE:brickray>)  # under xvfb-run
 brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core PkgConfig::OIIO)

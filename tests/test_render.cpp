@@ -247,16 +247,9 @@ ProbeResult probeRamp(bool dense, Interpolation interp, int brickSize) {
     }
     gl::Buffer params(sizeof p, &p);
     params.bindUniform(shared::BR_BIND_PARAMS);
-    gl::Buffer buffer(16 + probes.size() * sizeof(glm::vec4));
-    uint32_t count = uint32_t(probes.size());
-    buffer.upload(0, 4, &count);
-    buffer.upload(16, probes.size() * sizeof(glm::vec4), probes.data());
-    buffer.bindStorage(shared::BR_BIND_DEBUG);
-    ShaderLibrary()
-        .compute("test_sample_probe.comp",
-                 {{"BR_DENSE", dense ? "1" : "0"}, {"BR_INTERP", std::to_string(p.imageSize.z)}})
-        .dispatch({(count + 63) / 64, 1, 1});
-    buffer.download(16, probes.size() * sizeof(glm::vec4), probes.data());
+    test::runProbes(
+        "test_sample_probe.comp", probes.data(), probes.size(), sizeof probes[0],
+        {{"BR_DENSE", dense ? "1" : "0"}, {"BR_INTERP", std::to_string(p.imageSize.z)}});
 
     ProbeResult r;
     for (const glm::vec4& q : probes) {

@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <br_shared.h>
+#include <brickray/core/shader.h>
+
 namespace brickray::test {
 namespace {
 std::unique_ptr<gl::Context>& slot() {
@@ -80,6 +83,17 @@ void writeComparison(const std::string& name, const Image& a, const Image& b) {
         diff.pixels[i] = glm::vec4(glm::vec3(e), 1.0f);
     }
     writeImage(diff, (dir / "diff.png").string());
+}
+
+void runProbes(const std::string& shader, void* probes, size_t count, size_t probeBytes,
+               const std::map<std::string, std::string>& defines) {
+    gl::Buffer buffer(16 + count * probeBytes);
+    uint32_t n = uint32_t(count);
+    buffer.upload(0, 4, &n);
+    buffer.upload(16, count * probeBytes, probes);
+    buffer.bindStorage(shared::BR_BIND_DEBUG);
+    ShaderLibrary().compute(shader, defines).dispatch({(n + 63) / 64, 1, 1});
+    buffer.download(16, count * probeBytes, probes);
 }
 
 }  // namespace brickray::test

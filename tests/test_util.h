@@ -2,6 +2,7 @@
 // tolerances are stated in, and an output folder for images a failing test leaves behind.
 #pragma once
 
+#include <map>
 #include <string>
 
 #include <brickray/core/gl.h>
@@ -39,6 +40,12 @@ double coverage(const Image& image, float alpha = 0.02f);
 
 /// Writes a.png, b.png and an amplified |a - b| diff.png under outputDir()/name.
 void writeComparison(const std::string& name, const Image& a, const Image& b);
+
+/// Runs the probe shader `shader` (64 invocations a group, one per probe) on `count` probes of
+/// `probeBytes` each at BR_BIND_DEBUG: a uint count, padding to 16 bytes, then the probes, which
+/// are read back into `probes` in place.
+void runProbes(const std::string& shader, void* probes, size_t count, size_t probeBytes,
+               const std::map<std::string, std::string>& defines = {});
 
 }  // namespace brickray::test
 
