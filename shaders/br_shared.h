@@ -85,9 +85,10 @@ BR_FUNC bool br_missingIsBad(BR_UINT payload) {
  * entry per block, levels stacked along z) holds either the block's one entry, when all of its
  * entries are the same Empty or Constant entry (those kinds leave bit 31 clear), or BR_DIR_BLOCK
  * with the block's coordinates in the block atlas (R32UI, BR_PAGE_BLOCK^3 texels per block),
- * 10 bits per axis as a slot's. 16: one directory entry per 4096 bricks, and a stored block of
- * 16 KiB, small beside a brick slot (docs/BENCHMARKS.md "A sparse page directory"). */
-BR_CONST(int, BR_PAGE_BLOCK, 16);
+ * 10 bits per axis as a slot's. 8 rather than 16: a stored block is 2 KiB, not 16 KiB, which
+ * every level with a Data brick pays at least once, and a surface stores fewer entries around it;
+ * the directory (box / 512 entries) stays small (docs/BENCHMARKS.md "A sparse page directory"). */
+BR_CONST(int, BR_PAGE_BLOCK, 8);
 BR_CONST(BR_UINT, BR_DIR_BLOCK, 0x80000000u);
 BR_FUNC bool br_dirIsBlock(BR_UINT dirEntry) {
     return (dirEntry & BR_DIR_BLOCK) != 0u;

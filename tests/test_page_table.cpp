@@ -183,7 +183,7 @@ TEST_F(PageTableGpu, TheShaderReadsEveryEntryTheHostHolds) {
     }
 }
 
-/// A 320x320x48 box at B = 8 (40x40x6 bricks, 3x3x1 blocks): a sphere in one corner, a constant
+/// A 320x320x48 box at B = 8 (40x40x6 bricks): a sphere in one corner, a constant
 /// slab in the opposite one, background elsewhere.
 DenseVolume mostlyEmpty() {
     DenseVolume v({320, 320, 48}, VoxelType::U8);
@@ -225,15 +225,17 @@ TEST_F(PageTableGpu, AMostlyEmptyVolumeStoresFewBlocksAndDrawsTheDenseImage) {
     BrickedVolume bricked = brickVolume(volume, 8, 1);
     FlatTable flat = flatOf(bricked);
     size_t stored = differingBlocks(flat, shared::BR_PAGE_BLOCK);
-    // The sphere's bricks in one block, the slab's edge in another (its interior and the
-    // background are uniform blocks of one Constant entry each).
+    // The sphere's bricks in one block, the slab's edge in another (the background, and the
+    // slab's interior if it fills a block, are uniform blocks of one Constant entry each).
     EXPECT_EQ(stored, 2u);
+    const size_t edge = size_t(shared::BR_PAGE_BLOCK);
+    size_t across = (40 + edge - 1) / edge, deep = (6 + edge - 1) / edge;
     for (Interpolation interp : {Interpolation::Nearest, Interpolation::LinearExact}) {
         s.interpolation = interp;
         GpuBrickedVolume gpu = uploadAll(bricked, {usesHardwareFilter(interp), 3});
         EXPECT_EQ(gpu.pageTable->entries().blockCount(), stored);
-        // Directory 3x3x1 entries, atlas of 2x1 blocks, against 40 * 40 * 6 flat entries.
-        EXPECT_EQ(gpu.pageTable->bytes(), (3 * 3 + 2 * 16 * 16 * 16) * 4u);
+        // The directory and an atlas of 2x1 blocks, against 40 * 40 * 6 flat entries.
+        EXPECT_EQ(gpu.pageTable->bytes(), (across * across * deep + 2 * edge * edge * edge) * 4);
         EXPECT_LT(gpu.pageTable->bytes(), size_t(40 * 40 * 6) * 4u);
         Image sparse = test::raycaster().render(gpu, camera, s);
         GpuDenseVolume dense = uploadDense(volume, usesHardwareFilter(interp));
@@ -272,7 +274,7 @@ TEST_F(PageTableGpu, ALargeSparseBoxCostsItsDirectoryAndAFewBlocks) {
     std::printf("flat %zu B, directory + blocks %zu B (%zu blocks): %.0fx smaller\n",
                 flatEntries * 4, sparse, gpu.pageTable->entries().blockCount(),
                 double(flatEntries * 4) / double(sparse));
-    EXPECT_LT(sparse * 50, flatEntries * 4);
+    EXPECT_LT(sparse * 100, flatEntries * 4);
     // Every level's entries read back as the file's kinds.
     size_t data = 0;
     for (int k = 0; k < file.levelCount(); ++k)

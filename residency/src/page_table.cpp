@@ -4,7 +4,7 @@
 #include <brickray/residency/page_table.h>
 
 #include <algorithm>
-#include <cmath>
+#include <string>
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
@@ -17,17 +17,20 @@ namespace {
 /// Atlas edge in texels: GL 4.5's least GL_MAX_3D_TEXTURE_SIZE, so that every driver takes it.
 constexpr int kAtlasMaxTexels = 2048;
 
-/// Blocks per axis of an atlas of `count` blocks (at least one, so that a sampler is bound).
+/// Blocks per axis of an atlas of `count` blocks (at least one, so that a sampler is bound):
+/// as few sheets along z as the edge allows, each sheet the rows of blocks that leave the
+/// fewest blocks unused.
 glm::ivec3 atlasArrangement(size_t count) {
-    int perAxis = kAtlasMaxTexels / BR_PAGE_BLOCK;
+    int64_t perAxis = kAtlasMaxTexels / BR_PAGE_BLOCK;
     int64_t n = int64_t(std::max<size_t>(count, 1));
-    int64_t x = std::min<int64_t>(int64_t(std::ceil(std::sqrt(double(n)))), perAxis);
-    int64_t y = std::min<int64_t>((n + x - 1) / x, perAxis);
-    int64_t z = (n + x * y - 1) / (x * y);
+    int64_t z = (n + perAxis * perAxis - 1) / (perAxis * perAxis);
     if (z > perAxis)
         throw GlError("the page table's " + std::to_string(count) +
                       " blocks exceed one block atlas");
-    return {int(x), int(y), int(z)};
+    int64_t sheet = (n + z - 1) / z, bestX = perAxis;
+    for (int64_t x = (sheet + perAxis - 1) / perAxis; x <= std::min(sheet, perAxis); ++x)
+        if (x * ((sheet + x - 1) / x) < bestX * ((sheet + bestX - 1) / bestX)) bestX = x;
+    return {int(bestX), int((sheet + bestX - 1) / bestX), int(z)};
 }
 
 glm::ivec3 blockCoord(glm::ivec3 arrangement, size_t n) {
