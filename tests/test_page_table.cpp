@@ -245,6 +245,31 @@ TEST_F(PageTableGpu, AMostlyEmptyVolumeStoresFewBlocksAndDrawsTheDenseImage) {
     }
 }
 
+/// br_pageLookup at every brick of every level of `gpu`, against the host mirror.
+void expectShaderReadsEveryLevel(const BrkFile& file, const GpuBrickedVolume& gpu) {
+    std::vector<glm::uvec4> probes;
+    std::vector<uint32_t> expected;
+    for (int k = 0; k < file.levelCount(); ++k)
+        for (size_t i = 0; i < file.layout(k).brickCount(); ++i) {
+            glm::ivec3 p =
+                file.layout(k).brickCoord(i) + glm::ivec3(0, 0, gpu.levels[size_t(k)].pageZ);
+            probes.push_back(glm::uvec4(glm::uvec3(p), 0u));
+            expected.push_back(gpu.pageTable->get(p));
+        }
+    gpu.pageTable->bind();
+    test::runProbes("test_page_lookup.comp", probes.data(), probes.size(), sizeof probes[0]);
+    size_t wrong = 0;
+    for (size_t i = 0; i < probes.size(); ++i) wrong += probes[i].w != expected[i] ? 1 : 0;
+    EXPECT_EQ(wrong, 0u) << file.path() << ": of " << probes.size() << " entries";
+}
+
+TEST_F(PageTableGpu, EveryLevelOfAFileReadsBackOnTheGpu) {
+    BrkFile file(test::brickedFile("gen:vessels:96", 16, "vessels96_max", brk::LodFilter::Max));
+    EXPECT_GT(file.levelCount(), 3);
+    GpuBrickedVolume gpu = uploadAllLevels(file, {false, 0}, 1.0);
+    expectShaderReadsEveryLevel(file, gpu);
+}
+
 /// Two small blobs at opposite corners of a 1024^3 box, as a sparse .vdb bricked at B = 8: a
 /// box of 128^3 bricks at level 0, almost all of them Empty.
 std::string twoBlobsFile() {
@@ -287,6 +312,7 @@ TEST_F(PageTableGpu, ALargeSparseBoxCostsItsDirectoryAndAFewBlocks) {
                       isData ? shared::BR_PAGE_RESIDENT : shared::BR_PAGE_CONSTANT);
         }
     EXPECT_GE(data, 2u);
+    expectShaderReadsEveryLevel(file, gpu);
 }
 
 }  // namespace
