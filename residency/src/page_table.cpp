@@ -1,6 +1,6 @@
-// The page table on the GPU (page_table.h). The atlas holds exactly the stored blocks, laid out
-// as a near-square sheet of blocks (then more sheets along z), so that its size is a function of
-// the block count alone: the budget (residencyTableBytes) predicts it before any upload.
+// The page table on the GPU (page_table.h). The atlas holds the stored blocks in rows and sheets
+// chosen from the block count alone, so that the budget (residencyTableBytes) predicts its size
+// before any upload.
 #include <brickray/residency/page_table.h>
 
 #include <algorithm>
