@@ -140,8 +140,8 @@ TEST_F(GlTest, EveryProjectShaderCompiles) {
             EXPECT_NO_THROW(lib.compute("test_sample_probe.comp",
                                         {{"BR_DENSE", dense}, {"BR_INTERP", interp}}));
     for (const char* name :
-         {"test_params_roundtrip.comp", "skip_occupancy.comp", "skip_distance.comp",
-          "skip_brick_occupancy.comp", "skip_voxel_occupancy.comp"})
+         {"test_params_roundtrip.comp", "test_page_lookup.comp", "skip_occupancy.comp",
+          "skip_distance.comp", "skip_brick_occupancy.comp", "skip_voxel_occupancy.comp"})
         EXPECT_NO_THROW(lib.compute(name)) << name;
 }
 
@@ -219,6 +219,13 @@ TEST(SharedLayout, PageEntriesRoundTrip) {
     EXPECT_EQ(br_entryKind(PageTable::emptyEntry()), BR_PAGE_EMPTY);
     for (glm::ivec3 s : {glm::ivec3(0), glm::ivec3(1023), glm::ivec3(3, 700, 12)})
         EXPECT_EQ(br_entrySlot(PageTable::residentEntry(s)), glm::uvec3(s));
+    // A directory entry: a stored block's atlas coordinates, or a uniform Empty or Constant entry.
+    for (glm::uvec3 b : {glm::uvec3(0), glm::uvec3(1023), glm::uvec3(3, 700, 12)}) {
+        EXPECT_TRUE(br_dirIsBlock(br_encodeDirBlock(b)));
+        EXPECT_EQ(br_dirBlock(br_encodeDirBlock(b)), b);
+    }
+    EXPECT_FALSE(br_dirIsBlock(PageTable::constantEntry(BR_PAGE_PAYLOAD_MASK)));
+    EXPECT_FALSE(br_dirIsBlock(PageTable::emptyEntry()));
 }
 
 }  // namespace
