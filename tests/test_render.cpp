@@ -242,21 +242,14 @@ ProbeResult probeRamp(bool dense, Interpolation interp, int brickSize) {
         p.gridDims = glm::ivec4(bricked.layout.gridDims(), 0);
         p.atlasInvSize = glm::vec4(1.0f / glm::vec3(gpuBricked.pool->atlas().size()), 0.0f);
         gpuBricked.pool->atlas().bindSampler(shared::BR_UNIT_ATLAS);
-        gpuBricked.pageTable->texture().bindSampler(shared::BR_UNIT_PAGE_TABLE);
+        gpuBricked.pageTable->bind();
         gpuBricked.constants.bindSampler(shared::BR_UNIT_CONSTANTS);
     }
     gl::Buffer params(sizeof p, &p);
     params.bindUniform(shared::BR_BIND_PARAMS);
-    gl::Buffer buffer(16 + probes.size() * sizeof(glm::vec4));
-    uint32_t count = uint32_t(probes.size());
-    buffer.upload(0, 4, &count);
-    buffer.upload(16, probes.size() * sizeof(glm::vec4), probes.data());
-    buffer.bindStorage(shared::BR_BIND_DEBUG);
-    ShaderLibrary()
-        .compute("test_sample_probe.comp",
-                 {{"BR_DENSE", dense ? "1" : "0"}, {"BR_INTERP", std::to_string(p.imageSize.z)}})
-        .dispatch({(count + 63) / 64, 1, 1});
-    buffer.download(16, probes.size() * sizeof(glm::vec4), probes.data());
+    test::runProbes(
+        "test_sample_probe.comp", probes.data(), probes.size(), sizeof probes[0],
+        {{"BR_DENSE", dense ? "1" : "0"}, {"BR_INTERP", std::to_string(p.imageSize.z)}});
 
     ProbeResult r;
     for (const glm::vec4& q : probes) {
