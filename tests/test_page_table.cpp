@@ -315,5 +315,27 @@ TEST_F(PageTableGpu, ALargeSparseBoxCostsItsDirectoryAndAFewBlocks) {
     expectShaderReadsEveryLevel(file, gpu);
 }
 
+TEST_F(PageTableGpu, OnlyDataBricksHaveIdsAndStamps) {
+    // A missing entry carries the brick's id; ids number the Data bricks alone, level by level,
+    // so that the request stamps (a uint per id) follow the stored bricks, not the 1024^3 box.
+    BrkFile file(twoBlobsFile());
+    GpuBrickedVolume gpu = uploadNoneResident(file, false, 1.0);
+    size_t bricks = 0, data = 0;
+    std::vector<int> seen;
+    for (int k = 0; k < file.levelCount(); ++k)
+        for (size_t i = 0; i < file.layout(k).brickCount(); ++i, ++bricks) {
+            if (BrickKind(file.record(k, i).kind) != BrickKind::Data) continue;
+            uint32_t e = gpu.pageTable->get(file.layout(k).brickCoord(i) +
+                                            glm::ivec3(0, 0, gpu.levels[size_t(k)].pageZ));
+            ASSERT_EQ(shared::br_entryKind(e), shared::BR_PAGE_MISSING);
+            uint32_t id = shared::br_missingId(shared::br_entryPayload(e));
+            EXPECT_EQ(id, data++) << "level " << k << " brick " << i;
+            EXPECT_EQ(locateBrick(gpu.levels, id), std::make_pair(k, i));
+        }
+    EXPECT_GE(data, 2u);
+    EXPECT_GT(bricks, 1000 * data);
+    EXPECT_EQ(gpu.feedback->requestStamps.size(), data * sizeof(uint32_t));
+}
+
 }  // namespace
 }  // namespace brickray

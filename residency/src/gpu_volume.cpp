@@ -32,7 +32,7 @@ GpuFeedback::GpuFeedback(int requests, size_t brickIds, int slots)
     : lists(storageBytes((2 + size_t(requests) + size_t(slots)) * sizeof(uint32_t),
                          "residency feedback lists")),
       requestStamps(storageBytes(std::max<size_t>(brickIds, 1) * sizeof(uint32_t),
-                                 "request stamps (one per brick of every level)")),
+                                 "request stamps (one per stored brick of every level)")),
       usedStamps(storageBytes(size_t(std::max(slots, 1)) * sizeof(uint32_t), "used-slot stamps")),
       requestCapacity(requests),
       usedCapacity(slots) {}
@@ -81,7 +81,7 @@ GpuBrickedVolume uploadAllLevels(const BrkFile& file, const UploadOptions& optio
                            file.readBrick(k, i));
     gpu.pageTable->sync();
     gpu.feedback =
-        std::make_unique<GpuFeedback>(1024, detail::brickIdCount(file), gpu.pool->capacity());
+        std::make_unique<GpuFeedback>(1024, detail::brickIdCount(gpu.levels), gpu.pool->capacity());
     gpu.lod.bias = lodBias;
     return gpu;
 }
@@ -117,7 +117,7 @@ GpuBrickedVolume uploadNoneResident(const BrkFile& file, bool linearFilter, doub
     gpu.pool = std::make_unique<BrickPool>(glm::ivec3(1), gpu.layout.storedEdge(), gpu.desc.type,
                                            linearFilter);
     gpu.pageTable->sync();
-    size_t ids = detail::brickIdCount(file);
+    size_t ids = detail::brickIdCount(gpu.levels);
     gpu.feedback = std::make_unique<GpuFeedback>(int(std::max<size_t>(ids, 1)), ids, 1);
     gpu.lod.bias = lodBias;
     return gpu;

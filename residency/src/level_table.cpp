@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include <br_shared.h>
@@ -25,14 +26,21 @@ std::vector<GpuLevel> planLevels(const BrkFile& file) {
         level.dims = file.desc(k).dims;
         level.grid = file.layout(k).gridDims();
         level.pageZ = z;
-        level.firstId = uint32_t(id);
+        level.firstId = uint32_t(std::min<uint64_t>(id, shared::BR_MISSING_ID_MASK));
+        size_t count = file.layout(k).brickCount();
+        if (count > std::numeric_limits<uint32_t>::max())
+            throw InputError(file.path() + ": level " + std::to_string(k) + " has " +
+                             std::to_string(count) + " bricks; at most 2^32 are supported");
+        for (size_t i = 0; i < count; ++i)
+            if (BrickKind(file.record(k, i).kind) == BrickKind::Data)
+                level.dataBricks.push_back(uint32_t(i));
         z += roundUpTo(level.grid.z, shared::BR_PAGE_BLOCK);  // no page block holds two levels
-        id += file.layout(k).brickCount();
-        levels.push_back(level);
+        id += level.dataBricks.size();
+        levels.push_back(std::move(level));
     }
-    if (id > shared::BR_MISSING_ID_MASK)
+    if (id > uint64_t(shared::BR_MISSING_ID_MASK) + 1)
         throw InputError(file.path() + ": " + std::to_string(id) +
-                         " bricks exceed the page table's brick ids");
+                         " stored bricks exceed the page table's brick ids");
     return levels;
 }
 
@@ -62,6 +70,7 @@ PageDirectory initialEntries(const BrkFile& file, const std::vector<GpuLevel>& l
             break;
         }
     PageDirectory table(std::move(extents), fill, shared::BR_PAGE_BLOCK);
+    uint32_t id = 0;  // Data bricks' ids, in planLevels' order
     for (size_t k = 0; k < levels.size(); ++k) {
         size_t count = file.layout(int(k)).brickCount();
         for (size_t i = 0; i < count; ++i) {
@@ -70,7 +79,7 @@ PageDirectory initialEntries(const BrkFile& file, const std::vector<GpuLevel>& l
             // Empty and Constant bricks alike stand for their value: the transfer function, not
             // the brick's kind, decides whether it is seen.
             if (BrickKind(r.kind) == BrickKind::Data)
-                table.set(p, PageTable::missingEntry(levels[k].firstId + uint32_t(i)));
+                table.set(p, PageTable::missingEntry(id++));
             else
                 table.set(p, constants.entry(r.constant));
         }
@@ -95,9 +104,9 @@ GpuBrickedVolume stackedVolume(const BrkFile& file) {
     return gpu;
 }
 
-size_t brickIdCount(const BrkFile& file) {
+size_t brickIdCount(const std::vector<GpuLevel>& levels) {
     size_t ids = 0;
-    for (int k = 0; k < file.levelCount(); ++k) ids += file.layout(k).brickCount();
+    for (const GpuLevel& l : levels) ids += l.dataBricks.size();
     return ids;
 }
 
@@ -124,10 +133,13 @@ gl::Texture uploadConstants(const std::vector<float>& values, VoxelType type) {
 }  // namespace detail
 
 std::pair<int, size_t> locateBrick(const std::vector<GpuLevel>& levels, uint32_t id) {
-    int level = 0;
-    for (size_t k = 1; k < levels.size(); ++k)
-        if (levels[k].firstId <= id) level = int(k);
-    return {level, size_t(id - levels[size_t(level)].firstId)};
+    for (size_t k = 0; k < levels.size(); ++k) {
+        const GpuLevel& l = levels[k];
+        if (id >= l.firstId && id - l.firstId < l.dataBricks.size())
+            return {int(k), size_t(l.dataBricks[id - l.firstId])};
+    }
+    BR_CHECK(false);  // an id no level has: ids come from the page table, which planLevels made
+    return {0, 0};
 }
 
 }  // namespace brickray

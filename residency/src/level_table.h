@@ -11,7 +11,8 @@
 
 namespace brickray::detail {
 
-/// Every level of `file` with its place in the stacked page table and its first brick id.
+/// Every level of `file` with its place in the stacked page table, its first brick id and its
+/// Data bricks (the only bricks with ids).
 std::vector<GpuLevel> planLevels(const BrkFile& file);
 
 /// The values of Constant and Empty bricks, deduplicated by bit pattern, in the order of the
@@ -24,7 +25,8 @@ struct ConstantValues {
 };
 
 /// Every brick's initial entry, compacted: Constant for Constant and Empty bricks (an Empty
-/// brick stands for its value, the background) or, for Data, Missing with the brick's id.
+/// brick stands for its value, the background) or, for Data, Missing with the brick's id
+/// (planLevels' order).
 PageDirectory initialEntries(const BrkFile& file, const std::vector<GpuLevel>& levels,
                              ConstantValues& constants);
 
@@ -32,8 +34,8 @@ PageDirectory initialEntries(const BrkFile& file, const std::vector<GpuLevel>& l
 /// initialEntries() (not yet uploaded) and its constants uploaded; no pool, no feedback.
 GpuBrickedVolume stackedVolume(const BrkFile& file);
 
-/// Brick ids over all levels of `file`.
-size_t brickIdCount(const BrkFile& file);
+/// Brick ids over all levels: the Data bricks.
+size_t brickIdCount(const std::vector<GpuLevel>& levels);
 
 /// The constant values in a BR_CONSTANTS_WIDTH-wide texture of the atlas format.
 gl::Texture uploadConstants(const std::vector<float>& values, VoxelType type);

@@ -65,8 +65,8 @@ std::string PoolPlan::note() const {
 PoolPlan planPool(const BrkFile& file, const ResidencyOptions& options, uint64_t tableBytes,
                   const PoolLimits& limits) {
     PoolPlan plan;
-    uint64_t ids = 0;
-    for (int k = 0; k < file.levelCount(); ++k) ids += file.layout(k).brickCount();
+    uint64_t ids =
+        detail::brickIdCount(detail::planLevels(file));  // request stamps: per Data brick
     plan.requestCapacity = std::max(options.requestCapacity, 1);
     plan.fixedBytes = tableBytes + options.otherGpuBytes +
                       (2 + uint64_t(plan.requestCapacity)) * 4 + std::max<uint64_t>(ids, 1) * 4;

@@ -26,7 +26,7 @@ ResidencyManager::ResidencyManager(const BrkFile& file, std::shared_ptr<const Br
     volume_.lod.bias = options.lodBias;
     createPool(planPool(file, options, volume_.pageTable->bytes() + volume_.constants.bytes(),
                         PoolLimits::current()));
-    size_t ids = detail::brickIdCount(file);
+    size_t ids = detail::brickIdCount(volume_.levels);
     slots_.resize(size_t(capacity()));
     for (int s = capacity() - 1; s >= 0; --s) freeSlots_.push_back(s);
     slotOf_.assign(ids, -1);
@@ -60,7 +60,7 @@ void ResidencyManager::createPool(PoolPlan plan) {
     }
     pinnedLevels_ = plan.pinnedLevels;
     poolNote_ = plan.note();
-    v.feedback = std::make_unique<GpuFeedback>(plan.requestCapacity, detail::brickIdCount(file_),
+    v.feedback = std::make_unique<GpuFeedback>(plan.requestCapacity, detail::brickIdCount(v.levels),
                                                v.pool->capacity());
     v.feedback->frame = 0;
 }
@@ -68,13 +68,14 @@ void ResidencyManager::createPool(PoolPlan plan) {
 void ResidencyManager::loadPinnedLevels() {
     // Loaded now, so that every frame has something to draw; never evicted.
     int levelCount = file_.levelCount();
-    for (int k = levelCount - pinnedLevels_; k < levelCount; ++k)
-        for (size_t i = 0; i < file_.layout(k).brickCount(); ++i)
-            if (BrickKind(file_.record(k, i).kind) == BrickKind::Data) {
-                uint32_t id = volume_.levels[size_t(k)].firstId + uint32_t(i);
-                state_[id] = BrickState::Queued;
-                loader_->push(id);
-            }
+    for (int k = levelCount - pinnedLevels_; k < levelCount; ++k) {
+        const GpuLevel& level = volume_.levels[size_t(k)];
+        for (size_t i = 0; i < level.dataBricks.size(); ++i) {
+            uint32_t id = level.firstId + uint32_t(i);
+            state_[id] = BrickState::Queued;
+            loader_->push(id);
+        }
+    }
     for (LoadResult& r : inUploadOrder(loader_->take(true))) {
         auto [level, index] = locate(r.id);
         totals_.bytesRead += file_.record(level, index).storedSize;

@@ -19,17 +19,21 @@ struct GpuLevel {
     glm::ivec3 dims{0};    ///< voxels per axis
     glm::ivec3 grid{0};    ///< bricks per axis
     int pageZ = 0;         ///< first z of the level in the stacked page table
-    uint32_t firstId = 0;  ///< global id of the level's brick 0 (ids run through all levels)
+    uint32_t firstId = 0;  ///< id of the level's first Data brick (ids run through all levels)
+    /// Index in the level of each of its Data bricks, in id order. Only Data bricks have ids:
+    /// they alone are ever missing, requested or resident, so that the request stamps and the
+    /// residency state follow the stored bricks, not the box.
+    std::vector<uint32_t> dataBricks;
 };
 
-/// The (level, index in the level) of a global brick id.
+/// The (level, index in the level) of a Data brick's id.
 std::pair<int, size_t> locateBrick(const std::vector<GpuLevel>& levels, uint32_t id);
 
 /// Residency feedback (br_shared.h BR_BIND_FEEDBACK): the request and used lists the shader
 /// appends to, and the stamps that keep each list free of duplicates within a frame.
 struct GpuFeedback {
     gl::Buffer lists;          ///< uint [2 + requestCapacity + usedCapacity]
-    gl::Buffer requestStamps;  ///< uint per brick id
+    gl::Buffer requestStamps;  ///< uint per brick id (per Data brick)
     gl::Buffer usedStamps;     ///< uint per pool slot
     int requestCapacity = 0, usedCapacity = 0;
     uint32_t frame = 1;  ///< stamp of the frame being rendered (>= 1; stamps start at 0)
