@@ -78,7 +78,9 @@ class Soak : public test::GlTest {
         original_ = test::brickedFile("gen:vessels:64", 16, "vessels64_b16");
         other_ = test::brickedFile("gen:rock:64", 16, "rock64_b16");
         fs::create_directories(test::outputDir() + "/soak");
-        scratch_ = test::outputDir() + "/soak/session.brk";
+        // One scratch file per test: ctest runs this suite's tests side by side.
+        scratch_ = test::outputDir() + "/soak/" +
+                   ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".brk";
         restore();
         file_ = std::make_unique<BrkFile>(scratch_);
         maps_ = test::levelZeroSkipMaps(*file_);

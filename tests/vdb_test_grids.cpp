@@ -1,5 +1,10 @@
 #include "vdb_test_grids.h"
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
 #include <openvdb/openvdb.h>
 
 namespace brickray::test {
@@ -66,7 +71,11 @@ void writeVdb(const std::string& path, const std::vector<VdbGrid>& grids) {
                 break;
         }
     }
-    openvdb::io::File(path).write(out);
+    // Tests run as parallel processes, and some write the same grid: each writes its own
+    // temporary, and the rename is atomic, so that a reader never sees a half-written file.
+    std::string tmp = path + ".writing." + std::to_string(::getpid());
+    openvdb::io::File(tmp).write(out);
+    std::filesystem::rename(tmp, path);
 }
 
 }  // namespace brickray::test
