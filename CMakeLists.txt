@@ -12,6 +12,7 @@ option(BRICKRAY_TSAN "Build with ThreadSanitizer (the tsan preset; see tests/tsa
 option(BRICKRAY_TESTS "Build the tests" ON)
 # The fuzz preset: clang, libFuzzer, and only core, bricking and the harnesses in fuzz/.
 option(BRICKRAY_FUZZ "Build only the libFuzzer harnesses (fuzz/; needs clang)" OFF)
+option(BRICKRAY_FUZZ_REPLAY "In the sanitizer build, replay the fuzz corpora as ctest cases" ON)
 
 include(cmake/BrickrayTarget.cmake)
 
@@ -81,8 +82,9 @@ add_subdirectory(examples)
 if(BRICKRAY_TESTS)
   add_subdirectory(tests)
   # The harnesses replay their corpora (crash inputs included) as tests in the sanitizer build,
-  # where a memory error shows; the fuzz preset runs them on the same corpora under ASan too.
-  if(BRICKRAY_SANITIZE)
+  # where a memory error shows. The fuzz preset runs them on the same corpora under ASan too, so
+  # scripts/test.sh turns the replays off when the fuzz stage follows (CI: 24 objects less).
+  if(BRICKRAY_SANITIZE AND BRICKRAY_FUZZ_REPLAY)
     add_subdirectory(fuzz)
   endif()
 endif()

@@ -43,8 +43,8 @@ brickray_install_packages() {
   apt-get install -y -q --no-install-recommends $missing >&2
 }
 
-brickray_build() {  # brickray_build PRESET
-  cmake --preset "$1" >/dev/null
+brickray_build() {  # brickray_build PRESET [CMAKE -D OPTIONS...]
+  cmake --preset "$1" "${@:2}" >/dev/null
   cmake --build --preset "$1" -j "$(nproc)"
 }
 

@@ -32,7 +32,11 @@ presets=("${@:-release asan}")
 presets=(${presets[@]})
 for preset in "${presets[@]}"; do
   echo "== $preset: build" >&2
-  brickray_build "$preset"
+  # The asan build replays the fuzz corpora as tests unless the fuzz stage, which runs the same
+  # corpora under ASan, follows (no preset named: what CI runs).
+  replay=ON
+  if [ $# -eq 0 ]; then replay=OFF; fi
+  brickray_build "$preset" "-DBRICKRAY_FUZZ_REPLAY=$replay"
   echo "== $preset: test" >&2
   if [ "$preset" = asan ]; then
     # LeakSanitizer's tracer thread now and then crashes while llvmpipe's threads exit

@@ -33,7 +33,11 @@ brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core PkgConfig::OII
 # Temporary-and-rename output: real write failures (RLIMIT_FSIZE) leave the previous file.
 brickray_test(test_atomic_file SOURCES test_atomic_file.cpp DEPS brickray::core)
 # A real kill -9 at seeded random moments of `brick` and `render`: no partial output, ever.
-add_test(NAME kill_write COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:brickray>)
+# Release only: a killed process leaves the sanitizers nothing to report, and under them the
+# same kills take twice as long (62 s of the CI's asan tests).
+if(NOT BRICKRAY_SANITIZE)
+  add_test(NAME kill_write COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:brickray>)
+endif()
 
 # Bricking-tool suites (readers, .brk format) register themselves here.
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers.cmake)
