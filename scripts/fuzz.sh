@@ -34,14 +34,16 @@ run_one() {  # run_one NAME: fuzzes one harness, prints its summary line, fails 
   local name=$1 corpus="$out/corpus/$1" log="$out/$1.log"
   mkdir -p "$corpus"
   cp fuzz/corpus/"$name"/* "$corpus"/
-  local rc=0
-  # A scratch TMPDIR per harness: the harness writes its inputs there.
-  TMPDIR=$(mktemp -d) ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+  local rc=0 scratch
+  # A scratch TMPDIR per harness: the harness writes its inputs there; removed after the run.
+  scratch=$(mktemp -d)
+  TMPDIR=$scratch ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "build/fuzz/fuzz/fuzz_$name" "$corpus" -dict="fuzz/dict/$name.dict" \
     -max_len="$(max_len "$name")" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 \
     -malloc_limit_mb=256 -print_final_stats=1 -artifact_prefix="$out/findings/$name-" \
     >"$log" 2>&1 || rc=$?
+  rm -rf "$scratch"
   local execs cov
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
