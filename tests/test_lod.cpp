@@ -66,14 +66,14 @@ std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
 
 /// BrkFile::regionGrid(level, size), built from the stored Data-brick regions, against the grid
 /// brute-forced from every brick at the stored R and then coarsened: bit for bit, at every
-/// level and every size from R to twice the brick size.
+/// level and every size from R to four times the brick size (regions coarser than a brick).
 void expectRegionGridsEqualCoarsenedBricks(const std::string& path) {
     SCOPED_TRACE(path);
     BrkFile file(path);
     const int R = file.metadata().regionSize, B = file.metadata().brickSize;
     for (int k = 0; k < file.levelCount(); ++k) {
         const RegionGrid fine = computeRegionMinMax(file.readBrickedVolume(k), R);
-        for (int size = R; size <= 2 * B; size *= 2) {
+        for (int size = R; size <= 4 * B; size *= 2) {
             RegionGrid expected = coarsenRegionGrid(fine, size), actual = file.regionGrid(k, size);
             ASSERT_EQ(actual.regionSize, size);
             ASSERT_EQ(actual.dims, expected.dims) << "level " << k << " size " << size;
@@ -286,20 +286,59 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneAtEveryLevel) {
     }
 }
 
-TEST_F(LevelSetLod, ThinFeaturesOfAMaxFilteredLevelAreNotSkipped) {
-    // Thin bright vessels through max-filtered levels: a coarse voxel carries a vessel's value
-    // up to 2^(k+1) voxels from it, into regions level 0 calls empty; without the margin the
-    // distance maps skip those samples (172 of 25,600 pixels differed at LOD bias 2).
+/// Thin bright vessels, max-filtered levels.
+std::string maxFilteredVessels() {
     std::string path = lodDir() + "/vessels96_max.brk";
     if (!fs::exists(path)) brickInto("gen:vessels:96", path, brk::LodFilter::Max);
-    useFile(path);
+    return path;
+}
+
+/// DVR and iso (at 128) of the vessels, 128 x 128.
+std::pair<RenderSettings, RenderSettings> vesselSettings() {
     RenderSettings dvr = isoSettings(Interpolation::LinearExact);
     dvr.mode = RenderMode::Dvr;
     dvr.width = dvr.height = 128;
     RenderSettings iso = dvr;
     iso.mode = RenderMode::Iso;
     iso.isoValue = 128.0;
+    return {dvr, iso};
+}
+
+TEST_F(LevelSetLod, ThinFeaturesOfAMaxFilteredLevelAreNotSkipped) {
+    // Thin bright vessels through max-filtered levels: a coarse voxel carries a vessel's value
+    // up to 2^(k+1) voxels from it, into regions level 0 calls empty; without the margin the
+    // distance maps skip those samples (172 of 25,600 pixels differed at LOD bias 2).
+    std::string path = maxFilteredVessels();
+    useFile(path);
+    auto [dvr, iso] = vesselSettings();
     for (const RenderSettings* s : {&dvr, &iso}) expectMethodsMatchNone(*s, path);
+}
+
+TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneWithRegionsCoarserThanABrick) {
+    // Maps at R = 2B and 4B (a brick is occupied iff the region holding it is), from the file's
+    // regions: the level set in iso and DVR, the max-filtered vessels (where the LOD margin
+    // counts) in DVR and iso.
+    auto [vesselDvr, vesselIso] = vesselSettings();
+    struct Case {
+        std::string path;
+        std::vector<RenderSettings> settings;
+    };
+    const Case cases[] = {
+        {levelSetFile(),
+         {isoSettings(Interpolation::LinearExact), backgroundDvr(Interpolation::LinearExact)}},
+        {maxFilteredVessels(), {vesselDvr, vesselIso}}};
+    for (const Case& c : cases) {
+        useFile(c.path);
+        const int B = file_->layout(0).brickSize;
+        for (int R : {2 * B, 4 * B}) {
+            maps_ = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file_->regionGrid(0, R),
+                                                  file_->layout(0).gridDims(), B);
+            for (RenderSettings s : c.settings) {
+                s.regionSize = R;
+                expectMethodsMatchNone(s, c.path + " R " + std::to_string(R));
+            }
+        }
+    }
 }
 
 TEST_F(LevelSetLod, EmptyBricksDrawTheBackgroundAsTheReferenceDoes) {

@@ -1,11 +1,14 @@
 // Skip maps: the GPU builder against the CPU builder exactly, and the CPU builder against the
 // brute-force transform, on random and extreme occupancies; region min/max against brute force.
+#include <algorithm>
 #include <random>
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/generators.h>
+#include <brickray/core/error.h>
 #include <brickray/core/transfer_function.h>
 #include <brickray/raycast/gpu_skip_maps.h>
+#include <brickray/raycast/streaming_render.h>
 
 #include "test_util.h"
 
@@ -89,11 +92,13 @@ TEST_F(GlTest, GpuMapsEqualCpuMaps) {
         GpuSkipMaps maps(shaders, grid, c.dims, 1);
         SkipMapRequest request;
         request.table = occupancyTable();
+        request.method = SkipMethod::Bricks;
+        maps.rebuild(request);
+        EXPECT_EQ(GpuSkipMaps::download(maps.brickOccupancy()), c.occupancy)
+            << c.name;  // bricks of 1 region
         request.method = SkipMethod::Chebyshev;
         maps.rebuild(request);
         EXPECT_EQ(GpuSkipMaps::download(maps.occupancy()), c.occupancy) << c.name;
-        EXPECT_EQ(GpuSkipMaps::download(maps.brickOccupancy()), c.occupancy)
-            << c.name;  // bricks of 1 region
         EXPECT_EQ(GpuSkipMaps::download(maps.distance()), chebyshevDistance(c.occupancy, c.dims))
             << c.name;
         request.method = SkipMethod::ChebyshevAniso;
@@ -141,6 +146,115 @@ TEST_F(GlTest, GpuOccupancyEqualsCpuOccupancy) {
     request.isoValue = 150.0f;
     maps.rebuild(request);
     EXPECT_EQ(GpuSkipMaps::download(maps.occupancy()), occupancyForIso(grid, 150.0f));
+}
+
+/// Brute force of the per-brick map: a brick is occupied iff a region its voxels
+/// [b * B, (b + 1) * B) overlap is (any R, finer or coarser than B).
+std::vector<uint8_t> bruteBrickOccupancy(const std::vector<uint8_t>& regions, glm::ivec3 rdims,
+                                         int R, glm::ivec3 bdims, int B) {
+    std::vector<uint8_t> out;
+    for (int z = 0; z < bdims.z; ++z)
+        for (int y = 0; y < bdims.y; ++y)
+            for (int x = 0; x < bdims.x; ++x) {
+                uint8_t any = 0;
+                for (int v = z * B; v < (z + 1) * B; ++v)
+                    for (int u = y * B; u < (y + 1) * B; ++u)
+                        for (int t = x * B; t < (x + 1) * B; ++t) {
+                            glm::ivec3 r = glm::ivec3(t, u, v) / R;
+                            if (glm::all(glm::lessThan(r, rdims)))
+                                any |= regions[(size_t(r.z) * size_t(rdims.y) + size_t(r.y)) *
+                                                   size_t(rdims.x) +
+                                               size_t(r.x)];
+                        }
+                out.push_back(any);
+            }
+    return out;
+}
+
+TEST_F(GlTest, GpuMapsOfRegionsCoarserThanABrickEqualBruteForce) {
+    // A bricked volume's grid at B coarsened to 2B and 4B against the grid brute-forced from
+    // the dense volume at that R; the GPU maps built on it against brute-force occupancy,
+    // distances and per-brick occupancy. Dims that neither B nor R divides.
+    DenseVolume volume = generateDense(*makeGenerator("vessels", {75, 61, 43}));
+    const int B = 4;
+    BrickedVolume bricked = brickVolume(volume, B, 1);
+    const glm::ivec3 bricks = bricked.layout.gridDims();
+    TransferFunction tf = TransferFunction::parse("band:0.55:0.6");
+    std::vector<glm::vec4> table = tf.sampleTable();
+    float scale = 1.0f / 255.0f, offset = 0.0f;
+    for (int R : {2 * B, 4 * B}) {
+        SCOPED_TRACE("R " + std::to_string(R));
+        RegionGrid grid = coarsenRegionGrid(computeRegionMinMax(bricked, B), R);
+        RegionGrid brute = computeRegionMinMaxDense(volume, R);
+        ASSERT_EQ(grid.dims, brute.dims);
+        EXPECT_EQ(grid.minMax, brute.minMax);
+        GpuSkipMaps maps(ShaderLibrary(), grid, bricks, B);
+        SkipMapRequest request{SkipMethod::Bricks, false, 0.0f, table, scale, offset};
+        for (bool iso : {false, true}) {
+            request.iso = iso;
+            request.isoValue = 150.0f;
+            std::vector<uint8_t> occ =
+                iso ? occupancyForIso(brute, 150.0f)
+                    : occupancyFromMinMax(brute, alphaPrefixSum(table), scale, offset);
+            size_t occupied = size_t(std::count(occ.begin(), occ.end(), 1));
+            EXPECT_GT(occupied, 0u);
+            EXPECT_LT(occupied, occ.size());
+            request.method = SkipMethod::Bricks;
+            maps.rebuild(request);
+            EXPECT_EQ(GpuSkipMaps::download(maps.occupancy()), occ) << "iso " << iso;
+            EXPECT_EQ(GpuSkipMaps::download(maps.brickOccupancy()),
+                      bruteBrickOccupancy(occ, grid.dims, R, bricks, B))
+                << "iso " << iso;
+            request.method = SkipMethod::Chebyshev;
+            maps.rebuild(request);
+            EXPECT_EQ(GpuSkipMaps::download(maps.distance()),
+                      chebyshevDistanceBruteForce(occ, grid.dims))
+                << "iso " << iso;
+            request.method = SkipMethod::ChebyshevAniso;
+            maps.rebuild(request);
+            for (int s = 0; s < 8; ++s)
+                EXPECT_EQ(GpuSkipMaps::download(maps.octantDistance(s)),
+                          chebyshevDistanceBruteForce(occ, grid.dims, s))
+                    << "iso " << iso << " octant " << s;
+        }
+        EXPECT_EQ(maps.bytes(),
+                  GpuSkipMaps::maxBytes(grid.dims, bricks) -
+                      (GpuSkipMaps::bytesFor(grid.dims, bricks, SkipMethod::VoxelClassified) -
+                       GpuSkipMaps::bytesFor(grid.dims, bricks, SkipMethod::None)));
+    }
+}
+
+TEST_F(GlTest, SkipMapsRejectARegionSizeNeitherDividingNorAMultipleOfTheBrick) {
+    RegionGrid grid(glm::ivec3(40), 8);
+    EXPECT_THROW(GpuSkipMaps(ShaderLibrary(), grid, glm::ivec3(4), 12), InputError);
+    EXPECT_NO_THROW(GpuSkipMaps(ShaderLibrary(), grid, glm::ivec3(10), 4));
+    EXPECT_NO_THROW(GpuSkipMaps(ShaderLibrary(), grid, glm::ivec3(3), 16));
+}
+
+TEST_F(GlTest, OnlyTheBricksMethodBuildsTheBrickMap) {
+    RegionGrid grid(glm::ivec3(40), 8);
+    const glm::ivec3 bricks(10);
+    GpuSkipMaps maps(ShaderLibrary(), grid, bricks, 4);
+    for (SkipMethod m : {SkipMethod::None, SkipMethod::Occupancy, SkipMethod::Chebyshev,
+                         SkipMethod::ChebyshevAniso, SkipMethod::Bricks}) {
+        SkipMapRequest request;
+        request.method = m;
+        request.table = occupancyTable();
+        maps.rebuild(request);
+        EXPECT_EQ(bool(maps.brickOccupancy()), m == SkipMethod::Bricks) << skipMethodName(m);
+    }
+    // Each method's exact size, on a fresh builder (bytes() holds what was ever built).
+    for (SkipMethod m : {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy,
+                         SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso}) {
+        GpuSkipMaps fresh(ShaderLibrary(), grid, bricks, 4);
+        SkipMapRequest request;
+        request.method = m;
+        request.table = occupancyTable();
+        fresh.rebuild(request);
+        EXPECT_EQ(fresh.bytes(), GpuSkipMaps::bytesFor(grid.dims, bricks, m)) << skipMethodName(m);
+    }
+    EXPECT_GT(GpuSkipMaps::bytesFor(grid.dims, bricks, SkipMethod::Bricks),
+              GpuSkipMaps::bytesFor(grid.dims, bricks, SkipMethod::Chebyshev));
 }
 
 TEST(RegionMinMax, BrickedEqualsBruteForce) {

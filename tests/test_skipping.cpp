@@ -7,6 +7,7 @@
 #include <brickray/bricking/bricker.h>
 #include <brickray/raycast/gpu_raycaster.h>
 #include <brickray/raycast/reference_renderer.h>
+#include <brickray/raycast/streaming_render.h>
 
 #include "test_scene.h"
 #include "test_util.h"
@@ -98,6 +99,35 @@ TEST_P(Lossless, EveryMethodEqualsNoneInEveryMode) {
 
 INSTANTIATE_TEST_SUITE_P(Volumes, Lossless,
                          ::testing::Values("shell", "rock", "vessels", "sphere"));
+
+TEST_F(GlTest, RegionsCoarserThanABrickAreLossless) {
+    // R = 2B and 4B: a brick is occupied iff the region holding it is; every lossless method
+    // still gives none's image and depth. Dims that neither B nor R divides.
+    const int B = 8;
+    for (const char* name : {"vessels", "shell"}) {
+        Scene scene(generate(name, {45, 38, 33}), B, B);
+        for (int R : {2 * B, 4 * B}) {
+            uint64_t none = 0, chebyshev = 0;
+            scene.maps = std::make_unique<GpuSkipMaps>(
+                ShaderLibrary(), coarsenRegionGrid(computeRegionMinMax(scene.bricked, B), R),
+                scene.bricked.layout.gridDims(), B);
+            ASSERT_EQ(scene.maps->regionSize(), R);
+            for (const CameraCase& c : {kCameras[0], kCameras[3], kCameras[4]}) {
+                Camera camera = Camera::orbit(scene.volume.desc(), c.az, c.el, c.dist);
+                std::string what = std::string(name) + "-R" + std::to_string(R) + "-" + c.name;
+                RenderSettings dvr = baseSettings(47, 41, "vessels", RenderMode::Dvr);
+                RenderSettings iso = baseSettings(47, 41, "bone", RenderMode::Iso, 150.0);
+                RenderSettings mip = baseSettings(47, 41, "default", RenderMode::Mip);
+                for (RenderSettings* s : {&dvr, &iso, &mip}) s->regionSize = R;
+                auto [n, ch] = expectLossless(scene, camera, dvr, what + "-dvr", 0.05);
+                none += n, chebyshev += ch;
+                expectLossless(scene, camera, iso, what + "-iso");
+                expectLossless(scene, camera, mip, what + "-mip");
+            }
+            EXPECT_LT(chebyshev, none) << name << " R " << R << ": nothing skipped";
+        }
+    }
+}
 
 TEST_F(GlTest, SkippingTakesFarFewerSamplesOnASparseVolume) {
     Scene scene(generate("vessels", {96, 96, 96}), 32, 8);

@@ -2,6 +2,8 @@
 // bytes from the dims equal bytes() of built maps for every method, the residency tables' bytes
 // from the index equal the textures the manager creates, and a budget too small is refused by
 // openStreaming with the manager's own message (before any skip map or page table is built).
+#include <algorithm>
+#include <bit>
 #include <functional>
 #include <string>
 
@@ -42,7 +44,8 @@ TEST_F(StreamingOpen, SkipMapBytesFromTheDimsEqualTheBuiltMaps) {
     GpuBrickedVolume all = uploadAllLevels(*file_, {false, 0}, 1.0);
     GpuRaycaster raycaster;
     Camera camera = Camera::orbit(file_->desc(0), 30, 20, 2.2);
-    for (int region = file_->metadata().regionSize; region <= layout.brickSize; region *= 2)
+    // Regions finer than a brick, of its size, and coarser (a brick occupied iff its region is).
+    for (int region = file_->metadata().regionSize; region <= 4 * layout.brickSize; region *= 2)
         for (SkipMethod method :
              {SkipMethod::None, SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
               SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified}) {
@@ -76,9 +79,13 @@ TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
     const BrickLayout& layout = file_->layout(0);
     std::string opened =
         messageOf([&] { openStreaming(*file_, std::make_shared<BrkFileReader>(*file_), s, o); });
-    // The coarsest maps (regions of the brick size) are what openStreaming settles for here.
-    uint64_t maps = GpuSkipMaps::bytesFor(
-        (layout.volumeDims + layout.brickSize - 1) / layout.brickSize, layout.gridDims(), s.method);
+    // The coarsest maps are what openStreaming settles for here: one region spans the longest
+    // axis (96 voxels: regions of 128, coarser than the bricks of 16).
+    const glm::ivec3 dims = layout.volumeDims;
+    const int coarsest = int(std::bit_ceil(unsigned(std::max({dims.x, dims.y, dims.z}))));
+    ASSERT_GT(coarsest, layout.brickSize);
+    uint64_t maps =
+        GpuSkipMaps::bytesFor((dims + coarsest - 1) / coarsest, layout.gridDims(), s.method);
     ASSERT_GT(maps * 8, o.gpuBudget);
     o.otherGpuBytes = maps + GpuRaycaster::frameBytes(s);
     std::string managed =

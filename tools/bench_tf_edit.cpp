@@ -46,7 +46,8 @@ double timeEdit(const Volume& v, GpuSkipMaps& maps, const RenderSettings& settin
 }
 
 /// Bricks the min/max occupancy of `settings` marks occupied (after rebuilding `maps` for it).
-size_t occupiedBricks(const Volume& v, GpuSkipMaps& maps, const RenderSettings& settings) {
+size_t occupiedBricks(const Volume& v, GpuSkipMaps& maps, RenderSettings settings) {
+    settings.method = SkipMethod::Bricks;  // the only method that builds the brick map
     rebuildThroughFrame(v.raycaster, v.gpu, maps, v.camera, settings);
     std::vector<uint8_t> bricks = GpuSkipMaps::download(maps.brickOccupancy());
     return size_t(std::count(bricks.begin(), bricks.end(), uint8_t(1)));

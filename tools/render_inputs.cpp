@@ -57,6 +57,9 @@ void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
     settings.method = parseSkipMethod(o.method);
     settings.mode = parseRenderMode(o.mode);
     settings.isoValue = o.iso;
+    // Coarser regions are openStreaming's choice against a budget, not the user's.
+    if (o.region != 4 && o.region != 8 && o.region != 16 && o.region != 32)
+        throw InputError("--region " + std::to_string(o.region) + ": expected 4, 8, 16 or 32");
     settings.regionSize = o.region;
     settings.jitter = o.jitter;
     settings.shade = o.shade;

@@ -195,7 +195,8 @@ GpuRaycaster::GpuRaycaster(const ShaderLibrary& shaders)
 void GpuRaycaster::bindSkipTextures(const GpuSkipMaps* maps) const {
     (maps ? maps->regionMinMax() : dummyMinMax_).bindSampler(shared::BR_UNIT_MINMAX);
     (maps ? maps->occupancy() : dummyMap_).bindSampler(shared::BR_UNIT_OCCUPANCY);
-    (maps ? maps->brickOccupancy() : dummyMap_).bindSampler(shared::BR_UNIT_BRICK_OCC);
+    (maps && maps->brickOccupancy() ? maps->brickOccupancy() : dummyMap_)
+        .bindSampler(shared::BR_UNIT_BRICK_OCC);
     (maps ? maps->distance() : dummyMap_).bindSampler(shared::BR_UNIT_DISTANCE);
     (maps && maps->octantStack() ? maps->octantStack() : dummyMap_)
         .bindSampler(shared::BR_UNIT_OCTANTS);

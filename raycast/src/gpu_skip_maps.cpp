@@ -1,5 +1,6 @@
 #include <brickray/raycast/gpu_skip_maps.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include <br_shared.h>
@@ -34,15 +35,16 @@ GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions
       brickSize_(brickSize),
       regionDims_(regions.dims),
       brickGrid_(brickGrid) {
-    if (brickSize % regionSize_ != 0)
-        throw InputError("the region size must divide the brick size");
+    if (brickSize % regionSize_ != 0 && regionSize_ % brickSize != 0)
+        throw InputError("the region size " + std::to_string(regionSize_) +
+                         " must divide the brick size " + std::to_string(brickSize) +
+                         " or be a multiple of it");
     minMax_ = gl::Texture(regionDims_, gl::Format::RG32F, false);
     minMax_.upload(glm::ivec3(0), regionDims_, regions.minMax.data());
     occupancy_ = map();
     distance_ = map();
     scratch_[0] = map();
     scratch_[1] = map();
-    brickOccupancy_ = gl::Texture(brickGrid_, gl::Format::R8UI, false);
 }
 
 gl::Texture GpuSkipMaps::map() const {
@@ -67,15 +69,17 @@ size_t GpuSkipMaps::bytesFor(glm::ivec3 regionDims, glm::ivec3 brickGrid, SkipMe
     size_t one = regions * gl::formatSize(gl::Format::R8UI);
     size_t maps = kBaseMaps + (method == SkipMethod::ChebyshevAniso ? kOctantMaps : 0) +
                   (method == SkipMethod::VoxelClassified ? 1 : 0);
-    return regions * gl::formatSize(gl::Format::RG32F) + bricks * gl::formatSize(gl::Format::R8UI) +
-           maps * one;
+    // Only the bricks method reads (and so builds) the per-brick map.
+    size_t brickMap = method == SkipMethod::Bricks ? bricks * gl::formatSize(gl::Format::R8UI) : 0;
+    return regions * gl::formatSize(gl::Format::RG32F) + brickMap + maps * one;
 }
 
 size_t GpuSkipMaps::maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid) {
-    // Every map: the octant maps and the voxel-classified one.
-    return bytesFor(regionDims, brickGrid, SkipMethod::ChebyshevAniso) +
-           bytesFor(regionDims, brickGrid, SkipMethod::VoxelClassified) -
-           bytesFor(regionDims, brickGrid, SkipMethod::None);
+    // Every map: the octant maps, the voxel-classified one and the per-brick one.
+    size_t base = bytesFor(regionDims, brickGrid, SkipMethod::None);
+    return base + (bytesFor(regionDims, brickGrid, SkipMethod::ChebyshevAniso) - base) +
+           (bytesFor(regionDims, brickGrid, SkipMethod::VoxelClassified) - base) +
+           (bytesFor(regionDims, brickGrid, SkipMethod::Bricks) - base);
 }
 
 void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
@@ -93,10 +97,17 @@ void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
     occupancyProgram_.setUniform(
         "br_map", glm::vec4(request.scale, request.offset, float(request.table.size()), w));
     occupancyProgram_.dispatch(groups3(regionDims_));
+}
+
+void GpuSkipMaps::buildBrickOccupancy() {
+    if (!brickOccupancy_) brickOccupancy_ = gl::Texture(brickGrid_, gl::Format::R8UI, false);
     occupancy_.bindImage(shared::BR_IMAGE_MAP_IN, false);
     brickOccupancy_.bindImage(shared::BR_IMAGE_MAP_OUT, true);
-    brickProgram_.setUniform("br_grid", glm::ivec4(brickGrid_, brickSize_ / regionSize_));
-    brickProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, 0));
+    // Regions per brick edge when R <= B, bricks per region edge when R >= B (1 for the other).
+    brickProgram_.setUniform("br_grid",
+                             glm::ivec4(brickGrid_, std::max(1, brickSize_ / regionSize_)));
+    brickProgram_.setUniform("br_rgrid",
+                             glm::ivec4(regionDims_, std::max(1, regionSize_ / brickSize_)));
     brickProgram_.dispatch(groups3(brickGrid_));
 }
 
@@ -160,6 +171,7 @@ double GpuSkipMaps::rebuild(const SkipMapRequest& request, const VolumeBindings*
     last_ = request;
     built_ = true;
     buildOccupancy(request);  // also for method none: the empty-sample statistic reads it
+    if (request.method == SkipMethod::Bricks) buildBrickOccupancy();
     if (request.method == SkipMethod::Chebyshev) buildIsotropic(occupancy_);
     if (request.method == SkipMethod::ChebyshevAniso) buildOctants();
     if (request.method == SkipMethod::VoxelClassified) {

@@ -35,8 +35,9 @@ void validate(const RenderSettings& s) {
     if (!(s.stepVoxels > 0.0) || !std::isfinite(s.stepVoxels) || s.stepVoxels > 1000.0)
         throw InputError("step must be a positive number of voxels (at most 1000)");
     if (!(s.earlyTermination > 0.0)) throw InputError("early-termination opacity must be positive");
-    if (s.regionSize != 4 && s.regionSize != 8 && s.regionSize != 16 && s.regionSize != 32)
-        throw InputError("region size must be 4, 8, 16 or 32");
+    // Up to 32 from the command line (render_inputs.cpp); openStreaming may go coarser.
+    if (s.regionSize < 4 || s.regionSize > (1 << 16) || (s.regionSize & (s.regionSize - 1)) != 0)
+        throw InputError("region size must be a power of two from 4 to 65536");
     if (!std::isfinite(s.isoValue)) throw InputError("iso value must be a finite number");
     if (s.transferFunction2D && s.mode != RenderMode::Dvr)
         throw InputError("a 2D transfer function needs mode dvr");

@@ -40,8 +40,14 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
     auto mapsBytes = [&](int region) {
         return GpuSkipMaps::bytesFor((dims + region - 1) / region, bricks, settings.method);
     };
+    // Doubled while the maps take over 1/8 of the budget, past the brick size too (a brick is
+    // then occupied iff its region is), until one region spans the volume's longest axis.
+    auto regionsPerAxis = [&](int region) {
+        glm::ivec3 n = (dims + region - 1) / region;
+        return std::max({n.x, n.y, n.z});
+    };
     int region = settings.regionSize;
-    while (mapsBytes(region) * 8 > options.gpuBudget && region * 2 <= brickSize) region *= 2;
+    while (mapsBytes(region) * 8 > options.gpuBudget && regionsPerAxis(region) > 1) region *= 2;
     options.otherGpuBytes += mapsBytes(region) + GpuRaycaster::frameBytes(settings);
     // The budget's floor, before the maps and the page table are built: a budget too small is
     // refused at once, with the message the manager would give.

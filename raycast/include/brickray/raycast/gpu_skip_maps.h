@@ -48,7 +48,9 @@ struct VolumeBindings {
 /// Skip maps of one volume level on the GPU.
 class GpuSkipMaps {
   public:
-    /// Uploads the region grid; `brickSize` must be a multiple of its region size.
+    /// Uploads the region grid; its region size must divide `brickSize` or be a multiple of it
+    /// (regions coarser than a brick: a brick is then occupied iff its region is). Throws
+    /// InputError otherwise.
     GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid,
                 int brickSize);
 
@@ -63,6 +65,7 @@ class GpuSkipMaps {
     glm::ivec3 regionDims() const { return regionDims_; }
     const gl::Texture& regionMinMax() const { return minMax_; }
     const gl::Texture& occupancy() const { return occupancy_; }
+    /// Per-brick occupancy, built only by a rebuild for SkipMethod::Bricks (empty before).
     const gl::Texture& brickOccupancy() const { return brickOccupancy_; }
     /// Occupancy by the paper's per-voxel test (after a voxel-classified rebuild).
     const gl::Texture& voxelOccupancy() const { return voxelOccupancy_; }
@@ -74,12 +77,15 @@ class GpuSkipMaps {
     /// octant's map with one fetch: on llvmpipe a switch over 8 samplers costs all 8).
     const gl::Texture& octantStack() const { return octantStack_; }
     glm::ivec3 octantStride() const { return octantStride_; }
-    /// Bytes of GPU memory the maps hold (8x more when the octant maps are built).
+    /// Bytes of GPU memory the maps hold (8x more when the octant maps are built; the per-brick
+    /// map once a bricks rebuild has made it).
     size_t bytes() const;
-    /// The most bytes() can reach for these grids (every map built, octant maps included).
+    /// The most bytes() can reach for these grids (every map built, octant and brick maps
+    /// included).
     static size_t maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid);
     /// What bytes() is once the maps are built for `method` (octant maps for ChebyshevAniso,
-    /// the voxel-classified map for VoxelClassified), from the dims alone: a region size can
+    /// the voxel-classified map for VoxelClassified, the per-brick map for Bricks), from the
+    /// dims alone: a region size can
     /// be chosen against a budget before any map exists.
     static size_t bytesFor(glm::ivec3 regionDims, glm::ivec3 brickGrid, SkipMethod method);
 
@@ -88,6 +94,7 @@ class GpuSkipMaps {
 
   private:
     void buildOccupancy(const SkipMapRequest& request);
+    void buildBrickOccupancy();
     void distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir,
                       bool first) const;
     void buildIsotropic(const gl::Texture& occupancy);

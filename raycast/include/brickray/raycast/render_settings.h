@@ -55,7 +55,8 @@ struct RenderSettings {
     RenderMode mode = RenderMode::Dvr;
     double isoValue = 0.0;  ///< data units (Iso)
     SkipMethod method = SkipMethod::None;
-    int regionSize = 8;  ///< voxels per region edge (4, 8, 16): must divide the brick size
+    /// Voxels per region edge, a power of two: it divides the brick size or is a multiple of it.
+    int regionSize = 8;
     bool countEmptySamples = false;  ///< fill RenderStats::samplesEmpty (one more fetch per sample)
     /// DVR only: every visible sample lit by the headlight (Blinn-Phong, as the isosurface is,
     /// with the normal from the tetrahedron gradient), its transfer-function colour as albedo and

@@ -41,11 +41,12 @@ struct StreamingVolume {
 };
 
 /// Picks the skip maps' region size for `settings` from the dims alone (doubled from
-/// settings.regionSize, up to the brick size, until the maps take at most an eighth of
-/// options.gpuBudget), checks the budget's floor, then builds the maps once from the file's
-/// level-0 regions at that size and the manager, with the maps and the frame buffers of
-/// `settings` counted in options.otherGpuBytes. Throws InputError when settings.regionSize is
-/// finer than the file's regions or the budget is too small (before anything is built).
+/// settings.regionSize, past the brick size if need be, until the maps take at most an eighth
+/// of options.gpuBudget or one region spans the longest axis), checks the budget's floor,
+/// then builds the maps once from the file's level-0 regions at that size and the manager,
+/// with the maps and the frame buffers of `settings` counted in options.otherGpuBytes.
+/// Throws InputError when settings.regionSize is finer than the file's regions or the budget
+/// is too small (before anything is built).
 StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const BrickReader>& reader,
                               const RenderSettings& settings, ResidencyOptions options);
 
