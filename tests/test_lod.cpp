@@ -335,6 +335,7 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneWithRegionsCoarserThanABrick) 
                                                   file_->layout(0).gridDims(), B);
             for (RenderSettings s : c.settings) {
                 s.regionSize = R;
+                s.width = s.height = 64;  // 8 cases of 4 levels: kept small
                 expectMethodsMatchNone(s, c.path + " R " + std::to_string(R));
             }
         }
