@@ -1,7 +1,9 @@
 // Opening a .brk for streaming without building what a choice needs first: the skip maps'
-// bytes from the dims equal bytes() of built maps for every method, the residency tables' bytes
-// from the index equal the textures the manager creates, and a budget too small is refused by
-// openStreaming with the manager's own message (before any skip map or page table is built).
+// bytes from the dims equal bytes() of built maps for every method and region size (coarser
+// than a brick too), the region size chosen against the budget goes past the brick size, the
+// residency tables' bytes from the index equal the textures the manager creates, and a budget too
+// small is refused by openStreaming with the manager's own message (before any skip map or page
+// table is built).
 #include <algorithm>
 #include <bit>
 #include <functional>
@@ -75,23 +77,57 @@ TEST_F(StreamingOpen, TableBytesFromTheIndexEqualTheManagersTextures) {
 TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
     RenderSettings s = test::rampSettings(Interpolation::Nearest, 64);
     ResidencyOptions o;
-    o.gpuBudget = uint64_t(1) << 14;  // 16 KiB
+    o.gpuBudget = 512;  // bytes: below an eighth of every map but the coarsest
     const BrickLayout& layout = file_->layout(0);
     std::string opened =
         messageOf([&] { openStreaming(*file_, std::make_shared<BrkFileReader>(*file_), s, o); });
     // The coarsest maps are what openStreaming settles for here: one region spans the longest
-    // axis (96 voxels: regions of 128, coarser than the bricks of 16).
+    // axis (96 voxels: regions of 128, coarser than the bricks of 16); at half that size they
+    // take over an eighth of the budget.
     const glm::ivec3 dims = layout.volumeDims;
     const int coarsest = int(std::bit_ceil(unsigned(std::max({dims.x, dims.y, dims.z}))));
     ASSERT_GT(coarsest, layout.brickSize);
-    uint64_t maps =
-        GpuSkipMaps::bytesFor((dims + coarsest - 1) / coarsest, layout.gridDims(), s.method);
-    ASSERT_GT(maps * 8, o.gpuBudget);
+    auto mapsAt = [&](int r) {
+        return GpuSkipMaps::bytesFor((dims + r - 1) / r, layout.gridDims(), s.method);
+    };
+    ASSERT_GT(mapsAt(coarsest / 2) * 8, o.gpuBudget);
+    const uint64_t maps = mapsAt(coarsest);
     o.otherGpuBytes = maps + GpuRaycaster::frameBytes(s);
     std::string managed =
         messageOf([&] { ResidencyManager(*file_, std::make_shared<BrkFileReader>(*file_), o); });
     EXPECT_NE(opened.find("needs at least"), std::string::npos) << opened;
     EXPECT_EQ(opened, managed);
+}
+
+TEST_F(StreamingOpen, ABudgetTheMapsAtTheBrickSizeCrowdOpensWithCoarserRegions) {
+    // Bricks of 8 voxels, regions of 8: over a span of budgets from the floor up, each one
+    // that opens must have the smallest R, doubled from 8, whose maps take at most an eighth
+    // of it, and some must get R = 2B or more (before, R stopped at B: maps over an eighth).
+    std::string path = test::brickedFile("gen:rock:128", 8, "rock128_b8");
+    BrkFile file(path);
+    const BrickLayout& layout = file.layout(0);
+    RenderSettings s = test::rampSettings(Interpolation::Nearest, 16);
+    s.regionSize = 8;
+    auto mapsAt = [&](int r) {
+        return GpuSkipMaps::bytesFor((layout.volumeDims + r - 1) / r, layout.gridDims(), s.method);
+    };
+    std::vector<int> coarser;
+    for (uint64_t budget = 16 << 10; budget <= (1 << 20); budget += budget / 4) {
+        int expected = s.regionSize;
+        while (mapsAt(expected) * 8 > budget) expected *= 2;
+        ResidencyOptions o;
+        o.gpuBudget = budget;
+        StreamingVolume v;
+        try {
+            v = openStreaming(file, std::make_shared<BrkFileReader>(file), s, o);
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("needs at least"), std::string::npos) << e.what();
+            continue;
+        }
+        EXPECT_EQ(v.regionSize, expected) << "budget " << budget;
+        if (v.regionSize > layout.brickSize) coarser.push_back(v.regionSize);
+    }
+    EXPECT_FALSE(coarser.empty()) << "no budget opened with regions coarser than a brick";
 }
 
 }  // namespace
