@@ -10,7 +10,10 @@
  * to the dilated occupied set is the distance minus the dilation; ranges of adjacent regions
  * overlap in their shared border, so the whole dilated box maps to alpha 0 (or one side of the
  * iso value) together. A leap never crosses into samples that want another level. Methods
- * without a distance map (bricks, occupancy, MIP) and 2D functions skip at level 0 only. */
+ * without a distance map (bricks, occupancy, MIP) and 2D functions skip at level 0 only.
+ * Nothing here depends on how R (br_p.skip.z) compares with the brick size: regions may be
+ * finer than a brick or 2B, 4B ... (the bricks method reads its own per-brick map, which
+ * skip_brick_occupancy.comp fills from the regions either way). */
 #ifndef BR_VOLUME_BRICKED_GLSL
 #error "br_skip.glsl needs br_volume_bricked.glsl (which includes it at its end)"
 #endif

@@ -1,7 +1,8 @@
 /* skip_voxel_occupancy.comp: the paper's own occupancy test, kept for comparison: a region is
  * occupied iff some voxel of its footprint (the region plus the one-voxel border) has alpha > 0.
  * It reads every voxel through the page table, so a rebuild costs a pass over the volume, and it
- * misses values that only interpolation between voxels produces (band-pass interfaces). */
+ * misses values that only interpolation between voxels produces (band-pass interfaces).
+ * A region coarser than a brick reads across bricks: br_voxel enters each in turn. */
 #include "br_shared.h"
 #include "br_raycast_common.glsl"
 
