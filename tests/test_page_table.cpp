@@ -8,6 +8,7 @@
 
 #include <br_shared.h>
 #include <brickray/core/shader.h>
+#include <brickray/raycast/streaming_render.h>
 #include <brickray/residency/page_table.h>
 #include <brickray/residency/pool_plan.h>
 
@@ -270,19 +271,26 @@ TEST_F(PageTableGpu, EveryLevelOfAFileReadsBackOnTheGpu) {
     expectShaderReadsEveryLevel(file, gpu);
 }
 
-/// Two small blobs at opposite corners of a 1024^3 box, as a sparse .vdb bricked at B = 8: a
-/// box of 128^3 bricks at level 0, almost all of them Empty.
-std::string twoBlobsFile() {
-    std::string vdb = test::outputDir() + "/page_table_two_blobs.vdb";
+/// Cubes of `edge`^3 voxels at `lo` and at `hi` (values rising along x + y + z from 1 to 2)
+/// in a 1024^3 box, as a sparse .vdb bricked at B = 8: 128^3 bricks at level 0, almost all of
+/// them Empty.
+std::string blobsFile(const std::string& name, int lo, int hi, int edge) {
+    std::string vdb = test::outputDir() + "/" + name + ".vdb";
     test::VdbGrid grid;
     grid.name = "density";
-    for (glm::ivec3 corner : {glm::ivec3(2), glm::ivec3(1016)})
-        for (int z = 0; z < 6; ++z)
-            for (int y = 0; y < 6; ++y)
-                for (int x = 0; x < 6; ++x)
-                    grid.on(corner + glm::ivec3(x, y, z), 1.0 + double(x + y + z) / 15.0);
+    for (glm::ivec3 corner : {glm::ivec3(lo), glm::ivec3(hi)})
+        for (int z = 0; z < edge; ++z)
+            for (int y = 0; y < edge; ++y)
+                for (int x = 0; x < edge; ++x)
+                    grid.on(corner + glm::ivec3(x, y, z),
+                            1.0 + double(x + y + z) / double(3 * (edge - 1)));
     test::writeVdb(vdb, {grid});
-    return test::brickedFile(vdb, 8, "page_table_two_blobs");
+    return test::brickedFile(vdb, 8, name);
+}
+
+/// Two small blobs (6^3) at opposite corners of the 1024^3 box.
+std::string twoBlobsFile() {
+    return blobsFile("page_table_two_blobs", 2, 1016, 6);
 }
 
 TEST_F(PageTableGpu, ALargeSparseBoxCostsItsDirectoryAndAFewBlocks) {
@@ -335,6 +343,34 @@ TEST_F(PageTableGpu, OnlyDataBricksHaveIdsAndStamps) {
     EXPECT_GE(data, 2u);
     EXPECT_GT(bricks, 1000 * data);
     EXPECT_EQ(gpu.feedback->requestStamps.size(), data * sizeof(uint32_t));
+}
+
+/// Two blobs of 24^3 in the 1024^3 box: 2.4 M bricks over all levels, a few hundred Data.
+std::string wideBlobsFile() {
+    return blobsFile("page_table_wide_blobs", 40, 960, 24);
+}
+
+TEST_F(PageTableGpu, AWideSparseBoxStreamsUnderSixteenMiBAndDrawsWhatIsResident) {
+    // Issue 12's smallest budget on a box of 2.4 M bricks: before the page directory, ids for
+    // Data bricks only and maps coarser than a brick, its fixed part alone (a flat table of
+    // 9.6 MB, stamps of 9.6 MB, maps at R = 8 of 25 MB) was refused. Now it opens, stays within
+    // the budget, and its final image is the all-resident one, bit for bit, and not blank.
+    BrkFile file(wideBlobsFile());
+    RenderSettings s = test::rampSettings(Interpolation::Nearest, 128);
+    s.regionSize = 8;
+    Camera camera = Camera::orbit(file.desc(0), 30, 20, 1.2);
+    ResidencyOptions o;
+    o.gpuBudget = 16ull << 20;
+    StreamingVolume v = openStreaming(file, std::make_shared<BrkFileReader>(file), s, o);
+    EXPECT_GT(v.regionSize, file.layout(0).brickSize);
+    s.regionSize = v.regionSize;
+    StreamedFrame f = renderStreaming(*v.residency, test::raycaster(), v.maps.get(), camera, s, 20);
+    EXPECT_TRUE(f.final) << "frames " << f.frames;
+    EXPECT_LE(v.residency->totals().gpuPeakBytes, o.gpuBudget);
+    EXPECT_GT(test::coverage(f.image), 0.0005) << "the blobs must show (17 of 16,384 pixels)";
+    GpuBrickedVolume all = uploadAllLevels(file, {false, 0}, o.lodBias);
+    Image expected = test::raycaster().render(all, v.maps.get(), camera, s);
+    EXPECT_EQ(test::compareImages(f.image, expected).differing, 0u);
 }
 
 }  // namespace
