@@ -327,10 +327,13 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneWithRegionsCoarserThanABrick) 
         {levelSetFile(),
          {isoSettings(Interpolation::LinearExact), backgroundDvr(Interpolation::LinearExact)}},
         {maxFilteredVessels(), {vesselDvr, vesselIso}}};
-    for (const Case& c : cases) {
+    for (size_t n = 0; n < std::size(cases); ++n) {
+        const Case& c = cases[n];
         useFile(c.path);
         const int B = file_->layout(0).brickSize;
-        for (int R : {2 * B, 4 * B}) {
+        std::vector<int> sizes = {2 * B, 4 * B};
+        if (test::quick()) sizes = {n == 0 ? 4 * B : 2 * B};  // CI-sized: one R per file
+        for (int R : sizes) {
             maps_ = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file_->regionGrid(0, R),
                                                   file_->layout(0).gridDims(), B);
             for (RenderSettings s : c.settings) {
