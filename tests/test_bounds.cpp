@@ -128,7 +128,8 @@ TEST(Bounds, HeaderDeclaring2To40VoxelsIsRefusedAtOpen) {
         {"/raw.mha", metaHeader(huge, false, "LOCAL") + data, tooShort}};
     for (const auto& [name, bytes, what] : files) {
         writeBytes(dir + name, bytes);
-        expectCleanError([&] { openAndReadAll(dir + name); }, dir + name, {what});
+        const std::string path = dir + name;  // clang 14 cannot capture a structured binding
+        expectCleanError([&] { openAndReadAll(path); }, path, {what});
     }
 }
 
