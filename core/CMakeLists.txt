@@ -2,6 +2,7 @@ brickray_library(core
   SOURCES
     src/error.cpp
     src/atomic_file.cpp
+    src/json_file.cpp
     src/version.cpp
     src/volume.cpp
     src/camera.cpp

@@ -187,6 +187,8 @@ TEST(CameraPath, ReadsJsonAndNamesTheFileAndTheProblem) {
         EXPECT_NE(message.find(c.expected), std::string::npos) << c.name << ": " << message;
     }
     EXPECT_THROW(CameraPath::readJson(dir + "/no-such-file.json"), IoError);
+    // A folder: libstdc++ throws std::ios_base::failure from the read, not an Error.
+    EXPECT_THROW(CameraPath::readJson(dir), IoError);
 }
 
 TEST(Image, PngAndExrRoundTrip) {

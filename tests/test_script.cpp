@@ -59,5 +59,29 @@ TEST(Script, AbsoluteInputsStayAndAMissingFileIsNamed) {
     }
 }
 
+// A folder where a file is expected: the fuzzer found `{"tf2d": ""}`, which resolves to the
+// script's own folder. libstdc++'s filebuf throws std::ios_base::failure when a read fails
+// (EISDIR), and the JSON parser reads the streambuf directly, so the exception escaped every
+// reader as something other than an Error and ended the viewer.
+TEST(Script, AFolderWhereAFileIsExpectedIsAnErrorNamingIt) {
+    fs::path dir = fs::path(test::outputDir()) / "script" / "folder";
+    fs::create_directories(dir / "sub.json");
+    const std::string actions[] = {R"({"tf2d": ""})", R"({"tf2d": "sub.json"})",
+                                   R"({"tf": "sub.json"})"};
+    for (const std::string& action : actions) {
+        writeText(dir / "s.json", R"({"actions": [)" + action + "]}");
+        try {
+            viewer::readScript((dir / "s.json").string());
+            ADD_FAILURE() << action << ": a folder must be refused";
+        } catch (const Error& e) {
+            std::string what = e.what();
+            EXPECT_NE(what.find(dir.filename().string()), std::string::npos) << what;
+            EXPECT_NE(what.find("action 0"), std::string::npos) << what;
+        }
+    }
+    // The script itself given as a folder.
+    EXPECT_THROW(viewer::readScript((dir / "sub.json").string()), Error);
+}
+
 }  // namespace
 }  // namespace brickray

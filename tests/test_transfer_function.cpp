@@ -206,6 +206,12 @@ TEST(TransferFunction, MissingPresetThrowsIoErrorNamingThePath) {
     EXPECT_THROW(TransferFunction::parse(path), IoError);
 }
 
+TEST(TransferFunction, AFolderNamedLikeAPresetThrowsIoErrorNamingThePath) {
+    const std::string path = tempPath("folder_preset.json");
+    std::filesystem::create_directories(path);
+    EXPECT_NE(ioErrorOf(path).find(path), std::string::npos);
+}
+
 TEST(TransferFunction, InvalidJsonThrowsIoErrorNamingThePath) {
     const std::string path = writeFile("broken.json", R"({"RGBPoints": [0, 0, 0,)");
     const std::string message = ioErrorOf(path);

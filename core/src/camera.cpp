@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <brickray/core/error.h>
+#include <brickray/core/json_file.h>
 
 namespace brickray {
 namespace {
@@ -205,15 +206,7 @@ CameraPath::CameraPath(std::vector<Keyframe> keyframes, const std::string& sourc
 }
 
 CameraPath CameraPath::readJson(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path, "cannot open camera path");
-    json doc;
-    try {
-        doc = json::parse(in);
-    } catch (const json::exception& e) {
-        // Not only parse_error: a number beyond double's range ("1e400") is out_of_range (406).
-        throw IoError(path, std::string("invalid JSON: ") + e.what());
-    }
+    const json doc = readJsonFile(path, "camera path");
     if (!doc.is_object() || !doc.contains("keyframes") || !doc["keyframes"].is_array())
         pathError(path, "missing \"keyframes\" array");
     std::vector<Keyframe> keyframes;

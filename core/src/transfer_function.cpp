@@ -9,7 +9,6 @@
 #include <brickray/core/transfer_function.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -17,7 +16,6 @@
 #include <limits>
 #include <optional>
 #include <sstream>
-#include <system_error>
 #include <tuple>
 #include <utility>
 
@@ -25,6 +23,7 @@
 
 #include <brickray/core/atomic_file.h>
 #include <brickray/core/error.h>
+#include <brickray/core/json_file.h>
 
 namespace brickray {
 namespace {
@@ -194,21 +193,6 @@ TransferFunction parseInline(std::string_view body, std::string_view spec) {
 
 // ---- ParaView presets ---------------------------------------------------------------------
 
-std::string errnoMessage() {
-    return std::generic_category().message(errno);
-}
-
-json loadJson(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path, "cannot open ParaView preset: " + errnoMessage());
-    try {
-        return json::parse(in);
-    } catch (const json::exception& e) {
-        // Not only parse_error: a number beyond double's range ("1e400") is out_of_range (406).
-        throw IoError(path, std::string("invalid JSON: ") + e.what());
-    }
-}
-
 const json& selectPreset(const json& doc, const std::string& path) {
     if (doc.is_object()) return doc;
     if (!doc.is_array()) throw IoError(path, "expected a preset object or an array of them");
@@ -315,7 +299,7 @@ TransferFunction TransferFunction::parse(std::string_view spec) {
 }
 
 TransferFunction TransferFunction::readParaViewPreset(const std::string& path) {
-    const json doc = loadJson(path);
+    const json doc = readJsonFile(path, "ParaView preset");
     const json& preset = selectPreset(doc, path);
     if (!preset.contains("RGBPoints")) throw IoError(path, "missing \"RGBPoints\"");
     TransferFunction tf;

@@ -6,13 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
+#include <brickray/core/json_file.h>
 
 namespace brickray {
 
@@ -23,17 +23,6 @@ static_assert(TransferFunction2D::kValues == shared::BR_TF2D_VALUES &&
 namespace {
 
 using json = nlohmann::json;
-
-json loadJson(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path, "cannot open 2D transfer function");
-    try {
-        return json::parse(in);
-    } catch (const json::exception& e) {
-        // Not only parse_error: a number beyond double's range ("1e400") is out_of_range (406).
-        throw IoError(path, std::string("invalid JSON: ") + e.what());
-    }
-}
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
     throw InputError(path + ": " + what);
@@ -94,7 +83,7 @@ glm::vec4 combine(const std::vector<Tf2dWidget>& widgets, double c, double g) {
 }  // namespace
 
 TransferFunction2D TransferFunction2D::readJson(const std::string& path) {
-    const json doc = loadJson(path);
+    const json doc = readJsonFile(path, "2D transfer function");
     if (!doc.is_object()) fail(path, "expected an object with \"widgets\"");
     if (!doc.contains("widgets") || !doc["widgets"].is_array())
         fail(path, "missing \"widgets\" array");

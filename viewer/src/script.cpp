@@ -3,12 +3,12 @@
 #include <brickray/viewer/script.h>
 
 #include <filesystem>
-#include <fstream>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
 #include <brickray/core/error.h>
+#include <brickray/core/json_file.h>
 #include <brickray/core/transfer_function.h>
 
 namespace brickray::viewer {
@@ -127,10 +127,7 @@ std::string scriptContext(const Script& script, size_t index) {
 }
 
 Script readScript(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw IoError(path, "cannot open script");
-    json doc = json::parse(in, nullptr, false);
-    if (doc.is_discarded()) throw IoError(path, "not valid JSON");
+    json doc = readJsonFile(path, "script");
     if (!doc.is_object() || !doc.contains("actions") || !doc["actions"].is_array())
         throw InputError(path + ": expected {\"actions\": [...]}");
     Script script{path, {}};
