@@ -9,6 +9,8 @@
 #include <functional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include <brickray/core/error.h>
 #include <brickray/raycast/streaming_render.h>
 #include <brickray/residency/pool_plan.h>
@@ -128,6 +130,31 @@ TEST_F(StreamingOpen, ABudgetTheMapsAtTheBrickSizeCrowdOpensWithCoarserRegions) 
         if (v.regionSize > layout.brickSize) coarser.push_back(v.regionSize);
     }
     EXPECT_FALSE(coarser.empty()) << "no budget opened with regions coarser than a brick";
+}
+
+TEST_F(StreamingOpen, TheStatsSayHowLongOpeningAndTheFirstFrameTook) {
+    // The time to a first image, part by part (bench/scale.sh charts it): every part is there,
+    // positive, and written as measured (to 0.01 ms).
+    RenderSettings s = test::rampSettings(Interpolation::Nearest, 64);
+    ResidencyOptions o;
+    o.gpuBudget = 64ull << 20;
+    o.uploadBudget = 64 << 10;  // a few bricks a frame: several frames
+    StreamingVolume v = openStreaming(*file_, std::make_shared<BrkFileReader>(*file_), s, o);
+    EXPECT_GT(v.mapsMs, 0.0);
+    EXPECT_GT(v.residencyMs, 0.0);
+    GpuRaycaster raycaster;
+    StreamedFrame f = renderStreaming(*v.residency, raycaster, v.maps.get(),
+                                      Camera::orbit(file_->desc(0), 30, 20, 2.2), s, 50);
+    ASSERT_GT(f.frames, 1);
+    EXPECT_GT(f.firstFrameMs, 0.0);
+    nlohmann::json j = nlohmann::json::parse(streamedStatsJson(f, *v.residency, &v, 12.5));
+    EXPECT_NEAR(j["first_frame_ms"].get<double>(), f.firstFrameMs, 0.01);
+    EXPECT_NEAR(j["frame_ms"].get<double>(), f.stats.frameMs, 0.01);
+    EXPECT_NEAR(j["open_file_ms"].get<double>(), 12.5, 0.01);
+    EXPECT_NEAR(j["open_maps_ms"].get<double>(), v.mapsMs, 0.01);
+    EXPECT_NEAR(j["open_residency_ms"].get<double>(), v.residencyMs, 0.01);
+    EXPECT_FALSE(
+        nlohmann::json::parse(streamedStatsJson(f, *v.residency)).contains("open_maps_ms"));
 }
 
 }  // namespace

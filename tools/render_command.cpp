@@ -115,7 +115,11 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
             ": --gpu-budget streams a .brk file; brick the volume first (brickray brick)");
     if (o.maxFrames < 1) throw InputError("--max-frames must be at least 1");
     const double lod = lodFactor(o.lodBias);
+    auto opened = std::chrono::steady_clock::now();
     BrkFile file(o.volume);
+    const double fileMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - opened)
+            .count();
     auto context = gl::Context::createHeadless(false);
     ResidencyOptions options;
     options.gpuBudget = mebibytes(o.gpuBudget, "--gpu-budget");
@@ -155,7 +159,8 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
         std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
     }
     if (!o.statsJson.empty())
-        writeTextFile(o.statsJson, streamedStatsJson(frame, *streaming.residency));
+        writeTextFile(o.statsJson,
+                      streamedStatsJson(frame, *streaming.residency, &streaming, fileMs));
     return 0;
 }
 

@@ -1,10 +1,12 @@
 #include <brickray/raycast/streaming_render.h>
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
+#include <brickray/core/gl.h>
 #include <brickray/residency/pool_plan.h>
 
 namespace brickray {
@@ -21,6 +23,7 @@ StreamedFrame renderStreaming(ResidencyManager& residency, GpuRaycaster& raycast
             raycaster.render(residency.volume(), maps, camera, settings, &out.stats, &out.depth);
         out.report = residency.endFrame(true);
         out.frames = f + 1;
+        if (f == 0) out.firstFrameMs = out.stats.frameMs;
         out.final = out.report.final;
         if (onFrame && !onFrame(out.image, out.report)) break;
         if (out.report.final || out.report.converged) break;
@@ -53,6 +56,11 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
     // refused at once, with the message the manager would give.
     planPool(file, options, residencyTableBytes(file), PoolLimits::current());
 
+    using Clock = std::chrono::steady_clock;
+    auto msSince = [](Clock::time_point t) {
+        return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    };
+    auto start = Clock::now();
     StreamingVolume out;
     out.regionSize = region;
     out.maps = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file.regionGrid(0, region), bricks,
@@ -65,11 +73,17 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
         out.maps->ensure(GpuRaycaster::skipRequest(file.desc(0), s));
         BR_CHECK_EQ(out.maps->bytes(), mapsBytes(region));
     }
+    gl::finish();
+    out.mapsMs = msSince(start);
+    start = Clock::now();
     out.residency = std::make_unique<ResidencyManager>(file, reader, options);
+    gl::finish();
+    out.residencyMs = msSince(start);
     return out;
 }
 
-std::string streamedStatsJson(const StreamedFrame& f, const ResidencyManager& residency) {
+std::string streamedStatsJson(const StreamedFrame& f, const ResidencyManager& residency,
+                              const StreamingVolume* open, double fileMs) {
     std::string json = statsJson(f.stats);
     json.pop_back();  // the closing brace
     const ResidencyTotals& t = residency.totals();
@@ -84,8 +98,13 @@ std::string streamedStatsJson(const StreamedFrame& f, const ResidencyManager& re
             ", \"bricks_coarser\": " + std::to_string(f.report.requests) +
             ", \"level_shift\": " + std::to_string(f.report.levelShift) +
             ", \"bad_bricks\": " + std::to_string(t.badBricks) +
-            ", \"pool_slots\": " + std::to_string(residency.capacity()) + "}";
-    return json;
+            ", \"pool_slots\": " + std::to_string(residency.capacity()) +
+            ", \"first_frame_ms\": " + std::to_string(f.firstFrameMs);
+    if (open)
+        json += ", \"open_file_ms\": " + std::to_string(fileMs) +
+                ", \"open_maps_ms\": " + std::to_string(open->mapsMs) +
+                ", \"open_residency_ms\": " + std::to_string(open->residencyMs);
+    return json + "}";
 }
 
 WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSkipMaps* maps,

@@ -16,10 +16,11 @@ namespace brickray {
 struct StreamedFrame {
     Image image;
     std::vector<float> depth;
-    RenderStats stats;       ///< of the last frame
-    ResidencyReport report;  ///< of the last frame
-    int frames = 0;          ///< frames rendered
-    bool final = false;      ///< the last frame was final
+    RenderStats stats;        ///< of the last frame
+    ResidencyReport report;   ///< of the last frame
+    int frames = 0;           ///< frames rendered
+    double firstFrameMs = 0;  ///< the first frame's dispatch to read-back (its stats.frameMs)
+    bool final = false;       ///< the last frame was final
 };
 
 /// Called after every frame with its image and report; return false to stop early.
@@ -38,6 +39,10 @@ struct StreamingVolume {
     std::unique_ptr<GpuSkipMaps> maps;
     std::unique_ptr<ResidencyManager> residency;
     int regionSize = 8;  ///< of the skip maps: render with settings.regionSize set to it
+    /// Wall time of opening, GPU work included (each part ends with a glFinish): the skip
+    /// maps (the file's regions merged at regionSize, uploaded, built for the method) and
+    /// the residency manager (page tables, pool, pinned levels read and uploaded).
+    double mapsMs = 0, residencyMs = 0;
 };
 
 /// Picks the skip maps' region size for `settings` from the dims alone (doubled from
@@ -52,8 +57,11 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
 
 /// statsJson() of the last frame with the residency report: frames, final, converged,
 /// bytes_read, bytes_uploaded, gpu_peak_bytes, gpu_budget_bytes, bricks_resident,
-/// bricks_coarser, level_shift, bad_bricks (totals over the manager's life where it says so).
-std::string streamedStatsJson(const StreamedFrame& frame, const ResidencyManager& residency);
+/// bricks_coarser, level_shift, bad_bricks (totals over the manager's life where it says so),
+/// first_frame_ms, and where `open` is given the opening's open_file_ms (`fileMs`: the
+/// BrkFile, measured by the caller), open_maps_ms and open_residency_ms.
+std::string streamedStatsJson(const StreamedFrame& frame, const ResidencyManager& residency,
+                              const StreamingVolume* open = nullptr, double fileMs = 0);
 
 /// Bricks and bytes a view needs at one level of detail.
 struct WorkingSetLevel {
