@@ -97,6 +97,10 @@ void main() {
         ivec2 range = br_latticeRange(tEnter, tExit, dt);
         bool havePrev = false;
         float prev = 0.0;
+        /* The lattice index of the isosurface's crossing: refined and shaded after the loop, so
+         * that llvmpipe, which runs both sides of a branch under a mask, does not pay for the
+         * bisection and the gradient on every step of every ray. */
+        int crossing = -1;
         for (int i = range.x; i <= range.y; ++i) {
             vec3 u = o + (float(i) * dt) * d;
             if (br_trySkip(skip, o, d, dt, u, i, mipMax)) {
@@ -126,9 +130,7 @@ void main() {
                     havePrev = br_sampleLattice(o, d, dt, i - 1, prev) && !isnan(prev);
                 float iso = br_p.modeParams.x;
                 if (havePrev && (prev < iso) != (n < iso)) {
-                    float t = br_refineCrossing(o, d, float(i - 1) * dt, float(i) * dt, prev - iso);
-                    acc = br_shade(o + t * d, dirWorld, br_classify(iso).rgb);
-                    depth = t;
+                    crossing = i;
                     break;
                 }
                 prev = n;
@@ -155,6 +157,16 @@ void main() {
             if (acc.a >= br_p.boxDims.w) break;
 #endif
         }
+#if BR_MODE == BR_MODE_ISO
+        if (crossing >= 0) {
+            /* br_wantLevel is still the crossing sample's: the loop broke right after it. */
+            float iso = br_p.modeParams.x;
+            float t = br_refineCrossing(o, d, float(crossing - 1) * dt, float(crossing) * dt,
+                                        prev - iso);
+            acc = br_shade(o + t * d, dirWorld, br_classify(iso).rgb);
+            depth = t;
+        }
+#endif
         br_addStat(BR_STAT_BRICKS_ENTERED, br_cursorBricks(cursor));
         br_addStat(BR_STAT_COARSER, br_cursorCoarser(cursor));
     }
