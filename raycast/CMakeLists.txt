@@ -7,5 +7,7 @@ brickray_library(raycast
     src/gpu_skip_maps.cpp
     src/transfer_function_2d.cpp
     src/streaming_render.cpp
+    src/preintegration.cpp
+    src/gpu_preintegration.cpp
   PUBLIC_DEPS brickray::residency brickray::bricking brickray::core
   PRIVATE_DEPS Threads::Threads nlohmann_json::nlohmann_json)

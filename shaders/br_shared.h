@@ -183,6 +183,19 @@ BR_FUNC BR_REAL br_jitter(BR_UINT x, BR_UINT y, BR_UINT frame) {
     BR_UINT h = br_pcgHash(x + br_pcgHash(y + br_pcgHash(frame)));
     return BR_REAL(h >> 8u) * BR_REAL(1.0 / 16777216.0);
 }
+/* Pre-integrated classification (RenderSettings::preintegrated; preintegrate.comp builds the
+ * table, raycast.comp reads it, raycast/src/preintegration.cpp is the double oracle). Table
+ * entry k of the 1D table (opacity a_k per voxel, straight colour c_k) has the extinction per
+ * step sigma_k = step * -ln(1 - a_k), capped at BR_PREINT_MAX_EXTINCTION per voxel where a_k = 1
+ * (then 1 - exp(-sigma) is 1 in float for any step above 1/50 voxel, as the classic 1 - (1 - a)^step
+ * is). sigma and sigma * c are linear between entries; a segment whose value runs linearly from
+ * coordinate i to j (table entries) over one step has the opacity 1 - exp(-mean sigma) and the
+ * extinction-weighted mean colour (Lum, Wilson and Ma 2004), both from differences of prefix
+ * sums. Entry (front i, back j) of the N x N table (N = the 1D table's size) lies at j * N + i,
+ * colour associated (premultiplied). Below BR_PREINT_SERIES, -ln(1 - a) and 1 - exp(-x) are
+ * taken from their series, which keep the relative precision that float loses near 0. */
+BR_CONST(BR_REAL, BR_PREINT_MAX_EXTINCTION, 1024.0);
+BR_CONST(BR_REAL, BR_PREINT_SERIES, 0.0625);
 /* Offset h of the tetrahedron gradient, in voxels (of the level the sample wants): half a voxel
  * keeps every gradient sample inside a region's one-voxel border (BrRenderParams::modeParams.z). */
 BR_CONST(BR_REAL, BR_GRADIENT_OFFSET, 0.5);
@@ -204,6 +217,7 @@ BR_CONST(int, BR_MAX_DISTANCE, 255);
 BR_CONST(int, BR_RAYCAST_GROUP, 8);
 BR_CONST(int, BR_SKIP_CELL_GROUP, 4);
 BR_CONST(int, BR_SKIP_LINE_GROUP, 64);
+BR_CONST(int, BR_PREINT_GROUP, 16); /* the table build: one invocation per entry, a square */
 
 /* Uniform block of one frame (binding BR_BIND_PARAMS). Box coordinates: voxel centres at
  * i + 0.5, the volume is [0, dims]. The ray parameter t is world distance from the eye, and
@@ -245,6 +259,12 @@ BR_CONST(int, BR_BIND_TF, 1);     /* storage: vec4 table[] */
 BR_CONST(int, BR_BIND_STATS, 2);  /* storage: uint counters[BR_STAT_COUNT * BR_STAT_LANES] */
 BR_CONST(int, BR_BIND_DEBUG, 3);  /* storage: test read-back */
 BR_CONST(int, BR_BIND_TF2D, 4);   /* storage: vec4 table2d[BR_TF2D_VALUES * BR_TF2D_GRADIENTS] */
+/* The pre-integrated table (vec4 table[N * N], see above): the 2D table's binding, since a frame
+ * uses one or the other, never both; its build pass keeps the prefix sums (dvec4 prefix[N]: the
+ * integral of sigma and of sigma * c up to each entry) at storage binding 0, as the occupancy
+ * pass keeps its prefix (no ray-casting storage block uses 0). */
+BR_CONST(int, BR_BIND_PREINT, 4);
+BR_CONST(int, BR_BIND_PREINT_PREFIX, 0);
 /* Residency feedback: uint fb[2 + requests + used]: fb[0] requests appended, fb[1] used slots
  * appended (both may exceed the capacities; only the first entries are stored), then the
  * request list (missing-brick payloads) and the used list (slot indices). */
@@ -302,6 +322,9 @@ static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16,
 #endif
 #ifndef BR_TF2D
 #define BR_TF2D 0 /* 1: DVR classifies by (value, gradient magnitude) with the 2D table */
+#endif
+#ifndef BR_PREINT
+#define BR_PREINT 0 /* 1: DVR composites each segment from the pre-integrated table */
 #endif
 #endif
 #endif /* BR_SHARED_H */

@@ -63,3 +63,6 @@ target_compile_definitions(test_fuzz_findings PRIVATE BRICKRAY_SOURCE_DIR="${PRO
 # Viewer scripts: their input files resolve beside the script.
 brickray_test(test_script SOURCES test_script.cpp DEPS brickray::viewer)
 brickray_test(test_soak SOURCES test_soak.cpp soak_reader.cpp DEPS brickray::raycast brickray_test_scene)
+# Pre-integrated classification: the GPU table against the double oracle, GPU frames against the
+# reference, lossless skipping under it, and what it buys at a coarse step.
+brickray_test(test_preintegration SOURCES test_preintegration.cpp DEPS brickray::raycast brickray_test_scene)
