@@ -74,6 +74,27 @@ vec4 br_classify2D(float n, float gradLen) {
 }
 #endif
 
+#if BR_PREINT
+layout(std430, binding = BR_BIND_PREINT) readonly buffer BrPreintBlock { vec4 br_preint[]; };
+
+/* Straight colour and opacity of the segment from normalised sample `front` to `back`: bilinear
+ * interpolation of the pre-integrated table (associated colour, entry (i, j) at j * N + i) with
+ * float weights, then the colour divided by the opacity, so that shading and compositing treat
+ * it as br_classify's. */
+vec4 br_classifySegment(float front, float back) {
+    int n = int(br_p.tfMap.z);
+    float last = float(n - 1);
+    float x = clamp(front * br_p.tfMap.x + br_p.tfMap.y, 0.0, 1.0) * last;
+    float y = clamp(back * br_p.tfMap.x + br_p.tfMap.y, 0.0, 1.0) * last;
+    int i = min(int(x), n - 2), j = min(int(y), n - 2);
+    int row0 = j * n + i, row1 = row0 + n;
+    float fx = x - float(i);
+    vec4 lo = mix(br_preint[row0], br_preint[row0 + 1], fx), hi = mix(br_preint[row1], br_preint[row1 + 1], fx);
+    vec4 s = mix(lo, hi, y - float(j));
+    return vec4(s.a > 0.0 ? s.rgb / s.a : vec3(0.0), s.a);
+}
+#endif
+
 /* Trilinear blend of the 8 corner values c[k], k = x + 2y + 4z, at fraction f. */
 float br_trilinear(float c[8], vec3 f) {
     float x00 = mix(c[0], c[1], f.x), x10 = mix(c[2], c[3], f.x);

@@ -73,6 +73,27 @@ float br_refineCrossing(vec3 o, vec3 d, float tA, float tB, float fA) {
     return 0.5 * (tA + tB);
 }
 
+#if BR_PREINT
+/* Pre-integration composites the segment (i - 1, i), so sample i may be skipped only where that
+ * segment lies in empty space too: the skip is tested from the segment's front, lattice index
+ * `front` (i - 1, or i for a ray's first sample, whose segment is its own value), and taken only
+ * when it moves past i. Every segment between two samples of an empty box is then empty: the
+ * box's regions overlap in their borders, so their value ranges join into one interval the
+ * table maps to zero (br_skip.glsl), and the table's entries there are differences of equal
+ * prefix sums (preintegrate.comp). */
+bool br_trySkipSegment(inout BrSkip s, vec3 o, vec3 d, float dt, int front, inout int i) {
+    int j = front;
+    uint leaps = s.leaps;
+    if (!br_trySkip(s, o, d, dt, o + (float(front) * dt) * d, j, -BR_INF)) return false;
+    if (j < i) {
+        s.leaps = leaps;
+        return false;
+    }
+    i = j;
+    return true;
+}
+#endif
+
 void main() {
     ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
     if (pix.x >= br_p.imageSize.x || pix.y >= br_p.imageSize.y) return;
@@ -99,7 +120,11 @@ void main() {
         float prev = 0.0;
         for (int i = range.x; i <= range.y; ++i) {
             vec3 u = o + (float(i) * dt) * d;
+#if BR_PREINT
+            if (br_trySkipSegment(skip, o, d, dt, max(i - 1, range.x), i)) {
+#else
             if (br_trySkip(skip, o, d, dt, u, i, mipMax)) {
+#endif
                 havePrev = false;
                 continue;
             }
@@ -112,7 +137,12 @@ void main() {
 #if BR_COUNT_EMPTY
             if (br_inEmptyRegion(u)) ++samplesEmpty;
 #endif
-            if (isnan(n)) continue; /* NaN voxels are transparent */
+            if (isnan(n)) { /* NaN voxels are transparent */
+#if BR_PREINT
+                havePrev = false; /* and end a segment: the next one starts at its own value */
+#endif
+                continue;
+            }
 #if BR_MODE == BR_MODE_MIP
             if (n > mipMax) {
                 mipMax = n;
@@ -139,6 +169,14 @@ void main() {
             /* Box-unit gradient: the 2D table is over data units per voxel, whatever the spacing. */
             vec3 g = br_gradient(u);
             vec4 s = br_classify2D(n, length(g));
+#elif BR_PREINT
+            /* The segment from the previous lattice sample; after a skip or an unsampled step that
+             * sample is re-read as method none took it, and a ray's first sample is its own front. */
+            if (!havePrev && i > range.x)
+                havePrev = br_sampleLattice(o, d, dt, i - 1, prev) && !isnan(prev);
+            vec4 s = br_classifySegment(havePrev ? prev : n, n);
+            prev = n;
+            havePrev = true;
 #else
             vec4 s = br_classify(n);
 #endif

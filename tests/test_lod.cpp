@@ -286,6 +286,18 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneAtEveryLevel) {
     }
 }
 
+TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneUnderPreintegration) {
+    // Pre-integration composites segments between samples: a skip must leave out only segments
+    // whose both ends lie in the dilated empty box of the level they want, and the sample before a
+    // landing is re-read at its own level (tests/test_preintegration.cpp has the level-0 cases).
+    RenderSettings band = backgroundDvr(Interpolation::LinearExact);
+    band.transferFunction =
+        TransferFunction::parse("points:0,0;0.3,0;0.4,0.05;0.5,0.05;0.55,0;1,0");
+    band.preintegrated = true;
+    band.stepVoxels = 1.0;
+    expectMethodsMatchNone(band, levelSetFile());
+}
+
 /// Thin bright vessels, max-filtered levels.
 std::string maxFilteredVessels() {
     std::string path = lodDir() + "/vessels96_max.brk";

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <brickray/core/error.h>
 #include <brickray/raycast/gpu_preintegration.h>
 #include <brickray/raycast/preintegration.h>
+#include <brickray/raycast/reference_renderer.h>
 
 #include "test_scene.h"
 #include "test_util.h"
@@ -15,7 +17,19 @@
 namespace brickray {
 namespace {
 
+using test::generate;
 using test::GlTest;
+using test::Scene;
+
+/// Pre-integrated DVR with method none (the out-of-core suites' frame, another function and step).
+RenderSettings preintSettings(int size, const std::string& tf, double step) {
+    RenderSettings s = test::rampSettings(Interpolation::Linear, size);
+    s.transferFunction = TransferFunction::parse(tf);
+    s.stepVoxels = step;
+    s.method = SkipMethod::None;
+    s.preintegrated = true;
+    return s;
+}
 
 /// The classic classification of entry k at `step`, associated, as GpuRaycaster's table has it.
 glm::dvec4 classicEntry(const std::vector<glm::vec4>& table, int k, double step) {
@@ -111,6 +125,190 @@ TEST(Preintegration, ClosedFormEqualsABruteForceIntegral) {
     EXPECT_EQ(table[size_t(0.25 * last)].a, 0.0f);
     EXPECT_EQ(table[size_t(0.4 * last)].a, 0.0f);
     EXPECT_GT(oracle.segment(0.25, 0.4).a, 0.01);
+}
+
+// The GPU's pre-integrated frame against the CPU reference's (the closed form in double, where
+// the GPU interpolates its table bilinearly): with trilinear interpolation in the shader, at least
+// 60 dB (measured 68-80 dB), the frame not blank, and far from the classic reference of the same
+// step. The first hit of every ray at the same distance.
+TEST_F(GlTest, GpuFrameMatchesThePreintegratedReference) {
+    Scene scene(generate("rock", {48, 44, 40}), 16, 8);
+    Camera camera = Camera::orbit(scene.volume.desc(), 30, 20, 2.2);
+    for (const char* tf : {"band:0.45:0.47", "bone"})
+        for (double step : {1.0, 2.0}) {
+            SCOPED_TRACE(std::string(tf) + " step " + std::to_string(step));
+            RenderSettings s = preintSettings(64, tf, step);
+            s.interpolation = Interpolation::LinearExact;
+            s.method = SkipMethod::Chebyshev;
+            std::vector<float> gpuDepth, refDepth;
+            RenderStats stats;
+            Image gpu = scene.render(camera, s, &stats, &gpuDepth);
+            Image ref = renderReference(scene.volume, camera, s, {}, nullptr, &refDepth);
+            s.preintegrated = false;
+            Image classic = renderReference(scene.volume, camera, s);
+            test::ImageDiff d = test::compareImages(gpu, ref);
+            double classicPsnr = test::compareImages(gpu, classic).psnr;
+            std::printf(
+                "%s step %.0f: GPU to the pre-integrated reference %.2f dB, to classic "
+                "%.2f dB, coverage %.3f\n",
+                tf, step, d.psnr, classicPsnr, test::coverage(gpu));
+            if (d.psnr < 60.0) test::writeComparison("preint-gpu-vs-ref", gpu, ref);
+            EXPECT_GE(d.psnr, 60.0);
+            EXPECT_LT(classicPsnr, d.psnr - 10.0);
+            EXPECT_GE(test::coverage(gpu), 0.1);
+            size_t hits = 0;
+            for (size_t i = 0; i < gpuDepth.size(); ++i)
+                if (!std::isinf(gpuDepth[i]) && !std::isinf(refDepth[i])) ++hits;
+            EXPECT_GT(hits, 500u);
+        }
+}
+
+// Every lossless method gives method none's image and depth bit for bit under pre-integration:
+// a skip starts only where the segment ending at the skipped sample is empty too, and the first
+// sample after a skip re-reads the one before it. A narrow band between empty regions is where a
+// skip that started one sample early would lose a segment.
+TEST_F(GlTest, EveryLosslessMethodEqualsNoneUnderPreintegration) {
+    const SkipMethod methods[] = {SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
+                                  SkipMethod::ChebyshevAniso};
+    uint64_t noneSamples = 0, skippedSamples = 0;
+    for (const char* volume : {"vessels", "shell", "sphere"}) {
+        Scene scene(generate(volume, {45, 38, 33}), 16, 8);
+        for (double az : {30.0, 200.0})
+            for (const char* tf : {"vessels", "band:0.45:0.5", "default"})
+                for (bool jitter : {false, true}) {
+                    std::string what = std::string(volume) + " az " + std::to_string(int(az)) +
+                                       " " + tf + (jitter ? " jittered" : "");
+                    SCOPED_TRACE(what);
+                    Camera camera =
+                        Camera::orbit(scene.volume.desc(), az, 20, az > 100 ? 0.3 : 2.2);
+                    RenderSettings s = preintSettings(48, tf, 1.0);
+                    s.jitter = jitter;
+                    std::vector<float> noneDepth;
+                    RenderStats noneStats;
+                    Image none = scene.render(camera, s, &noneStats, &noneDepth);
+                    EXPECT_GE(test::coverage(none), 0.01);
+                    noneSamples += noneStats.samples;
+                    for (SkipMethod m : methods) {
+                        s.method = m;
+                        std::vector<float> depth;
+                        RenderStats stats;
+                        Image img = scene.render(camera, s, &stats, &depth);
+                        test::ImageDiff d = test::compareImages(img, none);
+                        if (d.differing)
+                            test::writeComparison("preint-lossless-" + std::string(volume) + "-" +
+                                                      std::string(skipMethodName(m)),
+                                                  img, none);
+                        EXPECT_EQ(d.differing, 0u) << skipMethodName(m) << " max " << d.maxAbs;
+                        EXPECT_EQ(depth, noneDepth) << skipMethodName(m);
+                        EXPECT_LE(stats.samples, noneStats.samples) << skipMethodName(m);
+                        if (m == SkipMethod::Chebyshev) skippedSamples += stats.samples;
+                    }
+                    s.method = SkipMethod::None;
+                }
+    }
+    EXPECT_LT(skippedSamples, noneSamples * 3 / 4) << "chebyshev skipped little or nothing";
+}
+
+/// A slab of 200 over voxels x in [25, 38] of a 48^3 volume, 0 elsewhere: its faces lie a voxel
+/// and a half past the regions (of 8) that stay empty around them, so that the first sample after
+/// a skip can be on the face, where the segment from the sample before it differs from the
+/// sample alone.
+DenseVolume slabPastRegionBorders() {
+    DenseVolume v({48, 48, 48}, VoxelType::U8);
+    for (int z = 0; z < 48; ++z)
+        for (int y = 0; y < 48; ++y)
+            for (int x = 25; x <= 38; ++x) v.at(x, y, z) = 200.0f;
+    v.updateValueRange();
+    return v;
+}
+
+// Where a skip ends next to a steep face, the first sample after it must be composited with the
+// lattice sample before it, re-read as method none took it (not as a segment of its own value).
+TEST_F(GlTest, TheSampleBeforeALandingIsReadAgain) {
+    Scene scene(slabPastRegionBorders(), 16, 8);
+    for (double step : {1.0, 2.0})
+        for (double az : {10.0, 70.0, 190.0, 250.0}) {
+            SCOPED_TRACE("step " + std::to_string(step) + " az " + std::to_string(az));
+            Camera camera = Camera::orbit(scene.volume.desc(), az, 25, 2.2);
+            RenderSettings s = preintSettings(64, "band:0.4:0.5", step);
+            s.interpolation = Interpolation::LinearExact;
+            std::vector<float> noneDepth;
+            Image none = scene.render(camera, s, nullptr, &noneDepth);
+            EXPECT_GE(test::coverage(none), 0.05);
+            for (SkipMethod m :
+                 {SkipMethod::Occupancy, SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso}) {
+                s.method = m;
+                std::vector<float> depth;
+                RenderStats stats;
+                Image img = scene.render(camera, s, &stats, &depth);
+                EXPECT_GT(stats.leaps, 0u) << skipMethodName(m);
+                EXPECT_EQ(test::compareImages(img, none).differing, 0u) << skipMethodName(m);
+                EXPECT_EQ(depth, noneDepth) << skipMethodName(m);
+            }
+        }
+}
+
+/// A ball whose value falls smoothly from 255 inside to 0 outside over `width` voxels around
+/// radius 0.3 of the edge (f32): a band of the value range is a shell of about width / 20.
+DenseVolume smoothBall(int edge, float width) {
+    DenseVolume v({edge, edge, edge}, VoxelType::F32);
+    glm::vec3 centre(0.5f * float(edge));
+    for (int z = 0; z < edge; ++z)
+        for (int y = 0; y < edge; ++y)
+            for (int x = 0; x < edge; ++x) {
+                float r = glm::length(glm::vec3(x, y, z) + 0.5f - centre);
+                v.at(x, y, z) =
+                    255.0f * std::clamp(0.5f - (r - 0.3f * float(edge)) / width, 0.0f, 1.0f);
+            }
+    v.updateValueRange();
+    return v;
+}
+
+// What pre-integration buys: against the classic CPU reference at step 0.125, an opaque narrow
+// band (a shell under a voxel thick on a smooth ball, which step 0.125 resolves) is much closer
+// at steps 1 and 2 with pre-integration than without, where the samples straddle the shell
+// (measured 53.0 against 24.8 dB at step 1, 45.9 against 16.5 dB at step 2).
+TEST_F(GlTest, PreintegrationAtACoarseStepIsCloserToAFineStep) {
+    Scene scene(smoothBall(64, 16.0f), 16, 8);
+    Camera camera = Camera::orbit(scene.volume.desc(), 30, 20, 2.2);
+    RenderSettings fine = preintSettings(96, "band:0.45:0.47", 0.125);
+    fine.preintegrated = false;
+    Image reference = renderReference(scene.volume, camera, fine);
+    EXPECT_GE(test::coverage(reference), 0.1);
+    for (double step : {1.0, 2.0}) {
+        RenderSettings s = preintSettings(96, "band:0.45:0.47", step);
+        s.method = SkipMethod::Chebyshev;
+        double preint = test::compareImages(scene.render(camera, s), reference).psnr;
+        s.preintegrated = false;
+        double classic = test::compareImages(scene.render(camera, s), reference).psnr;
+        std::printf(
+            "step %.0f: PSNR to classic step 0.125 %.2f dB pre-integrated, %.2f dB "
+            "classic\n",
+            step, preint, classic);
+        EXPECT_GT(preint, classic + 10.0) << "step " << step;
+    }
+}
+
+// A 2D transfer function has no pre-integrated table: the settings are refused, by name.
+TEST(Preintegration, A2DTransferFunctionIsRefused) {
+    RenderSettings s = preintSettings(8, "default", 1.0);
+    s.transferFunction2D = TransferFunction2D{};
+    EXPECT_THROW(
+        {
+            try {
+                validate(s);
+            } catch (const InputError& e) {
+                EXPECT_NE(std::string(e.what()).find("pre-integration"), std::string::npos);
+                throw;
+            }
+        },
+        InputError);
+    // Iso and MIP ignore the flag.
+    s.transferFunction2D.reset();
+    s.mode = RenderMode::Iso;
+    EXPECT_FALSE(usesPreintegration(s));
+    s.mode = RenderMode::Dvr;
+    EXPECT_TRUE(usesPreintegration(s));
 }
 
 }  // namespace

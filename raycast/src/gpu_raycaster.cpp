@@ -16,6 +16,7 @@ struct GpuRaycaster::Frame {
     gl::Buffer table;
     gl::Buffer table2d;  ///< BR_TF2D variants only
     int width, height;
+    const gl::Buffer* preint = nullptr;  ///< BR_PREINT variants only: the pre-integrated table
 };
 
 namespace {
@@ -121,6 +122,14 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
 
 }  // namespace
 
+double GpuRaycaster::attachPreintegration(Frame& frame, const RenderSettings& s) {
+    if (!usesPreintegration(s)) return 0.0;
+    if (!preint_) preint_ = std::make_unique<GpuPreintegration>(shaders_);
+    double ms = preint_->ensure(s.transferFunction.sampleTable(), s.stepVoxels);
+    frame.preint = &preint_->table();
+    return ms;
+}
+
 void GpuRaycaster::attachTable2D(Frame& frame, const VolumeDesc& desc, const RenderSettings& s) {
     if (!s.transferFunction2D) return;
     std::vector<glm::vec4> table = frameTable2D(s, desc);
@@ -133,6 +142,9 @@ SkipMapRequest GpuRaycaster::skipRequest(const VolumeDesc& desc, const RenderSet
     r.iso = s.mode == RenderMode::Iso;
     r.isoValue = float(s.isoValue);
     r.table = s.transferFunction2D ? frameTable2D(s, desc) : frameTable(s);
+    // Pre-integration's extinction is zero exactly where the unscaled opacity is (a step
+    // correction may round a tiny opacity to 0 that the extinction keeps).
+    if (usesPreintegration(s)) r.table = s.transferFunction.sampleTable();
     glm::dvec2 range = frameRange(s, desc);
     r.scale = float(1.0 / (range.y - range.x));
     r.offset = float(-range.x / (range.y - range.x));
@@ -152,7 +164,8 @@ std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, cons
             {"BR_MODE", std::to_string(modeCode(s.mode))},
             {"BR_METHOD", std::to_string(dense ? BR_METHOD_NONE : methodCode(s.method))},
             {"BR_COUNT_EMPTY", !dense && s.countEmptySamples ? "1" : "0"},
-            {"BR_TF2D", s.transferFunction2D && s.mode == RenderMode::Dvr ? "1" : "0"}};
+            {"BR_TF2D", s.transferFunction2D && s.mode == RenderMode::Dvr ? "1" : "0"},
+            {"BR_PREINT", usesPreintegration(s) ? "1" : "0"}};
 }
 
 size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
@@ -162,6 +175,7 @@ size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
     size_t tables = size_t(TransferFunction::kTableSize) * sizeof(glm::vec4);
     if (s.transferFunction2D)
         tables += size_t(shared::BR_TF2D_VALUES * shared::BR_TF2D_GRADIENTS) * sizeof(glm::vec4);
+    if (usesPreintegration(s)) tables += GpuPreintegration::bytes(TransferFunction::kTableSize);
     size_t fixed =
         sizeof(BrRenderParams) + sizeof(uint32_t) * shared::BR_STAT_COUNT * shared::BR_STAT_LANES;
     return images + tables + fixed;
@@ -222,6 +236,7 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     std::vector<glm::vec4> table = frameTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     attachTable2D(frame, volume.desc, settings);
+    double preintMs = attachPreintegration(frame, settings);
     const BrickLayout& layout = volume.layout;
     frame.params.brick = glm::ivec4(layout.brickSize, layout.apron, layout.storedEdge(), 0);
     frame.params.gridDims = glm::ivec4(layout.gridDims(), 0);
@@ -264,7 +279,7 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     bindings.bind();
     bindSkipTextures(maps);
     Image image = run(program(false, settings, lod), frame, stats, depth);
-    if (stats) stats->skipmapMs = rebuildMs;
+    if (stats) stats->skipmapMs = rebuildMs, stats->preintMs = preintMs;
     return image;
 }
 
@@ -278,9 +293,12 @@ Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera,
     std::vector<glm::vec4> table = frameTable(settings);
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     attachTable2D(frame, volume.desc, settings);
+    double preintMs = attachPreintegration(frame, settings);
     volume.texture.bindSampler(shared::BR_UNIT_ATLAS);
     bindSkipTextures(nullptr);
-    return run(program(true, settings), frame, stats, depth);
+    Image image = run(program(true, settings), frame, stats, depth);
+    if (stats) stats->preintMs = preintMs;
+    return image;
 }
 
 Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats,
@@ -289,6 +307,7 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
     params_.bindUniform(shared::BR_BIND_PARAMS);
     frame.table.bindStorage(shared::BR_BIND_TF);
     if (frame.table2d.size() > 0) frame.table2d.bindStorage(shared::BR_BIND_TF2D);
+    if (frame.preint) frame.preint->bindStorage(shared::BR_BIND_PREINT);
     stats_.clear();
     stats_.bindStorage(shared::BR_BIND_STATS);
     gl::Texture output({frame.width, frame.height, 0}, gl::Format::RGBA32F, false);

@@ -9,11 +9,13 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 
 #include <br_shared.h>
 #include <brickray/bricking/brk_file.h>
 #include <brickray/core/error.h>
+#include <brickray/raycast/preintegration.h>
 
 namespace brickray {
 namespace {
@@ -80,6 +82,7 @@ class Renderer {
                                   : e.a});
         range_ = transferRange(s.transferFunction, desc);
         if (s.transferFunction2D) initTable2D(*s.transferFunction2D, desc);
+        if (usesPreintegration(s)) preint_.emplace(s.transferFunction.sampleTable(), s.stepVoxels);
         eyeBox_ = (camera.eye - desc.origin) / desc.spacing;
         dt_ = s.stepVoxels * std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
     }
@@ -120,7 +123,10 @@ class Renderer {
             glm::dvec3 u = ray.o + t * ray.d;
             ++stats.samples;
             double v = value(u);
-            if (std::isnan(v)) continue;
+            if (std::isnan(v)) {
+                if (preint_) havePrev = false;  // a NaN ends a segment, as on the GPU
+                continue;
+            }
             if (s.mode == RenderMode::Mip) {
                 if (v > mipMax) mipMax = v, mipT = t;
                 continue;
@@ -140,7 +146,14 @@ class Renderer {
                 havePrev = true;
                 continue;
             }
-            glm::dvec4 c = table2d_.empty() ? classify(v) : classify2D(v, u);
+            glm::dvec4 c;
+            if (preint_) {
+                // The segment from the previous sample (a ray's first sample is its own front).
+                c = preint_->segment(coordinate(havePrev ? prev : v), coordinate(v));
+                prev = v, havePrev = true;
+            } else {
+                c = table2d_.empty() ? classify(v) : classify2D(v, u);
+            }
             if (c.a > 0.0 && s.shade) c = glm::dvec4(lit(gradient(u), dir, glm::dvec3(c)), c.a);
             if (c.a > 0.0 && std::isinf(depth)) depth = float(start + t);
             composite(acc, c);
@@ -215,8 +228,13 @@ class Renderer {
                glm::dvec3(shared::BR_SHADE_SPECULAR * specular);
     }
 
+    /// The table coordinate of value v, in [0, 1].
+    double coordinate(double v) const {
+        return std::clamp((v - range_.x) / (range_.y - range_.x), 0.0, 1.0);
+    }
+
     glm::dvec4 classify(double v) const {
-        double c = std::clamp((v - range_.x) / (range_.y - range_.x), 0.0, 1.0);
+        double c = coordinate(v);
         int last = int(table_.size()) - 1;
         double x = c * last;
         int i = std::min(int(x), last - 1);
@@ -233,8 +251,9 @@ class Renderer {
     const RenderSettings& settings_;
     CameraBasis basis_;
     std::vector<glm::dvec4> table_;
-    std::vector<glm::dvec4> table2d_;  ///< empty unless the settings have a 2D function
-    double gradientCoord_ = 0.0;       ///< gradient coordinate per data unit per voxel
+    std::vector<glm::dvec4> table2d_;              ///< empty unless the settings have a 2D function
+    std::optional<PreintegratedTransfer> preint_;  ///< pre-integrated DVR only
+    double gradientCoord_ = 0.0;                   ///< gradient coordinate per data unit per voxel
     glm::dvec2 range_;
     glm::dvec3 eyeBox_;
     double dt_;

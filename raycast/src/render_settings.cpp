@@ -41,6 +41,8 @@ void validate(const RenderSettings& s) {
     if (!std::isfinite(s.isoValue)) throw InputError("iso value must be a finite number");
     if (s.transferFunction2D && s.mode != RenderMode::Dvr)
         throw InputError("a 2D transfer function needs mode dvr");
+    if (s.transferFunction2D && s.preintegrated)
+        throw InputError("pre-integration needs the 1D transfer function, not a 2D one");
     // The per-voxel classification reads the 1D table; it has no 2D counterpart.
     if (s.transferFunction2D && s.method == SkipMethod::VoxelClassified)
         throw InputError("method voxel-classified does not support a 2D transfer function");
@@ -53,7 +55,7 @@ std::string statsJson(const RenderStats& s) {
        << ", \"samples_per_ray\": " << (s.rays ? double(s.samples) / double(s.rays) : 0.0)
        << ", \"bricks_entered\": " << s.bricksEntered << ", \"samples_empty\": " << s.samplesEmpty
        << ", \"map_reads\": " << s.mapReads << ", \"leaps\": " << s.leaps
-       << ", \"skipmap_ms\": " << s.skipmapMs << "}";
+       << ", \"preint_ms\": " << s.preintMs << ", \"skipmap_ms\": " << s.skipmapMs << "}";
     return os.str();
 }
 

@@ -13,6 +13,7 @@
 #include <brickray/core/gl.h>
 #include <brickray/core/image.h>
 #include <brickray/core/shader.h>
+#include <brickray/raycast/gpu_preintegration.h>
 #include <brickray/raycast/gpu_skip_maps.h>
 #include <brickray/raycast/render_settings.h>
 #include <brickray/residency/gpu_volume.h>
@@ -38,8 +39,9 @@ class GpuRaycaster {
 
     /// Renders a bricked volume. `maps` (the skip maps of this volume, or null for method none)
     /// are rebuilt here when the transfer function, mode or method changed since their last
-    /// build; stats->skipmapMs says how long that took. `depth` (optional) receives per pixel
-    /// the world distance of the first hit (infinity where none).
+    /// build; stats->skipmapMs says how long that took (stats->preintMs: the pre-integrated
+    /// table, rebuilt when the transfer function or the step changed). `depth` (optional) receives
+    /// per pixel the world distance of the first hit (infinity where none).
     Image render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, const Camera& camera,
                  const RenderSettings& settings, RenderStats* stats = nullptr,
                  std::vector<float>* depth = nullptr);
@@ -58,11 +60,14 @@ class GpuRaycaster {
     Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats,
               std::vector<float>* depth);
     static void attachTable2D(Frame& frame, const VolumeDesc& desc, const RenderSettings& settings);
+    /// Builds the pre-integrated table when the frame uses one and it changed; returns the ms.
+    double attachPreintegration(Frame& frame, const RenderSettings& settings);
     void bindSkipTextures(const GpuSkipMaps* maps) const;
     const gl::ComputeProgram& program(bool dense, const RenderSettings& settings, bool lod = false);
 
     ShaderLibrary shaders_;
     std::map<std::string, gl::ComputeProgram> programs_;  ///< by variant
+    std::unique_ptr<GpuPreintegration> preint_;           ///< made by the first such frame
     gl::Buffer params_, stats_;
     gl::Texture dummyMinMax_, dummyMap_;  ///< bound to the skip units when there are no maps
 };

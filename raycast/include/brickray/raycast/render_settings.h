@@ -67,7 +67,16 @@ struct RenderSettings {
     /// same in every run. The CPU reference jitters identically.
     bool jitter = false;
     uint32_t frame = 0;  ///< what the jitter hash takes besides the pixel (frames of a sequence)
+    /// DVR with the 1D function: each segment between two lattice samples is classified by the
+    /// transfer function integrated over the values it runs through (preintegration.h), not by
+    /// its back sample alone. Ignored by iso and MIP; a 2D function refuses it (validate()).
+    bool preintegrated = false;
 };
+
+/// True when a frame of `s` composites pre-integrated segments (DVR, 1D function).
+inline bool usesPreintegration(const RenderSettings& s) {
+    return s.preintegrated && s.mode == RenderMode::Dvr && !s.transferFunction2D;
+}
 
 /// Cost of one frame.
 struct RenderStats {
@@ -81,6 +90,7 @@ struct RenderStats {
     uint64_t leaps = 0;          ///< skips taken
     uint64_t bricksCoarser = 0;  ///< bricks entered that were drawn from a coarser level (missing)
     double skipmapMs = 0.0;      ///< skip-map rebuild time of this frame (0 when reused)
+    double preintMs = 0.0;       ///< pre-integration table build of this frame (0 when reused)
 };
 
 /// The data range that transfer-function coordinates 0 and 1 map to: the function's own range
