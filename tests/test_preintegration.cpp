@@ -129,8 +129,8 @@ TEST(Preintegration, ClosedFormEqualsABruteForceIntegral) {
 
 // The GPU's pre-integrated frame against the CPU reference's (the closed form in double, where
 // the GPU interpolates its table bilinearly): with trilinear interpolation in the shader, at least
-// 60 dB (measured 68-80 dB), the frame not blank, and far from the classic reference of the same
-// step. The first hit of every ray at the same distance.
+// 60 dB (measured 72.5-110 dB), the frame not blank, and far from the classic reference of the same
+// step, shaded (bone) or not (the band).
 TEST_F(GlTest, GpuFrameMatchesThePreintegratedReference) {
     Scene scene(generate("rock", {48, 44, 40}), 16, 8);
     Camera camera = Camera::orbit(scene.volume.desc(), 30, 20, 2.2);
@@ -140,6 +140,7 @@ TEST_F(GlTest, GpuFrameMatchesThePreintegratedReference) {
             RenderSettings s = preintSettings(64, tf, step);
             s.interpolation = Interpolation::LinearExact;
             s.method = SkipMethod::Chebyshev;
+            s.shade = std::string(tf) == "bone";  // the segment's colour lit at its back sample
             std::vector<float> gpuDepth, refDepth;
             RenderStats stats;
             Image gpu = scene.render(camera, s, &stats, &gpuDepth);

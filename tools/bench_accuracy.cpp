@@ -15,11 +15,13 @@
 // the same frame: OUT/volume.raw (u8 when the volume is u8, else f32, x fastest) and
 // OUT/peer.json (dims, spacing, origin, transfer-function control points and the data range they
 // map to, camera, image size). --images writes each configuration's GPU image as
-// OUT/gpu_METHOD_sSTEP_eERT[_jitter][_shaded].png. --no-reference skips the CPU reference
+// OUT/gpu_METHOD_sSTEP_eERT[_jitter][_shaded][_preint].png. --no-reference skips the CPU reference
 // (timing only: PSNR 0). PNGs are composited over black. --jitter 0,1 measures every
 // configuration with and without RenderSettings::jitter, --shade 0,1 with and without shading
 // (against a shaded reference, OUT/reference_shaded.png); the CSV's psnr_box4_db compares both
 // images box-filtered 4 x 4, where jitter's noise averages out and a lattice's rings do not.
+// --preintegrated 0,1 measures each with and without pre-integration, against the same classic
+// reference (the ground truth stays the classic fine step).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -92,7 +94,7 @@ void exportForPeer(const AccuracyOptions& o, const DenseVolume& volume, const Ca
 struct Config {
     SkipMethod method;
     double step, ert;
-    int jitter, shade;
+    int jitter, shade, preint;
     std::vector<double> ms;
     RenderStats stats;
     Accuracy accuracy;
@@ -100,9 +102,9 @@ struct Config {
 
 std::string imageName(const Config& c) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "gpu_%s_s%g_e%g%s%s.png",
+    std::snprintf(buf, sizeof buf, "gpu_%s_s%g_e%g%s%s%s.png",
                   std::string(skipMethodName(c.method)).c_str(), c.step, c.ert,
-                  c.jitter ? "_jitter" : "", c.shade ? "_shaded" : "");
+                  c.jitter ? "_jitter" : "", c.shade ? "_shaded" : "", c.preint ? "_preint" : "");
     return buf;
 }
 
@@ -233,11 +235,12 @@ int benchAccuracy(const AccuracyOptions& o) {
             for (double ert : o.erts)
                 for (int jitter : o.jitters)
                     for (int shade : o.shades)
-                        configs.push_back({m, step, ert, jitter, shade, {}, {}, {}});
+                        for (int preint : o.preints)
+                            configs.push_back({m, step, ert, jitter, shade, preint, {}, {}, {}});
     for (int r = 0; r < o.rounds + 1; ++r)
         for (Config& c : configs) {
             s.method = c.method, s.stepVoxels = c.step, s.earlyTermination = c.ert;
-            s.jitter = c.jitter != 0, s.shade = c.shade != 0;
+            s.jitter = c.jitter != 0, s.shade = c.shade != 0, s.preintegrated = c.preint != 0;
             RenderStats st;
             Image image = gpu->render(raycaster, camera, s, &st, r == 0);
             c.stats = st;
@@ -266,14 +269,15 @@ int benchAccuracy(const AccuracyOptions& o) {
     text += line;
     text +=
         "dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2,"
-        "jitter,psnr_box4_db,shade\n";
+        "jitter,psnr_box4_db,shade,preint\n";
     for (const Config& c : configs) {
         Timing t = summarize(c.ms);
-        std::snprintf(line, sizeof line, "%s,%s,%g,%g,%.2f,%.2f,%.2f,%.2f,%.3f,%.6f,%d,%.3f,%d\n",
-                      o.name.c_str(), std::string(skipMethodName(c.method)).c_str(), c.step, c.ert,
-                      t.medianMs, t.minMs, t.maxMs, double(c.stats.samples) / double(c.stats.rays),
+        std::snprintf(line, sizeof line,
+                      "%s,%s,%g,%g,%.2f,%.2f,%.2f,%.2f,%.3f,%.6f,%d,%.3f,%d,%d\n", o.name.c_str(),
+                      std::string(skipMethodName(c.method)).c_str(), c.step, c.ert, t.medianMs,
+                      t.minMs, t.maxMs, double(c.stats.samples) / double(c.stats.rays),
                       c.accuracy.psnrDb, c.accuracy.fractionOver2, c.jitter, c.accuracy.psnrBox4Db,
-                      c.shade);
+                      c.shade, c.preint);
         text += line;
     }
     text.pop_back();  // writeTextFile ends the last line

@@ -133,6 +133,15 @@ Command addTfEditCommand(CLI::App& bench) {
     return [o] { return benchTfEdit(*o); };
 }
 
+/// A comma-separated list of 0 and 1: each configuration without and with an option.
+void addToggleList(CLI::App* cmd, const std::string& name, std::vector<int>& values,
+                   const std::string& help) {
+    cmd->add_option(name, values, help)
+        ->delimiter(',')
+        ->check(CLI::IsMember({0, 1}))
+        ->capture_default_str();
+}
+
 Command addAccuracyCommand(CLI::App& bench) {
     auto o = std::make_shared<AccuracyOptions>();
     CLI::App* cmd = bench.add_subcommand(
@@ -159,17 +168,14 @@ Command addAccuracyCommand(CLI::App& bench) {
     cmd->add_option("--erts", o->erts, "early-termination thresholds (1: off), comma-separated")
         ->delimiter(',')
         ->capture_default_str();
-    cmd->add_option("--jitter", o->jitters,
-                    "0 (lattice from the eye), 1 (jittered, as render --jitter) or 0,1")
-        ->delimiter(',')
-        ->check(CLI::IsMember({0, 1}))
-        ->capture_default_str();
-    cmd->add_option("--shade", o->shades,
-                    "0 (unshaded), 1 (shaded DVR, as render --shade, against a shaded reference) "
-                    "or 0,1")
-        ->delimiter(',')
-        ->check(CLI::IsMember({0, 1}))
-        ->capture_default_str();
+    addToggleList(cmd, "--jitter", o->jitters,
+                  "0 (lattice from the eye), 1 (jittered, as render --jitter) or 0,1");
+    addToggleList(cmd, "--shade", o->shades,
+                  "0 (unshaded), 1 (shaded DVR, as render --shade, against a shaded reference) "
+                  "or 0,1");
+    addToggleList(cmd, "--preintegrated", o->preints,
+                  "0 (classic), 1 (pre-integrated, as render --preintegrated, against the same "
+                  "classic reference) or 0,1");
     cmd->add_option("--ref-step", o->refStep, "the reference's sample spacing in voxels")
         ->capture_default_str();
     cmd->add_flag("--export", o->exportPeer,

@@ -49,6 +49,11 @@ void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
                  "start each ray a fraction of a step later, from a hash of its pixel: the rings "
                  "of a regular sample lattice become fine noise, identical in every run (the same "
                  "for every frame of a sequence)");
+    cmd.add_flag("--preintegrated", o.preintegrated,
+                 "DVR: classify each segment between two samples by the transfer function "
+                 "integrated over the values it runs through (a 1024 x 1024 table built on the "
+                 "GPU), so that a narrow band between samples is not missed; not with --tf2d; "
+                 "iso and mip ignore it");
 }
 
 void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
@@ -63,6 +68,7 @@ void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
     settings.regionSize = o.region;
     settings.jitter = o.jitter;
     settings.shade = o.shade;
+    settings.preintegrated = o.preintegrated;
 }
 
 double lodFactor(double levels) {

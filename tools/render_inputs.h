@@ -32,18 +32,20 @@ struct RenderInputOptions {
     double iso = 128.0;
     int region = 8;
     int brickSize = 32;
-    double lodBias = 0.0;  ///< levels (the residency manager's factor is 2^lodBias)
-    bool jitter = false;   ///< RenderSettings::jitter
-    bool shade = false;    ///< RenderSettings::shade
+    double lodBias = 0.0;        ///< levels (the residency manager's factor is 2^lodBias)
+    bool jitter = false;         ///< RenderSettings::jitter
+    bool shade = false;          ///< RenderSettings::shade
+    bool preintegrated = false;  ///< RenderSettings::preintegrated
 };
 
-/// Registers --tf, --step, --method, --mode, --iso, --region, --brick-size, --lod-bias, --shade
-/// and --jitter of `o` on `cmd`, with the same meaning and help in every command that has them.
+/// Registers --tf, --step, --method, --mode, --iso, --region, --brick-size, --lod-bias, --shade,
+/// --jitter and --preintegrated of `o` on `cmd`, with the same meaning and help in every command
+/// that has them.
 void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o);
 
-/// Sets the step, transfer function, method, mode, iso value, region size, shading and jitter of
-/// `settings` from `o`. Throws InputError; does not validate(), since the caller sets the rest
-/// first.
+/// Sets the step, transfer function, method, mode, iso value, region size, shading, jitter and
+/// pre-integration of `settings` from `o`. Throws InputError; does not validate(), since the
+/// caller sets the rest first.
 void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings);
 
 /// The volume as the GPU ray caster needs it: bricks and their regions. (The reference renderer
