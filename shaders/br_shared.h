@@ -184,11 +184,11 @@ BR_FUNC BR_REAL br_jitter(BR_UINT x, BR_UINT y, BR_UINT frame) {
     return BR_REAL(h >> 8u) * BR_REAL(1.0 / 16777216.0);
 }
 /* Pre-integrated classification (RenderSettings::preintegrated; preintegrate.comp builds the
- * table, raycast.comp reads it, raycast/src/preintegration.cpp is the double oracle). Table
- * entry k of the 1D table (opacity a_k per voxel, straight colour c_k) has the extinction per
- * step sigma_k = step * -ln(1 - a_k), capped at BR_PREINT_MAX_EXTINCTION per voxel where a_k = 1
- * (then 1 - exp(-sigma) is 1 in float for any step above 1/50 voxel, as the classic 1 - (1 - a)^step
- * is). sigma and sigma * c are linear between entries; a segment whose value runs linearly from
+ * table, raycast.comp reads it, raycast/src/preintegration.cpp is the double oracle). Entry k of
+ * the 1D table (opacity a_k per voxel, straight colour c_k) has the extinction per step
+ * sigma_k = step * -ln(1 - a_k), capped at BR_PREINT_MAX_EXTINCTION per voxel where a_k = 1 (then
+ * 1 - exp(-sigma) is 1 in float for any step above 1/50 voxel, as the classic correction is).
+ * sigma and sigma * c are linear between entries; a segment whose value runs linearly from
  * coordinate i to j (table entries) over one step has the opacity 1 - exp(-mean sigma) and the
  * extinction-weighted mean colour (Lum, Wilson and Ma 2004), both from differences of prefix
  * sums. Entry (front i, back j) of the N x N table (N = the 1D table's size) lies at j * N + i,
