@@ -58,6 +58,8 @@ bool renderingControls(ViewerSettings& s, ViewVolume& volume) {
     changed |= ImGui::Checkbox("shade (dvr)", &r.shade);
     ImGui::SameLine();
     changed |= ImGui::Checkbox("jitter", &r.jitter);
+    ImGui::SameLine();
+    changed |= ImGui::Checkbox("pre-integrated", &r.preintegrated);
     changed |= ImGui::SliderInt("coarse 1/N", &s.coarseScale, 1, 8);
     changed |= ImGui::ColorEdit3("background", &s.background.x);
     return changed;
