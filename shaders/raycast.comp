@@ -142,9 +142,9 @@ void main() {
             if (br_inEmptyRegion(u)) ++samplesEmpty;
 #endif
             if (isnan(n)) { /* NaN voxels are transparent */
-#if BR_PREINT
-                havePrev = false; /* and end a segment: the next one starts at its own value */
-#endif
+                /* and end an iso pair or a pre-integrated segment, as a re-read after a skip
+                 * ends it: what follows starts at its own value */
+                havePrev = false;
                 continue;
             }
 #if BR_MODE == BR_MODE_MIP

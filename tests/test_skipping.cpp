@@ -3,6 +3,7 @@
 // methods usually fail. Voxel-classified loses a band-pass interface that min/max keeps. The
 // isosurface of an analytic sphere lands where geometry says, seen from inside and outside.
 #include <cmath>
+#include <limits>
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/raycast/gpu_raycaster.h>
@@ -429,6 +430,27 @@ TEST_F(GlTest, IsoAndMipMatchTheReferenceRenderer) {
         EXPECT_GE(d.psnr, 35.0) << int(mode);
         EXPECT_LE(d.fractionOver, 0.02) << int(mode);
         EXPECT_GT(test::coverage(gpu), 0.2) << int(mode);
+    }
+}
+
+TEST_F(GlTest, AnIsosurfaceNeverPairsSamplesAcrossNaNVoxels) {
+    // Half the volume steps from 0 to 1 across a gap of NaN voxels (no data), whose regions are
+    // empty; the other half steps at x = 24 with no gap. Method none used to pair the last
+    // sample before the gap with the first after it and draw a "crossing" inside the gap, where
+    // a skipping method re-reads the NaN before its landing point and draws nothing: not
+    // lossless. A NaN now ends the pair for every method, as it ends a pre-integrated segment.
+    DenseVolume v({48, 48, 48}, VoxelType::F32);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int z = 0; z < 48; ++z)
+        for (int y = 0; y < 48; ++y)
+            for (int x = 0; x < 48; ++x)
+                v.at(x, y, z) = y < 24 ? (x < 16 ? 0.0f : x < 32 ? nan : 1.0f) : float(x >= 24);
+    v.updateValueRange();
+    Scene scene(std::move(v), 16, 8);
+    for (const CameraCase& c : {kCameras[1], kCameras[0]}) {
+        Camera camera = Camera::orbit(scene.volume.desc(), c.az, c.el, c.dist);
+        RenderSettings s = baseSettings(47, 41, "bone", RenderMode::Iso, 0.5);
+        expectLossless(scene, camera, s, std::string("nan-gap-") + c.name, 0.05);
     }
 }
 

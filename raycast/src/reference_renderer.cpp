@@ -124,7 +124,7 @@ class Renderer {
             ++stats.samples;
             double v = value(u);
             if (std::isnan(v)) {
-                if (preint_) havePrev = false;  // a NaN ends a segment, as on the GPU
+                havePrev = false;  // a NaN ends an iso pair or a segment, as on the GPU
                 continue;
             }
             if (s.mode == RenderMode::Mip) {
