@@ -2,9 +2,15 @@
 /// inline forms at their control points, preset normalisation, errors, and exact round trips.
 #include <brickray/core/transfer_function.h>
 
+#include <sys/stat.h>
+
+#include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -210,6 +216,35 @@ TEST(TransferFunction, AFolderNamedLikeAPresetThrowsIoErrorNamingThePath) {
     const std::string path = tempPath("folder_preset.json");
     std::filesystem::create_directories(path);
     EXPECT_NE(ioErrorOf(path).find(path), std::string::npos);
+}
+
+TEST(TransferFunction, ADeviceOrAnEndlessPipeAsAPresetIsRefusedNamingIt) {
+    // `--tf /dev/zero` read without end: a device is refused before a byte is read, and a pipe
+    // (allowed: `--tf <(...)`) stops at the cap with an error, never a preset of gigabytes.
+    std::string message = ioErrorOf("/dev/zero");
+    EXPECT_NE(message.find("/dev/zero"), std::string::npos) << message;
+    EXPECT_NE(message.find("device"), std::string::npos) << message;
+    const std::string fifo = tempPath("endless.json");
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    std::thread writer([&] {
+        FILE* f = std::fopen(fifo.c_str(), "wb");
+        if (!f) return;
+        std::vector<char> block(1 << 20, ' ');
+        // Writes until the reader has closed its end (EPIPE; SIGPIPE ignored below).
+        for (int n = 0; n < 2 * 64 + 8; ++n)  // twice the 64 MiB cap
+            if (std::fwrite(block.data(), 1, block.size(), f) != block.size()) break;
+        std::fclose(f);
+    });
+    struct sigaction ignore = {}, old = {};
+    ignore.sa_handler = SIG_IGN;
+    sigaction(SIGPIPE, &ignore, &old);
+    message = ioErrorOf(fifo);
+    writer.join();
+    sigaction(SIGPIPE, &old, nullptr);
+    EXPECT_NE(message.find(fifo), std::string::npos) << message;
+    EXPECT_NE(message.find("longer than 64 MiB"), std::string::npos) << message;
+    std::filesystem::remove(fifo);
 }
 
 TEST(TransferFunction, InvalidJsonThrowsIoErrorNamingThePath) {

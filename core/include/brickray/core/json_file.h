@@ -13,8 +13,14 @@
 
 namespace brickray {
 
-/// The bytes of the regular file `path`. Throws IoError naming `path` and `what` (what the
-/// file was meant to be: "camera path") when it is missing, not a regular file, or unreadable.
+/// The most bytes readTextFile() reads: a JSON file the user names is kilobytes; a device or
+/// a pipe that never ends (`--tf /dev/zero`) must not fill memory.
+constexpr size_t kMaxTextFileBytes = size_t(64) << 20;
+
+/// The bytes of the file `path` (a regular file, or a pipe such as `<(...)`). Throws IoError
+/// naming `path` and `what` (what the file was meant to be: "camera path") when it is missing,
+/// a folder, a device or a socket, unreadable, or longer than kMaxTextFileBytes (checked as
+/// it is read, so nothing more is read).
 std::string readTextFile(const std::string& path, const std::string& what);
 
 /// readTextFile(path, what) parsed as JSON. Invalid JSON, a number beyond double's range
