@@ -144,6 +144,9 @@ BR_CONST(int, BR_STAT_LANES, 64);
 /* Flags in BrRenderParams::skip.w. */
 BR_CONST(int, BR_FLAG_COUNT_EMPTY, 1); /* count samples in empty regions (costs a fetch each) */
 BR_CONST(int, BR_FLAG_SHADE, 2);       /* DVR: Blinn-Phong on every visible sample (br_lit) */
+/* Levels of detail: the distance maps are every level's, stacked (levelRegions, regionDims.w;
+ * br_skip.glsl), so a sample also reads the map of the level it wants, with no margin. */
+BR_CONST(int, BR_FLAG_LEVEL_MAPS, 4);
 
 /* 2D transfer-function table (value x gradient magnitude), entry (i, j) at j * VALUES + i
  * (TransferFunction2D in raycast/include/brickray/raycast/transfer_function_2d.h). */
@@ -238,7 +241,8 @@ struct BrRenderParams {
     BR_IVEC4 brick;        /* x: brick size B, y: apron A, z: slot edge B + 2A */
     BR_IVEC4 gridDims;     /* bricks per axis */
     BR_IVEC4 skip;         /* x: method, y: mode, z: region size R, w: flags */
-    BR_IVEC4 regionDims;   /* xyz: regions per axis */
+    BR_IVEC4 regionDims;   /* xyz: regions per axis; w (BR_FLAG_LEVEL_MAPS): the level maps'
+                            * level axis in bits 0-1 and octant axis in bits 2-3 */
     BR_IVEC4 octantStride; /* xyz: offset between octant maps in the stacked texture */
     BR_VEC4 modeParams; /* x: iso value (normalised), y: normalised units per data unit, z: gradient
                            offset (voxels) */
@@ -248,9 +252,13 @@ struct BrRenderParams {
     BR_IVEC4 pool; /* xy: slots per axis x and y; z: level shift added to every sample's level */
     BR_VEC4 lodParams; /* x: pixel footprint per unit t, in level-0 voxels (of the largest spacing);
                           y: LOD bias */
-    BR_IVEC4 levelGrid[BR_MAX_LEVELS]; /* xyz: bricks per axis of level k; w: its first z in the
-                                          page table */
-    BR_IVEC4 levelDims[BR_MAX_LEVELS]; /* xyz: voxels per axis of level k */
+    BR_IVEC4 levelGrid[BR_MAX_LEVELS];    /* xyz: bricks per axis of level k; w: its first z in the
+                                             page table */
+    BR_IVEC4 levelDims[BR_MAX_LEVELS];    /* xyz: voxels per axis of level k */
+    BR_IVEC4 levelRegions[BR_MAX_LEVELS]; /* BR_FLAG_LEVEL_MAPS: xyz: regions per axis of level
+                                             k's maps; w: their origin along the level axis
+                                             (bits 0-15), log2 of their region edge in
+                                             level-0 voxels (from bit 16) */
 };
 
 /* Bindings. */
@@ -279,7 +287,7 @@ BR_CONST(int, BR_UNIT_MINMAX, 3);      /* sampler3D rg32f: region min/max, data 
 BR_CONST(int, BR_UNIT_OCCUPANCY, 4);   /* usampler3D: region occupancy */
 BR_CONST(int, BR_UNIT_BRICK_OCC, 5);   /* usampler3D: brick occupancy */
 BR_CONST(int, BR_UNIT_DISTANCE, 6); /* usampler3D: isotropic (or voxel-classified) distance map */
-BR_CONST(int, BR_UNIT_OCTANTS, 7);  /* usampler3D: the 8 octant maps stacked (regionDims.w axis) */
+BR_CONST(int, BR_UNIT_OCTANTS, 7);  /* usampler3D: the 8 octant maps stacked (octantStride) */
 BR_CONST(int, BR_UNIT_PAGE_BLOCKS, 8); /* usampler3D: the page table's block atlas */
 BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
 BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
@@ -295,7 +303,7 @@ BR_CONST(int, BR_BIND_ALPHA_PREFIX, 0); /* storage: uint prefix[] of (alpha > 0)
 static_assert(((BR_PAGE_CONSTANT << BR_PAGE_KIND_SHIFT) | BR_PAGE_PAYLOAD_MASK) < BR_DIR_BLOCK &&
                   (BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT) >= BR_DIR_BLOCK,
               "a uniform directory entry (Empty or Constant) must leave BR_DIR_BLOCK clear");
-static_assert(sizeof(BrRenderParams) == (20 + 2 * BR_MAX_LEVELS) * 16,
+static_assert(sizeof(BrRenderParams) == (20 + 3 * BR_MAX_LEVELS) * 16,
               "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared
 #endif

@@ -11,6 +11,14 @@
  * overlap in their shared border, so the whole dilated box maps to alpha 0 (or one side of the
  * iso value) together. A leap never crosses into samples that want another level. Methods
  * without a distance map (bricks, occupancy, MIP) and 2D functions skip at level 0 only.
+ * With per-level maps (BR_FLAG_LEVEL_MAPS) the distance methods also read the map of the level
+ * a sample wants, built from that level's own regions, with no margin (a level-k sample reads
+ * level-k voxels as a level-0 sample reads level-0 ones), and leap as far as the further of the
+ * two allows: both are lossless. A level-k map's regions are R_k level-k voxels, R_k = max(the
+ * file's R, R >> k), so R_k 2^k >= R level-0 voxels: where the file allows, as fine as level
+ * 0's, and never finer. The maps of every level lie side by side in one texture per kind
+ * (levelRegions[k]: regions per axis; w: the origin along the level axis in bits 0-15 and
+ * log2 of the region edge in level-0 voxels from bit 16).
  * Nothing here depends on how R (br_p.skip.z) compares with the brick size: regions may be
  * finer than a brick or 2B, 4B ... (the bricks method reads its own per-brick map, which
  * skip_brick_occupancy.comp fills from the regions either way). */
@@ -37,8 +45,6 @@ BrSkip br_beginSkip(vec3 d) {
 }
 
 ivec3 br_regionOf(vec3 u) { return clamp(ivec3(floor(u / float(br_p.skip.z))), ivec3(0), br_p.regionDims.xyz - 1); }
-
-uint br_octantDistance(int s, ivec3 r) { return texelFetch(br_octants, r + s * br_p.octantStride.xyz, 0).r; }
 
 #if BR_LOD
 /* Level-0 regions beyond its own that a sample of `level` may read (see the top of the file). */
@@ -74,10 +80,28 @@ int br_keepLevel(int i, int j, float dt) {
  * within Chebyshev radius dist - 1 (isotropic), or dist - 1 regions forward in the ray's
  * octant (anisotropic). Either way the ray leaves it through the forward faces at
  * r + dist (d > 0) or r - dist + 1 (d < 0), in regions. */
-int br_leap(ivec3 r, int dist, vec3 o, vec3 d, float dt, int i) {
-    float R = float(br_p.skip.z);
+int br_leap(ivec3 r, int dist, float R, vec3 o, vec3 d, float dt, int i) {
     vec3 lo = vec3(r - dist + 1) * R, hi = vec3(r + dist) * R;
     return br_lastIndexInBox(lo, hi, o, d, dt, i);
+}
+
+/* The last lattice index of the leap that a distance map guarantees from region r (regions of
+ * `edge` box units, `dims` per axis, at `origin` in the texture, octant maps `stride` apart),
+ * for samples that read `margin` regions beyond their own; -1 when the map allows none. */
+int br_mapLeap(BrSkip s, ivec3 r, ivec3 dims, ivec3 origin, ivec3 stride, float edge, int margin,
+               vec3 o, vec3 d, float dt, int i) {
+#if BR_METHOD == BR_METHOD_CHEBYSHEV_ANISO
+    /* The octant map read `margin` regions behind r covers the forward box dilated by margin
+     * on every side once 2 * margin is taken off (clamping at the grid only shortens it). */
+    ivec3 back = clamp(r - margin * ivec3(1 - 2 * (ivec3(s.octant) >> ivec3(0, 1, 2) & 1)), ivec3(0),
+                       dims - 1);
+    int dist = int(texelFetch(br_octants, origin + back + s.octant * stride, 0).r) - 2 * margin;
+#elif BR_METHOD == BR_METHOD_VOXEL_CLASSIFIED
+    int dist = int(texelFetch(br_distance, r, 0).r); /* lossy by design: no margin */
+#else
+    int dist = int(texelFetch(br_distance, origin + r, 0).r) - margin;
+#endif
+    return dist <= 0 ? -1 : br_leap(r, dist, edge, o, d, dt, i);
 }
 
 /* Whether `cell` (a region or a brick) is not the one last classified: then it becomes that one
@@ -134,23 +158,31 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
     if (!br_enterCell(s, r) || texelFetch(br_occupancy, r, 0).r != 0u) return false;
     return br_skipCell(s, r, R, o, d, dt, i);
 #else
-    /* Distance maps, with the paper's improved resume: re-read the map only when a transparent
-     * sample lands in a new region. */
+    /* Distance maps, with the paper's improved resume: re-read the maps only when a transparent
+     * sample lands in a new region (or wants another level). */
     ivec3 r = br_regionOf(u);
-    if (!s.transparent || !br_enterCell(s, r)) return false;
-#if BR_METHOD == BR_METHOD_CHEBYSHEV_ANISO
-    /* The octant map read `margin` regions behind r covers the forward box dilated by margin
-     * on every side once 2 * margin is taken off (clamping at the grid only shortens it). */
-    ivec3 back = clamp(r - margin * ivec3(1 - 2 * (ivec3(s.octant) >> ivec3(0, 1, 2) & 1)), ivec3(0),
-                       br_p.regionDims.xyz - 1);
-    int dist = int(br_octantDistance(s.octant, back)) - 2 * margin;
-#elif BR_METHOD == BR_METHOD_VOXEL_CLASSIFIED
-    int dist = int(texelFetch(br_distance, r, 0).r); /* lossy by design: no margin */
+#if BR_LOD
+    if (!s.transparent || !br_enterCell(s, r + ivec3(0, 0, want << 16))) return false;
 #else
-    int dist = int(texelFetch(br_distance, r, 0).r) - margin;
+    if (!s.transparent || !br_enterCell(s, r)) return false;
 #endif
-    if (dist <= 0) return false;
-    return br_skipTo(s, i, br_leap(r, dist, o, d, dt, i), dt);
+    int j = br_mapLeap(s, r, br_p.regionDims.xyz, ivec3(0), br_p.octantStride.xyz, R, margin, o, d,
+                       dt, i);
+#if BR_LOD && BR_METHOD != BR_METHOD_VOXEL_CLASSIFIED
+    if (want > 0 && (br_p.skip.w & BR_FLAG_LEVEL_MAPS) != 0) {
+        /* The wanted level's own map (no margin), where it leaps further. */
+        ivec4 level = br_p.levelRegions[want];
+        float edge = float(1 << (level.w >> 16));
+        ivec3 rk = clamp(ivec3(floor(u / edge)), ivec3(0), level.xyz - 1);
+        ivec3 axes = ivec3(0, 1, 2);
+        int octantAxis = br_p.regionDims.w >> 2;
+        ivec3 origin = ivec3(equal(axes, ivec3(br_p.regionDims.w & 3))) * (level.w & 0xffff);
+        ivec3 stride = ivec3(equal(axes, ivec3(octantAxis))) * level[octantAxis];
+        j = max(j, br_mapLeap(s, rk, level.xyz, origin, stride, edge, 0, o, d, dt, i));
+    }
+#endif
+    if (j < 0) return false;
+    return br_skipTo(s, i, j, dt);
 #endif
 #endif
 }

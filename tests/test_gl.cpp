@@ -158,7 +158,8 @@ TEST(SharedLayout, HostOffsets) {
     static_assert(offsetof(BrRenderParams, lodParams) == 304);
     static_assert(offsetof(BrRenderParams, levelGrid) == 320);
     static_assert(offsetof(BrRenderParams, levelDims) == 320 + 16 * shared::BR_MAX_LEVELS);
-    static_assert(sizeof(BrRenderParams) == 320 + 32 * shared::BR_MAX_LEVELS);
+    static_assert(offsetof(BrRenderParams, levelRegions) == 320 + 32 * shared::BR_MAX_LEVELS);
+    static_assert(sizeof(BrRenderParams) == 320 + 48 * shared::BR_MAX_LEVELS);
     SUCCEED();
 }
 

@@ -153,13 +153,14 @@ class LevelSetLod : public test::GlTest {
         return *maps_;
     }
     /// Every sample drawn from level k (a level shift of k over every level resident).
-    Image atLevel(int k, const RenderSettings& s, std::vector<float>* depth = nullptr) {
+    Image atLevel(int k, const RenderSettings& s, std::vector<float>* depth = nullptr,
+                  RenderStats* stats = nullptr) {
         if (!all_)
             all_ = std::make_unique<GpuBrickedVolume>(
                 uploadAllLevels(*file_, {usesHardwareFilter(s.interpolation), 0}, 1e-6));
         all_->lod.levelShift = k;
         all_->feedback->resetCounters();
-        return raycaster_->render(*all_, &maps(), camera_, s, nullptr, depth);
+        return raycaster_->render(*all_, &maps(), camera_, s, stats, depth);
     }
 
     /// Every lossless method against none at levels 0-3, image and depth bit for bit.
@@ -352,6 +353,137 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneWithRegionsCoarserThanABrick) 
                 s.regionSize = R;
                 s.width = s.height = 64;  // 8 cases of 4 levels: kept small
                 expectMethodsMatchNone(s, c.path + " R " + std::to_string(R));
+            }
+        }
+    }
+}
+
+TEST_F(LevelSetLod, PerLevelMapsStackEachLevelsOwnMaps) {
+    // The stacked textures hold each level's own isotropic and octant maps where the layout
+    // says (non-cubic dims, so the axes and the levels' sizes differ).
+    const int R = file_->metadata().regionSize;
+    maps_ = levelSkipMaps(*file_, R);
+    ASSERT_EQ(maps_->levelCount(), file_->levelCount());
+    ASSERT_GE(maps_->levelCount(), 4);
+    const LevelMapLayout& l = maps_->levelLayout();
+    EXPECT_NE(l.levelAxis, l.octantAxis);
+    RenderSettings s = isoSettings(Interpolation::LinearExact);
+    s.regionSize = R;
+    auto boxOf = [](const std::vector<uint8_t>& all, glm::ivec3 dims, glm::ivec3 origin,
+                    glm::ivec3 n) {
+        std::vector<uint8_t> out;
+        for (int z = 0; z < n.z; ++z)
+            for (int y = 0; y < n.y; ++y)
+                for (int x = 0; x < n.x; ++x) {
+                    glm::ivec3 p = origin + glm::ivec3(x, y, z);
+                    out.push_back(
+                        all[size_t(p.x) +
+                            size_t(dims.x) * (size_t(p.y) + size_t(dims.y) * size_t(p.z))]);
+                }
+        return out;
+    };
+    for (SkipMethod method : {SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso}) {
+        s.method = method;
+        maps_->rebuild(GpuRaycaster::skipRequest(file_->desc(0), s));
+        ASSERT_TRUE(maps_->hasLevelMaps(method));
+        const bool aniso = method == SkipMethod::ChebyshevAniso;
+        const gl::Texture& stack = aniso ? maps_->levelOctants() : maps_->levelDistance();
+        std::vector<uint8_t> all = GpuSkipMaps::download(stack);
+        size_t nonzero = 0;
+        for (int k = 0; k < maps_->levelCount(); ++k) {
+            const GpuSkipMaps& m = k == 0 ? *maps_ : maps_->level(k);
+            ASSERT_EQ(m.regionDims(), l.regions[size_t(k)]);
+            glm::ivec3 origin(0);
+            origin[l.levelAxis] = l.levelOrigin[size_t(k)];
+            for (int o = 0; o < (aniso ? 8 : 1); ++o) {
+                glm::ivec3 at = origin;
+                at[l.octantAxis] += o * m.regionDims()[l.octantAxis];
+                std::vector<uint8_t> own =
+                    GpuSkipMaps::download(aniso ? m.octantDistance(o) : m.distance());
+                for (uint8_t v : own) nonzero += v != 0;
+                EXPECT_EQ(boxOf(all, stack.size(), at, m.regionDims()), own)
+                    << skipMethodName(method) << " level " << k << " octant " << o;
+            }
+        }
+        EXPECT_GT(nonzero, 0u);
+        EXPECT_EQ(maps_->bytes(), GpuSkipMaps::bytesFor(
+                                      levelRegionDims(*file_, R),
+                                      [&] {
+                                          std::vector<glm::ivec3> g;
+                                          for (int k = 0; k < file_->levelCount(); ++k)
+                                              g.push_back(file_->layout(k).gridDims());
+                                          return g;
+                                      }(),
+                                      method) +
+                                      (aniso ? l.bytes(SkipMethod::Chebyshev) : 0))
+            << "the isotropic stack stays allocated after the octant rebuild";
+    }
+}
+
+TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneThroughPerLevelMaps) {
+    // Maps of every level: a sample reads the map of the level it wants, with no margin. As
+    // lossless as level 0's maps with the margin: the level set in iso and DVR under a
+    // background-visible function, and the max-filtered vessels, where the margin counted, at
+    // the file's region size and at 2B.
+    auto [vesselDvr, vesselIso] = vesselSettings();
+    RenderSettings dvrBand = backgroundDvr(Interpolation::LinearExact);
+    dvrBand.transferFunction =
+        TransferFunction::parse("points:0,0;0.3,0;0.4,0.05;0.5,0.05;0.55,0;1,0");
+    struct Case {
+        std::string path;
+        std::vector<RenderSettings> settings;
+    };
+    const Case cases[] = {{levelSetFile(),
+                           {isoSettings(Interpolation::LinearExact),
+                            backgroundDvr(Interpolation::LinearExact), dvrBand}},
+                          {maxFilteredVessels(), {vesselDvr, vesselIso}}};
+    for (size_t n = 0; n < std::size(cases); ++n) {
+        const Case& c = cases[n];
+        useFile(c.path);
+        const int B = file_->layout(0).brickSize, stored = file_->metadata().regionSize;
+        std::vector<int> sizes = {stored, 2 * B};
+        if (test::quick()) sizes = {n == 0 ? stored : 2 * B};  // CI-sized: one R per file
+        for (int R : sizes) {
+            maps_ = levelSkipMaps(*file_, R);
+            for (RenderSettings s : c.settings) {
+                s.regionSize = R;
+                s.width = s.height = 64;
+                expectMethodsMatchNone(s, c.path + " level maps R " + std::to_string(R));
+                s.method = SkipMethod::Chebyshev;
+                atLevel(1, s);
+                EXPECT_TRUE(maps_->hasLevelMaps(SkipMethod::Chebyshev));
+            }
+        }
+    }
+}
+
+TEST_F(LevelSetLod, PerLevelMapsLeapFurtherAtCoarseLevels) {
+    // Level 0's maps read at level k lose the margin from every distance; with the wanted
+    // level's own map as well (no margin) a ray leaps as far as the further of the two: the
+    // same image from no more samples at any level, and fewer at level 1. At R = 2B level 0's
+    // maps allow no leap at all at levels 1-2 (the margin eats the distance); level 1's and 2's
+    // own maps are as fine in level-0 voxels (regions of B and B/2 of their voxels).
+    RenderSettings s = isoSettings(Interpolation::LinearExact);
+    const int B = file_->layout(0).brickSize;
+    for (SkipMethod method : {SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso}) {
+        for (int R : {file_->metadata().regionSize, 2 * B}) {
+            s.method = method;
+            s.regionSize = R;
+            for (int k = 1; k <= 3; ++k) {
+                std::string where = std::string(skipMethodName(method)) + " R " +
+                                    std::to_string(R) + " level " + std::to_string(k);
+                maps_ = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file_->regionGrid(0, R),
+                                                      file_->layout(0).gridDims(), B);
+                RenderStats level0, levels;
+                Image a = atLevel(k, s, nullptr, &level0);
+                maps_ = levelSkipMaps(*file_, R);
+                Image b = atLevel(k, s, nullptr, &levels);
+                EXPECT_EQ(test::compareImages(a, b).differing, 0u) << where;
+                EXPECT_LE(levels.samples, level0.samples) << where;
+                if (k == 1) {
+                    EXPECT_LT(double(levels.samples), 0.9 * double(level0.samples))
+                        << where << ": " << levels.samples << " samples against " << level0.samples;
+                }
             }
         }
     }

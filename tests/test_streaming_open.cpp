@@ -65,6 +65,12 @@ TEST_F(StreamingOpen, SkipMapBytesFromTheDimsEqualTheBuiltMaps) {
             EXPECT_EQ(GpuSkipMaps::bytesFor((layout.volumeDims + region - 1) / region,
                                             layout.gridDims(), method),
                       maps.bytes());
+            // Every level's maps and their stacks, as openStreaming builds them.
+            std::unique_ptr<GpuSkipMaps> levels = levelSkipMaps(*file_, region);
+            all.feedback->resetCounters();
+            raycaster.render(all, levels.get(), camera, s);
+            EXPECT_EQ(levelSkipMapsBytes(*file_, region, method), levels->bytes());
+            EXPECT_EQ(levels->hasLevelMaps(method), readsLevelMaps(method));
         }
 }
 
@@ -89,9 +95,7 @@ TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
     const glm::ivec3 dims = layout.volumeDims;
     const int coarsest = int(std::bit_ceil(unsigned(std::max({dims.x, dims.y, dims.z}))));
     ASSERT_GT(coarsest, layout.brickSize);
-    auto mapsAt = [&](int r) {
-        return GpuSkipMaps::bytesFor((dims + r - 1) / r, layout.gridDims(), s.method);
-    };
+    auto mapsAt = [&](int r) { return levelSkipMapsBytes(*file_, r, s.method); };
     ASSERT_GT(mapsAt(coarsest / 2) * 8, o.gpuBudget);
     const uint64_t maps = mapsAt(coarsest);
     o.otherGpuBytes = maps + GpuRaycaster::frameBytes(s);
@@ -103,16 +107,15 @@ TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
 
 TEST_F(StreamingOpen, ABudgetTheMapsAtTheBrickSizeCrowdOpensWithCoarserRegions) {
     // Bricks of 8 voxels, regions of 8: over a span of budgets from the floor up, each one
-    // that opens must have the smallest R, doubled from 8, whose maps take at most an eighth
-    // of it, and some must get R = 2B or more (before, R stopped at B: maps over an eighth).
+    // that opens must have the smallest R, doubled from 8, whose maps (every level's) take at
+    // most an eighth of it, and some must get R = 2B or more (before, R stopped at B: maps over an
+    // eighth).
     std::string path = test::brickedFile("gen:rock:128", 8, "rock128_b8");
     BrkFile file(path);
     const BrickLayout& layout = file.layout(0);
     RenderSettings s = test::rampSettings(Interpolation::Nearest, 16);
     s.regionSize = 8;
-    auto mapsAt = [&](int r) {
-        return GpuSkipMaps::bytesFor((layout.volumeDims + r - 1) / r, layout.gridDims(), s.method);
-    };
+    auto mapsAt = [&](int r) { return levelSkipMapsBytes(file, r, s.method); };
     std::vector<int> coarser;
     for (uint64_t budget = 16 << 10; budget <= (1 << 20); budget += budget / 4) {
         int expected = s.regionSize;

@@ -206,14 +206,19 @@ GpuRaycaster::GpuRaycaster(const ShaderLibrary& shaders)
     dummyMap_.upload(glm::ivec3(0), glm::ivec3(1), &one);
 }
 
-void GpuRaycaster::bindSkipTextures(const GpuSkipMaps* maps) const {
+void GpuRaycaster::bindSkipTextures(const GpuSkipMaps* maps, bool levelMaps) const {
     (maps ? maps->regionMinMax() : dummyMinMax_).bindSampler(shared::BR_UNIT_MINMAX);
     (maps ? maps->occupancy() : dummyMap_).bindSampler(shared::BR_UNIT_OCCUPANCY);
     (maps && maps->brickOccupancy() ? maps->brickOccupancy() : dummyMap_)
         .bindSampler(shared::BR_UNIT_BRICK_OCC);
-    (maps ? maps->distance() : dummyMap_).bindSampler(shared::BR_UNIT_DISTANCE);
-    (maps && maps->octantStack() ? maps->octantStack() : dummyMap_)
-        .bindSampler(shared::BR_UNIT_OCTANTS);
+    const gl::Texture* distance = maps ? &maps->distance() : &dummyMap_;
+    const gl::Texture* octants = maps && maps->octantStack() ? &maps->octantStack() : &dummyMap_;
+    if (levelMaps) {
+        if (maps->levelDistance()) distance = &maps->levelDistance();
+        if (maps->levelOctants()) octants = &maps->levelOctants();
+    }
+    distance->bindSampler(shared::BR_UNIT_DISTANCE);
+    octants->bindSampler(shared::BR_UNIT_OCTANTS);
 }
 
 Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera,
@@ -276,8 +281,27 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     double rebuildMs = maps ? maps->ensure(skipRequest(volume.desc, settings), &bindings) : 0.0;
     // Known only once the octant maps exist (run() uploads the parameters again).
     frame.params.octantStride = glm::ivec4(maps ? maps->octantStride() : glm::ivec3(0), 0);
+    // Maps of every level: a sample reads the map of the level it wants (br_skip.glsl).
+    bool levelMaps = lod && maps && maps->hasLevelMaps(settings.method);
+    if (levelMaps) {
+        const LevelMapLayout& l = maps->levelLayout();
+        if (l.regions.size() < volume.levels.size())
+            throw InputError("the skip maps cover " + std::to_string(l.regions.size()) +
+                             " levels and the volume has " + std::to_string(volume.levels.size()));
+        for (size_t k = 0; k < volume.levels.size(); ++k) {
+            int edge = l.regionEdge[k], size = edge >> k;  // in level-0 and level-k voxels
+            glm::ivec3 regions = (volume.levels[k].dims + size - 1) / size;
+            if (l.regions[k] != regions || (size << k) != edge || l.levelOrigin[k] > 0xffff)
+                throw InputError("the skip maps of level " + std::to_string(k) +
+                                 " were built for another volume");
+            frame.params.levelRegions[k] =
+                glm::ivec4(regions, l.levelOrigin[k] | (std::countr_zero(unsigned(edge)) << 16));
+        }
+        frame.params.regionDims.w = l.levelAxis | (l.octantAxis << 2);
+        frame.params.skip.w |= shared::BR_FLAG_LEVEL_MAPS;
+    }
     bindings.bind();
-    bindSkipTextures(maps);
+    bindSkipTextures(maps, levelMaps);
     Image image = run(program(false, settings, lod), frame, stats, depth);
     if (stats) stats->skipmapMs = rebuildMs, stats->preintMs = preintMs;
     return image;

@@ -25,6 +25,48 @@ void VolumeBindings::bind() const {
     constants.bindSampler(shared::BR_UNIT_CONSTANTS);
 }
 
+LevelMapLayout LevelMapLayout::of(const std::vector<glm::ivec3>& regions) {
+    BR_CHECK(!regions.empty());
+    LevelMapLayout l;
+    l.regions = regions;
+    const glm::ivec3 r0 = regions[0];
+    // The octant axis as level 0's own stack picks it; a coarser level is no larger on any axis.
+    for (int a = 1; a < 3; ++a)
+        if (r0[a] < r0[l.octantAxis]) l.octantAxis = a;
+    auto total = [&](int a) {
+        int n = 0;
+        for (const glm::ivec3& r : regions) n += r[a];
+        return n;
+    };
+    int a1 = (l.octantAxis + 1) % 3, a2 = (l.octantAxis + 2) % 3;
+    l.levelAxis = total(a1) <= total(a2) ? a1 : a2;
+    int origin = 0;
+    for (const glm::ivec3& r : regions) {
+        l.levelOrigin.push_back(origin);
+        origin += r[l.levelAxis];
+    }
+    l.distanceDims = r0;
+    l.distanceDims[l.levelAxis] = origin;
+    l.octantDims = l.distanceDims;
+    l.octantDims[l.octantAxis] *= 8;
+    return l;
+}
+
+bool LevelMapLayout::fits(SkipMethod method, int maxSize) const {
+    glm::ivec3 dims = method == SkipMethod::ChebyshevAniso ? octantDims : distanceDims;
+    return !readsLevelMaps(method) || std::max({dims.x, dims.y, dims.z}) <= maxSize;
+}
+
+size_t LevelMapLayout::bytes(SkipMethod method) const {
+    if (!readsLevelMaps(method)) return 0;
+    glm::ivec3 d = method == SkipMethod::ChebyshevAniso ? octantDims : distanceDims;
+    return size_t(d.x) * size_t(d.y) * size_t(d.z) * gl::formatSize(gl::Format::R8UI);
+}
+
+bool readsLevelMaps(SkipMethod method) {
+    return method == SkipMethod::Chebyshev || method == SkipMethod::ChebyshevAniso;
+}
+
 GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions,
                          glm::ivec3 brickGrid, int brickSize)
     : occupancyProgram_(shaders.compute("skip_occupancy.comp")),
@@ -47,6 +89,25 @@ GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions
     scratch_[1] = map();
 }
 
+GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const std::vector<RegionGrid>& levels,
+                         const std::vector<glm::ivec3>& brickGrids, int brickSize)
+    : GpuSkipMaps(shaders, levels.at(0), brickGrids.at(0), brickSize) {
+    BR_CHECK_EQ(levels.size(), brickGrids.size());
+    std::vector<glm::ivec3> dims = {regionDims_};
+    for (size_t k = 1; k < levels.size(); ++k) {
+        coarse_.push_back(
+            std::make_unique<GpuSkipMaps>(shaders, levels[k], brickGrids[k], brickSize));
+        dims.push_back(levels[k].dims);
+    }
+    layout_ = LevelMapLayout::of(dims);
+    for (size_t k = 0; k < levels.size(); ++k)
+        layout_.regionEdge.push_back(levels[k].regionSize << k);
+}
+
+bool GpuSkipMaps::hasLevelMaps(SkipMethod method) const {
+    return !coarse_.empty() && readsLevelMaps(method) && stackedFor_ == method;
+}
+
 gl::Texture GpuSkipMaps::map() const {
     return gl::Texture(regionDims_, gl::Format::R8UI, false);
 }
@@ -60,6 +121,8 @@ size_t GpuSkipMaps::bytes() const {
     size_t one = occupancy_.bytes();
     size_t total = minMax_.bytes() + brickOccupancy_.bytes() + kBaseMaps * one;
     if (octantsBuilt_) total += kOctantMaps * one;
+    for (const auto& c : coarse_) total += c->bytes();
+    total += levelDistance_.bytes() + levelOctants_.bytes();
     return total + voxelOccupancy_.bytes();  // the voxel-classified comparison's own map
 }
 
@@ -74,12 +137,35 @@ size_t GpuSkipMaps::bytesFor(glm::ivec3 regionDims, glm::ivec3 brickGrid, SkipMe
     return regions * gl::formatSize(gl::Format::RG32F) + brickMap + maps * one;
 }
 
+size_t GpuSkipMaps::bytesFor(const std::vector<glm::ivec3>& regionDims,
+                             const std::vector<glm::ivec3>& brickGrids, SkipMethod method) {
+    BR_CHECK(!regionDims.empty() && regionDims.size() == brickGrids.size());
+    size_t total = bytesFor(regionDims[0], brickGrids[0], method);
+    // The coarse levels hold their region grids and base maps, and are built only for the
+    // methods that read them (rebuild()).
+    SkipMethod coarse = readsLevelMaps(method) ? method : SkipMethod::None;
+    for (size_t k = 1; k < regionDims.size(); ++k)
+        total += bytesFor(regionDims[k], brickGrids[k], coarse);
+    if (regionDims.size() > 1) total += LevelMapLayout::of(regionDims).bytes(method);
+    return total;
+}
+
 size_t GpuSkipMaps::maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid) {
     // Every map: the octant maps, the voxel-classified one and the per-brick one.
     size_t base = bytesFor(regionDims, brickGrid, SkipMethod::None);
     return base + (bytesFor(regionDims, brickGrid, SkipMethod::ChebyshevAniso) - base) +
            (bytesFor(regionDims, brickGrid, SkipMethod::VoxelClassified) - base) +
            (bytesFor(regionDims, brickGrid, SkipMethod::Bricks) - base);
+}
+
+size_t GpuSkipMaps::maxBytes(const std::vector<glm::ivec3>& regionDims,
+                             const std::vector<glm::ivec3>& brickGrids) {
+    BR_CHECK(!regionDims.empty() && regionDims.size() == brickGrids.size());
+    size_t total = 0;
+    for (size_t k = 0; k < regionDims.size(); ++k) total += maxBytes(regionDims[k], brickGrids[k]);
+    if (regionDims.size() == 1) return total;
+    LevelMapLayout l = LevelMapLayout::of(regionDims);
+    return total + l.bytes(SkipMethod::Chebyshev) + l.bytes(SkipMethod::ChebyshevAniso);
 }
 
 void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
@@ -159,6 +245,37 @@ void GpuSkipMaps::buildOctants() {
         gl::copyTexture(octants_[size_t(s)], octantStack_, s * octantStride_);
 }
 
+void GpuSkipMaps::stackLevels(SkipMethod method) {
+    const bool aniso = method == SkipMethod::ChebyshevAniso;
+    gl::Texture& stack = aniso ? levelOctants_ : levelDistance_;
+    if (!stack) {
+        if (!layout_.fits(method, gl::max3DTextureSize()))
+            throw GlError("the skip maps of " + std::to_string(levelCount()) +
+                          " levels stacked exceed the 3D texture limit of " +
+                          std::to_string(gl::max3DTextureSize()) + "; use coarser regions");
+        stack =
+            gl::Texture(aniso ? layout_.octantDims : layout_.distanceDims, gl::Format::R8UI, false);
+    }
+    auto along = [](int axis, int n) {
+        glm::ivec3 v(0);
+        v[axis] = n;
+        return v;
+    };
+    for (int k = 0; k < levelCount(); ++k) {
+        const GpuSkipMaps& m = k == 0 ? *this : *coarse_[size_t(k - 1)];
+        glm::ivec3 origin = along(layout_.levelAxis, layout_.levelOrigin[size_t(k)]);
+        if (!aniso) {
+            gl::copyTexture(m.distance_, stack, origin);
+            continue;
+        }
+        int stride = layout_.regions[size_t(k)][layout_.octantAxis];
+        for (int s = 0; s < 8; ++s)
+            gl::copyTexture(m.octants_[size_t(s)], stack,
+                            origin + along(layout_.octantAxis, s * stride));
+    }
+    stackedFor_ = method;
+}
+
 double GpuSkipMaps::ensure(const SkipMapRequest& request, const VolumeBindings* volume) {
     if (built_ && request == last_) return 0.0;
     return rebuild(request, volume);
@@ -181,6 +298,13 @@ double GpuSkipMaps::rebuild(const SkipMapRequest& request, const VolumeBindings*
         voxelProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, regionSize_));
         voxelProgram_.dispatch(groups3(regionDims_));
         buildIsotropic(voxelOccupancy_);
+    }
+    // Every level's maps for the methods that read them per level (a 2D function's gradient
+    // bound is a level-0 voxel's, so 2D skips at level 0 only).
+    stackedFor_ = SkipMethod::None;
+    if (!coarse_.empty() && readsLevelMaps(request.method) && !request.tf2d) {
+        for (auto& c : coarse_) c->rebuild(request);
+        stackLevels(request.method);
     }
     gl::finish();
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)

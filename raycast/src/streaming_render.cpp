@@ -33,16 +33,14 @@ StreamedFrame renderStreaming(ResidencyManager& residency, GpuRaycaster& raycast
 
 StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const BrickReader>& reader,
                               const RenderSettings& settings, ResidencyOptions options) {
-    const int stored = file.metadata().regionSize, brickSize = file.layout(0).brickSize;
+    const int stored = file.metadata().regionSize;
     if (settings.regionSize < stored)
         throw InputError(file.path() + ": regions of " + std::to_string(settings.regionSize) +
                          " voxels are finer than the file's (" + std::to_string(stored) + ")");
     // The region size from the grids' dims alone (at 8192 wide the finest maps take GBs):
     // nothing is built until it is chosen.
-    const glm::ivec3 dims = file.desc(0).dims, bricks = file.layout(0).gridDims();
-    auto mapsBytes = [&](int region) {
-        return GpuSkipMaps::bytesFor((dims + region - 1) / region, bricks, settings.method);
-    };
+    const glm::ivec3 dims = file.desc(0).dims;
+    auto mapsBytes = [&](int region) { return levelSkipMapsBytes(file, region, settings.method); };
     // Doubled while the maps take over 1/8 of the budget, past the brick size too (a brick is
     // then occupied iff its region is), until one region spans the volume's longest axis.
     auto regionsPerAxis = [&](int region) {
@@ -50,7 +48,11 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
         return std::max({n.x, n.y, n.z});
     };
     int region = settings.regionSize;
-    while (mapsBytes(region) * 8 > options.gpuBudget && regionsPerAxis(region) > 1) region *= 2;
+    const int maxTexture = gl::max3DTextureSize();
+    while ((mapsBytes(region) * 8 > options.gpuBudget ||
+            !levelSkipMapsFit(file, region, settings.method, maxTexture)) &&
+           regionsPerAxis(region) > 1)
+        region *= 2;
     options.otherGpuBytes += mapsBytes(region) + GpuRaycaster::frameBytes(settings);
     // The budget's floor, before the maps and the page table are built: a budget too small is
     // refused at once, with the message the manager would give.
@@ -63,15 +65,14 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
     auto start = Clock::now();
     StreamingVolume out;
     out.regionSize = region;
-    out.maps = std::make_unique<GpuSkipMaps>(ShaderLibrary(), file.regionGrid(0, region), bricks,
-                                             brickSize);
+    out.maps = levelSkipMaps(file, region);
     // Built now for the settings' method (voxel classification needs the resident volume, so
     // its map is built by the first frame).
     RenderSettings s = settings;
     s.regionSize = region;
     if (settings.method != SkipMethod::VoxelClassified) {
         out.maps->ensure(GpuRaycaster::skipRequest(file.desc(0), s));
-        BR_CHECK_EQ(out.maps->bytes(), mapsBytes(region));
+        BR_CHECK_LE(out.maps->bytes(), mapsBytes(region));  // less for a 2D function (no stacks)
     }
     gl::finish();
     out.mapsMs = msSince(start);
@@ -137,6 +138,41 @@ WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSk
         ws.total.slotBytes += l.slotBytes;
     }
     return ws;
+}
+
+int levelRegionSize(const BrkFile& file, int regionSize, int level) {
+    return std::max(file.metadata().regionSize, regionSize >> level);
+}
+
+std::vector<glm::ivec3> levelRegionDims(const BrkFile& file, int regionSize) {
+    std::vector<glm::ivec3> dims;
+    for (int k = 0; k < file.levelCount(); ++k) {
+        int size = levelRegionSize(file, regionSize, k);
+        dims.push_back((file.desc(k).dims + size - 1) / size);
+    }
+    return dims;
+}
+
+std::vector<glm::ivec3> levelBrickGrids(const BrkFile& file) {
+    std::vector<glm::ivec3> grids;
+    for (int k = 0; k < file.levelCount(); ++k) grids.push_back(file.layout(k).gridDims());
+    return grids;
+}
+
+std::unique_ptr<GpuSkipMaps> levelSkipMaps(const BrkFile& file, int regionSize) {
+    std::vector<RegionGrid> grids;
+    for (int k = 0; k < file.levelCount(); ++k)
+        grids.push_back(file.regionGrid(k, levelRegionSize(file, regionSize, k)));
+    return std::make_unique<GpuSkipMaps>(ShaderLibrary(), grids, levelBrickGrids(file),
+                                         file.layout(0).brickSize);
+}
+
+size_t levelSkipMapsBytes(const BrkFile& file, int regionSize, SkipMethod method) {
+    return GpuSkipMaps::bytesFor(levelRegionDims(file, regionSize), levelBrickGrids(file), method);
+}
+
+bool levelSkipMapsFit(const BrkFile& file, int regionSize, SkipMethod method, int maxTexture) {
+    return LevelMapLayout::of(levelRegionDims(file, regionSize)).fits(method, maxTexture);
 }
 
 RegionGrid coarsenRegionGrid(const RegionGrid& grid, int regionSize) {

@@ -80,15 +80,10 @@ class StreamingViewVolume final : public ViewVolume {
         if (regionSize < stored)
             throw InputError(file_.path() + ": regions of " + std::to_string(regionSize) +
                              " voxels are finer than the file's (" + std::to_string(stored) + ")");
-        auto it = maps_.find(regionSize);
-        if (it == maps_.end())
-            it = maps_
-                     .emplace(std::piecewise_construct, std::forward_as_tuple(regionSize),
-                              std::forward_as_tuple(
-                                  ShaderLibrary(), file_.regionGrid(0, regionSize),
-                                  file_.layout(0).gridDims(), file_.layout(0).brickSize))
-                     .first;
-        return it->second;
+        // Every level's maps: coarse samples leap through their own level's regions.
+        std::unique_ptr<GpuSkipMaps>& maps = maps_[regionSize];
+        if (!maps) maps = levelSkipMaps(file_, regionSize);
+        return *maps;
     }
 
     ResidencyStatus status() const override {
@@ -117,8 +112,7 @@ class StreamingViewVolume final : public ViewVolume {
     uint64_t mapsBytesBound() const {
         uint64_t total = 0;
         for (int r = file_.metadata().regionSize; r <= file_.layout(0).brickSize; r *= 2)
-            total +=
-                GpuSkipMaps::maxBytes((file_.desc(0).dims + r - 1) / r, file_.layout(0).gridDims());
+            total += GpuSkipMaps::maxBytes(levelRegionDims(file_, r), levelBrickGrids(file_));
         return total;
     }
 
@@ -131,7 +125,7 @@ class StreamingViewVolume final : public ViewVolume {
     bool frameNeeded_ = false;
     Camera lastCamera_;
     ResidencyReport report_;
-    std::map<int, GpuSkipMaps> maps_;
+    std::map<int, std::unique_ptr<GpuSkipMaps>> maps_;
     VolumeHistograms histograms_;
 };
 

@@ -62,7 +62,7 @@ class GpuRaycaster {
     static void attachTable2D(Frame& frame, const VolumeDesc& desc, const RenderSettings& settings);
     /// Builds the pre-integrated table when the frame uses one and it changed; returns the ms.
     double attachPreintegration(Frame& frame, const RenderSettings& settings);
-    void bindSkipTextures(const GpuSkipMaps* maps) const;
+    void bindSkipTextures(const GpuSkipMaps* maps, bool levelMaps = false) const;
     const gl::ComputeProgram& program(bool dense, const RenderSettings& settings, bool lod = false);
 
     ShaderLibrary shaders_;

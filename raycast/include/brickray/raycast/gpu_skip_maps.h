@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include <brickray/bricking/region_minmax.h>
@@ -46,7 +47,31 @@ struct VolumeBindings {
     void bind() const;
 };
 
-/// Skip maps of one volume level on the GPU.
+/// Where each level's maps lie in the stacked level maps (GpuSkipMaps with levels): levels
+/// side by side along `levelAxis`, level k at origin levelOrigin[k] along it; in the octant
+/// stack each level's 8 maps follow one another along `octantAxis` (map s of level k at
+/// levelOrigin[k] along levelAxis plus s * regions[k][octantAxis] along octantAxis).
+struct LevelMapLayout {
+    std::vector<glm::ivec3> regions;  ///< regions per axis of each level
+    std::vector<int> levelOrigin;     ///< first index of each level along levelAxis
+    std::vector<int> regionEdge;      ///< region edge of each level in level-0 voxels
+    int levelAxis = 0, octantAxis = 0;
+    glm::ivec3 distanceDims{0}, octantDims{0};  ///< the stacked textures' sizes
+
+    /// The layout for these levels (level 0 first), octants along level 0's smallest axis and
+    /// levels along the shorter of the other two.
+    static LevelMapLayout of(const std::vector<glm::ivec3>& regions);
+    /// Whether the stacked textures `method` needs fit the 3D-texture limit `maxSize`.
+    bool fits(SkipMethod method, int maxSize) const;
+    /// Bytes of the stacked textures `method` needs (0 for methods that read level 0 only).
+    size_t bytes(SkipMethod method) const;
+};
+
+/// Whether `method` reads per-level maps under levels of detail (the distance maps; the other
+/// methods skip at level 0 only).
+bool readsLevelMaps(SkipMethod method);
+
+/// Skip maps of one volume level on the GPU, and optionally of every coarser level too.
 class GpuSkipMaps {
   public:
     /// Uploads the region grid; its region size must divide `brickSize` or be a multiple of it
@@ -54,6 +79,14 @@ class GpuSkipMaps {
     /// InputError otherwise.
     GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions, glm::ivec3 brickGrid,
                 int brickSize);
+    /// Maps of every level: levels[k] is level k's region grid (its regionSize in level-k
+    /// voxels, a power of two; br_skip.glsl reads level k's regions as regionSize 2^k level-0
+    /// voxels), brickGrids[k] its brick grid. Level 0 is as above; under levels of detail the
+    /// distance methods then also read the map of the level a sample wants, stacked in one
+    /// texture per kind, with no margin (br_skip.glsl). Throws GlError when a stack exceeds the
+    /// 3D-texture limit.
+    GpuSkipMaps(const ShaderLibrary& shaders, const std::vector<RegionGrid>& levels,
+                const std::vector<glm::ivec3>& brickGrids, int brickSize);
 
     /// Rebuilds what `request.method` needs. `volume` is what voxel-classified occupancy reads
     /// (required for that method, unused by the others, which read only the maps). Returns the
@@ -78,17 +111,36 @@ class GpuSkipMaps {
     /// octant's map with one fetch: on llvmpipe a switch over 8 samplers costs all 8).
     const gl::Texture& octantStack() const { return octantStack_; }
     glm::ivec3 octantStride() const { return octantStride_; }
+    /// Levels the maps cover (1 unless built for every level).
+    int levelCount() const { return 1 + int(coarse_.size()); }
+    /// Whether the stacked level maps exist and are built for `method` (then a frame under
+    /// levels of detail reads them).
+    bool hasLevelMaps(SkipMethod method) const;
+    const LevelMapLayout& levelLayout() const { return layout_; }
+    /// The isotropic maps of every level, stacked (levelLayout()).
+    const gl::Texture& levelDistance() const { return levelDistance_; }
+    /// The octant maps of every level, stacked (levelLayout()).
+    const gl::Texture& levelOctants() const { return levelOctants_; }
+    /// The maps of level k >= 1 (tests).
+    const GpuSkipMaps& level(int k) const { return *coarse_[size_t(k - 1)]; }
+
     /// Bytes of GPU memory the maps hold (8x more when the octant maps are built; the per-brick
     /// map once a bricks rebuild has made it).
     size_t bytes() const;
     /// The most bytes() can reach for these grids (every map built, octant and brick maps
     /// included).
     static size_t maxBytes(glm::ivec3 regionDims, glm::ivec3 brickGrid);
+    /// maxBytes() of maps of every level and their stacks (both kinds).
+    static size_t maxBytes(const std::vector<glm::ivec3>& regionDims,
+                           const std::vector<glm::ivec3>& brickGrids);
     /// What bytes() is once the maps are built for `method` (octant maps for ChebyshevAniso,
     /// the voxel-classified map for VoxelClassified, the per-brick map for Bricks), from the
     /// dims alone: a region size can
     /// be chosen against a budget before any map exists.
     static size_t bytesFor(glm::ivec3 regionDims, glm::ivec3 brickGrid, SkipMethod method);
+    /// bytesFor() of maps of every level (the second constructor) and their stacks.
+    static size_t bytesFor(const std::vector<glm::ivec3>& regionDims,
+                           const std::vector<glm::ivec3>& brickGrids, SkipMethod method);
 
     /// Reads back an r8ui map (tests).
     static std::vector<uint8_t> download(const gl::Texture& map);
@@ -100,6 +152,7 @@ class GpuSkipMaps {
                       bool first) const;
     void buildIsotropic(const gl::Texture& occupancy);
     void buildOctants();
+    void stackLevels(SkipMethod method);
     gl::Texture map() const;
 
     gl::ComputeProgram occupancyProgram_, distanceProgram_, brickProgram_, voxelProgram_;
@@ -114,6 +167,11 @@ class GpuSkipMaps {
     bool octantsBuilt_ = false;
     bool built_ = false;
     SkipMapRequest last_;
+    // Levels 1.. and the stacked maps of every level (empty unless built for levels).
+    std::vector<std::unique_ptr<GpuSkipMaps>> coarse_;
+    LevelMapLayout layout_;
+    gl::Texture levelDistance_, levelOctants_;
+    SkipMethod stackedFor_ = SkipMethod::None;
 };
 
 }  // namespace brickray
