@@ -144,8 +144,9 @@ BR_CONST(int, BR_STAT_LANES, 64);
 /* Flags in BrRenderParams::skip.w. */
 BR_CONST(int, BR_FLAG_COUNT_EMPTY, 1); /* count samples in empty regions (costs a fetch each) */
 BR_CONST(int, BR_FLAG_SHADE, 2);       /* DVR: Blinn-Phong on every visible sample (br_lit) */
-/* Levels of detail: the distance maps are every level's, stacked (levelRegions, regionDims.w;
- * br_skip.glsl), so a sample also reads the map of the level it wants, with no margin. */
+/* Levels of detail: the distance maps of levels 1.. are stacked too (levelRegions,
+ * regionDims.w; br_skip.glsl), so a sample also reads the map of the level it wants, with no
+ * margin. */
 BR_CONST(int, BR_FLAG_LEVEL_MAPS, 4);
 
 /* 2D transfer-function table (value x gradient magnitude), entry (i, j) at j * VALUES + i
@@ -255,8 +256,9 @@ struct BrRenderParams {
     BR_IVEC4 levelGrid[BR_MAX_LEVELS];    /* xyz: bricks per axis of level k; w: its first z in the
                                              page table */
     BR_IVEC4 levelDims[BR_MAX_LEVELS];    /* xyz: voxels per axis of level k */
-    BR_IVEC4 levelRegions[BR_MAX_LEVELS]; /* BR_FLAG_LEVEL_MAPS: xyz: regions per axis of level
-                                             k's maps; w: their origin along the level axis
+    BR_IVEC4 levelRegions[BR_MAX_LEVELS]; /* BR_FLAG_LEVEL_MAPS, k >= 1: xyz: regions per axis
+                                             of level k's maps; w: their origin along the
+                                             level axis of the stacks
                                              (bits 0-15), log2 of their region edge in
                                              level-0 voxels (from bit 16) */
 };
@@ -289,6 +291,8 @@ BR_CONST(int, BR_UNIT_BRICK_OCC, 5);   /* usampler3D: brick occupancy */
 BR_CONST(int, BR_UNIT_DISTANCE, 6); /* usampler3D: isotropic (or voxel-classified) distance map */
 BR_CONST(int, BR_UNIT_OCTANTS, 7);  /* usampler3D: the 8 octant maps stacked (octantStride) */
 BR_CONST(int, BR_UNIT_PAGE_BLOCKS, 8); /* usampler3D: the page table's block atlas */
+BR_CONST(int, BR_UNIT_LEVEL_DISTANCE, 9); /* usampler3D: levels 1.. isotropic maps stacked */
+BR_CONST(int, BR_UNIT_LEVEL_OCTANTS, 10); /* usampler3D: levels 1.. octant maps stacked */
 BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
 BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
 /* The skip-map passes (skip_*.comp): each reads one r8ui map and writes another. The occupancy

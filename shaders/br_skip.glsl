@@ -14,9 +14,9 @@
  * With per-level maps (BR_FLAG_LEVEL_MAPS) the distance methods also read the map of the level
  * a sample wants, built from that level's own regions, with no margin (a level-k sample reads
  * level-k voxels as a level-0 sample reads level-0 ones), and leap as far as the further of the
- * two allows: both are lossless. A level-k map's regions are R_k level-k voxels, R_k = max(the
- * file's R, R >> k), so R_k 2^k >= R level-0 voxels: where the file allows, as fine as level
- * 0's, and never finer. The maps of every level lie side by side in one texture per kind
+ * two allows: both are lossless. A coarse level's regions are C of its own voxels (one C for
+ * every level k >= 1; C 2^k level-0 voxels), chosen by the host. The maps of levels 1.. lie
+ * side by side in one texture per kind
  * (levelRegions[k]: regions per axis; w: the origin along the level axis in bits 0-15 and
  * log2 of the region edge in level-0 voxels from bit 16).
  * Nothing here depends on how R (br_p.skip.z) compares with the brick size: regions may be
@@ -31,6 +31,8 @@ layout(binding = BR_UNIT_OCCUPANCY) uniform usampler3D br_occupancy;
 layout(binding = BR_UNIT_BRICK_OCC) uniform usampler3D br_brickOccupancy;
 layout(binding = BR_UNIT_DISTANCE) uniform usampler3D br_distance;
 layout(binding = BR_UNIT_OCTANTS) uniform usampler3D br_octants;
+layout(binding = BR_UNIT_LEVEL_DISTANCE) uniform usampler3D br_levelDistance;
+layout(binding = BR_UNIT_LEVEL_OCTANTS) uniform usampler3D br_levelOctants;
 
 struct BrSkip {
     ivec3 lastCell;    /* region (or brick) last classified */
@@ -86,20 +88,25 @@ int br_leap(ivec3 r, int dist, float R, vec3 o, vec3 d, float dt, int i) {
 }
 
 /* The last lattice index of the leap that a distance map guarantees from region r (regions of
- * `edge` box units, `dims` per axis, at `origin` in the texture, octant maps `stride` apart),
- * for samples that read `margin` regions beyond their own; -1 when the map allows none. */
-int br_mapLeap(BrSkip s, ivec3 r, ivec3 dims, ivec3 origin, ivec3 stride, float edge, int margin,
-               vec3 o, vec3 d, float dt, int i) {
+ * `edge` box units, `dims` per axis, at `origin` in its texture, octant maps `stride` apart:
+ * level 0's own maps, or a coarse level's in the level stacks), for samples that read
+ * `margin` regions beyond their own; -1 when the map allows none. */
+int br_mapLeap(BrSkip s, bool stacked, ivec3 r, ivec3 dims, ivec3 origin, ivec3 stride, float edge,
+               int margin, vec3 o, vec3 d, float dt, int i) {
 #if BR_METHOD == BR_METHOD_CHEBYSHEV_ANISO
     /* The octant map read `margin` regions behind r covers the forward box dilated by margin
      * on every side once 2 * margin is taken off (clamping at the grid only shortens it). */
     ivec3 back = clamp(r - margin * ivec3(1 - 2 * (ivec3(s.octant) >> ivec3(0, 1, 2) & 1)), ivec3(0),
                        dims - 1);
-    int dist = int(texelFetch(br_octants, origin + back + s.octant * stride, 0).r) - 2 * margin;
+    ivec3 at = origin + back + s.octant * stride;
+    int dist = int(stacked ? texelFetch(br_levelOctants, at, 0).r : texelFetch(br_octants, at, 0).r) -
+               2 * margin;
 #elif BR_METHOD == BR_METHOD_VOXEL_CLASSIFIED
     int dist = int(texelFetch(br_distance, r, 0).r); /* lossy by design: no margin */
 #else
-    int dist = int(texelFetch(br_distance, origin + r, 0).r) - margin;
+    ivec3 at = origin + r;
+    int dist = int(stacked ? texelFetch(br_levelDistance, at, 0).r : texelFetch(br_distance, at, 0).r) -
+               margin;
 #endif
     return dist <= 0 ? -1 : br_leap(r, dist, edge, o, d, dt, i);
 }
@@ -166,8 +173,8 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
 #else
     if (!s.transparent || !br_enterCell(s, r)) return false;
 #endif
-    int j = br_mapLeap(s, r, br_p.regionDims.xyz, ivec3(0), br_p.octantStride.xyz, R, margin, o, d,
-                       dt, i);
+    int j = br_mapLeap(s, false, r, br_p.regionDims.xyz, ivec3(0), br_p.octantStride.xyz, R, margin,
+                       o, d, dt, i);
 #if BR_LOD && BR_METHOD != BR_METHOD_VOXEL_CLASSIFIED
     if (want > 0 && (br_p.skip.w & BR_FLAG_LEVEL_MAPS) != 0) {
         /* The wanted level's own map (no margin), where it leaps further. */
@@ -178,7 +185,7 @@ bool br_trySkip(inout BrSkip s, vec3 o, vec3 d, float dt, vec3 u, inout int i, f
         int octantAxis = br_p.regionDims.w >> 2;
         ivec3 origin = ivec3(equal(axes, ivec3(br_p.regionDims.w & 3))) * (level.w & 0xffff);
         ivec3 stride = ivec3(equal(axes, ivec3(octantAxis))) * level[octantAxis];
-        j = max(j, br_mapLeap(s, rk, level.xyz, origin, stride, edge, 0, o, d, dt, i));
+        j = max(j, br_mapLeap(s, true, rk, level.xyz, origin, stride, edge, 0, o, d, dt, i));
     }
 #endif
     if (j < 0) return false;

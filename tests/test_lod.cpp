@@ -359,8 +359,8 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneWithRegionsCoarserThanABrick) 
 }
 
 TEST_F(LevelSetLod, PerLevelMapsStackEachLevelsOwnMaps) {
-    // The stacked textures hold each level's own isotropic and octant maps where the layout
-    // says (non-cubic dims, so the axes and the levels' sizes differ).
+    // The stacked textures hold each coarse level's own isotropic and octant maps where the
+    // layout says (non-cubic dims, so the axes and the levels' sizes differ).
     const int R = file_->metadata().regionSize;
     maps_ = levelSkipMaps(*file_, R);
     ASSERT_EQ(maps_->levelCount(), file_->levelCount());
@@ -390,11 +390,11 @@ TEST_F(LevelSetLod, PerLevelMapsStackEachLevelsOwnMaps) {
         const gl::Texture& stack = aniso ? maps_->levelOctants() : maps_->levelDistance();
         std::vector<uint8_t> all = GpuSkipMaps::download(stack);
         size_t nonzero = 0;
-        for (int k = 0; k < maps_->levelCount(); ++k) {
-            const GpuSkipMaps& m = k == 0 ? *maps_ : maps_->level(k);
-            ASSERT_EQ(m.regionDims(), l.regions[size_t(k)]);
+        for (int k = 1; k < maps_->levelCount(); ++k) {  // level 0 keeps its own textures
+            const GpuSkipMaps& m = maps_->level(k);
+            ASSERT_EQ(m.regionDims(), l.regions[size_t(k - 1)]);
             glm::ivec3 origin(0);
-            origin[l.levelAxis] = l.levelOrigin[size_t(k)];
+            origin[l.levelAxis] = l.levelOrigin[size_t(k - 1)];
             for (int o = 0; o < (aniso ? 8 : 1); ++o) {
                 glm::ivec3 at = origin;
                 at[l.octantAxis] += o * m.regionDims()[l.octantAxis];
@@ -423,8 +423,8 @@ TEST_F(LevelSetLod, PerLevelMapsStackEachLevelsOwnMaps) {
 TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneThroughPerLevelMaps) {
     // Maps of every level: a sample reads the map of the level it wants, with no margin. As
     // lossless as level 0's maps with the margin: the level set in iso and DVR under a
-    // background-visible function, and the max-filtered vessels, where the margin counted, at
-    // the file's region size and at 2B.
+    // background-visible function, and the max-filtered vessels, where the margin counted;
+    // level 0 at the file's region size and at 2B, the coarse levels at the file's.
     auto [vesselDvr, vesselIso] = vesselSettings();
     RenderSettings dvrBand = backgroundDvr(Interpolation::LinearExact);
     dvrBand.transferFunction =
@@ -444,7 +444,7 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneThroughPerLevelMaps) {
         std::vector<int> sizes = {stored, 2 * B};
         if (test::quick()) sizes = {n == 0 ? stored : 2 * B};  // CI-sized: one R per file
         for (int R : sizes) {
-            maps_ = levelSkipMaps(*file_, R);
+            maps_ = levelSkipMaps(*file_, R, stored);  // coarse maps at the file's R
             for (RenderSettings s : c.settings) {
                 s.regionSize = R;
                 s.width = s.height = 64;
@@ -460,13 +460,13 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneThroughPerLevelMaps) {
 TEST_F(LevelSetLod, PerLevelMapsLeapFurtherAtCoarseLevels) {
     // Level 0's maps read at level k lose the margin from every distance; with the wanted
     // level's own map as well (no margin) a ray leaps as far as the further of the two: the
-    // same image from no more samples at any level, and fewer at level 1. At R = 2B level 0's
-    // maps allow no leap at all at levels 1-2 (the margin eats the distance); level 1's and 2's
-    // own maps are as fine in level-0 voxels (regions of B and B/2 of their voxels).
+    // same image from no more samples at any level, and fewer at level 1. Coarse maps at the
+    // file's R, under level-0 maps at R and at 2B (where level 0's maps allow no leap at all at
+    // levels 1-2: the margin eats the distance).
     RenderSettings s = isoSettings(Interpolation::LinearExact);
-    const int B = file_->layout(0).brickSize;
+    const int B = file_->layout(0).brickSize, C = file_->metadata().regionSize;
     for (SkipMethod method : {SkipMethod::Chebyshev, SkipMethod::ChebyshevAniso}) {
-        for (int R : {file_->metadata().regionSize, 2 * B}) {
+        for (int R : {C, 2 * B}) {
             s.method = method;
             s.regionSize = R;
             for (int k = 1; k <= 3; ++k) {
@@ -476,7 +476,7 @@ TEST_F(LevelSetLod, PerLevelMapsLeapFurtherAtCoarseLevels) {
                                                       file_->layout(0).gridDims(), B);
                 RenderStats level0, levels;
                 Image a = atLevel(k, s, nullptr, &level0);
-                maps_ = levelSkipMaps(*file_, R);
+                maps_ = levelSkipMaps(*file_, R, C);
                 Image b = atLevel(k, s, nullptr, &levels);
                 EXPECT_EQ(test::compareImages(a, b).differing, 0u) << where;
                 EXPECT_LE(levels.samples, level0.samples) << where;

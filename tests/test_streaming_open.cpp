@@ -69,7 +69,7 @@ TEST_F(StreamingOpen, SkipMapBytesFromTheDimsEqualTheBuiltMaps) {
             std::unique_ptr<GpuSkipMaps> levels = levelSkipMaps(*file_, region);
             all.feedback->resetCounters();
             raycaster.render(all, levels.get(), camera, s);
-            EXPECT_EQ(levelSkipMapsBytes(*file_, region, method), levels->bytes());
+            EXPECT_EQ(levelSkipMapsBytes(*file_, region, 0, method), levels->bytes());
             EXPECT_EQ(levels->hasLevelMaps(method), readsLevelMaps(method));
         }
 }
@@ -95,7 +95,9 @@ TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
     const glm::ivec3 dims = layout.volumeDims;
     const int coarsest = int(std::bit_ceil(unsigned(std::max({dims.x, dims.y, dims.z}))));
     ASSERT_GT(coarsest, layout.brickSize);
-    auto mapsAt = [&](int r) { return levelSkipMapsBytes(*file_, r, s.method); };
+    auto mapsAt = [&](int r) {
+        return GpuSkipMaps::bytesFor((dims + r - 1) / r, layout.gridDims(), s.method);
+    };
     ASSERT_GT(mapsAt(coarsest / 2) * 8, o.gpuBudget);
     const uint64_t maps = mapsAt(coarsest);
     o.otherGpuBytes = maps + GpuRaycaster::frameBytes(s);
@@ -107,16 +109,19 @@ TEST_F(StreamingOpen, ATooSmallBudgetIsRefusedWithTheManagersMessage) {
 
 TEST_F(StreamingOpen, ABudgetTheMapsAtTheBrickSizeCrowdOpensWithCoarserRegions) {
     // Bricks of 8 voxels, regions of 8: over a span of budgets from the floor up, each one
-    // that opens must have the smallest R, doubled from 8, whose maps (every level's) take at
-    // most an eighth of it, and some must get R = 2B or more (before, R stopped at B: maps over an
+    // that opens must have the smallest R, doubled from 8, whose level-0 maps take at most an
+    // eighth of it, and some must get R = 2B or more (before, R stopped at B: maps over an
     // eighth).
     std::string path = test::brickedFile("gen:rock:128", 8, "rock128_b8");
     BrkFile file(path);
     const BrickLayout& layout = file.layout(0);
     RenderSettings s = test::rampSettings(Interpolation::Nearest, 16);
     s.regionSize = 8;
-    auto mapsAt = [&](int r) { return levelSkipMapsBytes(file, r, s.method); };
+    auto mapsAt = [&](int r) {
+        return GpuSkipMaps::bytesFor((layout.volumeDims + r - 1) / r, layout.gridDims(), s.method);
+    };
     std::vector<int> coarser;
+    int withLevels = 0;
     for (uint64_t budget = 16 << 10; budget <= (1 << 20); budget += budget / 4) {
         int expected = s.regionSize;
         while (mapsAt(expected) * 8 > budget) expected *= 2;
@@ -131,8 +136,20 @@ TEST_F(StreamingOpen, ABudgetTheMapsAtTheBrickSizeCrowdOpensWithCoarserRegions) 
         }
         EXPECT_EQ(v.regionSize, expected) << "budget " << budget;
         if (v.regionSize > layout.brickSize) coarser.push_back(v.regionSize);
+        // The coarse levels' maps get the finest size at which every map fits the eighth.
+        if (v.coarseRegionSize > 0) {
+            const int c = v.coarseRegionSize;
+            EXPECT_LE(levelSkipMapsBytes(file, v.regionSize, c, s.method) * 8, budget);
+            if (c > v.regionSize) {
+                EXPECT_GT(levelSkipMapsBytes(file, v.regionSize, c / 2, s.method) * 8, budget);
+            }
+            EXPECT_TRUE(v.maps->hasLevelMaps(s.method)) << "budget " << budget;
+            EXPECT_EQ(v.maps->levelCount(), file.levelCount());
+            ++withLevels;
+        }
     }
     EXPECT_FALSE(coarser.empty()) << "no budget opened with regions coarser than a brick";
+    EXPECT_GT(withLevels, 0) << "no budget opened with the coarse levels' maps";
 }
 
 TEST_F(StreamingOpen, TheStatsSayHowLongOpeningAndTheFirstFrameTook) {

@@ -211,14 +211,13 @@ void GpuRaycaster::bindSkipTextures(const GpuSkipMaps* maps, bool levelMaps) con
     (maps ? maps->occupancy() : dummyMap_).bindSampler(shared::BR_UNIT_OCCUPANCY);
     (maps && maps->brickOccupancy() ? maps->brickOccupancy() : dummyMap_)
         .bindSampler(shared::BR_UNIT_BRICK_OCC);
-    const gl::Texture* distance = maps ? &maps->distance() : &dummyMap_;
-    const gl::Texture* octants = maps && maps->octantStack() ? &maps->octantStack() : &dummyMap_;
-    if (levelMaps) {
-        if (maps->levelDistance()) distance = &maps->levelDistance();
-        if (maps->levelOctants()) octants = &maps->levelOctants();
-    }
-    distance->bindSampler(shared::BR_UNIT_DISTANCE);
-    octants->bindSampler(shared::BR_UNIT_OCTANTS);
+    (maps ? maps->distance() : dummyMap_).bindSampler(shared::BR_UNIT_DISTANCE);
+    (maps && maps->octantStack() ? maps->octantStack() : dummyMap_)
+        .bindSampler(shared::BR_UNIT_OCTANTS);
+    (levelMaps && maps->levelDistance() ? maps->levelDistance() : dummyMap_)
+        .bindSampler(shared::BR_UNIT_LEVEL_DISTANCE);
+    (levelMaps && maps->levelOctants() ? maps->levelOctants() : dummyMap_)
+        .bindSampler(shared::BR_UNIT_LEVEL_OCTANTS);
 }
 
 Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera,
@@ -285,17 +284,18 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     bool levelMaps = lod && maps && maps->hasLevelMaps(settings.method);
     if (levelMaps) {
         const LevelMapLayout& l = maps->levelLayout();
-        if (l.regions.size() < volume.levels.size())
-            throw InputError("the skip maps cover " + std::to_string(l.regions.size()) +
+        if (size_t(maps->levelCount()) < volume.levels.size())
+            throw InputError("the skip maps cover " + std::to_string(maps->levelCount()) +
                              " levels and the volume has " + std::to_string(volume.levels.size()));
-        for (size_t k = 0; k < volume.levels.size(); ++k) {
-            int edge = l.regionEdge[k], size = edge >> k;  // in level-0 and level-k voxels
+        for (size_t k = 1; k < volume.levels.size(); ++k) {
+            size_t j = k - 1;                              // the stacks start at level 1
+            int edge = l.regionEdge[j], size = edge >> k;  // in level-0 and level-k voxels
             glm::ivec3 regions = (volume.levels[k].dims + size - 1) / size;
-            if (l.regions[k] != regions || (size << k) != edge || l.levelOrigin[k] > 0xffff)
+            if (l.regions[j] != regions || (size << k) != edge || l.levelOrigin[j] > 0xffff)
                 throw InputError("the skip maps of level " + std::to_string(k) +
                                  " were built for another volume");
             frame.params.levelRegions[k] =
-                glm::ivec4(regions, l.levelOrigin[k] | (std::countr_zero(unsigned(edge)) << 16));
+                glm::ivec4(regions, l.levelOrigin[j] | (std::countr_zero(unsigned(edge)) << 16));
         }
         frame.params.regionDims.w = l.levelAxis | (l.octantAxis << 2);
         frame.params.skip.w |= shared::BR_FLAG_LEVEL_MAPS;

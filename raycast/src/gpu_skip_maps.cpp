@@ -93,14 +93,15 @@ GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const std::vector<RegionG
                          const std::vector<glm::ivec3>& brickGrids, int brickSize)
     : GpuSkipMaps(shaders, levels.at(0), brickGrids.at(0), brickSize) {
     BR_CHECK_EQ(levels.size(), brickGrids.size());
-    std::vector<glm::ivec3> dims = {regionDims_};
+    if (levels.size() < 2) return;
+    std::vector<glm::ivec3> dims;
     for (size_t k = 1; k < levels.size(); ++k) {
         coarse_.push_back(
             std::make_unique<GpuSkipMaps>(shaders, levels[k], brickGrids[k], brickSize));
         dims.push_back(levels[k].dims);
     }
     layout_ = LevelMapLayout::of(dims);
-    for (size_t k = 0; k < levels.size(); ++k)
+    for (size_t k = 1; k < levels.size(); ++k)
         layout_.regionEdge.push_back(levels[k].regionSize << k);
 }
 
@@ -146,7 +147,8 @@ size_t GpuSkipMaps::bytesFor(const std::vector<glm::ivec3>& regionDims,
     SkipMethod coarse = readsLevelMaps(method) ? method : SkipMethod::None;
     for (size_t k = 1; k < regionDims.size(); ++k)
         total += bytesFor(regionDims[k], brickGrids[k], coarse);
-    if (regionDims.size() > 1) total += LevelMapLayout::of(regionDims).bytes(method);
+    if (regionDims.size() > 1)
+        total += LevelMapLayout::of({regionDims.begin() + 1, regionDims.end()}).bytes(method);
     return total;
 }
 
@@ -164,7 +166,7 @@ size_t GpuSkipMaps::maxBytes(const std::vector<glm::ivec3>& regionDims,
     size_t total = 0;
     for (size_t k = 0; k < regionDims.size(); ++k) total += maxBytes(regionDims[k], brickGrids[k]);
     if (regionDims.size() == 1) return total;
-    LevelMapLayout l = LevelMapLayout::of(regionDims);
+    LevelMapLayout l = LevelMapLayout::of({regionDims.begin() + 1, regionDims.end()});
     return total + l.bytes(SkipMethod::Chebyshev) + l.bytes(SkipMethod::ChebyshevAniso);
 }
 
@@ -261,14 +263,14 @@ void GpuSkipMaps::stackLevels(SkipMethod method) {
         v[axis] = n;
         return v;
     };
-    for (int k = 0; k < levelCount(); ++k) {
-        const GpuSkipMaps& m = k == 0 ? *this : *coarse_[size_t(k - 1)];
-        glm::ivec3 origin = along(layout_.levelAxis, layout_.levelOrigin[size_t(k)]);
+    for (size_t k = 0; k < coarse_.size(); ++k) {
+        const GpuSkipMaps& m = *coarse_[k];  // level k + 1
+        glm::ivec3 origin = along(layout_.levelAxis, layout_.levelOrigin[k]);
         if (!aniso) {
             gl::copyTexture(m.distance_, stack, origin);
             continue;
         }
-        int stride = layout_.regions[size_t(k)][layout_.octantAxis];
+        int stride = layout_.regions[k][layout_.octantAxis];
         for (int s = 0; s < 8; ++s)
             gl::copyTexture(m.octants_[size_t(s)], stack,
                             origin + along(layout_.octantAxis, s * stride));

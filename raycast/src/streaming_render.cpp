@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <limits>
 
 #include <br_shared.h>
@@ -39,8 +40,10 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
                          " voxels are finer than the file's (" + std::to_string(stored) + ")");
     // The region size from the grids' dims alone (at 8192 wide the finest maps take GBs):
     // nothing is built until it is chosen.
-    const glm::ivec3 dims = file.desc(0).dims;
-    auto mapsBytes = [&](int region) { return levelSkipMapsBytes(file, region, settings.method); };
+    const glm::ivec3 dims = file.desc(0).dims, bricks = file.layout(0).gridDims();
+    auto mapsBytes = [&](int region) {
+        return GpuSkipMaps::bytesFor((dims + region - 1) / region, bricks, settings.method);
+    };
     // Doubled while the maps take over 1/8 of the budget, past the brick size too (a brick is
     // then occupied iff its region is), until one region spans the volume's longest axis.
     auto regionsPerAxis = [&](int region) {
@@ -48,12 +51,26 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
         return std::max({n.x, n.y, n.z});
     };
     int region = settings.regionSize;
-    const int maxTexture = gl::max3DTextureSize();
-    while ((mapsBytes(region) * 8 > options.gpuBudget ||
-            !levelSkipMapsFit(file, region, settings.method, maxTexture)) &&
-           regionsPerAxis(region) > 1)
-        region *= 2;
-    options.otherGpuBytes += mapsBytes(region) + GpuRaycaster::frameBytes(settings);
+    while (mapsBytes(region) * 8 > options.gpuBudget && regionsPerAxis(region) > 1) region *= 2;
+    // The coarse levels' maps at the finest size that keeps every map within the eighth: never
+    // at the cost of level 0's (a ray leaps as far as the further of the two allows).
+    int coarse = 0;
+    size_t bytes = mapsBytes(region);
+    if (readsLevelMaps(settings.method) && !settings.transferFunction2D && file.levelCount() > 1) {
+        const int maxTexture = gl::max3DTextureSize();
+        const glm::ivec3 level1 = file.desc(1).dims;
+        for (int c = region;; c *= 2) {
+            size_t all = levelSkipMapsBytes(file, region, c, settings.method);
+            if (all * 8 <= options.gpuBudget &&
+                levelSkipMapsFit(file, region, c, settings.method, maxTexture)) {
+                coarse = c, bytes = all;
+                break;
+            }
+            glm::ivec3 n = (level1 + c - 1) / c;
+            if (std::max({n.x, n.y, n.z}) <= 1) break;
+        }
+    }
+    options.otherGpuBytes += bytes + GpuRaycaster::frameBytes(settings);
     // The budget's floor, before the maps and the page table are built: a budget too small is
     // refused at once, with the message the manager would give.
     planPool(file, options, residencyTableBytes(file), PoolLimits::current());
@@ -65,14 +82,18 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
     auto start = Clock::now();
     StreamingVolume out;
     out.regionSize = region;
-    out.maps = levelSkipMaps(file, region);
+    out.coarseRegionSize = coarse;
+    out.maps = coarse > 0
+                   ? levelSkipMaps(file, region, coarse)
+                   : std::make_unique<GpuSkipMaps>(ShaderLibrary(), file.regionGrid(0, region),
+                                                   bricks, file.layout(0).brickSize);
     // Built now for the settings' method (voxel classification needs the resident volume, so
     // its map is built by the first frame).
     RenderSettings s = settings;
     s.regionSize = region;
     if (settings.method != SkipMethod::VoxelClassified) {
         out.maps->ensure(GpuRaycaster::skipRequest(file.desc(0), s));
-        BR_CHECK_LE(out.maps->bytes(), mapsBytes(region));  // less for a 2D function (no stacks)
+        BR_CHECK_EQ(out.maps->bytes(), bytes);
     }
     gl::finish();
     out.mapsMs = msSince(start);
@@ -140,14 +161,10 @@ WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSk
     return ws;
 }
 
-int levelRegionSize(const BrkFile& file, int regionSize, int level) {
-    return std::max(file.metadata().regionSize, regionSize >> level);
-}
-
-std::vector<glm::ivec3> levelRegionDims(const BrkFile& file, int regionSize) {
+std::vector<glm::ivec3> levelRegionDims(const BrkFile& file, int regionSize, int coarseRegionSize) {
     std::vector<glm::ivec3> dims;
     for (int k = 0; k < file.levelCount(); ++k) {
-        int size = levelRegionSize(file, regionSize, k);
+        int size = k == 0 || coarseRegionSize == 0 ? regionSize : coarseRegionSize;
         dims.push_back((file.desc(k).dims + size - 1) / size);
     }
     return dims;
@@ -159,20 +176,27 @@ std::vector<glm::ivec3> levelBrickGrids(const BrkFile& file) {
     return grids;
 }
 
-std::unique_ptr<GpuSkipMaps> levelSkipMaps(const BrkFile& file, int regionSize) {
+std::unique_ptr<GpuSkipMaps> levelSkipMaps(const BrkFile& file, int regionSize,
+                                           int coarseRegionSize) {
     std::vector<RegionGrid> grids;
     for (int k = 0; k < file.levelCount(); ++k)
-        grids.push_back(file.regionGrid(k, levelRegionSize(file, regionSize, k)));
+        grids.push_back(
+            file.regionGrid(k, k == 0 || coarseRegionSize == 0 ? regionSize : coarseRegionSize));
     return std::make_unique<GpuSkipMaps>(ShaderLibrary(), grids, levelBrickGrids(file),
                                          file.layout(0).brickSize);
 }
 
-size_t levelSkipMapsBytes(const BrkFile& file, int regionSize, SkipMethod method) {
-    return GpuSkipMaps::bytesFor(levelRegionDims(file, regionSize), levelBrickGrids(file), method);
+size_t levelSkipMapsBytes(const BrkFile& file, int regionSize, int coarseRegionSize,
+                          SkipMethod method) {
+    return GpuSkipMaps::bytesFor(levelRegionDims(file, regionSize, coarseRegionSize),
+                                 levelBrickGrids(file), method);
 }
 
-bool levelSkipMapsFit(const BrkFile& file, int regionSize, SkipMethod method, int maxTexture) {
-    return LevelMapLayout::of(levelRegionDims(file, regionSize)).fits(method, maxTexture);
+bool levelSkipMapsFit(const BrkFile& file, int regionSize, int coarseRegionSize, SkipMethod method,
+                      int maxTexture) {
+    std::vector<glm::ivec3> dims = levelRegionDims(file, regionSize, coarseRegionSize);
+    if (dims.size() < 2) return true;
+    return LevelMapLayout::of({dims.begin() + 1, dims.end()}).fits(method, maxTexture);
 }
 
 RegionGrid coarsenRegionGrid(const RegionGrid& grid, int regionSize) {

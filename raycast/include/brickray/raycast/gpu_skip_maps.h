@@ -47,10 +47,11 @@ struct VolumeBindings {
     void bind() const;
 };
 
-/// Where each level's maps lie in the stacked level maps (GpuSkipMaps with levels): levels
-/// side by side along `levelAxis`, level k at origin levelOrigin[k] along it; in the octant
-/// stack each level's 8 maps follow one another along `octantAxis` (map s of level k at
-/// levelOrigin[k] along levelAxis plus s * regions[k][octantAxis] along octantAxis).
+/// Where each coarse level's maps lie in the stacked level maps (GpuSkipMaps with levels;
+/// entry j is level j + 1, level 0 keeps its own textures): levels side by side along
+/// `levelAxis`, entry j at origin levelOrigin[j] along it; in the octant stack each level's 8
+/// maps follow one another along `octantAxis` (map s of entry j at levelOrigin[j] along
+/// levelAxis plus s * regions[j][octantAxis] along octantAxis).
 struct LevelMapLayout {
     std::vector<glm::ivec3> regions;  ///< regions per axis of each level
     std::vector<int> levelOrigin;     ///< first index of each level along levelAxis
@@ -58,8 +59,8 @@ struct LevelMapLayout {
     int levelAxis = 0, octantAxis = 0;
     glm::ivec3 distanceDims{0}, octantDims{0};  ///< the stacked textures' sizes
 
-    /// The layout for these levels (level 0 first), octants along level 0's smallest axis and
-    /// levels along the shorter of the other two.
+    /// The layout for these levels (the finest first), octants along the finest one's smallest
+    /// axis and levels along the shorter of the other two.
     static LevelMapLayout of(const std::vector<glm::ivec3>& regions);
     /// Whether the stacked textures `method` needs fit the 3D-texture limit `maxSize`.
     bool fits(SkipMethod method, int maxSize) const;
@@ -82,9 +83,9 @@ class GpuSkipMaps {
     /// Maps of every level: levels[k] is level k's region grid (its regionSize in level-k
     /// voxels, a power of two; br_skip.glsl reads level k's regions as regionSize 2^k level-0
     /// voxels), brickGrids[k] its brick grid. Level 0 is as above; under levels of detail the
-    /// distance methods then also read the map of the level a sample wants, stacked in one
-    /// texture per kind, with no margin (br_skip.glsl). Throws GlError when a stack exceeds the
-    /// 3D-texture limit.
+    /// distance methods then also read the map of the level a sample wants, levels 1..
+    /// stacked in one texture per kind, with no margin (br_skip.glsl). Throws GlError when a stack
+    /// exceeds the 3D-texture limit.
     GpuSkipMaps(const ShaderLibrary& shaders, const std::vector<RegionGrid>& levels,
                 const std::vector<glm::ivec3>& brickGrids, int brickSize);
 
@@ -117,9 +118,9 @@ class GpuSkipMaps {
     /// levels of detail reads them).
     bool hasLevelMaps(SkipMethod method) const;
     const LevelMapLayout& levelLayout() const { return layout_; }
-    /// The isotropic maps of every level, stacked (levelLayout()).
+    /// The isotropic maps of levels 1.., stacked (levelLayout()).
     const gl::Texture& levelDistance() const { return levelDistance_; }
-    /// The octant maps of every level, stacked (levelLayout()).
+    /// The octant maps of levels 1.., stacked (levelLayout()).
     const gl::Texture& levelOctants() const { return levelOctants_; }
     /// The maps of level k >= 1 (tests).
     const GpuSkipMaps& level(int k) const { return *coarse_[size_t(k - 1)]; }

@@ -39,6 +39,8 @@ struct StreamingVolume {
     std::unique_ptr<GpuSkipMaps> maps;
     std::unique_ptr<ResidencyManager> residency;
     int regionSize = 8;  ///< of the skip maps: render with settings.regionSize set to it
+    /// Of the coarse levels' maps, in their own voxels (0: level 0's maps only).
+    int coarseRegionSize = 0;
     /// Wall time of opening, GPU work included (each part ends with a glFinish): the skip
     /// maps (the file's regions merged at regionSize, uploaded, built for the method) and
     /// the residency manager (page tables, pool, pinned levels read and uploaded).
@@ -46,10 +48,12 @@ struct StreamingVolume {
 };
 
 /// Picks the skip maps' region size for `settings` from the dims alone (doubled from
-/// settings.regionSize, past the brick size if need be, until the maps take at most an eighth
-/// of options.gpuBudget and their level stacks fit the 3D-texture limit, or one region spans
-/// the longest axis), checks the budget's floor, then builds the maps of every level once
-/// from the file's regions at that size (levelSkipMaps) and the manager,
+/// settings.regionSize, past the brick size if need be, until level 0's maps take at most an
+/// eighth of options.gpuBudget, or one region spans the longest axis), then for the distance
+/// methods the finest region size from there for the coarse levels' maps (levelSkipMaps) that
+/// keeps every map within that eighth and the stacks within the 3D-texture limit (none if no
+/// size does), checks the budget's floor, then builds the maps once from the file's regions
+/// and the manager,
 /// with the maps and the frame buffers of `settings` counted in options.otherGpuBytes.
 /// Throws InputError when settings.regionSize is finer than the file's regions or the budget
 /// is too small (before anything is built).
@@ -81,21 +85,23 @@ WorkingSet measureWorkingSet(const BrkFile& file, GpuRaycaster& raycaster, GpuSk
                              const Camera& camera, const RenderSettings& settings, double lodBias,
                              int levelShift = 0);
 
-/// The region size of level k's skip map (in level-k voxels) for maps whose level 0 has
-/// regions of `regionSize`: max(the file's, regionSize >> k), as fine in level-0 voxels as
-/// level 0's where the file's regions allow.
-int levelRegionSize(const BrkFile& file, int regionSize, int level);
-/// Regions per axis of each level's skip map (levelRegionSize) of `file`.
-std::vector<glm::ivec3> levelRegionDims(const BrkFile& file, int regionSize);
+/// Regions per axis of each level's skip map of `file`: level 0 at `regionSize`, every level
+/// k >= 1 at `coarseRegionSize` of its own voxels (0: the same as level 0's), so that level
+/// k's regions span coarseRegionSize 2^k level-0 voxels.
+std::vector<glm::ivec3> levelRegionDims(const BrkFile& file, int regionSize,
+                                        int coarseRegionSize = 0);
 /// Bricks per axis of each level of `file`.
 std::vector<glm::ivec3> levelBrickGrids(const BrkFile& file);
-/// Skip maps of every level of `file`, level 0 at `regionSize` and level k at
-/// levelRegionSize(), from the file's regions (the GpuSkipMaps constructor for levels).
-std::unique_ptr<GpuSkipMaps> levelSkipMaps(const BrkFile& file, int regionSize);
-/// GpuSkipMaps::bytesFor() of levelSkipMaps(file, regionSize) built for `method`, and whether
-/// its stacks fit the 3D-texture limit, from the dims alone.
-size_t levelSkipMapsBytes(const BrkFile& file, int regionSize, SkipMethod method);
-bool levelSkipMapsFit(const BrkFile& file, int regionSize, SkipMethod method, int maxTexture);
+/// Skip maps of every level of `file` at those region sizes, from the file's regions (the
+/// GpuSkipMaps constructor for levels).
+std::unique_ptr<GpuSkipMaps> levelSkipMaps(const BrkFile& file, int regionSize,
+                                           int coarseRegionSize = 0);
+/// GpuSkipMaps::bytesFor() of levelSkipMaps(file, regionSize, coarseRegionSize) built for
+/// `method`, and whether its stacks fit the 3D-texture limit `maxTexture`, from the dims alone.
+size_t levelSkipMapsBytes(const BrkFile& file, int regionSize, int coarseRegionSize,
+                          SkipMethod method);
+bool levelSkipMapsFit(const BrkFile& file, int regionSize, int coarseRegionSize, SkipMethod method,
+                      int maxTexture);
 
 /// A region grid merged to a coarser region size (a power-of-two multiple of the grid's):
 /// each region's range is the union of the ranges it covers (mergeRange), so occupancy stays
