@@ -140,7 +140,7 @@ TEST_F(StreamingOpen, ABudgetTheMapsAtTheBrickSizeCrowdOpensWithCoarserRegions) 
         if (v.coarseRegionSize > 0) {
             const int c = v.coarseRegionSize;
             EXPECT_LE(levelSkipMapsBytes(file, v.regionSize, c, s.method) * 8, budget);
-            if (c > v.regionSize) {
+            if (c > file.metadata().regionSize) {
                 EXPECT_GT(levelSkipMapsBytes(file, v.regionSize, c / 2, s.method) * 8, budget);
             }
             EXPECT_TRUE(v.maps->hasLevelMaps(s.method)) << "budget " << budget;

@@ -52,14 +52,15 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
     };
     int region = settings.regionSize;
     while (mapsBytes(region) * 8 > options.gpuBudget && regionsPerAxis(region) > 1) region *= 2;
-    // The coarse levels' maps at the finest size that keeps every map within the eighth: never
-    // at the cost of level 0's (a ray leaps as far as the further of the two allows).
+    // The coarse levels' maps at the finest size (from the file's) that keeps every map within
+    // the eighth: never at the cost of level 0's (a ray leaps as far as the further of the two
+    // allows). Finer than R in their own voxels where level 0's had to be coarsened.
     int coarse = 0;
     size_t bytes = mapsBytes(region);
     if (readsLevelMaps(settings.method) && !settings.transferFunction2D && file.levelCount() > 1) {
         const int maxTexture = gl::max3DTextureSize();
         const glm::ivec3 level1 = file.desc(1).dims;
-        for (int c = region;; c *= 2) {
+        for (int c = stored;; c *= 2) {
             size_t all = levelSkipMapsBytes(file, region, c, settings.method);
             if (all * 8 <= options.gpuBudget &&
                 levelSkipMapsFit(file, region, c, settings.method, maxTexture)) {

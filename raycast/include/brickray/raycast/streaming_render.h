@@ -50,7 +50,7 @@ struct StreamingVolume {
 /// Picks the skip maps' region size for `settings` from the dims alone (doubled from
 /// settings.regionSize, past the brick size if need be, until level 0's maps take at most an
 /// eighth of options.gpuBudget, or one region spans the longest axis), then for the distance
-/// methods the finest region size from there for the coarse levels' maps (levelSkipMaps) that
+/// methods the finest region size from the file's for the coarse levels' maps (levelSkipMaps) that
 /// keeps every map within that eighth and the stacks within the 3D-texture limit (none if no
 /// size does), checks the budget's floor, then builds the maps once from the file's regions
 /// and the manager,
