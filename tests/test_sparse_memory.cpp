@@ -110,10 +110,37 @@ TEST(SparseBrickingMemory, GrowsFarLessThanTheBox) {
               << " MiB, width 512 " << large / 1024 << " MiB (" << large / small
               << "x; grid loaded " << smallLoaded / 1024 << ", " << largeLoaded / 1024 << " MiB)\n";
     // Bound: the width ratio. The tiled path's working set follows the dense tiles of a brick
-    // row, the surface's cross-section (measured 2.7x to 3.0x); the slab path's follows the
+    // row, the surface's cross-section (measured 2.7x to 3.0x with the grid loaded lazily,
+    // 3.6x to 3.7x since the reader reads it whole: a lower "loaded"); the slab path's follows the
     // planes (measured 6.6x at these widths, 16x asymptotically). RSS does not depend on the
     // machine's load, and more cores add the same per-thread scratch at both widths.
     EXPECT_LT(large / small, 4.0);
+}
+
+TEST(SparseBrickingMemory, ATallBoxWithTwoVoxelsCostsWhatIsInIt) {
+    // Two active voxels at opposite corners of a 512 x 512 x 8192 box (2.1e9 voxels, 8 GiB
+    // dense): bricking must cost the bricks it writes, not the box. A region grid over the box
+    // at R = 8 is 4.2 M regions, 32 MiB at 8 B each; the bricker once built one per level only
+    // to read its dims (2 GB at 8192 wide). What stays is a brick row's tiles and slots, and
+    // the index, which is written, not held.
+#ifdef BRICKRAY_SANITIZED
+    GTEST_SKIP() << "sanitizer shadow memory and quarantine make RSS meaningless";
+#endif
+    std::string dir = test::outputDir() + "/sparse_memory";
+    fs::create_directories(dir);
+    std::string vdb = dir + "/two_voxels_tall.vdb";
+    test::VdbGrid grid;
+    grid.name = "two";
+    grid.on({0, 0, 0}, 1.0).on({511, 511, 8191}, 1.0);
+    inChild([&] {
+        test::writeVdb(vdb, {grid});
+        return std::pair<long, long>{0, 0};
+    });
+    auto [loaded, peak] = brickInChild(vdb, false);
+    ASSERT_GT(loaded, 0);
+    double aboveMiB = double(peak - loaded) / 1024.0;
+    std::cout << "bricking RSS above the loaded grid: " << aboveMiB << " MiB\n";
+    EXPECT_LT(aboveMiB, 16.0);
 }
 
 }  // namespace

@@ -123,10 +123,11 @@ class SlabBricker {
         uint64_t offset = indexOffset_ + levels_.size() * sizeof(LevelEntry);
         for (LevelState<T>& level : levels_) {
             LevelEntry& e = level.entry;
-            RegionGrid grid(level.layout.volumeDims, options_.regionSize);
+            // The dims alone: a grid over the level's box is 8 B per region (2 GB at 8192 wide).
+            glm::ivec3 regions = RegionGrid::dimsFor(level.layout.volumeDims, options_.regionSize);
             for (int a = 0; a < 3; ++a)
                 e.dims[a] = uint32_t(level.layout.volumeDims[a]),
-                e.regionDims[a] = uint32_t(grid.dims[a]);
+                e.regionDims[a] = uint32_t(regions[a]);
             e.brickCount = level.layout.brickCount();
             e.brickTableOffset = offset;
             offset += e.brickCount * sizeof(BrickRecord);
@@ -301,7 +302,13 @@ class SlabBricker {
         // Regions of this row only: the row grid's z starts at the row's first region plane.
         brk::accumulateStoredRegions(kind, r.constant, voxels, {b.x, b.y, 0}, layout, rowGrid);
         if (k == 0) addInteriorToStats(layout, b, kind, r.constant, voxels);
-        if (kind != BrickKind::Data) return;
+        if (kind != BrickKind::Data) {
+            // Sparse: a slot keeps a payload buffer only while it holds a Data brick, so that the
+            // rows' memory follows their Data bricks, not every position the surface ever
+            // crossed (a dense source fills every slot, and keeps them).
+            if (level.tiles) slot.stored = brk::LargeBuffer<uint8_t>(kDirect);
+            return;
+        }
 
         const auto* voxelBytes = reinterpret_cast<const uint8_t*>(voxels);
         size_t packed = raw ? 0

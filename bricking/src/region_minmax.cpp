@@ -24,9 +24,13 @@ void include(glm::vec2& mm, float v) {
 
 }  // namespace
 
-RegionGrid::RegionGrid(glm::ivec3 volumeDims, int r) : regionSize(r) {
+glm::ivec3 RegionGrid::dimsFor(glm::ivec3 volumeDims, int r) {
     if (r < 1 || (r & (r - 1)) != 0) throw InputError("region size must be a power of two");
-    dims = (volumeDims + r - 1) / r;
+    return (volumeDims + r - 1) / r;
+}
+
+RegionGrid::RegionGrid(glm::ivec3 volumeDims, int r) : regionSize(r) {
+    dims = dimsFor(volumeDims, r);
     minMax.assign(size_t(dims.x) * size_t(dims.y) * size_t(dims.z), glm::vec2(kInf, -kInf));
 }
 

@@ -5,9 +5,10 @@
 /// background and then with every value that differs from it (active or not: a level set's
 /// interior is an inactive -background) found by walking the tree from the root and descending
 /// only into nodes that overlap the slab, so a slab costs the nodes it touches, not the grid's
-/// size, and the grid is never densified. Active tiles count as active voxels. The
-/// file is opened with delayed loading: leaf buffers are read from disk when a slab first
-/// touches them.
+/// size, and the grid is never densified. Active tiles count as active voxels. The grid is
+/// read whole at open, without delayed loading: delayed loading memory-maps the file and keeps
+/// every leaf it loads, so the bricker (which touches every leaf) ended with the mapped file
+/// and the whole grid resident, 1 GB more at 8192 wide (docs/BENCHMARKS.md).
 #include <cstring>
 #include <mutex>
 #include <sstream>
@@ -290,7 +291,7 @@ std::unique_ptr<VolumeSource> openVdb(const std::string& path, const std::string
     initialiseOpenVdb();
     try {
         openvdb::io::File file(path);
-        file.open(/*delayLoad=*/true);
+        file.open(/*delayLoad=*/false);
         std::string name = chooseGrid(path, file, grid);
         openvdb::GridBase::Ptr loaded = file.readGrid(name);
         file.close();

@@ -27,6 +27,9 @@ struct RegionGrid {
     /// A grid for a volume of `volumeDims` with every region empty. Throws InputError unless
     /// R is a power of two.
     RegionGrid(glm::ivec3 volumeDims, int regionSize);
+    /// The dims such a grid has, without allocating it. Throws InputError unless R is a power
+    /// of two.
+    static glm::ivec3 dimsFor(glm::ivec3 volumeDims, int regionSize);
     size_t index(glm::ivec3 r) const {
         return (size_t(r.z) * size_t(dims.y) + size_t(r.y)) * size_t(dims.x) + size_t(r.x);
     }
