@@ -136,12 +136,18 @@ TEST_F(StreamingOpen, ABudgetTheMapsAtTheBrickSizeCrowdOpensWithCoarserRegions) 
         }
         EXPECT_EQ(v.regionSize, expected) << "budget " << budget;
         if (v.regionSize > layout.brickSize) coarser.push_back(v.regionSize);
-        // The coarse levels' maps get the finest size at which every map fits the eighth.
+        // The coarse levels' maps get the finest size at which every map fits the eighth and
+        // the coarse ones a quarter of level 0's.
         if (v.coarseRegionSize > 0) {
             const int c = v.coarseRegionSize;
-            EXPECT_LE(levelSkipMapsBytes(file, v.regionSize, c, s.method) * 8, budget);
+            auto fits = [&](int size) {
+                size_t all = levelSkipMapsBytes(file, v.regionSize, size, s.method);
+                size_t level0 = mapsAt(v.regionSize);
+                return all * 8 <= budget && (all - level0) * 4 <= level0;
+            };
+            EXPECT_TRUE(fits(c)) << "budget " << budget;
             if (c > file.metadata().regionSize) {
-                EXPECT_GT(levelSkipMapsBytes(file, v.regionSize, c / 2, s.method) * 8, budget);
+                EXPECT_FALSE(fits(c / 2)) << "budget " << budget;
             }
             EXPECT_TRUE(v.maps->hasLevelMaps(s.method)) << "budget " << budget;
             EXPECT_EQ(v.maps->levelCount(), file.levelCount());

@@ -69,10 +69,15 @@ bool readsLevelMaps(SkipMethod method) {
 
 GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const RegionGrid& regions,
                          glm::ivec3 brickGrid, int brickSize)
-    : occupancyProgram_(shaders.compute("skip_occupancy.comp")),
-      distanceProgram_(shaders.compute("skip_distance.comp")),
-      brickProgram_(shaders.compute("skip_brick_occupancy.comp")),
-      voxelProgram_(shaders.compute("skip_voxel_occupancy.comp", {{"BR_DENSE", "0"}})),
+    : GpuSkipMaps(std::make_shared<const Programs>(Programs{
+                      shaders.compute("skip_occupancy.comp"), shaders.compute("skip_distance.comp"),
+                      shaders.compute("skip_brick_occupancy.comp"),
+                      shaders.compute("skip_voxel_occupancy.comp", {{"BR_DENSE", "0"}})}),
+                  regions, brickGrid, brickSize) {}
+
+GpuSkipMaps::GpuSkipMaps(std::shared_ptr<const Programs> programs, const RegionGrid& regions,
+                         glm::ivec3 brickGrid, int brickSize)
+    : programs_(std::move(programs)),
       regionSize_(regions.regionSize),
       brickSize_(brickSize),
       regionDims_(regions.dims),
@@ -96,8 +101,8 @@ GpuSkipMaps::GpuSkipMaps(const ShaderLibrary& shaders, const std::vector<RegionG
     if (levels.size() < 2) return;
     std::vector<glm::ivec3> dims;
     for (size_t k = 1; k < levels.size(); ++k) {
-        coarse_.push_back(
-            std::make_unique<GpuSkipMaps>(shaders, levels[k], brickGrids[k], brickSize));
+        coarse_.push_back(std::unique_ptr<GpuSkipMaps>(
+            new GpuSkipMaps(programs_, levels[k], brickGrids[k], brickSize)));
         dims.push_back(levels[k].dims);
     }
     layout_ = LevelMapLayout::of(dims);
@@ -180,11 +185,11 @@ void GpuSkipMaps::buildOccupancy(const SkipMapRequest& request) {
     int mode = request.iso    ? shared::BR_OCCUPANCY_ISO
                : request.tf2d ? shared::BR_OCCUPANCY_TABLE2D
                               : shared::BR_OCCUPANCY_TABLE;
-    occupancyProgram_.setUniform("br_grid", glm::ivec4(regionDims_, mode));
+    programs_->occupancy.setUniform("br_grid", glm::ivec4(regionDims_, mode));
     float w = request.tf2d ? request.gradientBoundScale : request.isoValue;
-    occupancyProgram_.setUniform(
+    programs_->occupancy.setUniform(
         "br_map", glm::vec4(request.scale, request.offset, float(request.table.size()), w));
-    occupancyProgram_.dispatch(groups3(regionDims_));
+    programs_->occupancy.dispatch(groups3(regionDims_));
 }
 
 void GpuSkipMaps::buildBrickOccupancy() {
@@ -192,23 +197,23 @@ void GpuSkipMaps::buildBrickOccupancy() {
     occupancy_.bindImage(shared::BR_IMAGE_MAP_IN, false);
     brickOccupancy_.bindImage(shared::BR_IMAGE_MAP_OUT, true);
     // Regions per brick edge when R <= B, bricks per region edge when R >= B (1 for the other).
-    brickProgram_.setUniform("br_grid",
-                             glm::ivec4(brickGrid_, std::max(1, brickSize_ / regionSize_)));
-    brickProgram_.setUniform("br_rgrid",
-                             glm::ivec4(regionDims_, std::max(1, regionSize_ / brickSize_)));
-    brickProgram_.dispatch(groups3(brickGrid_));
+    programs_->brick.setUniform("br_grid",
+                                glm::ivec4(brickGrid_, std::max(1, brickSize_ / regionSize_)));
+    programs_->brick.setUniform("br_rgrid",
+                                glm::ivec4(regionDims_, std::max(1, regionSize_ / brickSize_)));
+    programs_->brick.dispatch(groups3(brickGrid_));
 }
 
 void GpuSkipMaps::distancePass(const gl::Texture& in, const gl::Texture& out, int axis, int dir,
                                bool first) const {
     in.bindImage(shared::BR_IMAGE_MAP_IN, false);
     out.bindImage(shared::BR_IMAGE_MAP_OUT, true);
-    distanceProgram_.setUniform("br_pass", glm::ivec4(axis, dir, first ? 1 : 0, 0));
-    distanceProgram_.setUniform("br_dims", glm::ivec4(regionDims_, 0));
+    programs_->distance.setUniform("br_pass", glm::ivec4(axis, dir, first ? 1 : 0, 0));
+    programs_->distance.setUniform("br_dims", glm::ivec4(regionDims_, 0));
     int a0 = axis == 0 ? 1 : 0, a1 = axis == 2 ? 1 : 2;
     unsigned lines = unsigned(regionDims_[a0] * regionDims_[a1]);
     unsigned group = unsigned(shared::BR_SKIP_LINE_GROUP);
-    distanceProgram_.dispatch({(lines + group - 1) / group, 1, 1});
+    programs_->distance.dispatch({(lines + group - 1) / group, 1, 1});
 }
 
 void GpuSkipMaps::buildIsotropic(const gl::Texture& occupancy) {
@@ -297,8 +302,8 @@ double GpuSkipMaps::rebuild(const SkipMapRequest& request, const VolumeBindings*
         if (!voxelOccupancy_) voxelOccupancy_ = map();
         volume->bind();
         voxelOccupancy_.bindImage(shared::BR_IMAGE_MAP_OUT, true);
-        voxelProgram_.setUniform("br_rgrid", glm::ivec4(regionDims_, regionSize_));
-        voxelProgram_.dispatch(groups3(regionDims_));
+        programs_->voxel.setUniform("br_rgrid", glm::ivec4(regionDims_, regionSize_));
+        programs_->voxel.dispatch(groups3(regionDims_));
         buildIsotropic(voxelOccupancy_);
     }
     // Every level's maps for the methods that read them per level (a 2D function's gradient

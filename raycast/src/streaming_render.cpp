@@ -53,8 +53,10 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
     int region = settings.regionSize;
     while (mapsBytes(region) * 8 > options.gpuBudget && regionsPerAxis(region) > 1) region *= 2;
     // The coarse levels' maps at the finest size (from the file's) that keeps every map within
-    // the eighth: never at the cost of level 0's (a ray leaps as far as the further of the two
-    // allows). Finer than R in their own voxels where level 0's had to be coarsened.
+    // the eighth and the coarse ones within a quarter of level 0's bytes (their build time is
+    // opening time, and at 8192 wide maps as large as level 0's doubled it for 4% fewer
+    // samples): never at the cost of level 0's (a ray leaps as far as the further of the two
+    // allows).
     int coarse = 0;
     size_t bytes = mapsBytes(region);
     if (readsLevelMaps(settings.method) && !settings.transferFunction2D && file.levelCount() > 1) {
@@ -62,7 +64,7 @@ StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const B
         const glm::ivec3 level1 = file.desc(1).dims;
         for (int c = stored;; c *= 2) {
             size_t all = levelSkipMapsBytes(file, region, c, settings.method);
-            if (all * 8 <= options.gpuBudget &&
+            if (all * 8 <= options.gpuBudget && (all - bytes) * 4 <= bytes &&
                 levelSkipMapsFit(file, region, c, settings.method, maxTexture)) {
                 coarse = c, bytes = all;
                 break;

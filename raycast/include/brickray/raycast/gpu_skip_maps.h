@@ -156,7 +156,14 @@ class GpuSkipMaps {
     void stackLevels(SkipMethod method);
     gl::Texture map() const;
 
-    gl::ComputeProgram occupancyProgram_, distanceProgram_, brickProgram_, voxelProgram_;
+    /// The builder's programs, compiled once and shared by every level's maps.
+    struct Programs {
+        gl::ComputeProgram occupancy, distance, brick, voxel;
+    };
+    GpuSkipMaps(std::shared_ptr<const Programs> programs, const RegionGrid& regions,
+                glm::ivec3 brickGrid, int brickSize);
+
+    std::shared_ptr<const Programs> programs_;
     int regionSize_, brickSize_;
     glm::ivec3 regionDims_, brickGrid_;
     gl::Texture minMax_, occupancy_, brickOccupancy_, distance_, scratch_[2], voxelOccupancy_;

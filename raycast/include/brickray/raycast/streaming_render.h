@@ -51,12 +51,12 @@ struct StreamingVolume {
 /// settings.regionSize, past the brick size if need be, until level 0's maps take at most an
 /// eighth of options.gpuBudget, or one region spans the longest axis), then for the distance
 /// methods the finest region size from the file's for the coarse levels' maps (levelSkipMaps) that
-/// keeps every map within that eighth and the stacks within the 3D-texture limit (none if no
-/// size does), checks the budget's floor, then builds the maps once from the file's regions
-/// and the manager,
-/// with the maps and the frame buffers of `settings` counted in options.otherGpuBytes.
-/// Throws InputError when settings.regionSize is finer than the file's regions or the budget
-/// is too small (before anything is built).
+/// keeps every map within that eighth, the coarse maps within a quarter of level 0's bytes and
+/// the stacks within the 3D-texture limit (none if no size does), checks the budget's floor, then
+/// builds the maps once from the file's regions and the manager, with the maps and the frame
+/// buffers of `settings` counted in options.otherGpuBytes. Throws InputError when
+/// settings.regionSize is finer than the file's regions or the budget is too small (before anything
+/// is built).
 StreamingVolume openStreaming(const BrkFile& file, const std::shared_ptr<const BrickReader>& reader,
                               const RenderSettings& settings, ResidencyOptions options);
 
