@@ -423,7 +423,8 @@ TEST_F(LevelSetLod, PerLevelMapsStackEachLevelsOwnMaps) {
 TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneThroughPerLevelMaps) {
     // Maps of every level: a sample reads the map of the level it wants, with no margin. As
     // lossless as level 0's maps with the margin: the level set in iso and DVR under a
-    // background-visible function, and the max-filtered vessels, where the margin counted;
+    // background-visible function (and pre-integrated), and the max-filtered vessels, where the
+    // margin counted;
     // level 0 at the file's region size and at 2B, the coarse levels at the file's.
     auto [vesselDvr, vesselIso] = vesselSettings();
     RenderSettings dvrBand = backgroundDvr(Interpolation::LinearExact);
@@ -433,9 +434,12 @@ TEST_F(LevelSetLod, EverySkippingMethodMatchesNoneThroughPerLevelMaps) {
         std::string path;
         std::vector<RenderSettings> settings;
     };
+    RenderSettings preintegrated = dvrBand;  // segments between samples (test_preintegration)
+    preintegrated.preintegrated = true;
+    preintegrated.stepVoxels = 1.0;
     const Case cases[] = {{levelSetFile(),
                            {isoSettings(Interpolation::LinearExact),
-                            backgroundDvr(Interpolation::LinearExact), dvrBand}},
+                            backgroundDvr(Interpolation::LinearExact), dvrBand, preintegrated}},
                           {maxFilteredVessels(), {vesselDvr, vesselIso}}};
     for (size_t n = 0; n < std::size(cases); ++n) {
         const Case& c = cases[n];
