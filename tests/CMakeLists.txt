@@ -28,6 +28,10 @@ brickray_test(test_gl SOURCES test_gl.cpp DEPS brickray::raycast)
 brickray_test(test_render SOURCES test_render.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_page_table SOURCES test_page_table.cpp DEPS brickray::raycast brickray_test_scene brickray_test_vdb)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:brickray>)
+# The tool restarts itself with glibc's huge-page tunable, except under a sanitizer.
+if(NOT BRICKRAY_SANITIZE AND NOT BRICKRAY_TSAN)
+  set_tests_properties(cli PROPERTIES ENVIRONMENT "BRICKRAY_EXPECT_HUGE_PAGES=1")
+endif()
 add_test(NAME view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_test.sh $<TARGET_FILE:brickray>)  # under xvfb-run
 brickray_test(test_core SOURCES test_core.cpp DEPS brickray::core PkgConfig::OIIO)
 # Temporary-and-rename output: real write failures (RLIMIT_FSIZE) leave the previous file.

@@ -50,6 +50,14 @@ for key in frames bytes_read bytes_uploaded gpu_peak_bytes bricks_resident brick
   grep -q "\"$key\": [0-9]" "$out/stream.json" || fail "streaming stats lack $key: $(cat "$out/stream.json")"
 done
 grep -q '"final": true' "$out/stream.json" || fail "an 8 MiB budget did not reach a final frame: $(cat "$out/stream.json")"
+# The tool restarts itself with glibc's huge-page tunable (commands.h), unless told not to (or
+# built with a sanitizer: ctest sets BRICKRAY_EXPECT_HUGE_PAGES=1 for the other builds).
+if [ "${BRICKRAY_EXPECT_HUGE_PAGES:-0}" = 1 ]; then
+  grep -q '"malloc_huge_pages": true' "$out/stream.json" || fail "no huge pages: $(cat "$out/stream.json")"
+fi
+BRICKRAY_HUGE_PAGES=0 "$brickray" render --volume "$out/v.brk" --gpu-budget 8 --size 16x16 \
+  --out "$out/nohuge.png" --stats-json "$out/nohuge.json" >/dev/null || fail "BRICKRAY_HUGE_PAGES=0"
+grep -q '"malloc_huge_pages": false' "$out/nohuge.json" || fail "huge pages despite BRICKRAY_HUGE_PAGES=0"
 "$brickray" render --volume "$out/v.brk" --size 64x64 --out "$out/all.png" >/dev/null || fail "all-resident render"
 if command -v oiiotool >/dev/null; then
   oiiotool --diff --fail 0.005 "$out/all.png" "$out/stream.png" >/dev/null ||

@@ -23,4 +23,17 @@ Command addBenchCommand(CLI::App& app);
 /// `brickray verify`: check every checksum, apron, region and level of a .brk file.
 Command addVerifyCommand(CLI::App& app);
 
+/// Opening a large volume allocates large buffers (the .brk index, the skip maps, and under
+/// llvmpipe the GPU brick pool itself, in host memory), and where page faults are dear (this
+/// virtual machine) faulting them in costs more than filling them. glibc backs its large chunks
+/// with transparent huge pages only when told at start-up (the tunable glibc.malloc.hugetlb=1,
+/// glibc 2.35 and later), so main() restarts `render`, `view` and `bench` once with it added
+/// to GLIBC_TUNABLES (8192 wide: 4.8 s to the first image instead of 6.4), unless the tunable
+/// is already set, BRICKRAY_HUGE_PAGES=0, or under a sanitizer (whose allocator ignores it).
+/// Not `brick`: its peak RSS grew by 521 MiB with it. Returns only when it does not restart
+/// (or exec fails).
+void restartWithHugePages(int argc, char** argv);
+/// Whether this process runs with glibc.malloc.hugetlb=1 (the streamed stats report it).
+bool mallocHugePages();
+
 }  // namespace brickray::tools

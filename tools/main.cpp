@@ -1,6 +1,10 @@
 // brickray: the command-line tool. Library code throws brickray::Error for bad input; this is
 // the one place that turns it into a single line on stderr and a non-zero exit.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <map>
 #include <string>
@@ -10,7 +14,54 @@
 
 #include "commands.h"
 
+namespace brickray::tools {
+
+namespace {
+constexpr const char* kHugeTunable = "glibc.malloc.hugetlb=1";
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+}  // namespace
+
+bool mallocHugePages() {
+    const char* t = std::getenv("GLIBC_TUNABLES");
+    return t && std::strstr(t, kHugeTunable) != nullptr;
+}
+
+void restartWithHugePages(int argc, char** argv) {
+    if (kSanitized || argc < 2) return;
+    // Rendering only: `brick` at 8192 wide peaked 521 MiB higher with it (freed huge pages
+    // return to the system less readily), for no gain in time.
+    const std::string command = argv[1];
+    if (command != "render" && command != "view" && command != "bench") return;
+    const char* setting = std::getenv("BRICKRAY_HUGE_PAGES");
+    if (setting && std::strcmp(setting, "0") == 0) return;
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    std::string t = tunables ? tunables : "";
+    if (t.find("glibc.malloc.hugetlb") != std::string::npos) return;  // the user's own choice
+    t += (t.empty() ? "" : ":") + std::string(kHugeTunable);
+    if (::setenv("GLIBC_TUNABLES", t.c_str(), 1) != 0) return;
+    ::execv("/proc/self/exe", argv);
+    // exec failed: carry on as started, and do not claim the tunable.
+    if (tunables)
+        ::setenv("GLIBC_TUNABLES", tunables, 1);
+    else
+        ::unsetenv("GLIBC_TUNABLES");
+}
+
+}  // namespace brickray::tools
+
 int main(int argc, char** argv) {
+    brickray::tools::restartWithHugePages(argc, argv);
     CLI::App app{"brickray: a sparse, bricked, out-of-core volume renderer"};
     app.set_version_flag("--version", std::string("brickray ") + brickray::version());
     app.require_subcommand(1);

@@ -158,9 +158,12 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
         writeOutputs(out, settings, frame.image, frame.depth, background, o.supersample);
         std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
     }
-    if (!o.statsJson.empty())
-        writeTextFile(o.statsJson,
-                      streamedStatsJson(frame, *streaming.residency, &streaming, fileMs));
+    if (!o.statsJson.empty()) {
+        std::string json = streamedStatsJson(frame, *streaming.residency, &streaming, fileMs);
+        json.pop_back();  // the closing brace: the process's allocator setting joins the stats
+        json += std::string(", \"malloc_huge_pages\": ") + (mallocHugePages() ? "true" : "false");
+        writeTextFile(o.statsJson, json + "}");
+    }
     return 0;
 }
 
