@@ -290,11 +290,11 @@ BR_CONST(int, BR_UNIT_OCCUPANCY, 4);   /* usampler3D: region occupancy */
 BR_CONST(int, BR_UNIT_BRICK_OCC, 5);   /* usampler3D: brick occupancy */
 BR_CONST(int, BR_UNIT_DISTANCE, 6); /* usampler3D: isotropic (or voxel-classified) distance map */
 BR_CONST(int, BR_UNIT_OCTANTS, 7);  /* usampler3D: the 8 octant maps stacked (octantStride) */
-BR_CONST(int, BR_UNIT_PAGE_BLOCKS, 8); /* usampler3D: the page table's block atlas */
+BR_CONST(int, BR_UNIT_PAGE_BLOCKS, 8);    /* usampler3D: the page table's block atlas */
 BR_CONST(int, BR_UNIT_LEVEL_DISTANCE, 9); /* usampler3D: levels 1.. isotropic maps stacked */
 BR_CONST(int, BR_UNIT_LEVEL_OCTANTS, 10); /* usampler3D: levels 1.. octant maps stacked */
-BR_CONST(int, BR_IMAGE_OUTPUT, 0);     /* image2D rgba32f */
-BR_CONST(int, BR_IMAGE_DEPTH, 1);      /* image2D r32f: depth (world distance) of the first hit */
+BR_CONST(int, BR_IMAGE_OUTPUT, 0);        /* image2D rgba32f */
+BR_CONST(int, BR_IMAGE_DEPTH, 1); /* image2D r32f: depth (world distance) of the first hit */
 /* The skip-map passes (skip_*.comp): each reads one r8ui map and writes another. The occupancy
  * pass reads the region min/max at BR_UNIT_MINMAX and the table's alpha prefix sum (or summed
  * area) at storage binding 0, which no ray-casting storage block uses (BR_BIND_PARAMS is a
