@@ -16,9 +16,8 @@
  * level-k voxels as a level-0 sample reads level-0 ones), and leap as far as the further of the
  * two allows: both are lossless. A coarse level's regions are C of its own voxels (one C for
  * every level k >= 1; C 2^k level-0 voxels), chosen by the host. The maps of levels 1.. lie
- * side by side in one texture per kind
- * (levelRegions[k]: regions per axis; w: the origin along the level axis in bits 0-15 and
- * log2 of the region edge in level-0 voxels from bit 16).
+ * side by side in one texture per kind (levelRegions[k]: regions per axis; w: the origin along
+ * the level axis in bits 0-15 and log2 of the region edge in level-0 voxels from bit 16).
  * Nothing here depends on how R (br_p.skip.z) compares with the brick size: regions may be
  * finer than a brick or 2B, 4B ... (the bricks method reads its own per-brick map, which
  * skip_brick_occupancy.comp fills from the regions either way). */
