@@ -30,7 +30,8 @@ LevelMapLayout LevelMapLayout::of(const std::vector<glm::ivec3>& regions) {
     LevelMapLayout l;
     l.regions = regions;
     const glm::ivec3 r0 = regions[0];
-    // The octant axis as level 0's own stack picks it; a coarser level is no larger on any axis.
+    // The octant axis as the finest level's own stack picks it; a coarser level is no larger
+    // on any axis.
     for (int a = 1; a < 3; ++a)
         if (r0[a] < r0[l.octantAxis]) l.octantAxis = a;
     auto total = [&](int a) {
