@@ -10,6 +10,7 @@ set(BRICKRAY_FORMAT_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_metadata.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_output.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_writer.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_bands.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_trailer.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_file.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/brk_file_regions.cpp

@@ -1,5 +1,6 @@
 # .brk format and bricking-tool tests.
-brickray_test(test_format SOURCES test_format.cpp test_format_faults.cpp format_test_util.cpp
+brickray_test(test_format SOURCES test_format.cpp test_format_faults.cpp test_banded_bricking.cpp
+  format_test_util.cpp
   DEPS brickray::bricking)
 # The memory test runs the brickray binary in a child process (wait4 gives its peak RSS).
 add_dependencies(test_format brickray)

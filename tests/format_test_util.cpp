@@ -9,22 +9,50 @@
 #include <fstream>
 #include <random>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
 #include <brickray/core/error.h>
 
 #include "test_util.h"
+
+extern char** environ;
 
 namespace brickray::test {
 
 namespace fs = std::filesystem;
 
 void DenseSource::readSlab(int z0, int count, float* values, uint8_t* active) {
-    EXPECT_EQ(z0, nextZ_) << "slabs must come in increasing z, each once";
+    // A pass may start again at 0 once the last one is complete (bricking in bands of rows).
+    if (z0 == 0 && nextZ_ == volume_.dims().z) nextZ_ = 0;
+    EXPECT_EQ(z0, nextZ_) << "slabs must come in increasing z, each once per pass";
     nextZ_ = z0 + count;
     size_t plane = size_t(volume_.dims().x) * size_t(volume_.dims().y);
     const float* from = volume_.values().data() + size_t(z0) * plane;
     std::copy(from, from + size_t(count) * plane, values);
     if (sparse_ && active)
         for (size_t i = 0; i < size_t(count) * plane; ++i) active[i] = from[i] != 0.0f;
+}
+
+/// From wait4's rusage of the child.
+long peakRssKiB(std::vector<std::string> args) {
+    args.insert(args.begin(), BRICKRAY_EXE);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t quiet;  // the child's stdout (help text, summary) is not ours
+    posix_spawn_file_actions_init(&quiet);
+    posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
+    pid_t pid;
+    EXPECT_EQ(posix_spawn(&pid, BRICKRAY_EXE, &quiet, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&quiet);
+    int status = 0;
+    struct rusage usage {};
+    EXPECT_EQ(wait4(pid, &status, 0, &usage), pid);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << args[1] << " failed";
+    return usage.ru_maxrss;
 }
 
 DenseVolume makeVolume(glm::ivec3 dims, VoxelType type, uint32_t seed) {

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -21,7 +22,8 @@ namespace brickray::test {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 /// A VolumeSource over a dense volume (optionally sparse: voxels equal to 0 are inactive),
-/// read slab by slab like a file; fails the test unless slabs come in increasing z, each once.
+/// read slab by slab like a file; fails the test unless slabs come in increasing z, each once
+/// per pass over the volume.
 class DenseSource final : public VolumeSource {
   public:
     explicit DenseSource(const DenseVolume& v, bool sparse = false) : volume_(v), sparse_(sparse) {}
@@ -34,6 +36,10 @@ class DenseSource final : public VolumeSource {
     bool sparse_;
     int nextZ_ = 0;
 };
+
+/// Peak RSS in KiB of the brickray binary run with `args` (its stdout to /dev/null); fails the
+/// test unless it exits 0.
+long peakRssKiB(std::vector<std::string> args);
 
 /// Whole numbers in the type's range with smooth parts, noise, constant slabs (so that every
 /// brick kind occurs) and, for f32, fractions and a few NaN.

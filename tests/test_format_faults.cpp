@@ -4,11 +4,7 @@
 #include <brickray/bricking/brk_file.h>
 #include <brickray/bricking/brk_writer.h>
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <xxhash.h>
 
 #include <cmath>
@@ -21,8 +17,6 @@
 #include "format_test_util.h"
 #include "test_util.h"
 
-extern char** environ;
-
 namespace brickray {
 namespace {
 
@@ -33,6 +27,7 @@ using test::errorOf;
 using test::Format;
 using test::makeVolume;
 using test::outPath;
+using test::peakRssKiB;
 using test::readAll;
 using test::writeAll;
 
@@ -240,25 +235,6 @@ TEST_F(Format, FailuresLeaveNoFile) {
 }
 
 // ---- bounded memory ----------------------------------------------------------------------------
-
-/// Peak RSS in KiB of the brickray binary run with `args` (from wait4's rusage of the child).
-long peakRssKiB(std::vector<std::string> args) {
-    args.insert(args.begin(), BRICKRAY_EXE);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t quiet;  // the child's stdout (help text, summary) is not ours
-    posix_spawn_file_actions_init(&quiet);
-    posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
-    pid_t pid;
-    EXPECT_EQ(posix_spawn(&pid, BRICKRAY_EXE, &quiet, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&quiet);
-    int status = 0;
-    struct rusage usage {};
-    EXPECT_EQ(wait4(pid, &status, 0, &usage), pid);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << args[1] << " failed";
-    return usage.ru_maxrss;
-}
 
 /// The bound of docs/FORMAT.md for a u8 volume with X*Y planes, B=32, A=1, 4 KiB alignment.
 double boundBytes(glm::ivec3 dims, int levels) {

@@ -24,6 +24,7 @@ struct BrickCommandOptions {
     std::string dims, spacing, type, endian = "little", format;
     size_t headerBytes = 0;
     int threads = 0;
+    uint64_t memoryMiB = 0;
     bool quiet = false;
     BrickingOptions bricking;
 };
@@ -60,6 +61,8 @@ int run(BrickCommandOptions& o) {
         threads = std::make_unique<tbb::global_control>(
             tbb::global_control::max_allowed_parallelism, size_t(o.threads));
     o.bricking.codec = brk::parseCodec(o.codec);
+    if (o.memoryMiB > (uint64_t(1) << 40)) throw InputError("--memory: at most 2^40 MiB");
+    o.bricking.memoryLimit = o.memoryMiB << 20;
     if (o.lodFilter != "auto") o.bricking.lodFilter = brk::parseLodFilter(o.lodFilter);
     std::unique_ptr<VolumeSource> source = openVolumeSource(o.input, readerOptions(o));
     ProgressBar bar("bricking", !o.quiet);
@@ -70,10 +73,15 @@ int run(BrickCommandOptions& o) {
     double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!o.quiet)
-        std::printf("%s: %d levels, %s from %s of voxels in %.2f s (%.0f MB/s)\n", o.output.c_str(),
-                    result.levels, formatBytes(result.fileBytes).c_str(),
+        std::printf("%s: %d levels, %s from %s of voxels in %.2f s (%.0f MB/s)%s\n",
+                    o.output.c_str(), result.levels, formatBytes(result.fileBytes).c_str(),
                     formatBytes(result.sourceBytes).c_str(), seconds,
-                    double(result.sourceBytes) / seconds / 1e6);
+                    double(result.sourceBytes) / seconds / 1e6,
+                    result.bandPasses > 0
+                        ? (", in " + std::to_string(result.bandPasses) +
+                           " passes over bands of rows to stay under the memory limit")
+                              .c_str()
+                        : "");
     return 0;
 }
 
@@ -113,6 +121,11 @@ Command addBrickCommand(CLI::App& app) {
     cmd->add_option("--align", b.payloadAlignment, "payload alignment in bytes (power of two)")
         ->capture_default_str();
     cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")
+        ->capture_default_str();
+    cmd->add_option("--memory", o->memoryMiB,
+                    "MiB of resident memory the process may reach on a dense volume (0: a "
+                    "quarter of RAM); planes too wide for it are bricked in bands of rows, level "
+                    "by level, through a temporary file beside OUTPUT")
         ->capture_default_str();
     cmd->add_flag("--force", b.overwrite, "replace an existing OUTPUT");
     cmd->add_flag("--quiet", o->quiet, "no progress bar and no summary");

@@ -37,15 +37,19 @@ template <typename T>
 struct LevelState {
     /// `readAhead`: room for the next row's B planes too (level 0 reads them while the
     /// current row is processed). `tiled`: planes of xy tiles instead (tiles), no read-ahead.
-    LevelState(glm::ivec3 dims, const BrickingOptions& o, bool sparse, bool readAhead, bool tiled)
+    /// `banded`: no window and no slots here; each band pass makes its own (brk_writer.cpp).
+    LevelState(glm::ivec3 dims, const BrickingOptions& o, bool sparse, bool readAhead, bool tiled,
+               bool banded)
         : layout(dims, o.brickSize, o.apron),
-          window(dims, tiled ? 0 : layout.storedEdge() + (readAhead ? layout.brickSize : 0),
-                 sparse && !tiled),
+          window(dims,
+                 tiled || banded ? 0 : layout.storedEdge() + (readAhead ? layout.brickSize : 0),
+                 sparse && !tiled && !banded),
           tiles(tiled ? std::make_unique<TiledWindow>(dims, tileEdge(o.brickSize),
                                                       layout.storedEdge())
                       : nullptr),
-          rows{std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y)),
-               std::vector<BrickSlot>(size_t(layout.gridDims().x) * size_t(layout.gridDims().y))} {}
+          rows{std::vector<BrickSlot>(banded ? 0 : rowBricks()),
+               std::vector<BrickSlot>(banded ? 0 : rowBricks())} {}
+    size_t rowBricks() const { return size_t(layout.gridDims().x) * size_t(layout.gridDims().y); }
     BrickLayout layout;
     PlaneWindow<T> window;
     std::unique_ptr<TiledWindow> tiles;         // the tiled path's window
@@ -57,9 +61,12 @@ struct LevelState {
     /// still being written (SlabBricker::writeRow in brk_writer.cpp).
     std::vector<BrickSlot> rows[2];
     BrkLevelInfo info;
-    /// The regions of the Data bricks cut so far, in brick order (the level's part of the
-    /// region section, written after the payloads).
+    /// The regions of the Data bricks cut so far, in the order they were cut (the level's part
+    /// of the region section, written after the payloads).
     std::vector<glm::vec2> dataRegions;
+    /// Banded passes cut bricks out of index order: the region blocks of dataRegions in index
+    /// order (empty where they are in it already).
+    std::vector<uint32_t> regionOrder;
 };
 
 }  // namespace brickray::brk

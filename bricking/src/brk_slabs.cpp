@@ -91,6 +91,10 @@ bool gatherBrick(const PlaneWindow<T>& window, const BrickLayout& layout, glm::i
     // before and after it repeat the border voxels.
     const int x0 = std::clamp(-start.x, 0, edge), x1 = std::clamp(dims.x - start.x, x0, edge);
     const size_t inside = size_t(x1 - x0);
+    // A band holds rows [rowBegin, rowEnd) of each plane: the block's rows, clamped, must be in it.
+    const int rowBegin = window.rowBegin();
+    BR_CHECK(std::clamp(start.y, 0, dims.y - 1) >= rowBegin &&
+             std::clamp(start.y + edge - 1, 0, dims.y - 1) < window.rowEnd());
     bool active = !window.hasMask();
     for (int z = 0; z < edge; ++z) {
         int gz = std::clamp(start.z + z, 0, dims.z - 1);
@@ -98,7 +102,8 @@ bool gatherBrick(const PlaneWindow<T>& window, const BrickLayout& layout, glm::i
         const T* plane = window.plane(gz);
         const uint8_t* mask = window.hasMask() ? window.maskPlane(gz) : nullptr;
         for (int y = 0; y < edge; ++y, out += edge) {
-            const size_t row = size_t(std::clamp(start.y + y, 0, dims.y - 1)) * size_t(dims.x);
+            const size_t row =
+                size_t(std::clamp(start.y + y, 0, dims.y - 1) - rowBegin) * size_t(dims.x);
             const T* from = plane + row;
             std::fill(out, out + x0, from[0]);
             // A loop, not memcpy: rows are a few dozen bytes, shorter than a call's overhead.

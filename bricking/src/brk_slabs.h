@@ -51,16 +51,27 @@ glm::vec2 constantRegion(float constant);
 /// dropped once no brick row needs them. A ring, not a shifting buffer, so that planes can be
 /// appended (e.g. read ahead on another thread) while the planes in use stay where they are.
 /// The writer keeps voxels in their storage type (1 to 4 bytes); verify keeps floats.
+/// A window may hold only the rows [rowBegin, rowEnd) of each plane (a band, for volumes whose
+/// planes are too wide for memory): plane(z) then starts at row rowBegin.
 template <typename T>
 class PlaneWindow {
   public:
     PlaneWindow(glm::ivec3 dims, int capacityPlanes, bool withMask)
-        : dims_(dims), planeVoxels_(size_t(dims.x) * size_t(dims.y)), capacity_(capacityPlanes) {
+        : PlaneWindow(dims, capacityPlanes, withMask, 0, dims.y) {}
+    PlaneWindow(glm::ivec3 dims, int capacityPlanes, bool withMask, int rowBegin, int rowEnd)
+        : dims_(dims),
+          rowBegin_(rowBegin),
+          rowEnd_(rowEnd),
+          planeVoxels_(size_t(dims.x) * size_t(rowEnd - rowBegin)),
+          capacity_(capacityPlanes) {
         values_.reserve(size_t(capacity_) * planeVoxels_);  // not zeroed: written before read
         if (withMask) mask_.resize(size_t(capacity_) * planeVoxels_);
     }
 
+    /// The level's dims (the whole plane's, also for a band).
     glm::ivec3 dims() const { return dims_; }
+    int rowBegin() const { return rowBegin_; }
+    int rowEnd() const { return rowEnd_; }
     int zBegin() const { return zBegin_; }
     int zEnd() const { return zEnd_; }
     bool hasMask() const { return !mask_.empty(); }
@@ -82,6 +93,7 @@ class PlaneWindow {
     size_t slot(int z) const { return size_t(z % capacity_); }
 
     glm::ivec3 dims_;
+    int rowBegin_, rowEnd_;
     size_t planeVoxels_;
     int capacity_;
     int zBegin_ = 0, zEnd_ = 0;
@@ -103,7 +115,8 @@ void forEachCompleteRow(const BrickLayout& layout, Window& window, int& nextRow,
 }
 
 /// Writes the storedEdge()^3 voxels of brick b (x fastest) from the window, clamping
-/// coordinates to the volume; the window must hold rowPlanesBegin..End of b's row. Returns
+/// coordinates to the volume; the window must hold rowPlanesBegin..End of b's row (and, for a
+/// band, the rows of b's stored block, clamped). Returns
 /// whether any stored voxel is active (true without a mask). T: uint8_t, uint16_t, int16_t,
 /// float.
 template <typename T>

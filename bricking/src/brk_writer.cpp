@@ -29,12 +29,14 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <brickray/bricking/bricker.h>
 #include <brickray/bricking/region_minmax.h>
 #include <brickray/core/error.h>
 #include <brickray/core/version.h>
 
+#include "brk_bands.h"
 #include "brk_level_state.h"
 #include "brk_output.h"
 #include "brk_slabs.h"
@@ -91,6 +93,7 @@ class SlabBricker {
               options.lodFilter.value_or(levelSet_ ? brk::LodFilter::Mean : brk::LodFilter::Max)),
           stats_(desc_.type) {
         std::memset(zeros_.data(), 0, kZeroBytes);
+        chooseBands();
         planLevels();
     }
 
@@ -101,7 +104,7 @@ class SlabBricker {
             BR_CHECK_EQ(level.nextRow, level.layout.gridDims().z);
         writeRegionSection();
         uint64_t fileBytes = writeTrailer();
-        return {int(levels_.size()), fileBytes, sourceBytes()};
+        return {int(levels_.size()), fileBytes, sourceBytes(), bandPasses_};
     }
 
   private:
@@ -115,7 +118,7 @@ class SlabBricker {
         int count = brkLevelCount(desc_.dims, options_.brickSize, options_.maxLevels);
         glm::ivec3 dims = desc_.dims;
         for (int k = 0; k < count; ++k, dims = brk::halveDims(dims)) {
-            levels_.emplace_back(dims, options_, sparse_, k == 0, tiled_);
+            levels_.emplace_back(dims, options_, sparse_, k == 0, tiled_, !bands_.empty());
             if (k + 1 < count && tiled_) levels_.back().tiledDownsampler.emplace(dims, lodFilter_);
             if (k + 1 < count && !tiled_)
                 levels_.back().downsampler.emplace(dims, lodFilter_, desc_.type, sparse_);
@@ -166,6 +169,7 @@ class SlabBricker {
     /// (I/O, conversion) and cutting then overlap, and the ring keeps both apart.
     void readSource() {
         if (tiled_) return readTiledSource();
+        if (!bands_.empty()) return readBandedSource();
         const BrickLayout& layout = levels_[0].layout;
         int rows = layout.gridDims().z, z0 = 0, count = brk::rowPlanesEnd(layout, 0);
         BR_CHECK(levels_[0].window.hasRoomUpTo(count - 1));
@@ -217,6 +221,240 @@ class SlabBricker {
         }
     }
 
+    // ---- banded passes: dense volumes whose planes are too wide for one pass in memory ----
+
+    /// Bytes of one brick slot's payload buffer and of one thread's gathering scratch.
+    uint64_t slotBytes(const BrickLayout& layout) const {
+        return alignUp(brk::encodeBound(options_.codec, layout.storedVoxels() * sizeof(T)),
+                       kDirect);
+    }
+    /// The downsampler's buffers per coarse voxel (Downsampler's constructor).
+    uint64_t downsamplerBytesPerVoxel() const {
+        if constexpr (std::is_floating_point_v<T>)
+            return (lodFilter_ == brk::LodFilter::Mean ? 8 : 4) + 1 + sizeof(T);
+        else
+            return 4 + sizeof(T);
+    }
+    /// What one pass of whole planes holds over every level at once (the buffers of
+    /// LevelState, the downsamplers, one row's regions, the staging and the scratch).
+    uint64_t onePassBytes(const std::vector<BrickLayout>& layouts) const {
+        uint64_t total = kStagingBytes + kZeroBytes;
+        for (size_t k = 0; k < layouts.size(); ++k) {
+            const BrickLayout& l = layouts[k];
+            const uint64_t plane = uint64_t(l.volumeDims.x) * uint64_t(l.volumeDims.y);
+            const int planes = l.storedEdge() + (k == 0 ? l.brickSize : 0);
+            total += plane * uint64_t(planes) * sizeof(T);
+            total += 2 * uint64_t(l.gridDims().x) * uint64_t(l.gridDims().y) * slotBytes(l);
+            if (k + 1 < layouts.size()) total += (plane + 3) / 4 * downsamplerBytesPerVoxel();
+        }
+        return total + scratchBytes(layouts[0]) + rowGridBytes(layouts[0], layouts[0].gridDims().y);
+    }
+    /// What a band pass of `bands` brick rows of level `layout` holds.
+    uint64_t bandPassBytes(const BrickLayout& l, int bands, bool last, bool wholePlanes) const {
+        const glm::ivec3 d = l.volumeDims;
+        const uint64_t rows = uint64_t(std::min(d.y, bands * l.brickSize + 2 * l.apron));
+        uint64_t total = kZeroBytes + rows * uint64_t(d.x) * uint64_t(l.storedEdge()) * sizeof(T);
+        total += 2 * uint64_t(l.gridDims().x) * uint64_t(bands) * slotBytes(l);
+        if (!last) total += (rows * uint64_t(d.x) + 3) / 4 * downsamplerBytesPerVoxel();
+        // A source that cannot read rows: a whole plane and its floats (readSourceRows()).
+        if (wholePlanes) total += uint64_t(d.x) * uint64_t(d.y) * (sizeof(T) + sizeof(float));
+        return total + scratchBytes(l) + rowGridBytes(l, bands);
+    }
+    uint64_t regionsBound(const std::vector<BrickLayout>& layouts) const {
+        uint64_t total = 0;
+        for (const BrickLayout& l : layouts)
+            total += l.brickCount() *
+                     brk::regionsPerBrick(options_.brickSize, options_.regionSize) *
+                     brk::kRegionBytes;
+        return total;
+    }
+    uint64_t scratchBytes(const BrickLayout& l) const {
+        const uint64_t threads = uint64_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+        return threads * l.storedVoxels() * sizeof(T);
+    }
+    uint64_t rowGridBytes(const BrickLayout& l, int bands) const {
+        const uint64_t R = uint64_t(options_.regionSize), perBrick = uint64_t(l.brickSize) / R;
+        return uint64_t(l.gridDims().x) * perBrick * uint64_t(bands) * perBrick * perBrick *
+               brk::kRegionBytes;
+    }
+
+    /// One pass of whole planes where it fits the memory limit (or the source is sparse:
+    /// its memory follows what is occupied); otherwise, per level, the tallest band of brick
+    /// rows that fits, an even count so that bands halve onto the next level's rows. Throws
+    /// InputError where even two rows do not fit.
+    void chooseBands() {
+        if (sparse_) return;
+        std::vector<BrickLayout> layouts;
+        glm::ivec3 dims = desc_.dims;
+        const int count = brkLevelCount(dims, options_.brickSize, options_.maxLevels);
+        for (int k = 0; k < count; ++k, dims = brk::halveDims(dims))
+            layouts.emplace_back(dims, options_.brickSize, options_.apron);
+        const bool wholePlanes = !source_.readStoredRows(0, 0, 0, 0, nullptr);
+        if (options_.bandBricks > 0) {
+            for (const BrickLayout& l : layouts)
+                bands_.push_back(std::min(l.gridDims().y, (options_.bandBricks + 1) / 2 * 2));
+            return;
+        }
+        const uint64_t limit =
+            options_.memoryLimit > 0 ? options_.memoryLimit : brk::physicalMemoryBytes() / 4;
+        // The regions of every Data brick stay in memory until the end (writeRegionSection):
+        // at most every brick's, 1/8 more for the coarse levels.
+        const uint64_t resident = brk::residentBytes(), regions = regionsBound(layouts);
+        const uint64_t held = resident + regions;
+        const uint64_t room = limit > held ? limit - held : 0;
+        if (onePassBytes(layouts) <= room) return;
+        for (size_t k = 0; k < layouts.size(); ++k) {
+            const BrickLayout& l = layouts[k];
+            const bool last = k + 1 == layouts.size(), whole = k == 0 && wholePlanes;
+            int bands = l.gridDims().y;
+            while (bands > 2 && bandPassBytes(l, bands, last, whole) > room)
+                bands = std::max(2, (bands - 1) / 2 * 2);
+            const uint64_t need = bandPassBytes(l, bands, last, whole);
+            if (need > room) {
+                constexpr uint64_t MiB = uint64_t(1) << 20;
+                throw InputError("bricking " + std::to_string(desc_.dims.x) + "x" +
+                                 std::to_string(desc_.dims.y) + "x" + std::to_string(desc_.dims.z) +
+                                 " voxels under a memory limit of " + std::to_string(limit / MiB) +
+                                 " MiB: the process holds " + std::to_string(resident / MiB) +
+                                 " MiB, the bricks' regions take up to " +
+                                 std::to_string(regions / MiB) + " MiB, and the narrowest band (" +
+                                 std::to_string(bands) + " brick rows of level " +
+                                 std::to_string(k) + ", " + std::to_string(l.volumeDims.x) +
+                                 " voxels wide) needs " + std::to_string((need + MiB - 1) / MiB) +
+                                 " MiB more; raise --memory to at least " +
+                                 std::to_string((held + need) / MiB + 1) + " MiB");
+            }
+            bands_.push_back(bands);
+        }
+    }
+
+    /// Level by level, band by band: level k's pass writes level k+1's voxels into a
+    /// temporary file, which is the next pass's source.
+    void readBandedSource() {
+        std::unique_ptr<brk::LevelFile> input;
+        uint64_t done = 0, total = 0;
+        for (const LevelState<T>& level : levels_)
+            total += uint64_t(level.layout.volumeDims.x) * uint64_t(level.layout.volumeDims.y) *
+                     uint64_t(level.layout.volumeDims.z) * sizeof(T);
+        for (size_t k = 0; k < levels_.size(); ++k) {
+            std::unique_ptr<brk::LevelFile> next;
+            if (k + 1 < levels_.size())
+                next = std::make_unique<brk::LevelFile>(
+                    out_.path(), levels_[k + 1].layout.volumeDims, sizeof(T));
+            const int rows = levels_[k].layout.gridDims().y;
+            for (int by0 = 0; by0 < rows; by0 += bands_[k]) {
+                bandPass(k, input.get(), next.get(), by0, std::min(rows, by0 + bands_[k]), done,
+                         total);
+                ++bandPasses_;
+            }
+            levels_[k].nextRow = levels_[k].layout.gridDims().z;
+            finishBandedLevel(levels_[k]);
+            input = std::move(next);
+        }
+    }
+
+    /// Brick rows [by0, by1) of level k through all of z, from `input` (null: the source):
+    /// a window of B + 2A planes of those rows and their apron rows, cut row by row; the
+    /// band's interior rows go through the downsampler into `next`.
+    void bandPass(size_t k, const brk::LevelFile* input, brk::LevelFile* next, int by0, int by1,
+                  uint64_t& done, uint64_t total) {
+        LevelState<T>& level = levels_[k];
+        const BrickLayout& layout = level.layout;
+        const glm::ivec3 dims = layout.volumeDims;
+        const int y0 = by0 * layout.brickSize, y1 = std::min(dims.y, by1 * layout.brickSize);
+        const int rowBegin = std::max(0, y0 - layout.apron);
+        const int rowEnd = std::min(dims.y, y1 + layout.apron);
+        finishPayloadWrite();  // the slots are resized below
+        for (std::vector<BrickSlot>& row : level.rows)
+            row.resize(size_t(layout.gridDims().x) * size_t(by1 - by0));
+        brk::PlaneWindow<T> window(dims, layout.storedEdge(), false, rowBegin, rowEnd);
+        std::optional<brk::Downsampler<T>> down;
+        if (next) down.emplace(glm::ivec3(dims.x, y1 - y0, dims.z), lodFilter_, desc_.type, false);
+        const size_t interior = size_t(y0 - rowBegin) * size_t(dims.x);
+        const int rows = layout.gridDims().z;
+        for (int bz = 0, z0 = 0; bz < rows; ++bz) {
+            const int zEnd = brk::rowPlanesEnd(layout, bz);
+            BR_CHECK(window.hasRoomUpTo(zEnd - 1));
+            for (int z = z0; z < zEnd;) {
+                const int n = std::min(zEnd - z, window.contiguousFrom(z));
+                if (input)
+                    input->readRows(z, n, rowBegin, rowEnd, window.values(z));
+                else
+                    readSourceRows(z, n, rowBegin, rowEnd, window.values(z));
+                z += n;
+            }
+            window.commit(zEnd - z0);
+            for (int z = z0; z < zEnd && down; ++z)
+                if (down->push(z, window.plane(z) + interior, nullptr))
+                    next->writeRows(z / 2, y0 / 2, down->coarseDims().y, down->coarse());
+            cutBand(k, level, window, bz, by0, y1);
+            if (bz + 1 < rows) window.dropBelow(brk::rowPlanesBegin(layout, bz + 1));
+            done += uint64_t(y1 - y0) * uint64_t(dims.x) *
+                    uint64_t(layout.interiorSize({0, 0, bz}).z) * sizeof(T);
+            if (options_.progress) options_.progress(done, total);
+            z0 = zEnd;
+        }
+    }
+
+    /// Rows [y0, y1) of source planes [z, z + n) in the storage type: read as rows where the
+    /// source can, else plane by plane (through floats where it must) and cut.
+    void readSourceRows(int z, int n, int y0, int y1, T* out) {
+        if (source_.readStoredRows(z, n, y0, y1, out)) return;
+        const size_t x = size_t(desc_.dims.x), plane = x * size_t(desc_.dims.y);
+        const size_t band = x * size_t(y1 - y0);
+        wholePlanes_.reserve(plane);
+        for (int i = 0; i < n; ++i) {
+            if (!source_.readStoredSlab(z + i, 1, wholePlanes_.data())) {
+                staging_.resize(plane);
+                source_.readSlab(z + i, 1, staging_.data(), nullptr);
+                encodeVoxels(desc_.type, staging_.data(), plane,
+                             reinterpret_cast<uint8_t*>(wholePlanes_.data()));
+            }
+            std::memcpy(out + size_t(i) * band, wholePlanes_.data() + size_t(y0) * x,
+                        band * sizeof(T));
+        }
+    }
+
+    /// The band's bricks of brick row bz (interior rows [by0 * B, y1)), as cutRow() cuts a
+    /// whole row.
+    void cutBand(size_t k, LevelState<T>& level, const brk::PlaneWindow<T>& window, int bz, int by0,
+                 int y1) {
+        const BrickLayout& layout = level.layout;
+        const int y0 = by0 * layout.brickSize;
+        const size_t firstBrick = layout.brickIndex({0, by0, bz});
+        RegionGrid rowGrid({layout.volumeDims.x, y1 - y0, layout.interiorSize({0, 0, bz}).z},
+                           options_.regionSize);
+        std::vector<BrickSlot>& row = level.rows[bz % 2];
+        tbb::parallel_for(size_t(0), row.size(), [&](size_t i) {
+            processBrick(k, level, window, layout.brickCoord(firstBrick + i), by0, row[i], rowGrid);
+        });
+        writeRow(level, bz, firstBrick, rowGrid);
+    }
+
+    /// The level's Data bricks were numbered as they were cut: renumber them in index order
+    /// in the index (read back and rewritten a chunk at a time), and keep the order in which
+    /// their regions go out.
+    void finishBandedLevel(LevelState<T>& level) {
+        finishPayloadWrite();
+        for (std::vector<BrickSlot>& row : level.rows) row = std::vector<BrickSlot>();
+        const uint64_t count = level.entry.brickCount;
+        constexpr uint64_t kChunk = 1 << 16;
+        std::vector<BrickRecord> records;
+        level.regionOrder.reserve(level.info.dataBricks);
+        for (uint64_t first = 0; first < count; first += kChunk) {
+            records.resize(size_t(std::min(kChunk, count - first)));
+            const uint64_t at = level.entry.brickTableOffset + first * sizeof(BrickRecord);
+            const size_t bytes = records.size() * sizeof(BrickRecord);
+            out_.readAt(at, records.data(), bytes);
+            for (BrickRecord& r : records) {
+                if (r.kind != uint8_t(BrickKind::Data)) continue;
+                level.regionOrder.push_back(r.regionBlock);  // its block as cut
+                r.regionBlock = uint32_t(level.regionOrder.size() - 1);
+            }
+            out_.writeAt(at, records.data(), bytes);
+        }
+    }
+
     void tiledPlanesArrived(size_t k, int z0, int count) {
         LevelState<T>& level = levels_[k];
         for (int z = z0; z < z0 + count && level.tiledDownsampler; ++z) {
@@ -256,14 +494,16 @@ class SlabBricker {
         RegionGrid rowGrid = brk::rowRegionGrid(layout, bz, options_.regionSize);
         std::vector<BrickSlot>& row = level.rows[bz % 2];
         tbb::parallel_for(size_t(0), row.size(), [&](size_t i) {
-            processBrick(k, level, layout.brickCoord(firstBrick + i), row[i], rowGrid);
+            processBrick(k, level, level.window, layout.brickCoord(firstBrick + i), 0, row[i],
+                         rowGrid);
         });
-        writeRow(level, bz, rowGrid);
+        writeRow(level, bz, firstBrick, rowGrid);
     }
 
-    /// Cut, classify, regions, statistics, encode and checksum one brick (any thread).
-    void processBrick(size_t k, const LevelState<T>& level, glm::ivec3 b, BrickSlot& slot,
-                      RegionGrid& rowGrid) {
+    /// Cut, classify, regions, statistics, encode and checksum one brick (any thread), from
+    /// `window` (the level's, or a band's whose row grid starts at brick row `bandY`).
+    void processBrick(size_t k, const LevelState<T>& level, const brk::PlaneWindow<T>& window,
+                      glm::ivec3 b, int bandY, BrickSlot& slot, RegionGrid& rowGrid) {
         const BrickLayout& layout = level.layout;
         const size_t count = layout.storedVoxels(), bytes = count * sizeof(T);
         const bool raw = options_.codec == brk::Codec::None;
@@ -290,9 +530,9 @@ class SlabBricker {
         T* voxels = raw ? reinterpret_cast<T*>(slot.stored.data()) : scratch.data();
         if constexpr (std::is_same_v<T, float>)
             active = level.tiles ? brk::gatherTiledBrick(*level.tiles, layout, b, voxels)
-                                 : brk::gatherBrick(level.window, layout, b, voxels);
+                                 : brk::gatherBrick(window, layout, b, voxels);
         else
-            active = brk::gatherBrick(level.window, layout, b, voxels);
+            active = brk::gatherBrick(window, layout, b, voxels);
 
         if (brk::allSameBits(voxels, count)) {
             kind = active ? BrickKind::Constant : BrickKind::Empty;
@@ -300,7 +540,8 @@ class SlabBricker {
         }
         r.kind = uint8_t(kind);
         // Regions of this row only: the row grid's z starts at the row's first region plane.
-        brk::accumulateStoredRegions(kind, r.constant, voxels, {b.x, b.y, 0}, layout, rowGrid);
+        brk::accumulateStoredRegions(kind, r.constant, voxels, {b.x, b.y - bandY, 0}, layout,
+                                     rowGrid);
         if (k == 0) addInteriorToStats(layout, b, kind, r.constant, voxels);
         if (kind != BrickKind::Data) {
             // Sparse: a slot keeps a payload buffer only while it holds a Data brick, so that the
@@ -339,7 +580,7 @@ class SlabBricker {
     /// The payloads go out with one gathering write (no copy into a row buffer; padding from
     /// a block of zeros) on a thread of its own, while the next row is cut into the other set
     /// of slots; records are written here. One payload write at a time.
-    void writeRow(LevelState<T>& level, int bz, const RegionGrid& rowGrid) {
+    void writeRow(LevelState<T>& level, int bz, uint64_t firstBrick, const RegionGrid& rowGrid) {
         std::vector<BrickSlot>& row = level.rows[bz % 2];
         std::vector<std::pair<const void*, size_t>> pieces;
         uint64_t cursor = nextPayload_;
@@ -371,7 +612,6 @@ class SlabBricker {
                 std::launch::async,
                 [this, at = nextPayload_, p = std::move(pieces)] { out_.writeGatherAt(at, p); });
         nextPayload_ = cursor;
-        uint64_t firstBrick = level.layout.brickIndex({0, 0, bz});
         out_.writeAt(level.entry.brickTableOffset + firstBrick * sizeof(BrickRecord),
                      records.data(), records.size() * sizeof(BrickRecord));
     }
@@ -391,14 +631,34 @@ class SlabBricker {
         regionOffset_ = nextPayload_;
         brk::IncrementalChecksum sum;
         uint64_t at = regionOffset_;
+        const size_t perBrick = brk::regionsPerBrick(options_.brickSize, options_.regionSize);
+        std::vector<glm::vec2> blocks;
         for (LevelState<T>& level : levels_) {
             const uint64_t bytes = level.dataRegions.size() * brk::kRegionBytes;
             level.entry.regionsOffset = at;
             level.entry.regionCount = level.dataRegions.size();
-            out_.writeAt(at, level.dataRegions.data(), bytes);
-            sum.update(level.dataRegions.data(), bytes);
+            if (level.regionOrder.empty()) {
+                out_.writeAt(at, level.dataRegions.data(), bytes);
+                sum.update(level.dataRegions.data(), bytes);
+            } else {
+                // Cut out of index order (bands): the blocks in index order, a chunk at a time.
+                uint64_t to = at;
+                for (size_t i = 0, n = level.regionOrder.size(); i < n;) {
+                    blocks.clear();
+                    for (size_t end = std::min(n, i + 4096); i < end; ++i) {
+                        const glm::vec2* block =
+                            level.dataRegions.data() + size_t(level.regionOrder[i]) * perBrick;
+                        blocks.insert(blocks.end(), block, block + perBrick);
+                    }
+                    const uint64_t chunk = blocks.size() * brk::kRegionBytes;
+                    out_.writeAt(to, blocks.data(), chunk);
+                    sum.update(blocks.data(), chunk);
+                    to += chunk;
+                }
+            }
             at += bytes;
             level.dataRegions = {};
+            level.regionOrder = {};
         }
         regionChecksum_ = sum.digest();
         regionSize_ = at - regionOffset_;
@@ -461,6 +721,11 @@ class SlabBricker {
     brk::LodFilter lodFilter_;
     brk::ValueStats stats_;
     std::vector<LevelState<T>> levels_;
+    /// Banded passes: the brick rows per band of each level (empty: one pass of whole planes).
+    std::vector<int> bands_;
+    int bandPasses_ = 0;
+    /// The banded passes' whole planes, for sources that cannot read rows (readSourceRows()).
+    brk::LargeBuffer<T> wholePlanes_;
     /// Per thread: the gathered stored block of a brick to be compressed (reused).
     tbb::enumerable_thread_specific<std::vector<T>> scratch_;
     /// Float voxels of sources that cannot deliver the storage type (readPlanes()).

@@ -140,17 +140,29 @@ void DenseFileSource::readSlab(int z0, int count, float* values, uint8_t* /*acti
 }
 
 bool DenseFileSource::readStoredSlab(int z0, int count, void* voxels) {
+    return readStoredRows(z0, count, 0, desc_.dims.y, voxels);
+}
+
+bool DenseFileSource::readStoredRows(int z0, int count, int y0, int y1, void* voxels) {
     BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
+    BR_CHECK(y0 >= 0 && y0 <= y1 && y1 <= desc_.dims.y);
     // Stored as delivered: the same type (not f64, not scaled), so that readSlab() would
     // give exactly these values as floats.
     if (layout_.scaled || layout_.type == StoredType::F64) return false;
-    const size_t bytes = size_t(count) * planeBytes_;
-    reader_->read(layout_.dataOffset + uint64_t(z0) * planeBytes_, voxels, bytes);
     const size_t size = storedTypeSize(layout_.type);
-    if (layout_.bigEndian != (std::endian::native == std::endian::big) && size > 1) {
-        auto* p = static_cast<uint8_t*>(voxels);
-        for (size_t i = 0; i < bytes; i += size) std::reverse(p + i, p + i + size);
-    }
+    const size_t rowBytes = size_t(desc_.dims.x) * size;
+    const size_t bandBytes = size_t(y1 - y0) * rowBytes;
+    auto* out = static_cast<uint8_t*>(voxels);
+    const uint64_t first = layout_.dataOffset + uint64_t(z0) * planeBytes_;
+    if (bandBytes == planeBytes_)  // whole planes: one read
+        reader_->read(first, out, size_t(count) * planeBytes_);
+    else
+        for (int i = 0; i < count; ++i)
+            reader_->read(first + uint64_t(i) * planeBytes_ + uint64_t(y0) * rowBytes,
+                          out + size_t(i) * bandBytes, bandBytes);
+    const size_t bytes = size_t(count) * bandBytes;
+    if (layout_.bigEndian != (std::endian::native == std::endian::big) && size > 1)
+        for (size_t i = 0; i < bytes; i += size) std::reverse(out + i, out + i + size);
     return true;
 }
 

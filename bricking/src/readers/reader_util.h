@@ -90,6 +90,8 @@ class DenseFileSource final : public VolumeSource {
     void readSlab(int z0, int count, float* values, uint8_t* active) override;
     /// Unscaled u8, u16, i16 and f32 files: one read of the slab's bytes (swapped if needed).
     bool readStoredSlab(int z0, int count, void* voxels) override;
+    /// The same, one read per plane of its rows' bytes.
+    bool readStoredRows(int z0, int count, int y0, int y1, void* voxels) override;
 
   private:
     void convertPlane(float* values) const;

@@ -40,6 +40,17 @@ struct BrickingOptions {
     /// that follow what is occupied. Both write the same bytes; this one is the reference.
     bool slabPath = false;
     bool syncToDisk = true;  ///< fsync before the rename, so a crash never leaves a torn file
+    /// The resident memory (bytes) the process may reach while bricking a dense source; 0: a
+    /// quarter of the machine's RAM. Where one pass of whole planes would not fit, each level
+    /// is bricked in its own pass, in bands of brick rows along y as tall as fit, and passes
+    /// its downsampled voxels to the next through a temporary file beside the output. The
+    /// bricks are the same either way; only the payloads' order in the file differs. Sparse
+    /// sources follow what is occupied instead (a too small limit is an InputError naming
+    /// what would fit).
+    uint64_t memoryLimit = 0;
+    /// Bands of this many brick rows (rounded up to an even count) whatever the memory limit
+    /// says; 0: as the limit decides. For tests, which must compare bands with one pass.
+    int bandBricks = 0;
     BrickingProgress progress;
 };
 
@@ -48,6 +59,7 @@ struct BrickingResult {
     int levels = 0;
     uint64_t fileBytes = 0;
     uint64_t sourceBytes = 0;  ///< level-0 voxels x storage type size
+    int bandPasses = 0;        ///< passes over bands of rows (0: one pass of whole planes)
 };
 
 /// Number of levels for a volume: level k+1 halves level k (ceil) until one brick holds it.

@@ -42,6 +42,14 @@ class VolumeSource {
     /// detour through float. Returns false, writing nothing, where the source cannot (the
     /// default; then readSlab() is used). Only for sources that are not sparse().
     virtual bool readStoredSlab(int /*z0*/, int /*count*/, void* /*voxels*/) { return false; }
+    /// Rows [y0, y1) of planes [z0, z0 + count) as readStoredSlab() gives them (plane after
+    /// plane, each (y1 - y0) * X voxels), for bricking in bands of rows when planes are too
+    /// wide for memory. Returns false, writing nothing, where the source cannot (the default;
+    /// then whole planes are read one at a time and cut). count 0 asks, reading nothing.
+    virtual bool readStoredRows(int /*z0*/, int /*count*/, int /*y0*/, int /*y1*/,
+                                void* /*voxels*/) {
+        return false;
+    }
     /// Planes [z0, z0 + count) of a sparse() source into `sink`, tile by tile, with the values
     /// and flags readSlab() gives, in time that follows what the source stores: a tile that
     /// one value covers is reported uniform without visiting its voxels. Returns false,
