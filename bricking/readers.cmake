@@ -14,5 +14,6 @@ set(BRICKRAY_READER_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/nifti.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/metaimage.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/tiff.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/vdb.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/vdb.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/vdb_check.cpp)
 set(BRICKRAY_READER_DEPS PkgConfig::OIIO OpenVDB::openvdb ZLIB::ZLIB)

@@ -2,6 +2,8 @@
 // that found it, kept in fuzz/corpus/NAME/regress-*: the parser must answer with one line that
 // names the file and the problem, an Error, not a crash or a stray exception type. (ctest's
 // fuzz_replay_NAME also runs these inputs through the harnesses; this states what they expect.)
+#include <sys/resource.h>
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -10,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <brickray/bricking/readers.h>
 #include <brickray/core/camera.h>
 #include <brickray/core/error.h>
 #include <brickray/core/transfer_function.h>
@@ -82,6 +85,27 @@ TEST(FuzzFindings, NumbersInRangeParse) {
     std::string path = writeInput("path-ok.json", R"({"keyframes": [{"time": 1e300,
         "eye": [0, 0, 5], "center": [0, 0, 0], "up": [0, 1, 0]}]})");
     EXPECT_EQ(CameraPath::readJson(path).keyframes().size(), 1u);
+}
+
+// This process's peak resident memory, in bytes.
+size_t peakResidentBytes() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return size_t(usage.ru_maxrss) * 1024;
+}
+
+// Finding 3: a 100-byte file with OpenVDB's magic (content detection sends it to openVdb) made
+// OpenVDB's header reader allocate a 3.96 GB string before any read failed. The fuzz_nifti
+// input starts with its mode byte (2: written as input.nii.gz as it came). The pre-check of the
+// VDB structure refuses it before OpenVDB reads it: one line, and no growth of the peak
+// resident memory anywhere near the 256 MiB a bad input under 1 MiB may cost (issue 15).
+TEST(FuzzFindings, VdbHeaderLengthsAreBoundedByTheFile) {
+    std::string path = writeInput("input.nii.gz",
+                                  readCorpusFile("nifti", "regress-vdb-metadata-length").substr(1));
+    const size_t peakBefore = peakResidentBytes();
+    expectOneLineIoError(
+        path, [&] { openVolumeSource(path); }, "OpenVDB");
+    EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
 }
 
 }  // namespace

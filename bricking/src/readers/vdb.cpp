@@ -20,6 +20,7 @@
 #include <brickray/core/error.h>
 
 #include "reader_util.h"
+#include "vdb_check.h"
 
 namespace brickray::readers {
 namespace {
@@ -289,10 +290,13 @@ std::unique_ptr<VolumeSource> makeSource(const std::string& path, openvdb::GridB
 std::unique_ptr<VolumeSource> openVdb(const std::string& path, const std::string& grid) {
     requireFile(path);
     initialiseOpenVdb();
+    // OpenVDB trusts every length in the file: bound them by the file first (vdb_check.h).
+    const VdbLayout layout = checkVdbFile(path);
     try {
         openvdb::io::File file(path);
         file.open(/*delayLoad=*/false);
         std::string name = chooseGrid(path, file, grid);
+        checkVdbGrid(path, layout, name);
         openvdb::GridBase::Ptr loaded = file.readGrid(name);
         file.close();
         return makeSource(path, loaded);
