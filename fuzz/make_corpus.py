@@ -147,6 +147,109 @@ def brk_seeds(brickray, tmp):
     put("brk", "sphere-none-checked", b"\0" + open(os.path.join(tmp, "sphere-none.brk"), "rb").read())
 
 
+def vdb_string(text):
+    text = text.encode() if isinstance(text, str) else text
+    return struct.pack("<I", len(text)) + text
+
+
+def vdb_metadata(entries):
+    """MetaMap::writeMeta: a count, then per entry name, type name, value size and value."""
+    out = struct.pack("<I", len(entries))
+    for name, type_, value in entries:
+        out += vdb_string(name) + vdb_string(type_) + struct.pack("<I", len(value)) + value
+    return out
+
+
+def vdb_chunk(data, compression):
+    """io::readData's framing: raw; or (zip, blosc) an int64 size, negative for raw bytes."""
+    if compression & 1 and not compression & 4:
+        packed = zlib.compress(data)
+        return struct.pack("<q", len(packed)) + packed
+    if compression & 5:
+        return struct.pack("<q", -len(data)) + data  # blosc's uncompressed fallback
+    return data
+
+
+def vdb_tree(value_fmt, data_fmt, background, leaves, tiles, compression):
+    """A 5-4-3 tree as OpenVDB writes it with mask compression (compression & 2): the topology
+    (root; per root child its upper and lower node masks and values, all background and so
+    none stored; the leaf mask) and the buffers (per leaf its mask and its active values, in
+    data_fmt: "e" for half floats). leaves: {leaf origin: {voxel index: value}}, each leaf in a
+    root child of its own; tiles: [(origin, value, active)] at the root."""
+    assert compression & 2
+    pack = lambda fmt, v: struct.pack("<" + fmt, *(v if isinstance(v, tuple) else (v,)))
+    no_values = b"\0" + vdb_chunk(b"", compression)  # metadata byte 0, no active values
+    topology = struct.pack("<i", 1) + pack(value_fmt, background)
+    topology += struct.pack("<II", len(tiles), len(leaves))
+    for origin, value, active in tiles:
+        topology += struct.pack("<3i", *origin) + pack(value_fmt, value) + bytes([active])
+    buffers = b""
+    for origin in sorted(leaves):
+        voxels = leaves[origin]
+        upper, lower, leaf_mask = bytearray(4096), bytearray(512), bytearray(64)
+        ux, uy, uz = [(c & 4095) >> 7 for c in origin]
+        bit = (ux << 10) | (uy << 5) | uz
+        upper[bit >> 3] |= 1 << (bit & 7)
+        lx, ly, lz = [(c & 127) >> 3 for c in origin]
+        bit = (lx << 8) | (ly << 4) | lz
+        lower[bit >> 3] |= 1 << (bit & 7)
+        for i in voxels:
+            leaf_mask[i >> 3] |= 1 << (i & 7)
+        topology += struct.pack("<3i", *[c & ~4095 for c in origin])
+        topology += bytes(upper) + bytes(4096) + no_values + bytes(lower) + bytes(512) + no_values
+        topology += bytes(leaf_mask)
+        active = b"".join(pack(data_fmt, voxels[i]) for i in sorted(voxels))
+        buffers += bytes(leaf_mask) + b"\0" + vdb_chunk(active, compression)
+    return topology, buffers
+
+
+UNIFORM_SCALE = vdb_string("UniformScaleMap") + struct.pack("<15d", *([1.0] * 12 + [0.5] * 3))
+
+
+def vdb_grid(name, type_, tree, compression, grid_class="unknown"):
+    """A grid's header (compression, metadata, transform) and its tree (topology, buffers)."""
+    meta = vdb_metadata([("class", "string", grid_class.encode()), ("name", "string", name.encode()),
+                         ("is_saved_as_half_float", "bool", b"\1" if type_.endswith("_HalfFloat") else b"\0")])
+    header = struct.pack("<I", compression) + meta + UNIFORM_SCALE
+    return header, tree
+
+
+def vdb_file(grids, offsets=True, file_meta=()):
+    """Archive::write: header, file metadata, grid count, then per grid its descriptor (name,
+    type, instance parent, grid/block/end offsets) and the grid."""
+    out = struct.pack("<qIIIb", 0x56444220, 224, 10, 0, 1 if offsets else 0)
+    out += b"0123ABCD-4567-89ab-cdef-0123456789AB"[:36] + vdb_metadata(list(file_meta))
+    out += struct.pack("<i", len(grids))
+    for name, type_, (header, (topology, buffers)) in grids:
+        out += vdb_string(name) + vdb_string(type_) + vdb_string("")
+        grid_pos = len(out) + 24 if offsets else 0
+        block_pos = grid_pos + len(header) + len(topology) if offsets else 0
+        end_pos = block_pos + len(buffers) if offsets else 0
+        out += struct.pack("<3q", grid_pos, block_pos, end_pos) + header + topology + buffers
+    return out
+
+
+def vdb_seeds():
+    """Tiny VDB files (an upper node's two masks are 8 KiB, so each is about 10 KiB), all mask
+    compressed: float with a root tile and file metadata, double zipped (mode 1: by name), int32
+    with blosc framing beside an empty vec3s grid, half-float, and io::Stream (no grid offsets)."""
+    leaf = {(0, 0, 0): {0: 1.5, 7: -2.0, 73: 3.25, 511: 0.5}}
+    def grid(name, type_, fmt, compression, background=0.0, tiles=(), leaves=leaf, grid_class="unknown"):
+        data_fmt = "e" if type_.endswith("_HalfFloat") else fmt
+        tree = vdb_tree(fmt, data_fmt, background, leaves, list(tiles), compression)
+        return name, type_, vdb_grid(name, type_, tree, compression, grid_class)
+    float_grid = grid("density", "Tree_float_5_4_3", "f", 2, 0.0, [((4096, 0, 0), 2.0, 0)])
+    put("vdb", "float-mask", b"\0" + vdb_file([float_grid], file_meta=[("creator", "string", b"fuzz")]))
+    put("vdb", "double-zip", b"\1" + vdb_file([grid("density", "Tree_double_5_4_3", "d", 3, 3.0,
+                                                    grid_class="level set")]))
+    ints = {(8, 16, -8): {i: i for i in range(0, 512, 37)}}
+    vectors = grid("velocity", "Tree_vec3s_5_4_3", "3f", 6, (0.0, 0.0, 0.0), leaves={})
+    put("vdb", "int32-blosc-vec3s", b"\0" + vdb_file([vectors, grid("count", "Tree_int32_5_4_3", "i", 6, 0,
+                                                                     leaves=ints)]))
+    put("vdb", "half-float", b"\0" + vdb_file([grid("density", "Tree_float_5_4_3_HalfFloat", "f", 2)]))
+    put("vdb", "stream", b"\0" + vdb_file([grid("density", "Tree_float_5_4_3", "f", 2)], offsets=False))
+
+
 def tf_seeds():
     for name, spec in [("ramp", "ramp:0.2:0.8"), ("band-range", "band:0.3:0.5@0,255"),
                        ("points", "points:0,0;0.4,0.1;1,1"), ("bone", "bone"), ("vessels-range", "vessels@10,20")]:
@@ -201,6 +304,7 @@ def main():
         nifti_seeds()
         metaimage_seeds()
         tiff_seeds(tmp)
+        vdb_seeds()
         brk_seeds(sys.argv[1], tmp)
         tf_seeds()
         tf2d_seeds()

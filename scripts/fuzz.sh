@@ -16,7 +16,7 @@ brickray_install_packages
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -eq 0 ] && harnesses=(brk raw nrrd nifti metaimage tiff tf tf2d camera_path script specs)
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(brk raw nrrd nifti metaimage tiff vdb tf tf2d camera_path script specs)
 jobs=${BRICKRAY_FUZZ_JOBS:-1}
 # Absolute: fuzz_script works in its scratch folder (relative names in a script resolve there).
 out=$(realpath -m "${BRICKRAY_FUZZ_OUT:-build/fuzz/runs}")
@@ -26,8 +26,8 @@ brickray_build fuzz >/dev/null
 rm -rf "$out/corpus" "$out/findings"
 mkdir -p "$out/findings"
 
-max_len() {  # the .brk seeds are the largest inputs
-  case "$1" in brk) echo 16384 ;; *) echo 4096 ;; esac
+max_len() {  # the .brk and .vdb seeds are the largest inputs (a VDB tree's top node alone is 8 KiB)
+  case "$1" in brk | vdb) echo 16384 ;; *) echo 4096 ;; esac
 }
 
 run_one() {  # run_one NAME: fuzzes one harness, prints its summary line, fails on a finding

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -287,14 +288,22 @@ TEST_F(VdbCheck, EveryTruncationIsAnIoError) {
     EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
 }
 
-// The check costs a fraction of the read: both are timed on the largest test file (printed,
-// not asserted; docs/RELIABILITY.md has the figures on real files).
+// The check costs a fraction of the read: both are timed on a level set of 9 MB, or on the
+// file $BRICKRAY_VDB_TIMING_FILE names (printed, not asserted; docs/RELIABILITY.md has the
+// figures on real files).
 TEST_F(VdbCheck, CostsAFractionOfTheRead) {
     std::string path = outPath("timing.vdb");
-    test::writePlatonicLevelSet(path, "surface", 12, 4.0f, {0.0f, 0.0f, 0.0f}, 0.02f, 3.0f);
+    if (const char* file = std::getenv("BRICKRAY_VDB_TIMING_FILE"))
+        path = file;
+    else
+        test::writePlatonicLevelSet(path, "surface", 12, 4.0f, {0.0f, 0.0f, 0.0f}, 0.02f, 3.0f);
     auto start = std::chrono::steady_clock::now();
     readers::VdbLayout layout = readers::checkVdbFile(path);
-    readers::checkVdbGrid(path, layout, "surface");
+    for (const readers::VdbGridEntry& grid : layout.grids)
+        if (grid.type == "Tree_float_5_4_3") {
+            readers::checkVdbGrid(path, layout, grid.gridName);
+            break;
+        }
     double checkSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     start = std::chrono::steady_clock::now();

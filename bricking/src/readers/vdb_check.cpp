@@ -38,7 +38,9 @@
 #include <cerrno>
 #include <cstring>
 #include <set>
+#include <sstream>
 
+#include <openvdb/io/Compression.h>
 #include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/openvdb.h>
 
@@ -184,8 +186,8 @@ void walkHeader(FileCursor& in, VdbLayout& layout) {
         version = uint32_t(uint64_t(version) * 100 + uint64_t(minor) * 10 + patch);
     }
     if (version < kMinVersion || version > kMaxVersion)
-        in.fail("file format version " + std::to_string(version) +
-                " (brickray reads OpenVDB files of format 222 to 224)");
+        in.fail("format version " + std::to_string(version) +
+                " is not one brickray reads (222 to 224)");
     layout.fileVersion = version;
     in.skip(8, "the library version");
     layout.hasGridOffsets = in.get<char>("the grid offsets flag") != 0;
@@ -305,6 +307,7 @@ class TreeWalk {
           fromHalf_(storedAsHalf && type.halfBytes) {}
 
     void topology() {
+        decompress_ = true;  // see chunk()
         in_.skip(4, "the tree's buffer count");
         in_.skip(valueBytes_, "the background value");
         const uint32_t numTiles = in_.length<uint32_t>("the root's tile count");
@@ -328,6 +331,7 @@ class TreeWalk {
 
     /// RootNode::readBuffers visits its children in key order, not in the file's order.
     void buffers() {
+        decompress_ = false;
         std::sort(children_.begin(), children_.end(),
                   [](const RootChild& a, const RootChild& b) { return a.key < b.key; });
         for (const RootChild& child : children_)
@@ -406,6 +410,7 @@ class TreeWalk {
             return in_.skip(bytes, "a raw chunk");
         }
         in_.need(uint64_t(size), "a compressed chunk");
+        if (decompress_) return decompress(size, bytes);
         if (!(compression_ & kCompressBlosc)) return in_.skip(uint64_t(size), "a zip chunk");
         // blosc_decompress_ctx trusts the header's compressed size: it must be the chunk's.
         if (uint64_t(size) < kBloscHeaderBytes) in_.fail("a blosc chunk shorter than a header");
@@ -417,7 +422,33 @@ class TreeWalk {
         in_.skip(uint64_t(size) - kBloscHeaderBytes, "a blosc chunk");
     }
 
+    /// A node read by readTopology is not yet in the tree when its values are decompressed, so
+    /// OpenVDB leaks it (up to 264 KiB) when they do not decompress: the topology's chunks
+    /// (one per internal node, a small part of the file) are decompressed here by OpenVDB's own
+    /// functions. The leaves' chunks, read into nodes the tree owns, are only skipped.
+    void decompress(int64_t size, uint64_t bytes) {
+        std::string framed(8 + size_t(size), '\0');
+        std::memcpy(framed.data(), &size, 8);
+        in_.read(framed.data() + 8, size_t(size), "a compressed chunk");
+        std::istringstream stream(framed);
+        std::vector<char> values(bytes);
+        try {
+            if (compression_ & kCompressBlosc) {
+                if (size_t(size) < kBloscHeaderBytes ||
+                    littleEndian32(reinterpret_cast<unsigned char*>(framed.data()) + 8 + 12) !=
+                        uint64_t(size))
+                    in_.fail("a blosc chunk's header does not match its size");
+                openvdb::io::bloscFromStream(stream, values.data(), bytes);
+            } else {
+                openvdb::io::unzipFromStream(stream, values.data(), bytes);
+            }
+        } catch (const openvdb::Exception& e) {
+            in_.fail(std::string("a node's values do not decompress: ") + e.what());
+        }
+    }
+
     FileCursor& in_;
+    bool decompress_ = false;
     uint32_t compression_;
     uint32_t valueBytes_, dataBytes_;
     bool fromHalf_;
