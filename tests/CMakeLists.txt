@@ -51,6 +51,8 @@ brickray_test(test_skip_maps SOURCES test_skip_maps.cpp DEPS brickray::raycast)
 brickray_test(test_skipping SOURCES test_skipping.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_jitter SOURCES test_jitter.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_shade SOURCES test_shade.cpp DEPS brickray::raycast brickray_test_scene)
+# Oriented volumes (VolumeDesc::direction) drawn by the GPU and the CPU reference.
+brickray_test(test_orientation SOURCES test_orientation.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_real_data SOURCES test_real_data.cpp DEPS brickray::raycast)
 target_compile_definitions(test_real_data PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 brickray_test(test_tf2d SOURCES test_tf2d.cpp DEPS brickray::raycast brickray_test_scene)

@@ -48,6 +48,14 @@ class HeaderWriter {
     bool bigEndian_;
 };
 
+/// Column c of the sform's 3x3 part: the spec's axes, else pixdim on the diagonal.
+glm::dvec3 sformAxis(const NiftiSpec& s, int c) {
+    if (s.sformAxes) return (*s.sformAxes)[c];
+    glm::dvec3 axis(0.0);
+    axis[c] = s.pixdim[c];
+    return axis;
+}
+
 std::string nifti1Header(const NiftiSpec& s) {
     HeaderWriter h(352, s.bigEndian);  // 348 + the 4-byte extension flag
     h.put<int32_t>(0, 348);
@@ -61,9 +69,12 @@ std::string nifti1Header(const NiftiSpec& s) {
     h.put<float>(116, s.intercept);
     h.put<int16_t>(252, int16_t(s.qformCode));
     h.put<int16_t>(254, int16_t(s.sformCode));
+    h.put<float>(76, float(s.qfac));
+    for (int i = 0; i < 3; ++i) h.put<float>(256 + 4 * size_t(i), float(s.quatern[i]));
     for (int i = 0; i < 3; ++i) h.put<float>(268 + 4 * size_t(i), float(s.qoffset[i]));
     for (size_t row = 0; row < 3; ++row) {
-        h.put<float>(280 + 16 * row + 4 * row, float(s.pixdim[int(row)]));
+        for (size_t c = 0; c < 3; ++c)
+            h.put<float>(280 + 16 * row + 4 * c, float(sformAxis(s, int(c))[int(row)]));
         h.put<float>(280 + 16 * row + 12, float(s.srowTranslation[int(row)]));
     }
     h.text(344, std::string_view("n+1\0", 4));
@@ -83,9 +94,12 @@ std::string nifti2Header(const NiftiSpec& s) {
     h.put<double>(184, s.intercept);
     h.put<int32_t>(344, s.qformCode);
     h.put<int32_t>(348, s.sformCode);
+    h.put<double>(104, s.qfac);
+    for (int i = 0; i < 3; ++i) h.put<double>(352 + 8 * size_t(i), s.quatern[i]);
     for (int i = 0; i < 3; ++i) h.put<double>(376 + 8 * size_t(i), s.qoffset[i]);
     for (size_t row = 0; row < 3; ++row) {
-        h.put<double>(400 + 32 * row + 8 * row, s.pixdim[int(row)]);
+        for (size_t c = 0; c < 3; ++c)
+            h.put<double>(400 + 32 * row + 8 * c, sformAxis(s, int(c))[int(row)]);
         h.put<double>(400 + 32 * row + 24, s.srowTranslation[int(row)]);
     }
     return h.bytes();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,7 +69,11 @@ struct NiftiSpec {
     float slope = 0.0f, intercept = 0.0f;
     int qformCode = 0, sformCode = 0;
     glm::dvec3 qoffset{0.0};
+    glm::dvec3 quatern{0.0};  ///< quatern_b, c, d
+    double qfac = 0.0;        ///< pixdim[0]: -1 flips the qform's k axis
     glm::dvec3 srowTranslation{0.0};
+    /// The sform's 3x3 part by columns (the index axes in world); unset: pixdim on the diagonal.
+    std::optional<glm::dmat3> sformAxes;
 };
 void writeNifti(const std::string& path, const NiftiSpec& spec, const std::string& data);
 /// The NIfTI datatype code of a kind.

@@ -10,7 +10,7 @@ target_link_libraries(brickray_test_vdb PUBLIC glm::glm PRIVATE OpenVDB::openvdb
 brickray_warnings(brickray_test_vdb)
 
 brickray_test(test_readers
-  SOURCES test_readers.cpp test_readers_stacks.cpp reader_test_files.cpp
+  SOURCES test_readers.cpp test_readers_stacks.cpp test_orientation_readers.cpp reader_test_files.cpp
   DEPS brickray::bricking PkgConfig::OIIO brickray_test_vdb ZLIB::ZLIB)
 # The real volumes of scripts/fetch_data.sh default to data-cache/ at the repository root.
 target_compile_definitions(test_readers PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -146,7 +146,9 @@ TEST(Readers, NrrdGeometryTypeNamesAndSkips) {
     expectKnownVolume(folder + "/geo.nrrd", StoredKind::I16);
     VolumeDesc desc = openVolumeSource(folder + "/geo.nrrd")->desc();
     EXPECT_EQ(desc.spacing, glm::dvec3(0.5, 2.0, 1.5));
-    EXPECT_EQ(desc.origin, glm::dvec3(10 - 0.25, 20 - 1.0, 30 - 0.75));  // box corner
+    // y runs along -y in world: the box corner lies half a voxel above the first centre.
+    EXPECT_EQ(desc.direction, glm::dmat3(1, 0, 0, 0, -1, 0, 0, 0, 1));
+    EXPECT_EQ(desc.origin, glm::dvec3(10 - 0.25, 20 + 1.0, 30 - 0.75));  // box corner
 
     writeFile(folder + "/sp.nrrd",
               "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 19 13 7\n"

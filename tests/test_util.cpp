@@ -66,6 +66,15 @@ ImageDiff compareImages(const Image& a, const Image& b, double threshold) {
     return d;
 }
 
+glm::dmat3 rotationAbout(int axis, double degrees) {
+    const double radians = degrees * 3.14159265358979323846 / 180.0;
+    const double c = std::cos(radians), s = std::sin(radians);
+    glm::dmat3 r(1.0);
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    r[a][a] = c, r[a][b] = s, r[b][a] = -s, r[b][b] = c;
+    return r;
+}
+
 double coverage(const Image& image, float alpha) {
     size_t covered = 0;
     for (const glm::vec4& p : image.pixels) covered += p.a > alpha;

@@ -35,6 +35,9 @@ struct ImageDiff {
 };
 ImageDiff compareImages(const Image& a, const Image& b, double threshold = 2.0);
 
+/// The column-vector rotation by `degrees` about axis `axis` (0 x, 1 y, 2 z), right-handed.
+glm::dmat3 rotationAbout(int axis, double degrees);
+
 /// Fraction of pixels with alpha above `alpha`.
 double coverage(const Image& image, float alpha = 0.02f);
 

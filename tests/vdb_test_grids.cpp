@@ -78,4 +78,24 @@ void writeVdb(const std::string& path, const std::vector<VdbGrid>& grids) {
     std::filesystem::rename(tmp, path);
 }
 
+void writeTurnedVdbGrid(const std::string& path, const glm::dmat3& direction, glm::dvec3 spacing,
+                        glm::dvec3 firstCentre) {
+    openvdb::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("turned");
+    for (int z = 0; z < 5; ++z)
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 3; ++x)
+                grid->tree().setValueOn({x, y, z}, float(1 + x + 3 * y + 12 * z));
+    // OpenVDB multiplies row vectors: row a of the matrix is where index axis a goes.
+    openvdb::Mat4d m = openvdb::Mat4d::identity();
+    for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c) m(a, c) = direction[a][c] * spacing[a];
+    for (int c = 0; c < 3; ++c) m(3, c) = firstCentre[c];
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(m));
+    std::string tmp = path + ".writing." + std::to_string(::getpid());
+    openvdb::io::File(tmp).write({grid});
+    std::filesystem::rename(tmp, path);
+}
+
 }  // namespace brickray::test

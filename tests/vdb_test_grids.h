@@ -46,4 +46,10 @@ void writeVdb(const std::string& path, const std::vector<VdbGrid>& grids);
 void writePlatonicLevelSet(const std::string& path, const std::string& name, int faces, float scale,
                            glm::vec3 center, float voxelSize, float halfWidth);
 
+/// Writes a float grid of a 3x4x5 block of active voxels from index (0,0,0), named "turned",
+/// whose linear transform sends index axis a to direction[a] * spacing[a] and index (0,0,0)
+/// to `firstCentre`.
+void writeTurnedVdbGrid(const std::string& path, const glm::dmat3& direction, glm::dvec3 spacing,
+                        glm::dvec3 firstCentre);
+
 }  // namespace brickray::test

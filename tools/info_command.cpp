@@ -88,6 +88,11 @@ void printText(const BrkFile& file) {
     std::printf("  volume   %s %s, spacing %g,%g,%g, origin %g,%g,%g\n", dimsText(d.dims).c_str(),
                 std::string(voxelTypeName(d.type)).c_str(), d.spacing.x, d.spacing.y, d.spacing.z,
                 d.origin.x, d.origin.y, d.origin.z);
+    if (!d.axisAligned()) {
+        const glm::dmat3& r = d.direction;
+        std::printf("  axes     x (%g,%g,%g), y (%g,%g,%g), z (%g,%g,%g) in world\n", r[0].x,
+                    r[0].y, r[0].z, r[1].x, r[1].y, r[1].z, r[2].x, r[2].y, r[2].z);
+    }
     std::printf("  values   [%g, %g]\n", d.valueMin, d.valueMax);
     std::printf("  bricks   B=%d apron=%d region=%d, codec %s", m.brickSize, m.apron, m.regionSize,
                 std::string(brk::codecName(m.codec)).c_str());
@@ -122,6 +127,8 @@ void printJson(const BrkFile& file) {
     j["type"] = std::string(voxelTypeName(m.desc.type));
     j["spacing"] = {m.desc.spacing.x, m.desc.spacing.y, m.desc.spacing.z};
     j["origin"] = {m.desc.origin.x, m.desc.origin.y, m.desc.origin.z};
+    const glm::dmat3& r = m.desc.direction;
+    j["direction"] = {{r[0].x, r[0].y, r[0].z}, {r[1].x, r[1].y, r[1].z}, {r[2].x, r[2].y, r[2].z}};
     j["value_range"] = {m.desc.valueMin, m.desc.valueMax};
     j["source"] = m.desc.source;
     j["brick_size"] = m.brickSize, j["apron"] = m.apron, j["region_size"] = m.regionSize;

@@ -1,5 +1,7 @@
 #include "brk_metadata.h"
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include <brickray/core/error.h>
@@ -38,6 +40,25 @@ glm::dvec3 getVec3(const json& j, const char* key, const std::string& path) {
     auto v = get<std::vector<double>>(j, key, path);
     if (v.size() != 3) throw IoError(path, std::string("metadata: '") + key + "' needs 3 values");
     return {v[0], v[1], v[2]};
+}
+
+/// "direction": the world directions of the index axes x, y, z, three unit vectors; absent
+/// (files before it, and axis-aligned volumes) is the identity.
+glm::dmat3 getDirection(const json& j, const std::string& path) {
+    if (!j.contains("direction")) return glm::dmat3(1.0);
+    auto v = get<std::vector<std::vector<double>>>(j, "direction", path);
+    glm::dmat3 d;
+    bool ok = v.size() == 3;
+    for (size_t a = 0; ok && a < 3; ++a) {
+        ok = v[a].size() == 3;
+        if (ok) d[int(a)] = {v[a][0], v[a][1], v[a][2]};
+    }
+    // Orthonormal (a reflection allowed): the renderers turn the camera by its transpose.
+    glm::dmat3 e = glm::transpose(d) * d;
+    for (int a = 0; ok && a < 3; ++a)
+        for (int b = 0; b < 3; ++b) ok = ok && std::abs(e[a][b] - (a == b ? 1.0 : 0.0)) < 1e-6;
+    if (!ok) throw IoError(path, "metadata: 'direction' is not three orthonormal 3-vectors");
+    return d;
 }
 
 glm::ivec3 getIVec3(const json& j, const char* key, const std::string& path) {
@@ -106,6 +127,8 @@ std::string metadataToJson(const BrkMetadata& m) {
               {"dims", ivec3(m.desc.dims)},
               {"spacing", vec3(m.desc.spacing)},
               {"origin", vec3(m.desc.origin)},
+              {"direction", json::array({vec3(m.desc.direction[0]), vec3(m.desc.direction[1]),
+                                         vec3(m.desc.direction[2])})},
               {"type", std::string(voxelTypeName(m.desc.type))},
               {"value_range", json::array({m.desc.valueMin, m.desc.valueMax})},
               {"source", m.desc.source},
@@ -136,6 +159,7 @@ BrkMetadata metadataFromJson(const std::string& text, const std::string& path) {
     m.desc.dims = getIVec3(j, "dims", path);
     m.desc.spacing = getVec3(j, "spacing", path);
     m.desc.origin = getVec3(j, "origin", path);
+    m.desc.direction = getDirection(j, path);
     m.desc.type = getEnum<VoxelType>(j, "type", path, parseVoxelType);
     auto range = get<std::vector<double>>(j, "value_range", path);
     if (range.size() != 2) throw IoError(path, "metadata: 'value_range' needs 2 values");

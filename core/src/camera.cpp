@@ -63,6 +63,14 @@ glm::dvec3 Camera::rayDirection(int x, int y, int width, int height) const {
     return glm::normalize(b.forward + ndcX * b.right + ndcY * b.up);
 }
 
+CameraBasis boxCameraBasis(const Camera& camera, const VolumeDesc& volume) {
+    CameraBasis b = cameraBasis(camera);
+    b.forward = volume.toBoxAxes(b.forward);
+    b.right = volume.toBoxAxes(b.right);
+    b.up = volume.toBoxAxes(b.up);
+    return b;
+}
+
 Camera Camera::orbit(const VolumeDesc& volume, double azimuthDeg, double elevationDeg,
                      double distance, double fovDegrees) {
     if (!(distance > 0.0) || !std::isfinite(distance))

@@ -88,15 +88,14 @@ int methodCode(SkipMethod m) {
 
 BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const RenderSettings& s) {
     validate(s);
-    CameraBasis basis = cameraBasis(camera);
+    CameraBasis basis = boxCameraBasis(camera, desc);
     BrRenderParams p{};
     double aspect = double(s.width) / double(s.height);
     p.camForward = glm::vec4(glm::vec3(basis.forward), float(basis.tanHalfFov));
     p.camRight = glm::vec4(glm::vec3(basis.right), float(aspect));
     p.camUp = glm::vec4(glm::vec3(basis.up), 0.0f);
     double minSpacing = std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
-    p.eyeBox = glm::vec4(glm::vec3((camera.eye - desc.origin) / desc.spacing),
-                         float(s.stepVoxels * minSpacing));
+    p.eyeBox = glm::vec4(glm::vec3(desc.toBox(camera.eye)), float(s.stepVoxels * minSpacing));
     p.invSpacing = glm::vec4(glm::vec3(1.0 / desc.spacing), float(s.stepVoxels));
     p.boxDims = glm::vec4(glm::vec3(desc.dims), float(s.earlyTermination));
     glm::dvec2 range = frameRange(s, desc);

@@ -73,7 +73,7 @@ glm::dvec3 tetrahedronGradient(const Sample& sample, glm::dvec3 u, glm::dvec3 bo
 class Renderer {
   public:
     Renderer(const VoxelSource& v, const Camera& camera, const RenderSettings& s)
-        : volume_(v), settings_(s), basis_(cameraBasis(camera)) {
+        : volume_(v), settings_(s), basis_(boxCameraBasis(camera, v.desc())) {
         const VolumeDesc& desc = v.desc();
         for (glm::vec4 e : s.transferFunction.sampleTable())
             table_.push_back({e.r, e.g, e.b,
@@ -83,7 +83,7 @@ class Renderer {
         range_ = transferRange(s.transferFunction, desc);
         if (s.transferFunction2D) initTable2D(*s.transferFunction2D, desc);
         if (usesPreintegration(s)) preint_.emplace(s.transferFunction.sampleTable(), s.stepVoxels);
-        eyeBox_ = (camera.eye - desc.origin) / desc.spacing;
+        eyeBox_ = desc.toBox(camera.eye);
         dt_ = s.stepVoxels * std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
     }
 

@@ -74,7 +74,32 @@ glm::dvec3 parseTriple(const std::string& path, const Fields& fields, const char
     return fallback;
 }
 
-void parseGeometry(const std::string& path, const Fields& fields, VolumeDesc& desc) {
+/// The direction from TransformMatrix (or its synonyms Rotation, Orientation): NDims^2
+/// numbers, each NDims of them one index axis's world direction (how ITK writes and reads it).
+/// Returns a note for desc.source where it is not used.
+std::string parseDirection(const std::string& path, const Fields& fields, int ndims,
+                           VolumeDesc& desc) {
+    const std::string* value = nullptr;
+    for (const char* key : {"transformmatrix", "rotation", "orientation"})
+        if (!value) value = find(fields, key);
+    if (!value) return "";
+    std::vector<std::string> words = splitWords(*value);
+    if (words.size() != size_t(ndims * ndims))
+        throw IoError(path, "MetaImage TransformMatrix '" + printable(*value) + "' needs " +
+                                std::to_string(ndims * ndims) + " values");
+    glm::dmat3 axes(1.0);
+    for (int a = 0; a < ndims; ++a)
+        for (int r = 0; r < ndims; ++r)
+            axes[a][r] = parseReal(path, "TransformMatrix", words[size_t(a * ndims + r)]);
+    for (int a = 0; a < 3; ++a) axes[a] *= desc.spacing[a];
+    const glm::dvec3 spacing = desc.spacing;  // ElementSpacing is the spacing, whatever the
+    const bool turned = setAxes(axes, desc);  // matrix's rounding
+    desc.spacing = spacing;
+    if (turned) return "";
+    return "TransformMatrix " + printable(*value) + " is not a rotation: drawn axis-aligned";
+}
+
+std::string parseGeometry(const std::string& path, const Fields& fields, VolumeDesc& desc) {
     const std::string* ndimsText = find(fields, "ndims");
     const std::string* dimSize = find(fields, "dimsize");
     if (!ndimsText || !dimSize) throw IoError(path, "MetaImage header needs NDims and DimSize");
@@ -102,7 +127,9 @@ void parseGeometry(const std::string& path, const Fields& fields, VolumeDesc& de
     glm::dvec3 offset(0.0);
     for (const char* key : {"origin", "position", "offset"})
         offset = parseTriple(path, fields, key, int(ndims), offset);
-    desc.origin = cornerFromFirstCentre(offset, desc.spacing);
+    std::string note = parseDirection(path, fields, int(ndims), desc);
+    desc.origin = cornerFromFirstCentre(offset, desc.spacing, desc.direction);
+    return note;
 }
 
 /// The data file and its first data byte (before HeaderSize).
@@ -123,7 +150,7 @@ std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
     uint64_t headerEnd = 0;
     Fields fields = parseHeader(path, headerEnd);
     VolumeDesc desc;
-    parseGeometry(path, fields, desc);
+    std::string note = parseGeometry(path, fields, desc);
     DenseLayout layout;
     layout.type = parseElementType(path, fields);
     layout.bigEndian =
@@ -147,6 +174,7 @@ std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
     }
     std::string extra = compressed ? "zlib" : "";
     if (dataFile != path) extra += (extra.empty() ? "data " : " data ") + dataFile;
+    if (!note.empty()) extra += (extra.empty() ? "" : " ") + note;
     desc.source = describeSource("mhd", path, desc, extra);
     if (compressed) {
         requireInflatable(dataFile, start, 0, desc, layout.type, "zlib");

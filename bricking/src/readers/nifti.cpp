@@ -4,9 +4,11 @@
 ///
 /// The byte order is whatever makes sizeof_hdr read 348 (NIfTI-1) or 540 (NIfTI-2). Scaling
 /// (scl_slope, scl_inter) is applied when it changes values, and the volume is then f32. The
-/// orientation (qform / sform) cannot be expressed by VolumeDesc beyond an origin, so it is
-/// recorded in desc.source; the origin is the sform translation (or qform offset) moved from
-/// the first voxel's centre to the box corner.
+/// orientation is the sform's where sform_code > 0, else the qform's (quaternion, qfac in
+/// pixdim[0]) where qform_code > 0, else none: its axes give the spacing and the direction,
+/// and its translation (the first voxel's centre) the origin, moved to the box corner. The
+/// world is NIfTI's RAS+. A sheared sform keeps pixdim's spacing, axis-aligned, and says so in
+/// desc.source, which also records the header's fields.
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -56,7 +58,7 @@ struct NiftiHeader {
     double voxOffset = 0.0;
     double slope = 0.0, intercept = 0.0;
     int qformCode = 0, sformCode = 0;
-    glm::dvec3 qoffset{0.0};
+    glm::dvec3 quatern{0.0}, qoffset{0.0};  ///< quatern_b, c, d; qoffset_x, y, z
     std::array<std::array<double, 4>, 3> srow{};
     std::string magic;
 };
@@ -79,8 +81,11 @@ void readFields(const HeaderBytes& h, const NiftiOffsets& at, NiftiHeader& heade
     header.intercept = h.at<Real>(at.intercept);
     header.qformCode = h.at<Code>(at.qformCode);
     header.sformCode = h.at<Code>(at.sformCode);
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
+        // quatern_b, c, d lie just before qoffset_x, y, z in both versions.
+        header.quatern[i] = h.at<Real>(at.qoffset + sizeof(Real) * size_t(i) - 3 * sizeof(Real));
         header.qoffset[i] = h.at<Real>(at.qoffset + sizeof(Real) * size_t(i));
+    }
     for (size_t row = 0; row < 3; ++row)
         for (size_t c = 0; c < 4; ++c)
             header.srow[row][c] = h.at<Real>(at.srow + sizeof(Real) * (4 * row + c));
@@ -171,17 +176,51 @@ glm::ivec3 volumeDims(const std::string& path, const NiftiHeader& header, int64_
     return glm::ivec3(dims);
 }
 
-void setGeometry(const NiftiHeader& header, VolumeDesc& desc) {
+/// The qform's rotation (nifti1.h, "quatern_b,c,d"; quatern_to_mat44 in nifti1_io.c), its k
+/// axis flipped when qfac (pixdim[0]) is negative.
+glm::dmat3 qformRotation(const NiftiHeader& header) {
+    double b = header.quatern.x, c = header.quatern.y, d = header.quatern.z;
+    double a = 1.0 - (b * b + c * c + d * d);
+    if (a < 1e-7) {  // a 180-degree turn: normalise (b, c, d), a = 0
+        double n = std::sqrt(b * b + c * c + d * d);
+        if (n > 0.0) b /= n, c /= n, d /= n;
+        a = 0.0;
+    } else {
+        a = std::sqrt(a);
+    }
+    glm::dmat3 r;  // columns
+    r[0] = {a * a + b * b - c * c - d * d, 2 * (b * c + a * d), 2 * (b * d - a * c)};
+    r[1] = {2 * (b * c - a * d), a * a + c * c - b * b - d * d, 2 * (c * d + a * b)};
+    r[2] = {2 * (b * d + a * c), 2 * (c * d - a * b), a * a + d * d - c * c - b * b};
+    if (header.pixdim[0] < 0.0) r[2] = -r[2];
+    return r;
+}
+
+void setGeometry(const NiftiHeader& header, VolumeDesc& desc, std::string& note) {
     for (int axis = 0; axis < 3; ++axis) {
         double s = std::abs(header.pixdim[size_t(axis) + 1]);
         desc.spacing[axis] = s > 0.0 && std::isfinite(s) ? s : 1.0;
     }
+    const glm::dvec3 pixdim = desc.spacing;
     glm::dvec3 firstCentre(0.0);
-    if (header.sformCode > 0)
+    glm::dmat3 axes(1.0);
+    bool oriented = false;
+    if (header.sformCode > 0) {
         firstCentre = {header.srow[0][3], header.srow[1][3], header.srow[2][3]};
-    else if (header.qformCode > 0)
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 3; ++r) axes[c][r] = header.srow[size_t(r)][size_t(c)];
+        oriented = true;
+    } else if (header.qformCode > 0) {
         firstCentre = header.qoffset;
-    desc.origin = cornerFromFirstCentre(firstCentre, desc.spacing);
+        glm::dmat3 rotation = qformRotation(header);
+        for (int c = 0; c < 3; ++c) axes[c] = rotation[c] * pixdim[c];
+        oriented = true;
+    }
+    if (oriented && !setAxes(axes, desc)) {
+        desc.spacing = pixdim;
+        note = " (sheared sform: drawn axis-aligned with pixdim's spacing)";
+    }
+    desc.origin = cornerFromFirstCentre(firstCentre, desc.spacing, desc.direction);
 }
 
 std::string orientationText(const NiftiHeader& header, int64_t volumes, bool gzip) {
@@ -235,8 +274,10 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     desc.dims = volumeDims(path, header, volumes);
     desc.type = deliveredType(layout);
     setNominalRange(desc, layout);
-    setGeometry(header, desc);
-    desc.source = describeSource("nifti", path, desc, orientationText(header, volumes, gzip));
+    std::string note;
+    setGeometry(header, desc, note);
+    desc.source =
+        describeSource("nifti", path, desc, orientationText(header, volumes, gzip) + note);
     if (gzip) {
         requireInflatable(path, 0, layout.dataOffset, desc, layout.type, "gzip");
         return std::make_unique<DenseFileSource>(desc, layout, openGzipReader(path, 0));

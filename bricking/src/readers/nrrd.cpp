@@ -135,16 +135,21 @@ std::vector<std::string> splitVectors(std::string_view text) {
     return parts;
 }
 
-/// Spacing from "space directions" (vector norms) or "spacings"; NaN or absent means 1.
+/// Spacing and direction from "space directions" (the axis vectors), else spacing from
+/// "spacings"; NaN or absent means 1. The world is the file's own "space" (LPS, RAS, ...).
 void parseGeometry(const std::string& path, const NrrdHeader& header, int dimension,
                    VolumeDesc& desc, std::string& orientation) {
     if (const std::string* directions = field(header, {"space directions"})) {
         std::vector<std::string> vectors = splitVectors(*directions);
+        glm::dmat3 axes(0.0);
         for (int axis = 0; axis < std::min<int>(dimension, int(vectors.size())); ++axis) {
             std::optional<glm::dvec3> v = parseVector(path, vectors[size_t(axis)]);
-            if (v && glm::length(*v) > 0.0) desc.spacing[axis] = glm::length(*v);
+            if (v && axis < 3) axes[axis] = *v;
         }
         orientation = "space directions=" + *directions;
+        if (const std::string* space = field(header, {"space"})) orientation += " space=" + *space;
+        if (!setAxes(axes, desc))
+            orientation += " (sheared or incomplete: drawn axis-aligned, spacing kept)";
     } else if (const std::string* spacings = field(header, {"spacings"})) {
         std::vector<std::string> words = splitWords(*spacings);
         for (int axis = 0; axis < std::min<int>(dimension, int(words.size())); ++axis) {
@@ -156,7 +161,7 @@ void parseGeometry(const std::string& path, const NrrdHeader& header, int dimens
     }
     if (const std::string* origin = field(header, {"space origin"})) {
         if (std::optional<glm::dvec3> o = parseVector(path, *origin))
-            desc.origin = cornerFromFirstCentre(*o, desc.spacing);
+            desc.origin = cornerFromFirstCentre(*o, desc.spacing, desc.direction);
     }
 }
 

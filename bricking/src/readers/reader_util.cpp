@@ -222,8 +222,37 @@ void requireInflatable(const std::string& path, uint64_t start, uint64_t offset,
                                 " stream can inflate to (deflate expands at most 1032:1)");
 }
 
-glm::dvec3 cornerFromFirstCentre(glm::dvec3 firstCentre, glm::dvec3 spacing) {
-    return firstCentre - 0.5 * spacing;
+glm::dvec3 cornerFromFirstCentre(glm::dvec3 firstCentre, glm::dvec3 spacing,
+                                 const glm::dmat3& direction) {
+    return firstCentre -
+           (direction == glm::dmat3(1.0) ? 0.5 * spacing : direction * (0.5 * spacing));
+}
+
+bool setAxes(const glm::dmat3& axes, VolumeDesc& desc) {
+    glm::dmat3 unit(1.0);
+    bool usable = true;
+    for (int a = 0; a < 3; ++a) {
+        double length = glm::length(axes[a]);
+        if (length > 0.0 && std::isfinite(length)) {
+            desc.spacing[a] = length;
+            unit[a] = axes[a] / length;
+        } else {
+            usable = false;
+        }
+    }
+    for (int a = 0; a < 3 && usable; ++a)
+        for (int b = a + 1; b < 3; ++b)
+            usable = usable && std::abs(glm::dot(unit[a], unit[b])) < 1e-3;
+    if (!usable) return false;
+    // Gram-Schmidt in axis order (x kept, y made normal to it, z to both with its own sign), so
+    // that rounding in the header does not skew the camera.
+    glm::dmat3 d;
+    d[0] = unit[0];
+    d[1] = glm::normalize(unit[1] - glm::dot(unit[1], d[0]) * d[0]);
+    glm::dvec3 z = glm::cross(d[0], d[1]);
+    d[2] = glm::dot(z, unit[2]) < 0.0 ? -z : z;
+    desc.direction = d;
+    return true;
 }
 
 std::string describeSource(std::string_view format, const std::string& path, const VolumeDesc& desc,

@@ -10,9 +10,9 @@
 /// Geometry convention: headers give the world position of the *centre* of voxel (0,0,0)
 /// (NRRD "space origin", NIfTI qoffset/srow, MetaImage Offset, an OpenVDB transform), while a
 /// VolumeDesc's origin is the box corner (voxel centres at i + 1/2). Readers convert with
-/// cornerFromFirstCentre(). Direction cosines (rotations, axis flips) cannot be represented by
-/// VolumeDesc: spacing is the norm of each axis vector and the rest is only described in
-/// desc.source.
+/// cornerFromFirstCentre(). Direction cosines (rotations, axis flips) go into
+/// VolumeDesc::direction (setAxes()); where a header's axes are sheared, only their lengths
+/// are kept and desc.source says so.
 #pragma once
 
 #include <cstdint>
@@ -118,7 +118,14 @@ void requireInflatable(const std::string& path, uint64_t start, uint64_t offset,
 // ---- descriptions and geometry ------------------------------------------------------------
 
 /// Box-corner origin from the world position of the centre of voxel (0,0,0).
-glm::dvec3 cornerFromFirstCentre(glm::dvec3 firstCentre, glm::dvec3 spacing);
+glm::dvec3 cornerFromFirstCentre(glm::dvec3 firstCentre, glm::dvec3 spacing,
+                                 const glm::dmat3& direction = glm::dmat3(1.0));
+/// Spacing and direction from the world vectors of one voxel step along each index axis (a
+/// header's axes, the columns of `axes`): the spacing is their lengths, the direction their
+/// unit vectors made exactly orthonormal. Returns false, setting only the spacing (of the
+/// non-zero, finite axes), where the axes are degenerate or sheared by more than 1e-3 (then
+/// the volume stays axis-aligned and the caller notes it).
+bool setAxes(const glm::dmat3& axes, VolumeDesc& desc);
 /// "FORMAT:PATH (XxYxZ TYPE)" plus `extra` (e.g. orientation) when not empty.
 std::string describeSource(std::string_view format, const std::string& path, const VolumeDesc& desc,
                            std::string_view extra = {});

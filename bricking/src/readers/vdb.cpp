@@ -149,14 +149,15 @@ class BoxReader {
     Value background_;
 };
 
-/// True when the index-to-world map has no rotation or shear (VolumeDesc can express it).
-bool isAxisAligned(const openvdb::math::Transform& transform) {
+/// Spacing and direction from a linear index-to-world map (OpenVDB multiplies row vectors:
+/// index axis i goes to row i of the matrix). Returns false for a frustum or a sheared map,
+/// which VolumeDesc cannot express (then only the voxel size is kept).
+bool setVdbAxes(const openvdb::math::Transform& transform, VolumeDesc& desc) {
     if (!transform.isLinear()) return false;
     openvdb::Mat4d m = transform.baseMap()->getAffineMap()->getMat4();
-    for (int row = 0; row < 3; ++row)
-        for (int col = 0; col < 3; ++col)
-            if (row != col && std::abs(m(row, col)) > 1e-12) return false;
-    return true;
+    glm::dmat3 axes;
+    for (int i = 0; i < 3; ++i) axes[i] = {m(i, 0), m(i, 1), m(i, 2)};
+    return setAxes(axes, desc);
 }
 
 template <typename GridT>
@@ -172,15 +173,20 @@ class VdbSource final : public VolumeSource {
         desc_.valueMin = 0.0;  // nominal: the bricker measures the real range
         desc_.valueMax = 1.0;
         const openvdb::math::Transform& transform = grid_->transform();
-        openvdb::Vec3d voxelSize = transform.voxelSize();
-        desc_.spacing = {voxelSize.x(), voxelSize.y(), voxelSize.z()};
+        const bool oriented = setVdbAxes(transform, desc_);
+        if (!oriented) {
+            openvdb::Vec3d voxelSize = transform.voxelSize();
+            desc_.spacing = {voxelSize.x(), voxelSize.y(), voxelSize.z()};
+        }
         openvdb::Vec3d firstCentre = transform.indexToWorld(box_.min());
         desc_.origin = cornerFromFirstCentre({firstCentre.x(), firstCentre.y(), firstCentre.z()},
-                                             desc_.spacing);
+                                             desc_.spacing, desc_.direction);
         std::ostringstream extra;
         extra << "grid '" << grid_->getName() << "' (" << grid_->valueType() << ") index bbox "
               << box_ << ", " << grid_->activeVoxelCount() << " active voxels";
-        if (!isAxisAligned(transform)) extra << ", transform not axis-aligned (only scale kept)";
+        if (!oriented)
+            extra << ", transform not linear or sheared: drawn axis-aligned (only the voxel size "
+                     "kept)";
         desc_.source = describeSource("vdb", path, desc_, extra.str());
     }
 

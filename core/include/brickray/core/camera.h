@@ -44,6 +44,11 @@ struct CameraBasis {
 };
 /// Throws InputError when eye == center or up is parallel to the view direction.
 CameraBasis cameraBasis(const Camera& camera);
+/// The camera's basis along a volume's box axes (its direction's inverse applied), the frame
+/// the renderers cast rays in: a turned volume is drawn as the axis-aligned one seen through
+/// the inversely turned camera. A reflection turns the basis left-handed, as it must; the same
+/// basis as cameraBasis() for an axis-aligned volume.
+CameraBasis boxCameraBasis(const Camera& camera, const VolumeDesc& volume);
 
 /// A camera animation: keyframes at increasing times, read from JSON
 ///   {"keyframes": [{"time": 0, "eye": [x,y,z], "center": [x,y,z], "up": [x,y,z], "fov": 30}, ...]}
