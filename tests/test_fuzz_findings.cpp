@@ -108,5 +108,18 @@ TEST(FuzzFindings, VdbHeaderLengthsAreBoundedByTheFile) {
     EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
 }
 
+// fuzz_vdb's first finding: a zip chunk of an internal node's values that does not decompress.
+// OpenVDB creates the node before reading its values and leaked it (264 KiB; LeakSanitizer in
+// the asan build's fuzz_replay_vdb); the check decompresses the topology's chunks first. The
+// input starts with its mode byte (1: the grid named "density").
+TEST(FuzzFindings, VdbTopologyChunkThatDoesNotDecompress) {
+    std::string path =
+        writeInput("input.vdb", readCorpusFile("vdb", "regress-topology-chunk-leak").substr(1));
+    ReaderOptions options;
+    options.grid = "density";
+    expectOneLineIoError(
+        path, [&] { openVolumeSource(path, options); }, "do not decompress");
+}
+
 }  // namespace
 }  // namespace brickray

@@ -232,8 +232,11 @@ void walkDelayedLoad(FileCursor& in, uint32_t numBytes) {
     if (used < numBytes) in.skip(numBytes - used, "delayed-load metadata");
 }
 
-/// MetaMap::readMeta: a count, then per entry a name, a type name, a size and the value.
-void walkMetadata(FileCursor& in, const char* what) {
+/// MetaMap::readMeta: a count, then per entry a name, a type name, a size and the value. Sets
+/// `halfFloat`, when given, to the grid's "is_saved_as_half_float": GridBase::saveFloatAsHalf()
+/// reads it from the metadata (readMeta replaces what the descriptor's "_HalfFloat" set), and
+/// the tree is read by it.
+void walkMetadata(FileCursor& in, const char* what, bool* halfFloat = nullptr) {
     const uint32_t count = in.length<uint32_t>(what);
     if (count > in.left() / 12)  // each entry: two string lengths and a value size at least
         in.fail(std::string(what) + " count " + std::to_string(count) +
@@ -252,11 +255,18 @@ void walkMetadata(FileCursor& in, const char* what) {
             if (numBytes != fixed)
                 in.fail("metadata " + inQuotes(name) + " of type " + inQuotes(type) + " has " +
                         std::to_string(numBytes) + " bytes, not " + std::to_string(fixed));
-            if (type == "bool" && uint8_t(in.get<char>("a metadata value")) > 1)
-                in.fail("metadata " + inQuotes(name) + " is a bool that is neither 0 nor 1");
-            else if (type != "bool")
-                in.skip(fixed, "a metadata value");
+            if (type == "bool") {
+                const uint8_t value = uint8_t(in.get<char>("a metadata value"));
+                if (value > 1)
+                    in.fail("metadata " + inQuotes(name) + " is a bool that is neither 0 nor 1");
+                if (halfFloat && name == openvdb::GridBase::META_SAVE_HALF_FLOAT)
+                    *halfFloat = value != 0;
+                continue;
+            }
+            in.skip(fixed, "a metadata value");
         }
+        if (halfFloat && name == openvdb::GridBase::META_SAVE_HALF_FLOAT)
+            in.fail("metadata " + inQuotes(name) + " is not a bool");
     }
 }
 
@@ -287,12 +297,19 @@ void walkTransform(FileCursor& in) {
     in.skip(bytes, "the transform map");
 }
 
-/// A grid's header in the file: compression flags, metadata, transform. Returns the flags.
-uint32_t walkGridHeader(FileCursor& in) {
-    const uint32_t compression = in.get<uint32_t>("the grid's compression flags");
-    walkMetadata(in, "grid metadata");
+/// What a grid's header says about how its tree is stored.
+struct GridStorage {
+    uint32_t compression = 0;
+    bool halfFloat = false;
+};
+
+/// A grid's header in the file: compression flags, metadata, transform.
+GridStorage walkGridHeader(FileCursor& in) {
+    GridStorage storage;
+    storage.compression = in.get<uint32_t>("the grid's compression flags");
+    walkMetadata(in, "grid metadata", &storage.halfFloat);
     walkTransform(in);
-    return compression;
+    return storage;
 }
 
 /// The topology and buffers of a 5-4-3 tree (Tree, RootNode, InternalNode and LeafNode
@@ -481,13 +498,13 @@ VdbGridEntry walkDescriptor(FileCursor& in) {
 
 /// The grid's tree, from after its header; with offsets, it must end where they say.
 void walkTree(FileCursor& in, const VdbLayout& layout, const VdbGridEntry& entry,
-              uint32_t compression) {
+              const GridStorage& storage) {
     const TreeType* type = findTreeType(entry.type);
     if (!type)
         in.fail("its type " + inQuotes(entry.type) +
                 (layout.hasGridOffsets ? std::string(" is not one brickray reads")
                                        : " cannot be checked in a file without grid offsets"));
-    TreeWalk walk(in, compression, *type, entry.half);
+    TreeWalk walk(in, storage.compression, *type, storage.halfFloat);
     walk.topology();
     if (layout.hasGridOffsets && in.pos() != entry.blockPos)
         in.fail("the topology does not end at the buffers' offset " +
@@ -522,8 +539,8 @@ void walkGridsWithOffsets(FileCursor& in, VdbLayout& layout, int32_t count) {
 void walkGridsInline(FileCursor& in, VdbLayout& layout, int32_t count) {
     for (int32_t i = 0; i < count; ++i) {
         VdbGridEntry entry = walkDescriptor(in);
-        const uint32_t compression = walkGridHeader(in);
-        if (entry.instanceParent.empty()) walkTree(in, layout, entry, compression);
+        const GridStorage storage = walkGridHeader(in);
+        if (entry.instanceParent.empty()) walkTree(in, layout, entry, storage);
         layout.grids.push_back(std::move(entry));
     }
 }
@@ -580,8 +597,8 @@ void checkVdbGrid(const std::string& path, const VdbLayout& layout, const std::s
         if (!grid->instanceParent.empty()) continue;  // its tree is its parent's
         in.setContext("grid " + inQuotes(grid->gridName) + ": ");
         in.seek(grid->gridPos);
-        const uint32_t compression = walkGridHeader(in);
-        walkTree(in, layout, *grid, compression);
+        const GridStorage storage = walkGridHeader(in);
+        walkTree(in, layout, *grid, storage);
     }
 }
 

@@ -11,10 +11,12 @@ namespace brickray::readers {
 
 /// One grid descriptor as the check read it.
 struct VdbGridEntry {
-    std::string uniqueName;      ///< the name as stored ("name\x1eN" for a repeated name)
-    std::string gridName;        ///< the name without the "\x1eN" suffix
-    std::string type;            ///< the tree type, without "_HalfFloat"
-    bool half = false;           ///< the type ended in "_HalfFloat"
+    std::string uniqueName;  ///< the name as stored ("name\x1eN" for a repeated name)
+    std::string gridName;    ///< the name without the "\x1eN" suffix
+    std::string type;        ///< the tree type, without "_HalfFloat"
+    /// The type ended in "_HalfFloat". OpenVDB reads the tree by the grid's metadata
+    /// "is_saved_as_half_float" instead, and so does the check.
+    bool half = false;
     std::string instanceParent;  ///< a grid sharing another's tree names it; else empty
     uint64_t gridPos = 0, blockPos = 0, endPos = 0;  ///< byte offsets (files with offsets)
 };
