@@ -412,5 +412,94 @@ TEST(Readers, RealStentCt) {
     EXPECT_EQ(fromHeader, values);
 }
 
+// ---- channels ----------------------------------------------------------------------------
+
+/// The known volume as `channels` interleaved u16 channels, channel c offset by 1000 c
+/// (modulo 2^16), and what a reader must deliver for channel c.
+std::string channelBytes(int channels) {
+    std::string bytes;
+    for (int z = 0; z < kKnownDims.z; ++z)
+        for (int y = 0; y < kKnownDims.y; ++y)
+            for (int x = 0; x < kKnownDims.x; ++x)
+                for (int c = 0; c < channels; ++c) {
+                    uint16_t v = uint16_t(knownValue(StoredKind::U16, x, y, z) + 1000 * c);
+                    bytes.append(reinterpret_cast<const char*>(&v), 2);
+                }
+    return bytes;
+}
+
+std::vector<float> channelValues(int c) {
+    std::vector<float> values = knownValues(StoredKind::U16, kKnownDims);
+    for (float& v : values) v = float(uint16_t(v + float(1000 * c)));  // wraps as stored
+    return values;
+}
+
+TEST(Readers, MetaImageChannelsAreReadOneAtATime) {
+    std::string folder = testFolder();
+    const std::string data = channelBytes(3);
+    writeFile(folder + "/rgb.mha",
+              metaHeader(StoredKind::U16, false, "ElementNumberOfChannels = 3\n", "LOCAL") + data);
+    writeFile(folder + "/rgb_z.mha", metaHeader(StoredKind::U16, false,
+                                                "ElementNumberOfChannels = 3\nCompressedData = "
+                                                "True\n",
+                                                "LOCAL") +
+                                         zlibBytes(data));
+    for (const char* name : {"/rgb.mha", "/rgb_z.mha"})
+        for (int c = 0; c < 3; ++c) {
+            SCOPED_TRACE(std::string(name) + " channel " + std::to_string(c));
+            ReaderOptions options;
+            options.channel = c;
+            auto source = openVolumeSource(folder + name, options);
+            EXPECT_NE(source->desc().source.find("channel " + std::to_string(c) + " of 3"),
+                      std::string::npos);
+            expectSlabsEqual(*source, channelValues(c));
+        }
+    expectError<IoError>([&] { openVolumeSource(folder + "/rgb.mha"); },
+                         {"rgb.mha", "has 3 channels", "--channel 0..2"});
+    ReaderOptions beyond;
+    beyond.channel = 3;
+    expectError<IoError>([&] { openVolumeSource(folder + "/rgb.mha", beyond); }, {"(not 3)"});
+    // A file shorter than its channels need is refused before any read.
+    writeFile(folder + "/short.mha",
+              metaHeader(StoredKind::U16, false, "ElementNumberOfChannels = 3\n", "LOCAL") +
+                  data.substr(0, data.size() / 2));
+    ReaderOptions first;
+    first.channel = 0;
+    expectError<IoError>([&] { openVolumeSource(folder + "/short.mha", first); }, {"too short"});
+}
+
+TEST(Readers, Nrrd4dChannelsComeFromTheFirstAxis) {
+    std::string folder = testFolder();
+    writeFile(folder + "/v.nrrd",
+              "NRRD0005\ntype: uint16\ndimension: 4\nsizes: 2 19 13 7\n"
+              "kinds: vector domain domain domain\n"
+              "space directions: none (1,0,0) (0,2,0) (0,0,3)\nendian: little\nencoding: raw\n\n" +
+                  channelBytes(2));
+    for (int c = 0; c < 2; ++c) {
+        ReaderOptions options;
+        options.channel = c;
+        auto source = openVolumeSource(folder + "/v.nrrd", options);
+        EXPECT_EQ(source->desc().dims, kKnownDims);
+        EXPECT_EQ(source->desc().spacing, glm::dvec3(1, 2, 3));
+        expectSlabsEqual(*source, channelValues(c));
+    }
+    expectError<IoError>([&] { openVolumeSource(folder + "/v.nrrd"); }, {"has 2 channels"});
+}
+
+TEST(Readers, AChannelOfAOneChannelVolume) {
+    std::string folder = testFolder();
+    writeFile(folder + "/one.mha", metaHeader(StoredKind::U16, false, "", "LOCAL") +
+                                       knownBytes(StoredKind::U16, kKnownDims, false));
+    ReaderOptions zero, one;
+    zero.channel = 0, one.channel = 1;
+    expectKnownVolume(folder + "/one.mha", StoredKind::U16);
+    EXPECT_NO_THROW(openVolumeSource(folder + "/one.mha", zero));
+    expectError<IoError>([&] { openVolumeSource(folder + "/one.mha", one); }, {"has one channel"});
+    NiftiSpec spec;
+    writeNifti(folder + "/v.nii", spec, knownBytes(StoredKind::U8, kKnownDims, false));
+    expectError<InputError>([&] { openVolumeSource(folder + "/v.nii", one); },
+                            {"--channel 1", "not to nifti"});
+}
+
 }  // namespace
 }  // namespace brickray::test

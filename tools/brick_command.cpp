@@ -23,7 +23,7 @@ struct BrickCommandOptions {
     std::string codec = "zstd", lodFilter = "auto";
     std::string dims, spacing, type, endian = "little", format;
     size_t headerBytes = 0;
-    int threads = 0;
+    int threads = 0, channel = -1;
     uint64_t memoryMiB = 0;
     bool quiet = false;
     BrickingOptions bricking;
@@ -52,6 +52,7 @@ ReaderOptions readerOptions(const BrickCommandOptions& o) {
     r.type = o.type;
     r.endian = o.endian;
     r.headerBytes = o.headerBytes;
+    r.channel = o.channel;
     return r;
 }
 
@@ -139,6 +140,8 @@ Command addBrickCommand(CLI::App& app) {
     cmd->add_option("--endian", o->endian, "raw: little or big")->capture_default_str();
     cmd->add_option("--spacing", o->spacing, "raw: X,Y,Z voxel spacing");
     cmd->add_option("--header-bytes", o->headerBytes, "raw: bytes to skip at the start");
+    cmd->add_option("--channel", o->channel,
+                    "volumes of several channels (MetaImage, 4D NRRD): the one to brick, from 0");
     return [o] { return run(*o); };
 }
 

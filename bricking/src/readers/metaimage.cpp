@@ -114,10 +114,6 @@ std::string parseGeometry(const std::string& path, const Fields& fields, VolumeD
     for (int axis = 0; axis < int(ndims); ++axis)
         dims[axis] = parseInteger(path, "DimSize", sizes[size_t(axis)]);
     requireValidDims(path, dims, "DimSize");
-    if (const std::string* channels = find(fields, "elementnumberofchannels"))
-        if (parseInteger(path, "ElementNumberOfChannels", *channels) != 1)
-            throw IoError(path, "MetaImage with " + printable(*channels) +
-                                    " channels not supported (need 1)");
     desc.dims = glm::ivec3(dims);
     // ElementSpacing is the distance between voxel centres; ElementSize its older stand-in.
     glm::dvec3 spacing = parseTriple(path, fields, "elementsize", int(ndims), glm::dvec3(1.0));
@@ -145,7 +141,7 @@ std::pair<std::string, uint64_t> locateData(const std::string& path, const Field
 
 }  // namespace
 
-std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
+std::unique_ptr<VolumeSource> openMetaImage(const std::string& path, int channel) {
     requireFile(path);
     uint64_t headerEnd = 0;
     Fields fields = parseHeader(path, headerEnd);
@@ -153,6 +149,10 @@ std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
     std::string note = parseGeometry(path, fields, desc);
     DenseLayout layout;
     layout.type = parseElementType(path, fields);
+    int64_t channels = 1;
+    if (const std::string* count = find(fields, "elementnumberofchannels"))
+        channels = parseInteger(path, "ElementNumberOfChannels", *count);
+    std::string channelNote = chooseChannel(path, channels, channel, layout);
     layout.bigEndian =
         isTrue(fields, "binarydatabyteordermsb") || isTrue(fields, "elementbyteordermsb");
     desc.type = deliveredType(layout);
@@ -163,7 +163,7 @@ std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
     int64_t headerSize = 0;
     if (const std::string* size = find(fields, "headersize"))
         headerSize = parseInteger(path, "HeaderSize", *size);
-    uint64_t dataBytes = voxelBytes(dataFile, desc, layout.type);
+    uint64_t dataBytes = voxelBytes(dataFile, desc, layout.type, layout.channels);
     if (headerSize == -1 && !compressed) {
         uint64_t size = fileSize(dataFile);
         start = size >= dataBytes ? size - dataBytes : 0;
@@ -175,13 +175,14 @@ std::unique_ptr<VolumeSource> openMetaImage(const std::string& path) {
     std::string extra = compressed ? "zlib" : "";
     if (dataFile != path) extra += (extra.empty() ? "data " : " data ") + dataFile;
     if (!note.empty()) extra += (extra.empty() ? "" : " ") + note;
+    if (!channelNote.empty()) extra += (extra.empty() ? "" : " ") + channelNote;
     desc.source = describeSource("mhd", path, desc, extra);
     if (compressed) {
-        requireInflatable(dataFile, start, 0, desc, layout.type, "zlib");
+        requireInflatable(dataFile, start, 0, desc, layout.type, "zlib", layout.channels);
         return std::make_unique<DenseFileSource>(desc, layout, openInflateReader(dataFile, start));
     }
     layout.dataOffset = start;
-    requireDataBytes(dataFile, start, desc, layout.type);
+    requireDataBytes(dataFile, start, desc, layout.type, layout.channels);
     return std::make_unique<DenseFileSource>(desc, layout, openPlainReader(dataFile, 0));
 }
 

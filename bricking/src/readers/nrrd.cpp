@@ -88,19 +88,24 @@ Encoding parseEncoding(const std::string& path, const NrrdHeader& header) {
         path, "unsupported NRRD encoding '" + printable(*encoding) + "' (supported: raw, gzip)");
 }
 
-glm::ivec3 parseSizes(const std::string& path, const NrrdHeader& header) {
+/// The spatial dims; a 4D file's first (fastest) axis holds interleaved channels, whose count
+/// goes to `channels` (1 otherwise).
+glm::ivec3 parseSizes(const std::string& path, const NrrdHeader& header, int64_t& channels) {
     const std::string* dimension = field(header, {"dimension"});
     const std::string* sizes = field(header, {"sizes"});
     if (!dimension || !sizes) throw IoError(path, "NRRD header needs 'dimension' and 'sizes'");
     int64_t n = parseInteger(path, "dimension", *dimension);
     std::vector<std::string> words = splitWords(*sizes);
-    if ((n != 2 && n != 3) || words.size() != size_t(n))
+    if ((n < 2 || n > 4) || words.size() != size_t(n))
         throw IoError(path, "NRRD dimension " + std::to_string(n) + " with sizes '" +
                                 printable(*sizes) +
-                                "' not supported (need 3D, or 2D read as one slice)");
+                                "' not supported (need 3D, 2D read as one slice, or 4D with "
+                                "channels on the first axis)");
+    const size_t first = n == 4 ? 1 : 0;
+    channels = n == 4 ? parseInteger(path, "sizes", words[0]) : 1;
     glm::i64vec3 dims(1);
-    for (size_t axis = 0; axis < words.size(); ++axis)
-        dims[int(axis)] = parseInteger(path, "sizes", words[axis]);
+    for (size_t axis = first; axis < words.size(); ++axis)
+        dims[int(axis - first)] = parseInteger(path, "sizes", words[axis]);
     requireValidDims(path, dims, "sizes");
     return glm::ivec3(dims);
 }
@@ -139,12 +144,14 @@ std::vector<std::string> splitVectors(std::string_view text) {
 /// "spacings"; NaN or absent means 1. The world is the file's own "space" (LPS, RAS, ...).
 void parseGeometry(const std::string& path, const NrrdHeader& header, int dimension,
                    VolumeDesc& desc, std::string& orientation) {
+    // A 4D file's channel axis comes first, with "none" for its direction and spacing.
+    const int first = dimension == 4 ? 1 : 0;
     if (const std::string* directions = field(header, {"space directions"})) {
         std::vector<std::string> vectors = splitVectors(*directions);
         glm::dmat3 axes(0.0);
-        for (int axis = 0; axis < std::min<int>(dimension, int(vectors.size())); ++axis) {
+        for (int axis = first; axis < std::min<int>(dimension, int(vectors.size())); ++axis) {
             std::optional<glm::dvec3> v = parseVector(path, vectors[size_t(axis)]);
-            if (v && axis < 3) axes[axis] = *v;
+            if (v && axis - first < 3) axes[axis - first] = *v;
         }
         orientation = "space directions=" + *directions;
         if (const std::string* space = field(header, {"space"})) orientation += " space=" + *space;
@@ -152,11 +159,11 @@ void parseGeometry(const std::string& path, const NrrdHeader& header, int dimens
             orientation += " (sheared or incomplete: drawn axis-aligned, spacing kept)";
     } else if (const std::string* spacings = field(header, {"spacings"})) {
         std::vector<std::string> words = splitWords(*spacings);
-        for (int axis = 0; axis < std::min<int>(dimension, int(words.size())); ++axis) {
+        for (int axis = first; axis < std::min<int>(dimension, int(words.size())); ++axis) {
             double s = toLower(words[size_t(axis)]) == "nan"
                            ? 1.0
                            : parseReal(path, "spacings", words[size_t(axis)]);
-            if (s != 0.0 && std::isfinite(s)) desc.spacing[axis] = std::abs(s);
+            if (s != 0.0 && std::isfinite(s)) desc.spacing[axis - first] = std::abs(s);
         }
     }
     if (const std::string* origin = field(header, {"space origin"})) {
@@ -217,27 +224,30 @@ std::unique_ptr<ByteReader> openData(const std::string& path, const NrrdHeader& 
     if (encoding == Encoding::Gzip) {
         if (byteSkip < 0) throw IoError(path, "byte skip -1 is not allowed with gzip encoding");
         layout.dataOffset = uint64_t(byteSkip);
-        requireInflatable(dataFile, start, layout.dataOffset, desc, layout.type, "gzip");
+        requireInflatable(dataFile, start, layout.dataOffset, desc, layout.type, "gzip",
+                          layout.channels);
         return openGzipReader(dataFile, start);
     }
     if (byteSkip < -1) throw IoError(path, "bad byte skip " + std::to_string(byteSkip));
-    const uint64_t dataBytes = voxelBytes(dataFile, desc, layout.type);
+    const uint64_t dataBytes = voxelBytes(dataFile, desc, layout.type, layout.channels);
     const uint64_t size = fileSize(dataFile);
     layout.dataOffset =
         byteSkip == -1 ? (size >= dataBytes ? size - dataBytes : 0) : start + uint64_t(byteSkip);
-    requireDataBytes(dataFile, layout.dataOffset, desc, layout.type);
+    requireDataBytes(dataFile, layout.dataOffset, desc, layout.type, layout.channels);
     return openPlainReader(dataFile, 0);
 }
 
 }  // namespace
 
-std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
+std::unique_ptr<VolumeSource> openNrrd(const std::string& path, int channel) {
     requireFile(path);
     NrrdHeader header = parseHeader(path);
     VolumeDesc desc;
-    desc.dims = parseSizes(path, header);
+    int64_t channels = 1;
+    desc.dims = parseSizes(path, header, channels);
     DenseLayout layout;
     layout.type = parseType(path, header);
+    const std::string channelNote = chooseChannel(path, channels, channel, layout);
     const Encoding encoding = parseEncoding(path, header);
     if (const std::string* endian = field(header, {"endian"})) layout.bigEndian = *endian == "big";
     std::string orientation;
@@ -251,6 +261,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     std::string extra = encoding == Encoding::Gzip ? "gzip" : "";
     if (dataFile != path) extra += (extra.empty() ? "data " : " data ") + dataFile;
     if (!orientation.empty()) extra += (extra.empty() ? "" : " ") + orientation;
+    if (!channelNote.empty()) extra += (extra.empty() ? "" : " ") + channelNote;
     desc.source = describeSource("nrrd", path, desc, extra);
     return std::make_unique<DenseFileSource>(desc, layout, std::move(reader));
 }

@@ -124,11 +124,14 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     std::string format = options.format;
     if (format.empty())
         format = path.starts_with("gen:") ? "gen" : readers::detectFormat(path, options);
+    if (options.channel > 0 && format != "nrrd" && format != "mhd" && format != "mha")
+        throw InputError(path + ": --channel " + std::to_string(options.channel) +
+                         " applies to MetaImage and NRRD volumes with channels, not to " + format);
     if (format == "gen") return readers::openGenerator(path);
     if (format == "raw") return readers::openRaw(path, options);
-    if (format == "nrrd") return readers::openNrrd(path);
+    if (format == "nrrd") return readers::openNrrd(path, options.channel);
     if (format == "nifti") return readers::openNifti(path);
-    if (format == "mhd" || format == "mha") return readers::openMetaImage(path);
+    if (format == "mhd" || format == "mha") return readers::openMetaImage(path, options.channel);
     if (format == "tiff") return readers::openTiff(path);
     if (format == "vdb") return readers::openVdb(path, options.grid);
     throw InputError(path + ": unknown format '" + format +

@@ -27,11 +27,14 @@ T loadValue(const uint8_t* bytes, bool swap) {
     return std::bit_cast<T>(raw);
 }
 
+/// `count` voxels, of layout.channels interleaved values each, the layout's channel of each.
 template <typename T>
 void convertValues(const uint8_t* bytes, size_t count, bool swap, const DenseLayout& layout,
                    float* out) {
+    const size_t stride = size_t(layout.channels) * sizeof(T);
+    bytes += size_t(layout.channel) * sizeof(T);
     for (size_t i = 0; i < count; ++i) {
-        T value = loadValue<T>(bytes + i * sizeof(T), swap);
+        T value = loadValue<T>(bytes + i * stride, swap);
         out[i] =
             layout.scaled ? float(double(value) * layout.slope + layout.intercept) : float(value);
     }
@@ -126,7 +129,8 @@ DenseFileSource::DenseFileSource(VolumeDesc desc, DenseLayout layout,
     : desc_(std::move(desc)),
       layout_(layout),
       reader_(std::move(reader)),
-      planeBytes_(size_t(desc_.dims.x) * size_t(desc_.dims.y) * storedTypeSize(layout.type)) {}
+      planeBytes_(size_t(desc_.dims.x) * size_t(desc_.dims.y) * storedTypeSize(layout.type) *
+                  size_t(layout.channels)) {}
 
 void DenseFileSource::readSlab(int z0, int count, float* values, uint8_t* /*active*/) {
     BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
@@ -148,7 +152,7 @@ bool DenseFileSource::readStoredRows(int z0, int count, int y0, int y1, void* vo
     BR_CHECK(y0 >= 0 && y0 <= y1 && y1 <= desc_.dims.y);
     // Stored as delivered: the same type (not f64, not scaled), so that readSlab() would
     // give exactly these values as floats.
-    if (layout_.scaled || layout_.type == StoredType::F64) return false;
+    if (layout_.scaled || layout_.type == StoredType::F64 || layout_.channels > 1) return false;
     const size_t size = storedTypeSize(layout_.type);
     const size_t rowBytes = size_t(desc_.dims.x) * size;
     const size_t bandBytes = size_t(y1 - y0) * rowBytes;
@@ -184,29 +188,52 @@ void DenseFileSource::convertPlane(float* values) const {
     }
 }
 
-uint64_t voxelBytes(const std::string& path, const VolumeDesc& desc, StoredType type) {
+uint64_t voxelBytes(const std::string& path, const VolumeDesc& desc, StoredType type,
+                    int channels) {
     uint64_t bytes = 0;
-    if (__builtin_mul_overflow(uint64_t(desc.voxelCount()), storedTypeSize(type), &bytes))
+    const uint64_t each = storedTypeSize(type) * uint64_t(channels);
+    if (__builtin_mul_overflow(uint64_t(desc.voxelCount()), each, &bytes))
         throw IoError(path, "the header declares " + dimsText(desc.dims) + " voxels of " +
-                                std::to_string(storedTypeSize(type)) +
-                                " bytes: more than 2^64 bytes");
+                                std::to_string(each) + " bytes: more than 2^64 bytes");
     return bytes;
 }
 
 void requireDataBytes(const std::string& path, uint64_t offset, const VolumeDesc& desc,
-                      StoredType type) {
-    const uint64_t expected = checkedSum(path, offset, voxelBytes(path, desc, type));
+                      StoredType type, int channels) {
+    const uint64_t expected = checkedSum(path, offset, voxelBytes(path, desc, type, channels));
     const uint64_t actual = fileSize(path);
     if (actual < expected)
         throw IoError(path, "file is too short: expected " + std::to_string(expected) + " bytes (" +
                                 std::to_string(offset) + " header + " + dimsText(desc.dims) +
-                                " voxels of " + std::to_string(storedTypeSize(type)) +
+                                " voxels of " + std::to_string(storedTypeSize(type) * channels) +
                                 " bytes), got " + std::to_string(actual));
 }
 
+std::string chooseChannel(const std::string& path, int64_t channels, int wanted,
+                          DenseLayout& layout) {
+    constexpr int64_t kMaxChannels = 64;
+    if (channels < 1 || channels > kMaxChannels)
+        throw IoError(path, std::to_string(channels) + " channels: not supported (1 to " +
+                                std::to_string(kMaxChannels) + ")");
+    if (channels == 1) {
+        if (wanted > 0)
+            throw IoError(path, "has one channel: --channel " + std::to_string(wanted) +
+                                    " does not exist (0 is the only one)");
+        return "";
+    }
+    if (wanted < 0 || wanted >= channels)
+        throw IoError(path, "has " + std::to_string(channels) +
+                                " channels: choose one with --channel 0.." +
+                                std::to_string(channels - 1) +
+                                (wanted < 0 ? "" : " (not " + std::to_string(wanted) + ")"));
+    layout.channels = int(channels), layout.channel = wanted;
+    return "channel " + std::to_string(wanted) + " of " + std::to_string(channels);
+}
+
 void requireInflatable(const std::string& path, uint64_t start, uint64_t offset,
-                       const VolumeDesc& desc, StoredType type, std::string_view stream) {
-    const uint64_t needed = checkedSum(path, offset, voxelBytes(path, desc, type));
+                       const VolumeDesc& desc, StoredType type, std::string_view stream,
+                       int channels) {
+    const uint64_t needed = checkedSum(path, offset, voxelBytes(path, desc, type, channels));
     const uint64_t size = fileSize(path);
     const uint64_t compressed = size > start ? size - start : 0;
     // Deflate codes at most 258 bytes with two bits (a one-bit length and a one-bit distance

@@ -74,6 +74,8 @@ struct DenseLayout {
     double slope = 1.0;       ///< value = stored * slope + intercept (when scaled)
     double intercept = 0.0;
     bool scaled = false;
+    int channels = 1;  ///< interleaved values per voxel (the fastest axis)
+    int channel = 0;   ///< the one delivered
 };
 
 /// The VoxelType a stored type is delivered as (f64 and scaled data become f32).
@@ -88,7 +90,8 @@ class DenseFileSource final : public VolumeSource {
     DenseFileSource(VolumeDesc desc, DenseLayout layout, std::unique_ptr<ByteReader> reader);
     VolumeDesc desc() const override { return desc_; }
     void readSlab(int z0, int count, float* values, uint8_t* active) override;
-    /// Unscaled u8, u16, i16 and f32 files: one read of the slab's bytes (swapped if needed).
+    /// Unscaled u8, u16, i16 and f32 files of one channel: one read of the slab's bytes
+    /// (swapped if needed).
     bool readStoredSlab(int z0, int count, void* voxels) override;
     /// The same, one read per plane of its rows' bytes.
     bool readStoredRows(int z0, int count, int y0, int y1, void* voxels) override;
@@ -104,16 +107,23 @@ class DenseFileSource final : public VolumeSource {
 };
 
 /// Bytes of the voxels of `desc` stored as `type`; throws IoError when they overflow 64 bits.
-uint64_t voxelBytes(const std::string& path, const VolumeDesc& desc, StoredType type);
+uint64_t voxelBytes(const std::string& path, const VolumeDesc& desc, StoredType type,
+                    int channels = 1);
 /// Throws IoError when a plain data file is shorter than `offset` + the voxels of `desc`.
 void requireDataBytes(const std::string& path, uint64_t offset, const VolumeDesc& desc,
-                      StoredType type);
+                      StoredType type, int channels = 1);
 /// Throws IoError when `offset` + the voxels of `desc` are more bytes than the deflate stream
 /// (gzip or zlib, named by `stream`) from byte `start` of `path` to its end can inflate to.
 /// A compressed header's size is checked against the file like an uncompressed one's, before
 /// any buffer is sized by it.
 void requireInflatable(const std::string& path, uint64_t start, uint64_t offset,
-                       const VolumeDesc& desc, StoredType type, std::string_view stream);
+                       const VolumeDesc& desc, StoredType type, std::string_view stream,
+                       int channels = 1);
+/// The channel `wanted` (ReaderOptions::channel) of a volume of `channels`, into `layout`;
+/// throws IoError naming the count and the choices where it is not one of them. Returns the
+/// note for desc.source ("channel C of N", empty for one channel).
+std::string chooseChannel(const std::string& path, int64_t channels, int wanted,
+                          DenseLayout& layout);
 
 // ---- descriptions and geometry ------------------------------------------------------------
 
@@ -164,9 +174,9 @@ bool naturalLess(const std::string& a, const std::string& b);
 // ---- the readers --------------------------------------------------------------------------
 
 std::unique_ptr<VolumeSource> openRaw(const std::string& path, const ReaderOptions& options);
-std::unique_ptr<VolumeSource> openNrrd(const std::string& path);
+std::unique_ptr<VolumeSource> openNrrd(const std::string& path, int channel = -1);
 std::unique_ptr<VolumeSource> openNifti(const std::string& path);
-std::unique_ptr<VolumeSource> openMetaImage(const std::string& path);
+std::unique_ptr<VolumeSource> openMetaImage(const std::string& path, int channel = -1);
 /// A folder of 2D slices or a multi-page TIFF.
 std::unique_ptr<VolumeSource> openTiff(const std::string& path);
 /// `grid` empty: the first float, double or int32 grid.

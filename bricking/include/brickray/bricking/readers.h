@@ -23,6 +23,10 @@ struct ReaderOptions {
     glm::dvec3 spacing{1.0};        ///< raw: voxel spacing
     size_t headerBytes = 0;         ///< raw: bytes to skip at the start
     std::string grid;               ///< vdb: grid name (empty: the first float/double/int32 grid)
+    /// Volumes of several interleaved channels (MetaImage ElementNumberOfChannels, a 4D NRRD
+    /// whose first axis holds them): the one to read, from 0. -1 (the default) refuses them,
+    /// saying how many there are.
+    int channel = -1;
 };
 
 /// Opens `path` (or a "gen:" spec). Checks what can be checked before any voxel is read (file
