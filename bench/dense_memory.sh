@@ -17,7 +17,8 @@ work="${4:-/tmp/brickray-dense}"
 mkdir -p "$work"
 cd "$work"
 IFS=, read -r X Y Z <<< "$dims"
-raw="dense_${X}x${Y}x${Z}_f32.raw"
+label="${X}x${Y}x${Z}"
+raw="dense_${label}_f32.raw"
 if [ ! -f "$raw" ]; then
   if /usr/bin/python3 -c "import numpy" 2>/dev/null; then
     /usr/bin/python3 - "$raw" "$X" "$Y" "$Z" <<'PY'
@@ -36,15 +37,15 @@ fi
 csv="$work/dense_memory.csv"
 csv_preamble dense_memory.sh "$brickray" "dims,memory_mib,seconds,peak_rss_mib,passes" > "$csv"
 measure read.t dd if="$raw" of=/dev/null bs=4M status=none
-read -r s k < read.t; echo "$dims,plain read,$s,$((k / 1024))," | tee -a "$csv"
+read -r s k < read.t; echo "$label,plain read,$s,$((k / 1024))," | tee -a "$csv"
 measure help.t "$brickray" --help
-read -r s k < help.t; echo "$dims,--help,$s,$((k / 1024))," | tee -a "$csv"
+read -r s k < help.t; echo "$label,--help,$s,$((k / 1024))," | tee -a "$csv"
 for limit in 0 $limits; do
   if /usr/bin/time -f "%e %M" -o brick.t "$brickray" brick "$raw" dense.brk --dims "$dims" \
        --type f32 --force --no-sync --memory "$limit" > brick.out 2>&1; then
     passes=$(sed -n 's/.*in \([0-9]*\) passes.*/\1/p' brick.out)
     read -r s k < brick.t
-    echo "$dims,$limit,$s,$((k / 1024)),${passes:-0}" | tee -a "$csv"
+    echo "$label,$limit,$s,$((k / 1024)),${passes:-0}" | tee -a "$csv"
   else
     echo "# --memory $limit refused: $(tail -1 brick.out)" | tee -a "$csv"
   fi
