@@ -45,6 +45,15 @@ void writeBytes(const std::string& path, const std::string& bytes) {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 
+// Under AddressSanitizer the quarantine keeps freed blocks (256 MiB by default), so the peak
+// after many opens says nothing about one open; there the fuzz build's -malloc_limit_mb=256 checks
+// every allocation instead.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kPeakMemoryIsMeaningful = false;
+#else
+constexpr bool kPeakMemoryIsMeaningful = true;
+#endif
+
 size_t peakResidentBytes() {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
@@ -268,7 +277,9 @@ TEST_F(VdbCheck, EveryHugeLengthOrCountIsAnIoError) {
                                                " set to " + std::to_string(value));
             }
         }
-        EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
+        if (kPeakMemoryIsMeaningful) {
+            EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
+        }
     }
 }
 
@@ -285,7 +296,9 @@ TEST_F(VdbCheck, EveryTruncationIsAnIoError) {
         if (length < 8) continue;  // too short to be told a VDB file by its content
         expectOneLineIoError(path, "first " + std::to_string(length) + " bytes");
     }
-    EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
+    if (kPeakMemoryIsMeaningful) {
+        EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
+    }
 }
 
 // The check costs a fraction of the read: both are timed on a level set of 9 MB, or on the
