@@ -8,7 +8,8 @@ target_compile_definitions(test_format PRIVATE BRICKRAY_EXE="$<TARGET_FILE:brick
   $<$<OR:$<BOOL:${BRICKRAY_SANITIZE}>,$<BOOL:${BRICKRAY_TSAN}>>:BRICKRAY_SANITIZED>)
 pkg_check_modules(XXHASH_TEST REQUIRED IMPORTED_TARGET libxxhash)  # corruption tests reseal checksums
 find_package(TBB REQUIRED)
-target_link_libraries(test_format PRIVATE PkgConfig::XXHASH_TEST TBB::tbb)
+find_package(ZLIB REQUIRED)  # the banded bricking test writes a gzip NRRD
+target_link_libraries(test_format PRIVATE PkgConfig::XXHASH_TEST TBB::tbb ZLIB::ZLIB)
 add_test(NAME format_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_cli_test.sh $<TARGET_FILE:brickray>)
 # The tiled bricking path of sparse sources against the slab path (byte identity), with the
 # writer's private headers for the downsampler's shortcut.

@@ -6,12 +6,14 @@
 #include <brickray/bricking/brk_writer.h>
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <vector>
 
 #include <brickray/bricking/readers.h>
@@ -102,6 +104,31 @@ std::string writeRaw(const DenseVolume& v, const std::string& name, bool bigEndi
     return path;
 }
 
+std::string readFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+/// `bytes` as one gzip member.
+std::string gzipped(const std::string& bytes) {
+    z_stream z{};
+    EXPECT_EQ(deflateInit2(&z, 1, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
+    std::string out(deflateBound(&z, uLong(bytes.size())), '\0');
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+    z.avail_in = uInt(bytes.size());
+    z.next_out = reinterpret_cast<Bytef*>(out.data());
+    z.avail_out = uInt(out.size());
+    EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
+    out.resize(z.total_out);
+    deflateEnd(&z);
+    return out;
+}
+
+const char* nrrdType(VoxelType type) {
+    const char* names[] = {"uchar", "ushort", "short", "float"};  // VoxelType's order
+    return names[int(type)];
+}
+
 struct Case {
     glm::ivec3 dims;
     VoxelType type;
@@ -131,6 +158,20 @@ TEST(BandedBricking, BandsGiveTheBricksOfOnePass) {
             // The test's source gives whole planes of floats only: the plane-by-plane path.
             std::string banded = brickToFile(v, "banded" + std::to_string(n) + ".brk", o);
             expectSameBricks(whole, banded);
+            // A gzip NRRD reads rows too, restarting its decoder once per band.
+            {
+                std::string raw = writeRaw(v, "v" + std::to_string(n) + ".bytes", false);
+                std::string nrrd = outPath("v" + std::to_string(n) + ".nrrd");
+                std::string header = std::string("NRRD0004\ntype: ") + nrrdType(c.type) +
+                                     "\ndimension: 3\nsizes: " + std::to_string(c.dims.x) + " " +
+                                     std::to_string(c.dims.y) + " " + std::to_string(c.dims.z) +
+                                     "\nendian: little\nencoding: gzip\n\n";
+                std::ofstream(nrrd, std::ios::binary) << header << gzipped(readFile(raw));
+                auto source = openVolumeSource(nrrd);
+                std::string out = outPath("nrrd" + std::to_string(n) + ".brk");
+                EXPECT_GT(brickVolumeToFile(*source, out, o).bandPasses, 0);
+                expectSameBricks(whole, out);
+            }
             // A raw file reads rows (DenseFileSource::readStoredRows), in either byte order.
             for (bool big : {false, true}) {
                 ReaderOptions r;

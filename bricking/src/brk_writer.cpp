@@ -301,7 +301,10 @@ class SlabBricker {
         // at most every brick's, 1/8 more for the coarse levels.
         const uint64_t resident = brk::residentBytes(), regions = regionsBound(layouts);
         const uint64_t held = resident + regions;
-        const uint64_t room = limit > held ? limit - held : 0;
+        // A sixteenth of the room (and 4 MiB) is left for what the formulas do not see: the
+        // allocator's slack, thread stacks, the codec's contexts.
+        const uint64_t margin = (limit > held ? (limit - held) / 16 : 0) + (uint64_t(4) << 20);
+        const uint64_t room = limit > held + margin ? limit - held - margin : 0;
         if (onePassBytes(layouts) <= room) return;
         for (size_t k = 0; k < layouts.size(); ++k) {
             const BrickLayout& l = layouts[k];
@@ -312,17 +315,19 @@ class SlabBricker {
             const uint64_t need = bandPassBytes(l, bands, last, whole);
             if (need > room) {
                 constexpr uint64_t MiB = uint64_t(1) << 20;
-                throw InputError("bricking " + std::to_string(desc_.dims.x) + "x" +
-                                 std::to_string(desc_.dims.y) + "x" + std::to_string(desc_.dims.z) +
-                                 " voxels under a memory limit of " + std::to_string(limit / MiB) +
-                                 " MiB: the process holds " + std::to_string(resident / MiB) +
-                                 " MiB, the bricks' regions take up to " +
-                                 std::to_string(regions / MiB) + " MiB, and the narrowest band (" +
-                                 std::to_string(bands) + " brick rows of level " +
-                                 std::to_string(k) + ", " + std::to_string(l.volumeDims.x) +
-                                 " voxels wide) needs " + std::to_string((need + MiB - 1) / MiB) +
-                                 " MiB more; raise --memory to at least " +
-                                 std::to_string((held + need) / MiB + 1) + " MiB");
+                throw InputError(
+                    "bricking " + std::to_string(desc_.dims.x) + "x" +
+                    std::to_string(desc_.dims.y) + "x" + std::to_string(desc_.dims.z) +
+                    " voxels under a memory limit of " + std::to_string(limit / MiB) +
+                    " MiB: the process holds " + std::to_string(resident / MiB) +
+                    " MiB, the bricks' regions take up to " + std::to_string(regions / MiB) +
+                    " MiB, and the narrowest band (" + std::to_string(bands) +
+                    " brick rows of level " + std::to_string(k) + ", " +
+                    std::to_string(l.volumeDims.x) + " voxels wide) needs " +
+                    std::to_string((need + MiB - 1) / MiB) +
+                    " MiB more; raise --memory to at least " +
+                    std::to_string((held + (need + (uint64_t(4) << 20)) * 16 / 15) / MiB + 1) +
+                    " MiB");
             }
             bands_.push_back(bands);
         }
