@@ -210,6 +210,18 @@ expect_error "rounds" bench tf-edit --volumes gen:shell:32 --rounds 0 --csv "$ou
 expect_error "unknown generator" bench tf-edit --volumes gen:shell:32,gen:nosuch --csv "$out/bad.csv"
 expect_error "nosuch.brk: cannot open" bench residency "$out/nosuch.brk" --csv "$out/bad.csv"
 expect_error "budget" bench residency "$out/s.brk" --budgets 0 --csv "$out/bad.csv"
+# A two-channel MetaImage: render and brick take --channel; without it, one line says how many.
+python3 -c 'import struct, sys
+sys.stdout.buffer.write(b"ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\n"
+  b"ElementNumberOfChannels = 2\nElementDataFile = LOCAL\n"
+  + bytes(v for i in range(4096) for v in (i % 251, 255 * ((i // 16) % 16 > 7))))' > "$out/two.mha"
+"$brickray" render --volume "$out/two.mha" --channel 1 --tf ramp:100:200 --size 32x32 --out "$out/c1.png" >/dev/null ||
+  fail "render --channel 1 of a two-channel MetaImage"
+[ -s "$out/c1.png" ] || fail "render --channel wrote no image"
+"$brickray" brick "$out/two.mha" "$out/c0.brk" --channel 0 --quiet || fail "brick --channel 0"
+expect_error "two.mha: has 2 channels: choose one with --channel 0..1" render --volume "$out/two.mha" --out "$out/x.png"
+expect_error "not to gen" render --volume gen:shell:16 --channel 1 --out "$out/x.png"
+rm -f "$out/c1.png" "$out/c0.brk"
 [ -e "$out/bad.csv" ] && fail "a failed bench left $out/bad.csv"
 [ -e "$out/x.png" ] && fail "a failed render left $out/x.png"
 ls "$out" | grep -q tmp && fail "a temporary file was left behind: $(ls "$out")"

@@ -196,7 +196,7 @@ int runReference(const RenderOptions& o, const RenderSettings& settings, glm::ve
         file = std::make_unique<BrkFile>(o.volume);
         voxels = std::make_unique<BrkLevelVoxels>(*file, 0);
     } else {
-        dense = readWholeVolume(o.volume);
+        dense = readWholeVolume(o.volume, o.readerOptions());
         voxels = std::make_unique<DenseVoxels>(dense);
     }
     return writeFrames(o, settings, background, frameCameras(o, voxels->desc()),
@@ -230,7 +230,7 @@ int run(const RenderOptions& o) {
 
     if (o.reference) return runReference(o, settings, background);
 
-    LoadedVolume volume = loadVolumeForRegion(o.volume, o.brickSize, o.region);
+    LoadedVolume volume = loadVolumeForRegion(o.volume, o.brickSize, o.region, o.readerOptions());
     // One upload and one set of skip maps serve every frame.
     auto context = gl::Context::createHeadless(false);
     GpuBrickedVolume gpu =

@@ -25,6 +25,8 @@ void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
                    "default|bone|vessels; optional @LO,HI data range")
         ->capture_default_str();
     cmd.add_option("--step", o.step, "sample spacing in voxels")->capture_default_str();
+    cmd.add_option("--channel", o.channel,
+                   "volumes of several channels (MetaImage, 4D NRRD), not .brk: the one to draw");
     cmd.add_option("--method", o.method,
                    "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, "
                    "voxel-classified")
@@ -100,7 +102,8 @@ glm::vec3 parseColor(const std::string& s) {
     return {r, g, b};
 }
 
-LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize) {
+LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize,
+                        const ReaderOptions& reader) {
     LoadedVolume v;
     if (isBrkFile(spec)) {
         // All bricks of level 0 resident (the residency manager streams them under a budget).
@@ -112,15 +115,16 @@ LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize) 
                         : computeRegionMinMax(v.bricked, regionSize);
         return v;
     }
-    DenseVolume dense = readWholeVolume(spec);
+    DenseVolume dense = readWholeVolume(spec, reader);
     v.desc = dense.desc();
     v.bricked = brickVolume(dense, brickSize, 1);
     v.regions = computeRegionMinMax(v.bricked, regionSize);
     return v;
 }
 
-LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int regionSize) {
-    LoadedVolume v = loadVolume(spec, brickSize, regionSize);
+LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int regionSize,
+                                 const ReaderOptions& reader) {
+    LoadedVolume v = loadVolume(spec, brickSize, regionSize, reader);
     if (v.bricked.layout.brickSize % regionSize != 0)
         throw InputError(spec + ": --region " + std::to_string(regionSize) +
                          " must divide the file's brick size " +

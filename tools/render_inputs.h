@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include <brickray/bricking/bricker.h>
+#include <brickray/bricking/readers.h>
 #include <brickray/bricking/region_minmax.h>
 #include <brickray/core/camera.h>
 #include <brickray/core/volume.h>
@@ -36,11 +37,18 @@ struct RenderInputOptions {
     bool jitter = false;         ///< RenderSettings::jitter
     bool shade = false;          ///< RenderSettings::shade
     bool preintegrated = false;  ///< RenderSettings::preintegrated
+    int channel = -1;            ///< ReaderOptions::channel, for files that are not .brk
+    /// How to read a volume that is not a .brk file.
+    ReaderOptions readerOptions() const {
+        ReaderOptions r;
+        r.channel = channel;
+        return r;
+    }
 };
 
-/// Registers --tf, --step, --method, --mode, --iso, --region, --brick-size, --lod-bias, --shade,
-/// --jitter and --preintegrated of `o` on `cmd`, with the same meaning and help in every command
-/// that has them.
+/// Registers --tf, --step, --channel, --method, --mode, --iso, --region, --brick-size,
+/// --lod-bias, --shade, --jitter and --preintegrated of `o` on `cmd`, with the same meaning and
+/// help in every command that has them.
 void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o);
 
 /// Sets the step, transfer function, method, mode, iso value, region size, shading, jitter and
@@ -72,10 +80,12 @@ Camera parseCamera(const std::string& camera, const std::string& orbit, const Vo
 
 /// Loads `spec`; bricks other sources at `brickSize` with a 1-voxel apron. Throws InputError or
 /// IoError naming the file.
-LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize);
+LoadedVolume loadVolume(const std::string& spec, int brickSize, int regionSize,
+                        const ReaderOptions& reader = {});
 /// loadVolume(), and throws InputError unless `regionSize` divides the volume's brick size (a .brk
 /// file keeps its own, whatever --brick-size says).
-LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int regionSize);
+LoadedVolume loadVolumeForRegion(const std::string& spec, int brickSize, int regionSize,
+                                 const ReaderOptions& reader = {});
 
 /// Writes `text` and a newline to `path` through writeFileAtomically (a unique temporary and a
 /// rename), so that a failed or interrupted write never leaves a partial file under the real

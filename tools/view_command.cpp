@@ -58,7 +58,7 @@ int run(const ViewOptions& o) {
             viewer::makeStreamingVolume(o.volume, options.windowSize);
         return viewer::runViewer(window, *volume, std::move(settings), options);
     }
-    LoadedVolume loaded = loadVolumeForRegion(o.volume, o.brickSize, o.region);
+    LoadedVolume loaded = loadVolumeForRegion(o.volume, o.brickSize, o.region, o.readerOptions());
 
     viewer::Window window(options);
     std::unique_ptr<viewer::ViewVolume> volume =
