@@ -49,7 +49,7 @@ for w in $widths; do
   # manager (page tables, pool, pinned levels), the first frame (GPU work is glFinish'd).
   parts=$(python3 -c 'import json; d=json.load(open("first.json")); print(",".join("%.0f" % d[k] for k in ("open_file_ms","open_maps_ms","open_residency_ms","first_frame_ms")))')
   read -r bs bk < brick.t; read -r fs fk < first.t; read -r ls lk < final.t
-  echo "$w,$dims,$(stat -c %s "$vdb"),$(stat -c %s "$brk"),$bs,$((bk / 1024)),$fs,$((fk / 1024)),$ls,$((lk / 1024)),$frames,$final,$parts" | tee -a "$csv"
+  echo "$w,$dims,$(stat -L -c %s "$vdb"),$(stat -c %s "$brk"),$bs,$((bk / 1024)),$fs,$((fk / 1024)),$ls,$((lk / 1024)),$frames,$final,$parts" | tee -a "$csv"
 done
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   /usr/bin/python3 "$here/plot_scale.py" "$csv" "${csv%.csv}.png"
