@@ -301,9 +301,10 @@ class SlabBricker {
         // at most every brick's, 1/8 more for the coarse levels.
         const uint64_t resident = brk::residentBytes(), regions = regionsBound(layouts);
         const uint64_t held = resident + regions;
-        // A sixteenth of the room (and 4 MiB) is left for what the formulas do not see: the
-        // allocator's slack, thread stacks, the codec's contexts.
-        const uint64_t margin = (limit > held ? (limit - held) / 16 : 0) + (uint64_t(4) << 20);
+        // An eighth of the room and 12 MiB are left for what the formulas do not see: the
+        // allocator's slack and alignment, huge-page rounding, thread stacks, the codec's
+        // contexts (measured: about 9 MiB at 2 MiB planes on 2 threads).
+        const uint64_t margin = (limit > held ? (limit - held) / 8 : 0) + kMarginBytes;
         const uint64_t room = limit > held + margin ? limit - held - margin : 0;
         if (onePassBytes(layouts) <= room) return;
         for (size_t k = 0; k < layouts.size(); ++k) {
@@ -315,19 +316,18 @@ class SlabBricker {
             const uint64_t need = bandPassBytes(l, bands, last, whole);
             if (need > room) {
                 constexpr uint64_t MiB = uint64_t(1) << 20;
-                throw InputError(
-                    "bricking " + std::to_string(desc_.dims.x) + "x" +
-                    std::to_string(desc_.dims.y) + "x" + std::to_string(desc_.dims.z) +
-                    " voxels under a memory limit of " + std::to_string(limit / MiB) +
-                    " MiB: the process holds " + std::to_string(resident / MiB) +
-                    " MiB, the bricks' regions take up to " + std::to_string(regions / MiB) +
-                    " MiB, and the narrowest band (" + std::to_string(bands) +
-                    " brick rows of level " + std::to_string(k) + ", " +
-                    std::to_string(l.volumeDims.x) + " voxels wide) needs " +
-                    std::to_string((need + MiB - 1) / MiB) +
-                    " MiB more; raise --memory to at least " +
-                    std::to_string((held + (need + (uint64_t(4) << 20)) * 16 / 15) / MiB + 1) +
-                    " MiB");
+                throw InputError("bricking " + std::to_string(desc_.dims.x) + "x" +
+                                 std::to_string(desc_.dims.y) + "x" + std::to_string(desc_.dims.z) +
+                                 " voxels under a memory limit of " + std::to_string(limit / MiB) +
+                                 " MiB: the process holds " + std::to_string(resident / MiB) +
+                                 " MiB, the bricks' regions take up to " +
+                                 std::to_string(regions / MiB) + " MiB, and the narrowest band (" +
+                                 std::to_string(bands) + " brick rows of level " +
+                                 std::to_string(k) + ", " + std::to_string(l.volumeDims.x) +
+                                 " voxels wide) needs " + std::to_string((need + MiB - 1) / MiB) +
+                                 " MiB more; raise --memory to at least " +
+                                 std::to_string((held + (need + kMarginBytes) * 8 / 7) / MiB + 1) +
+                                 " MiB");
             }
             bands_.push_back(bands);
         }
@@ -735,6 +735,7 @@ class SlabBricker {
     tbb::enumerable_thread_specific<std::vector<T>> scratch_;
     /// Float voxels of sources that cannot deliver the storage type (readPlanes()).
     static constexpr size_t kStagingBytes = size_t(4) << 20;
+    static constexpr uint64_t kMarginBytes = uint64_t(12) << 20;  // chooseBands()
     std::vector<float> staging_;
     const uint64_t indexOffset_ = sizeof(brk::FileHeader);
     uint64_t indexSize_ = 0, payloadOffset_ = 0, nextPayload_ = 0;
