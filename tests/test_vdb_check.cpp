@@ -327,5 +327,29 @@ TEST_F(VdbCheck, CostsAFractionOfTheRead) {
                 uintmax_t(std::filesystem::file_size(path)), checkSeconds, openSeconds);
 }
 
+// Two active voxels 2^31 apart: the box's width does not fit an int. The reader refuses it
+// by name instead of overflowing openvdb::CoordBBox::dim().
+TEST_F(VdbCheck, AnActiveBoxWiderThanAnIntIsRefused) {
+    std::string path = outPath("wide.vdb");
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("wide");
+    grid->tree().setValueOn({-(1 << 30), 0, 0}, 1.0f);
+    grid->tree().setValueOn({(1 << 30), 0, 0}, 2.0f);
+    openvdb::io::File(path).write({grid});
+    try {
+        openVolumeSource(path);
+        ADD_FAILURE() << "a box 2^31 + 1 voxels wide was accepted";
+    } catch (const IoError& e) {
+        std::string what = e.what();
+        EXPECT_NE(what.find(path), std::string::npos) << what;
+        EXPECT_NE(what.find("2147483649x1x1"), std::string::npos) << what;
+    }
+    // 2^30 apart fits, and reads as a sparse volume of that width.
+    grid->tree().setValueOff({(1 << 30), 0, 0}, 0.0f);
+    grid->tree().setValueOn({(1 << 29), 0, 0}, 2.0f);
+    openvdb::io::File(path).write({grid});
+    EXPECT_EQ(openVolumeSource(path)->desc().dims, glm::ivec3((1 << 29) + (1 << 30) + 1, 1, 1));
+}
+
 }  // namespace
 }  // namespace brickray

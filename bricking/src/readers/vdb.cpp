@@ -167,8 +167,12 @@ class VdbSource final : public VolumeSource {
         : grid_(std::move(grid)), box_(grid_->evalActiveVoxelBoundingBox()) {
         if (box_.empty())
             throw IoError(path, "grid '" + printable(grid_->getName()) + "' has no active voxels");
-        openvdb::Coord dim = box_.dim();
-        desc_.dims = {dim.x(), dim.y(), dim.z()};
+        // In 64 bits: CoordBBox::dim() overflows int for a box wider than 2^31 - 1.
+        const glm::i64vec3 dims = glm::i64vec3(box_.max().x(), box_.max().y(), box_.max().z()) -
+                                  glm::i64vec3(box_.min().x(), box_.min().y(), box_.min().z()) +
+                                  int64_t(1);
+        requireValidDims(path, dims, "active voxel box");
+        desc_.dims = glm::ivec3(dims);
         desc_.type = VoxelType::F32;
         desc_.valueMin = 0.0;  // nominal: the bricker measures the real range
         desc_.valueMax = 1.0;
