@@ -219,6 +219,11 @@ sys.stdout.buffer.write(b"ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nEle
   fail "render --channel 1 of a two-channel MetaImage"
 [ -s "$out/c1.png" ] || fail "render --channel wrote no image"
 "$brickray" brick "$out/two.mha" "$out/c0.brk" --channel 0 --quiet || fail "brick --channel 0"
+"$brickray" brick "$out/two.mha" "$out/each.brk" --channel all --quiet || fail "brick --channel all"
+[ -s "$out/each_c0.brk" ] && [ -s "$out/each_c1.brk" ] || fail "--channel all did not write each_c0.brk and each_c1.brk"
+"$brickray" info "$out/each_c1.brk" | grep -q "channel 1 of 2" || fail "each_c1.brk is not channel 1: $("$brickray" info "$out/each_c1.brk")"
+expect_error "--channel 'red': expected a channel number or all" brick "$out/two.mha" "$out/x.brk" --channel red
+rm -f "$out/each_c0.brk" "$out/each_c1.brk"
 expect_error "two.mha: has 2 channels: choose one with --channel 0..1" render --volume "$out/two.mha" --out "$out/x.png"
 expect_error "not to gen" render --volume gen:shell:16 --channel 1 --out "$out/x.png"
 rm -f "$out/c1.png" "$out/c0.brk"

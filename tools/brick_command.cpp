@@ -3,6 +3,7 @@
 // input, ReaderOptions.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -23,7 +24,8 @@ struct BrickCommandOptions {
     std::string codec = "zstd", lodFilter = "auto";
     std::string dims, spacing, type, endian = "little", format;
     size_t headerBytes = 0;
-    int threads = 0, channel = -1;
+    int threads = 0;
+    std::string channel;  ///< "", a number, or "all"
     uint64_t memoryMiB = 0;
     bool quiet = false;
     BrickingOptions bricking;
@@ -52,9 +54,23 @@ ReaderOptions readerOptions(const BrickCommandOptions& o) {
     r.type = o.type;
     r.endian = o.endian;
     r.headerBytes = o.headerBytes;
-    r.channel = o.channel;
+    if (!o.channel.empty() && o.channel != "all") {
+        char extra = 0;
+        if (std::sscanf(o.channel.c_str(), "%d%c", &r.channel, &extra) != 1 || r.channel < 0)
+            throw InputError("--channel '" + o.channel + "': expected a channel number or all");
+    }
     return r;
 }
+
+/// OUTPUT with "_cN" before its extension: the file of channel N under --channel all.
+std::string channelOutput(const std::string& output, int channel) {
+    std::filesystem::path p(output);
+    return (p.parent_path() /
+            (p.stem().string() + "_c" + std::to_string(channel) + p.extension().string()))
+        .string();
+}
+
+int brickOne(BrickCommandOptions& o, const ReaderOptions& reader, const std::string& output);
 
 int run(BrickCommandOptions& o) {
     std::unique_ptr<tbb::global_control> threads;
@@ -65,17 +81,30 @@ int run(BrickCommandOptions& o) {
     if (o.memoryMiB > (uint64_t(1) << 40)) throw InputError("--memory: at most 2^40 MiB");
     o.bricking.memoryLimit = o.memoryMiB << 20;
     if (o.lodFilter != "auto") o.bricking.lodFilter = brk::parseLodFilter(o.lodFilter);
-    std::unique_ptr<VolumeSource> source = openVolumeSource(o.input, readerOptions(o));
+    ReaderOptions reader = readerOptions(o);
+    if (o.channel != "all") return brickOne(o, reader, o.output);
+    // Every channel, each into its own file, one after the other (each file whole or absent).
+    reader.channel = 0;
+    const int channels = openVolumeSource(o.input, reader)->channels();
+    for (int c = 0; c < channels; ++c) {
+        reader.channel = c;
+        brickOne(o, reader, channels == 1 ? o.output : channelOutput(o.output, c));
+    }
+    return 0;
+}
+
+int brickOne(BrickCommandOptions& o, const ReaderOptions& reader, const std::string& output) {
+    std::unique_ptr<VolumeSource> source = openVolumeSource(o.input, reader);
     ProgressBar bar("bricking", !o.quiet);
     o.bricking.progress = [&bar](uint64_t done, uint64_t total) { bar.update(done, total); };
     auto start = std::chrono::steady_clock::now();
-    BrickingResult result = brickVolumeToFile(*source, o.output, o.bricking);
+    BrickingResult result = brickVolumeToFile(*source, output, o.bricking);
     bar.finish();
     double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!o.quiet)
-        std::printf("%s: %d levels, %s from %s of voxels in %.2f s (%.0f MB/s)%s\n",
-                    o.output.c_str(), result.levels, formatBytes(result.fileBytes).c_str(),
+        std::printf("%s: %d levels, %s from %s of voxels in %.2f s (%.0f MB/s)%s\n", output.c_str(),
+                    result.levels, formatBytes(result.fileBytes).c_str(),
                     formatBytes(result.sourceBytes).c_str(), seconds,
                     double(result.sourceBytes) / seconds / 1e6,
                     result.bandPasses > 0
@@ -141,7 +170,8 @@ Command addBrickCommand(CLI::App& app) {
     cmd->add_option("--spacing", o->spacing, "raw: X,Y,Z voxel spacing");
     cmd->add_option("--header-bytes", o->headerBytes, "raw: bytes to skip at the start");
     cmd->add_option("--channel", o->channel,
-                    "volumes of several channels (MetaImage, 4D NRRD): the one to brick, from 0");
+                    "volumes of several channels (MetaImage, 4D NRRD): the one to brick, from 0, "
+                    "or all: each into OUTPUT with _cN before its extension");
     return [o] { return run(*o); };
 }
 

@@ -95,6 +95,7 @@ class DenseFileSource final : public VolumeSource {
     bool readStoredSlab(int z0, int count, void* voxels) override;
     /// The same, one read per plane of its rows' bytes.
     bool readStoredRows(int z0, int count, int y0, int y1, void* voxels) override;
+    int channels() const override { return layout_.channels; }
 
   private:
     void convertPlane(float* values) const;

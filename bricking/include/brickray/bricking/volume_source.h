@@ -57,6 +57,9 @@ class VolumeSource {
     virtual bool readTiles(int /*z0*/, int /*count*/, int /*edge*/, TileSink& /*sink*/) {
         return false;
     }
+    /// Interleaved channels of the file (ReaderOptions::channel picked the one read); 1 for
+    /// single-channel sources.
+    virtual int channels() const { return 1; }
     /// True for sources with inactive voxels (OpenVDB grids): bricks with no active voxel
     /// become Empty bricks.
     virtual bool sparse() const { return false; }
