@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <optional>
 
+#include <unistd.h>
+
 #include <brickray/bricking/brk_writer.h>
 #include <brickray/bricking/readers.h>
 #include <brickray/bricking/region_minmax.h>
@@ -40,8 +42,11 @@ void brickInto(const std::string& source, const std::string& path,
     o.codec = brk::Codec::Lz4;
     o.syncToDisk = false;
     o.overwrite = true;
-    brickVolumeToFile(*volume, path + ".building", o);
-    fs::rename(path + ".building", path);
+    // Suites run as parallel processes that may build the same file: each writes its own
+    // temporary, and the rename is atomic.
+    std::string tmp = path + ".building." + std::to_string(::getpid());
+    brickVolumeToFile(*volume, tmp, o);
+    fs::rename(tmp, path);
 }
 
 /// The folder of this suite's files; the format version in its name, so that a file cached by
@@ -52,15 +57,23 @@ std::string lodDir() {
     return dir;
 }
 
-/// A narrow-band level set of a dodecahedron written as .vdb and bricked, once per process.
+/// A narrow-band level set of a dodecahedron written as .vdb, once per build folder.
+std::string levelSetVdb() {
+    std::string vdb = lodDir() + "/dodecahedron.vdb";
+    if (fs::exists(vdb)) return vdb;
+    // Suites run as parallel processes that may write it at once: each writes its own
+    // temporary, and the rename is atomic.
+    std::string tmp = vdb + "." + std::to_string(::getpid());
+    test::writePlatonicLevelSet(tmp, "dodecahedron", 12, 56.0f, {9.3f, -31.1f, 4.7f}, 1.0f, 3.0f);
+    fs::rename(tmp, vdb);
+    return vdb;
+}
+
+/// That level set bricked (the LOD filter chosen from the field unless given), once.
 std::string levelSetFile(std::optional<brk::LodFilter> filter = std::nullopt) {
-    std::string dir = lodDir();
-    std::string brk = dir + "/dodecahedron" +
+    std::string brk = lodDir() + "/dodecahedron" +
                       (filter ? "_" + std::string(brk::lodFilterName(*filter)) : "") + ".brk";
-    if (fs::exists(brk)) return brk;
-    std::string vdb = brk + ".vdb";
-    test::writePlatonicLevelSet(vdb, "dodecahedron", 12, 56.0f, {9.3f, -31.1f, 4.7f}, 1.0f, 3.0f);
-    brickInto(vdb, brk, filter);
+    if (!fs::exists(brk)) brickInto(levelSetVdb(), brk, filter);
     return brk;
 }
 
@@ -101,12 +114,11 @@ std::string brickedWithRegions(const std::string& source, const std::string& nam
 TEST(RegionGrids, BuiltFromDataBricksEqualTheCoarsenedBruteForce) {
     // Dims that B does not divide (partial edge bricks, regions past the box), several levels,
     // every brick kind, a level set whose Empty bricks stand for the background.
-    std::string levelSetVdb = levelSetFile() + ".vdb";
     for (const std::string& path :
          {brickedWithRegions("gen:sphere:40", "regions_sphere", 16, 2),
           brickedWithRegions("gen:shell:45x37x29", "regions_shell", 8, 1),
           brickedWithRegions("gen:vessels:70x33x50", "regions_vessels", 16, 4),
-          brickedWithRegions(levelSetVdb, "regions_levelset", 16, 2), levelSetFile()}) {
+          brickedWithRegions(levelSetVdb(), "regions_levelset", 16, 2), levelSetFile()}) {
         BrkFile file(path);
         const BrkLevelInfo& l0 = file.metadata().levels[0];
         EXPECT_GT(l0.dataBricks, 0u);

@@ -66,9 +66,11 @@ std::string levelSet(int width) {
     std::string path = dir + "/dodeca_" + std::to_string(width) + ".vdb";
     if (fs::exists(path)) return path;
     inChild([&] {
-        test::writePlatonicLevelSet(path + ".tmp", "dodecahedron", 12, 0.5f * float(width),
+        // Per process: parallel suites may write the same file; the rename is atomic.
+        std::string tmp = path + ".tmp." + std::to_string(::getpid());
+        test::writePlatonicLevelSet(tmp, "dodecahedron", 12, 0.5f * float(width),
                                     {0.3f, -1.1f, 0.7f}, 1.0f, 3.0f);
-        fs::rename(path + ".tmp", path);
+        fs::rename(tmp, path);
         return std::pair<long, long>{0, 0};
     });
     return path;
