@@ -14,6 +14,8 @@ BRICKRAY_PACKAGES=(
   xvfb xauth                                                     # the viewer's test: xvfb-run
   libgtest-dev clang-format                                      # tests; the format check
   clang                                                          # the fuzz preset (libFuzzer)
+  libhdf5-dev python3-h5py                                       # HDF5 input (BigDataViewer, Imaris); tests write it
+  libopenmpi-dev openmpi-bin                                     # mpirun -np N brickray render|brick
 )
 
 brickray_missing_packages() {
