@@ -76,3 +76,9 @@ brickray_test(test_preintegration SOURCES test_preintegration.cpp DEPS brickray:
 # read as OpenVDB reads them; huge fields and truncations are one-line IoErrors.
 brickray_test(test_vdb_check SOURCES test_vdb_check.cpp DEPS brickray::bricking brickray_test_vdb OpenVDB::openvdb)
 target_include_directories(test_vdb_check PRIVATE ${PROJECT_SOURCE_DIR}/bricking/src)
+
+# The HDF5 reader (plain datasets, Imaris) against files h5py writes in the test; only where
+# libhdf5 was found (bricking/CMakeLists.txt).
+if(TARGET PkgConfig::BRICKRAY_HDF5)
+  brickray_test(test_hdf5 SOURCES test_hdf5.cpp DEPS brickray::bricking)
+endif()

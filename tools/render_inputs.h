@@ -38,17 +38,21 @@ struct RenderInputOptions {
     bool shade = false;          ///< RenderSettings::shade
     bool preintegrated = false;  ///< RenderSettings::preintegrated
     int channel = -1;            ///< ReaderOptions::channel, for files that are not .brk
+    std::string dataset;         ///< ReaderOptions::dataset
+    int level = 0;               ///< ReaderOptions::level
     /// How to read a volume that is not a .brk file.
     ReaderOptions readerOptions() const {
         ReaderOptions r;
         r.channel = channel;
+        r.dataset = dataset;
+        r.level = level;
         return r;
     }
 };
 
-/// Registers --tf, --step, --channel, --method, --mode, --iso, --region, --brick-size,
-/// --lod-bias, --shade, --jitter and --preintegrated of `o` on `cmd`, with the same meaning and
-/// help in every command that has them.
+/// Registers --tf, --step, --channel, --dataset, --level, --method, --mode, --iso, --region,
+/// --brick-size, --lod-bias, --shade, --jitter and --preintegrated of `o` on `cmd`, with the same
+/// meaning and help in every command that has them.
 void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o);
 
 /// Sets the step, transfer function, method, mode, iso value, region size, shading, jitter and

@@ -4,7 +4,8 @@
 /// Detection order: ReaderOptions::format; the "gen:" prefix; the file's content (magic numbers
 /// are more trustworthy than names, and a .gz name says nothing of what is inside); the
 /// extension; raw when raw options were given. The content checks read at most a few hundred
-/// bytes (decompressed for gzip files).
+/// bytes (decompressed for gzip files), and 8 bytes at each power of two from 512 where an HDF5
+/// file's signature may follow a user block.
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 
+#include "hdf5_reader.h"
 #include "reader_util.h"
 
 namespace brickray {
@@ -62,10 +64,26 @@ bool isMetaImageHead(const std::string& head) {
     return false;
 }
 
+/// The 8-byte signature of an HDF5 file, at offset 0 or after a user block of 512, 1024, 2048...
+/// bytes.
+const std::string kHdf5Signature("\x89HDF\r\n\x1a\n", 8);
+
+bool hasHdf5UserBlock(const std::string& path) {
+    const uint64_t size = fileSize(path);
+    std::unique_ptr<ByteReader> reader = openPlainReader(path, 0);
+    std::string bytes(kHdf5Signature.size(), '\0');
+    for (uint64_t offset = 512; offset + bytes.size() <= size; offset *= 2) {
+        reader->read(offset, bytes.data(), bytes.size());
+        if (bytes == kHdf5Signature) return true;
+    }
+    return false;
+}
+
 /// The format named by the file's first bytes, or "" when none.
 std::string formatByContent(const std::string& path) {
     std::string head = readHead(path, kSniffBytes, false);
     if (head.starts_with("NRRD000")) return "nrrd";
+    if (head.starts_with(kHdf5Signature)) return "hdf5";
     if (head.starts_with(std::string("II*\0", 4)) || head.starts_with(std::string("MM\0*", 4)) ||
         head.starts_with(std::string("II+\0", 4)) || head.starts_with(std::string("MM\0+", 4)))
         return "tiff";
@@ -75,6 +93,7 @@ std::string formatByContent(const std::string& path) {
     if (head.size() >= 2 && uint8_t(head[0]) == 0x1f && uint8_t(head[1]) == 0x8b &&
         isNiftiHead(readHead(path, 540, true)))
         return "nifti";
+    if (hasHdf5UserBlock(path)) return "hdf5";
     return "";
 }
 
@@ -87,7 +106,8 @@ std::string formatByExtension(const std::string& path) {
     const std::pair<std::string_view, const char*> table[] = {
         {".nrrd", "nrrd"}, {".nhdr", "nrrd"}, {".nii", "nifti"}, {".nii.gz", "nifti"},
         {".mhd", "mhd"},   {".mha", "mhd"},   {".tif", "tiff"},  {".tiff", "tiff"},
-        {".vdb", "vdb"},   {".raw", "raw"}};
+        {".vdb", "vdb"},   {".raw", "raw"},   {".h5", "hdf5"},   {".hdf5", "hdf5"},
+        {".ims", "hdf5"}};
     for (const auto& [suffix, format] : table)
         if (endsWith(path, suffix)) return format;
     return "";
@@ -124,9 +144,14 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     std::string format = options.format;
     if (format.empty())
         format = path.starts_with("gen:") ? "gen" : readers::detectFormat(path, options);
-    if (options.channel > 0 && format != "nrrd" && format != "mhd" && format != "mha")
+    if (options.channel > 0 && format != "nrrd" && format != "mhd" && format != "mha" &&
+        format != "hdf5")
         throw InputError(path + ": --channel " + std::to_string(options.channel) +
-                         " applies to MetaImage and NRRD volumes with channels, not to " + format);
+                         " applies to MetaImage, NRRD and Imaris volumes with channels, not to " +
+                         format);
+    if (format != "hdf5" && (!options.dataset.empty() || options.level != 0))
+        throw InputError(path + ": " + (options.dataset.empty() ? "--level" : "--dataset") +
+                         " applies to HDF5 files, not to " + format);
     if (format == "gen") return readers::openGenerator(path);
     if (format == "raw") return readers::openRaw(path, options);
     if (format == "nrrd") return readers::openNrrd(path, options.channel);
@@ -134,8 +159,13 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     if (format == "mhd" || format == "mha") return readers::openMetaImage(path, options.channel);
     if (format == "tiff") return readers::openTiff(path);
     if (format == "vdb") return readers::openVdb(path, options.grid);
+#if BRICKRAY_HAVE_HDF5
+    if (format == "hdf5") return readers::openHdf5(path, options);
+#else
+    if (format == "hdf5") throw IoError(path, "HDF5 input needs a build with libhdf5");
+#endif
     throw InputError(path + ": unknown format '" + format +
-                     "' (use raw, nrrd, nifti, mhd, tiff, vdb or gen)");
+                     "' (use raw, nrrd, nifti, mhd, tiff, vdb, hdf5 or gen)");
 }
 
 DenseVolume readWholeVolume(const std::string& path, const ReaderOptions& options) {
