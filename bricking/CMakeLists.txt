@@ -15,16 +15,16 @@ brickray_library(bricking
   PUBLIC_DEPS brickray::core
   PRIVATE_DEPS ${BRICKRAY_READER_DEPS} ${BRICKRAY_FORMAT_DEPS})
 
-# HDF5 input (plain datasets, Imaris) is optional: without libhdf5 the build still passes, and
-# openVolumeSource() says that an HDF5 file needs a build with it. GLOBAL: tests/ asks for the
+# HDF5 input (plain datasets, Imaris, BigDataViewer) is optional: without libhdf5 the build still
+# passes, and openVolumeSource() says that an HDF5 file needs a build with it. GLOBAL: tests/ asks for the
 # target to build test_hdf5.
-option(BRICKRAY_WITH_HDF5 "Read HDF5 files (plain datasets, Imaris) where libhdf5 is found" ON)
+option(BRICKRAY_WITH_HDF5 "Read HDF5 files (datasets, Imaris, BigDataViewer) where libhdf5 is found" ON)
 if(BRICKRAY_WITH_HDF5)
   pkg_search_module(BRICKRAY_HDF5 QUIET IMPORTED_TARGET GLOBAL hdf5-serial hdf5)
 endif()
 if(TARGET PkgConfig::BRICKRAY_HDF5)
   message(STATUS "HDF5 reader: libhdf5 ${BRICKRAY_HDF5_VERSION}")
-  target_sources(brickray_bricking PRIVATE src/readers/hdf5.cpp)
+  target_sources(brickray_bricking PRIVATE src/readers/hdf5.cpp src/readers/bdv_xml.cpp)
   target_link_libraries(brickray_bricking PRIVATE PkgConfig::BRICKRAY_HDF5)
   target_compile_definitions(brickray_bricking PRIVATE BRICKRAY_HAVE_HDF5=1)
 else()

@@ -1,8 +1,10 @@
 // The HDF5 reader against the files h5py writes: every stored type, contiguous and chunked +
 // gzip datasets, a dataset in a group, a user block, an Imaris file of two resolution levels and
-// two channels cropped from datasets padded to whole chunks, and the errors a wrong file or path
-// gives. h5py also writes what each dataset holds as float32 (NumPy's own conversion, which is
-// C's), so every voxel is checked against the library that wrote it.
+// two channels cropped from datasets padded to whole chunks, a BigDataViewer XML + .h5 (levels,
+// setups, a turned and scaled transform), and the errors a wrong file or path gives. h5py also
+// writes what each dataset holds as float32 (NumPy's own conversion, which is C's), so every voxel
+// is checked against the library that wrote it.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -90,6 +92,45 @@ with h5py.File(f"{out}/image.ims", "w") as f:
             for axis, size in zip("XYZ", (sx, sy, sz)):
                 group.attrs["ImageSize" + axis] = text(size)
             dump(f"image_r{r}_c{c}", data[:sz, :sy, :sx])
+
+# BigDataViewer (as npy2bdv and BDV write it): u16 voxels stored as i16 cells, levels in
+# s%02d/resolutions (x, y, z), and in the XML each setup's ViewTransforms, the first listed
+# applied last: a turn of 30 degrees about z with a translation, after the voxel size.
+cos, sin = np.cos(np.radians(30)), np.sin(np.radians(30))
+turn = f"{cos!r} {-sin!r} 0 5 {sin!r} {cos!r} 0 -3 0 0 1 2"
+with h5py.File(f"{out}/bdv.h5", "w") as f:
+    for setup in range(2):
+        f.create_dataset(f"s{setup:02d}/resolutions", data=np.array([[1, 1, 1], [2, 2, 2]], "f8"))
+        f.create_dataset(f"s{setup:02d}/subdivisions", data=np.array([[16, 16, 8]] * 2, "i4"))
+        for level, (sz, sy, sx) in enumerate([(Z, Y, X), (10, 12, 19)]):
+            zz, yy, xx = np.meshgrid(np.arange(sz), np.arange(sy), np.arange(sx), indexing="ij")
+            data = ((xx * 977 + yy * 31 + zz * 3001 + setup * 111 + level * 5) % 65536).astype("u2")
+            f.create_dataset(f"t00000/s{setup:02d}/{level}/cells", data=data.astype("i2"),
+                             chunks=(8, 8, 16), compression="gzip")
+            dump(f"bdv_s{setup}_l{level}", data)
+registrations = ""
+for setup, transforms in enumerate([[turn, "0.5 0 0 0 0 0.5 0 0 0 0 2 0"],
+                                    ["1.5 0 0 0 0 1.5 0 0 0 0 3 0"]]):
+    registrations += f'<ViewRegistration timepoint="0" setup="{setup}">'
+    for affine in transforms:
+        registrations += f'<ViewTransform type="affine"><affine>{affine}</affine></ViewTransform>'
+    registrations += "</ViewRegistration>"
+setups = "".join(f"<ViewSetup><id>{s}</id><name>channel &amp; {s}</name><size>{X} {Y} {Z}</size>"
+                 f"<voxelSize><unit>um</unit><size>0.5 0.5 2</size></voxelSize></ViewSetup>"
+                 for s in range(2))
+with open(f"{out}/bdv.xml", "w") as f:
+    f.write(f"""<?xml version="1.0" encoding="UTF-8"?>
+<!-- written by the brickray tests -->
+<SpimData version="0.2">
+  <BasePath type="relative">.</BasePath>
+  <SequenceDescription>
+    <ImageLoader format="bdv.hdf5"><hdf5 type="relative">bdv.h5</hdf5></ImageLoader>
+    <ViewSetups>{setups}</ViewSetups>
+    <Timepoints type="range"><first>0</first><last>0</last></Timepoints>
+  </SequenceDescription>
+  <ViewRegistrations>{registrations}</ViewRegistrations>
+</SpimData>
+""")
 )PY";
 
 /// The test files' folder, written once per process; empty when h5py is missing.
@@ -261,6 +302,72 @@ TEST(Hdf5, ImarisBrickedEndToEnd) {
     const DenseVolume volume = file.readDense(0);
     EXPECT_EQ(volume.desc().spacing, source->desc().spacing);
     EXPECT_EQ(volume.values(), expected("image_r0_c1"));
+}
+
+TEST(Hdf5, BigDataViewerXmlLevelsSetupsAndTransform) {
+    REQUIRE_H5PY();
+    const std::string xml = testFiles() + "/bdv.xml";
+    const double c = std::cos(glm::radians(30.0)), s = std::sin(glm::radians(30.0));
+    const glm::dmat3 turn(glm::dvec3(c, s, 0.0), glm::dvec3(-s, c, 0.0), glm::dvec3(0, 0, 1));
+    const glm::dvec3 translation(5.0, -3.0, 2.0);
+    const glm::ivec3 sizes[] = {{37, 23, 19}, {19, 12, 10}};
+    for (int level = 0; level < 2; ++level) {
+        SCOPED_TRACE("level " + std::to_string(level));
+        const double factor = level == 0 ? 1.0 : 2.0;
+        ReaderOptions options;
+        options.channel = 0, options.level = level;
+        auto source = openVolumeSource(xml, options);
+        const VolumeDesc desc = source->desc();
+        EXPECT_EQ(desc.dims, sizes[level]);
+        EXPECT_EQ(desc.type, VoxelType::U16);
+        EXPECT_EQ(source->channels(), 2);
+        const glm::dvec3 spacing = factor * glm::dvec3(0.5, 0.5, 2.0);
+        // Every level's box starts where level 0's does: its first centre lies (s - 1)/2
+        // full-resolution voxels in.
+        const glm::dvec3 corner = translation - turn * (0.5 * glm::dvec3(0.5, 0.5, 2.0));
+        for (int a = 0; a < 3; ++a) {
+            EXPECT_NEAR(desc.spacing[a], spacing[a], 1e-12);
+            EXPECT_NEAR(desc.origin[a], corner[a], 1e-12);
+            for (int b = 0; b < 3; ++b) EXPECT_NEAR(desc.direction[a][b], turn[a][b], 1e-12);
+        }
+        EXPECT_NE(desc.source.find("setup 0 'channel & 0'"), std::string::npos) << desc.source;
+        expectVoxels(*source, "bdv_s0_l" + std::to_string(level));
+    }
+    ReaderOptions second;
+    second.channel = 1;
+    auto setup1 = openVolumeSource(xml, second);
+    EXPECT_EQ(setup1->desc().spacing, glm::dvec3(1.5, 1.5, 3.0));
+    EXPECT_TRUE(setup1->desc().axisAligned());
+    expectVoxels(*setup1, "bdv_s1_l0");
+    expectError<IoError>([&] { openVolumeSource(xml); }, {xml, "2 channels", "--channel 0..1"});
+    // The .h5 alone: the same voxels, without the XML's transform (and saying so); level 1's
+    // voxels are two of level 0's.
+    second.level = 1;
+    auto alone = openVolumeSource(testFiles() + "/bdv.h5", second);
+    EXPECT_EQ(alone->desc().spacing, glm::dvec3(2.0));
+    EXPECT_NE(alone->desc().source.find("without its XML"), std::string::npos);
+    expectVoxels(*alone, "bdv_s1_l1");
+}
+
+TEST(Hdf5, BigDataViewerXmlErrors) {
+    REQUIRE_H5PY();
+    const std::string folder = testFiles();
+    auto write = [&](const std::string& name, const std::string& text) {
+        std::ofstream(folder + "/" + name) << text;
+        return folder + "/" + name;
+    };
+    const std::string loader =
+        R"(<?xml version="1.0"?><SpimData><SequenceDescription><ImageLoader format="bdv.n5">)"
+        R"(<n5>x.n5</n5></ImageLoader></SequenceDescription></SpimData>)";
+    std::string path = write("n5.xml", loader);
+    expectError<IoError>([&] { openVolumeSource(path); }, {path, "bdv.n5", "not supported"});
+    path = write("broken.xml", "<?xml version=\"1.0\"?><SpimData><BasePath>.</SpimData>");
+    expectError<IoError>([&] { openVolumeSource(path); }, {path, "XML", "at byte"});
+    path = write("missing.xml",
+                 R"(<SpimData><SequenceDescription><ImageLoader format="bdv.hdf5">)"
+                 R"(<hdf5 type="relative">nowhere.h5</hdf5></ImageLoader><ViewSetups><ViewSetup>)"
+                 R"(<id>0</id></ViewSetup></ViewSetups></SequenceDescription></SpimData>)");
+    expectError<IoError>([&] { openVolumeSource(path); }, {"nowhere.h5"});
 }
 
 TEST(Hdf5, ErrorsNameTheFileAndTheProblem) {

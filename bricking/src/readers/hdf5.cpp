@@ -1,7 +1,8 @@
 /// @file hdf5.cpp
 /// HDF5 volumes through libhdf5's C API: a 3D dataset named by path (--dataset), an Imaris
-/// file's image (/DataSet/ResolutionLevel r/TimePoint t/Channel c/Data), or a file's only 3D
-/// numeric dataset.
+/// file's image (/DataSet/ResolutionLevel r/TimePoint t/Channel c/Data), a BigDataViewer view
+/// (t%05d/s%02d/LEVEL/cells, with its XML's transform: bdv_xml.h), or a file's only 3D numeric
+/// dataset.
 ///
 /// HDF5 stores a dataset in C order, slowest axis first: shape (Z, Y, X) is brickray's (X, Y, Z),
 /// so a z-slab is a hyperslab of whole planes (or of rows, for banded bricking) and one H5Dread.
@@ -29,6 +30,7 @@
 
 #include <brickray/core/error.h>
 
+#include "bdv_xml.h"
 #include "reader_util.h"
 
 namespace brickray::readers {
@@ -331,20 +333,25 @@ Hid openDataset(const std::string& path, hid_t file, const std::string& name) {
 
 /// A volume that is the first desc.dims (x, y, z) voxels of a 3D dataset of shape (Z, Y, X)
 /// (an Imaris image is cropped from a dataset padded to whole chunks), read by hyperslabs.
+/// `unsignedBits`: an i16 dataset whose bits are u16 values (BigDataViewer's convention).
 class Hdf5Source final : public VolumeSource {
   public:
     Hdf5Source(std::string path, std::string name, Hid file, Hid dataset, VolumeDesc desc,
-               int channels)
+               int channels, bool unsignedBits)
         : path_(std::move(path)),
           name_(std::move(name)),
           file_(std::move(file)),
           dataset_(std::move(dataset)),
           desc_(std::move(desc)),
-          channels_(channels) {}
+          channels_(channels),
+          unsignedBits_(unsignedBits) {}
     VolumeDesc desc() const override { return desc_; }
     void readSlab(int z0, int count, float* values, uint8_t* /*active*/) override {
         BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
-        read(z0, count, 0, desc_.dims.y, H5T_NATIVE_FLOAT, values);
+        if (!unsignedBits_) return read(z0, count, 0, desc_.dims.y, H5T_NATIVE_FLOAT, values);
+        std::vector<uint16_t> bits(size_t(count) * size_t(desc_.dims.y) * size_t(desc_.dims.x));
+        read(z0, count, 0, desc_.dims.y, H5T_NATIVE_INT16, bits.data());
+        std::copy(bits.begin(), bits.end(), values);
     }
     /// Every stored type: libhdf5 converts to the delivered one as readSlab() to float.
     bool readStoredSlab(int z0, int count, void* voxels) override {
@@ -353,7 +360,7 @@ class Hdf5Source final : public VolumeSource {
     bool readStoredRows(int z0, int count, int y0, int y1, void* voxels) override {
         BR_CHECK(z0 >= 0 && count >= 0 && z0 + count <= desc_.dims.z);
         BR_CHECK(y0 >= 0 && y0 <= y1 && y1 <= desc_.dims.y);
-        read(z0, count, y0, y1, memoryType(desc_.type), voxels);
+        read(z0, count, y0, y1, unsignedBits_ ? H5T_NATIVE_INT16 : memoryType(desc_.type), voxels);
         return true;
     }
     int channels() const override { return channels_; }
@@ -379,16 +386,20 @@ class Hdf5Source final : public VolumeSource {
     Hid file_, dataset_;
     VolumeDesc desc_;
     int channels_;
+    bool unsignedBits_;
 };
 
 /// The dataset `name` as a volume of `dims` (x, y, z; the dataset's own when 0), checked to be
-/// 3D, numeric and at least that large. `note` goes into desc.source.
+/// 3D, numeric and at least that large, described in desc.source as `format`:`described` (the
+/// XML of a BigDataViewer file) with `note`.
 struct VolumeRequest {
     std::string name;
     glm::ivec3 dims{0};
     glm::dvec3 spacing{1.0}, origin{0.0};
-    std::string note;
+    glm::dmat3 direction{1.0};
+    std::string format = "hdf5", described, note;
     int channels = 1;
+    bool unsignedBits = false;  ///< i16 read as the u16 it stands for (BigDataViewer)
 };
 
 std::unique_ptr<VolumeSource> openVolume(const std::string& path, Hid file,
@@ -424,13 +435,17 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& path, Hid file,
                                 " (x, y, z) is larger than dataset " + datasetText(info));
     desc.spacing = request.spacing;
     desc.origin = request.origin;
-    desc.type = voxelTypeFor(stored);
-    setNominalRange(desc, stored);
+    desc.direction = request.direction;
+    const bool unsignedBits = request.unsignedBits && stored == "i16";
+    desc.type = unsignedBits ? VoxelType::U16 : voxelTypeFor(stored);
+    setNominalRange(desc, unsignedBits ? "u16" : stored);
     std::string extra = request.note.empty() ? "dataset " + name : request.note;
     if (stored != voxelTypeName(desc.type)) extra += " stored " + stored;
-    desc.source = describeSource("hdf5", path, desc, extra);
+    if (!request.described.empty()) extra += " data " + path;
+    desc.source = describeSource(request.format,
+                                 request.described.empty() ? path : request.described, desc, extra);
     return std::make_unique<Hdf5Source>(path, name, std::move(file), std::move(dataset), desc,
-                                        request.channels);
+                                        request.channels, unsignedBits);
 }
 
 // ---- attributes ----------------------------------------------------------------------------
@@ -579,6 +594,106 @@ std::unique_ptr<VolumeSource> openImaris(const std::string& path, Hid file,
     return openVolume(path, std::move(file), request);
 }
 
+// ---- BigDataViewer -------------------------------------------------------------------------
+
+/// "s%02d" of a setup id, "t%05d" of a time point: BigDataViewer's group names.
+std::string bdvGroup(char prefix, int value, int digits) {
+    std::string number = std::to_string(value);
+    return prefix + std::string(size_t(std::max(0, digits - int(number.size()))), '0') + number;
+}
+
+/// The resolution factors (x, y, z) of each level of setup `id`: its "resolutions" table (levels
+/// x 3); one level of factors 1 where there is none.
+std::vector<glm::dvec3> bdvResolutions(const std::string& path, hid_t file, int id) {
+    const std::string name = "/" + bdvGroup('s', id, 2) + "/resolutions";
+    if (!exists(file, name)) return {glm::dvec3(1.0)};
+    Hid dataset =
+        require(H5Dopen2(file, name.c_str(), H5P_DEFAULT), path, "cannot open dataset " + name);
+    Hid space = require(H5Dget_space(dataset.get()), path, "cannot read the shape of " + name);
+    hsize_t shape[2] = {0, 0};
+    if (H5Sget_simple_extent_ndims(space.get()) != 2 ||
+        H5Sget_simple_extent_dims(space.get(), shape, nullptr) != 2 || shape[1] != 3 ||
+        shape[0] < 1 || shape[0] > 64)
+        throw IoError(path, name + " is not a table of 1 to 64 levels of 3 factors");
+    std::vector<double> values(static_cast<size_t>(shape[0]) * 3);
+    check(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          path, "cannot read " + name);
+    std::vector<glm::dvec3> levels;
+    for (size_t l = 0; l < size_t(shape[0]); ++l) {
+        const glm::dvec3 factors(values[l * 3], values[l * 3 + 1], values[l * 3 + 2]);
+        if (!(factors.x >= 1.0 && factors.y >= 1.0 && factors.z >= 1.0 && factors.x < 1e9 &&
+              factors.y < 1e9 && factors.z < 1e9))
+            throw IoError(path, name + " level " + std::to_string(l) +
+                                    " has a factor that is not in [1, 1e9)");
+        levels.push_back(factors);
+    }
+    return levels;
+}
+
+/// One BigDataViewer view: what the HDF5 file does not say.
+struct BdvView {
+    int setup = 0;                ///< the setup's id
+    int timepoint = 0;            ///< t%05d
+    int setups = 1;               ///< how many (channels())
+    glm::dmat3 axes{1.0};         ///< world vector of one full-resolution voxel step per axis
+    glm::dvec3 translation{0.0};  ///< world position of the centre of voxel (0, 0, 0)
+    std::string described;        ///< the XML, or "" for an .h5 opened alone
+    std::string note;
+};
+
+/// Level `level` of a view: t/s/level/cells, whose voxel i covers full-resolution voxels s*i to
+/// s*i + s - 1 (s the level's factors), its centre at s*i + (s - 1)/2 (BDV's mipmap transform).
+std::unique_ptr<VolumeSource> openBdvView(const std::string& path, Hid file, const BdvView& view,
+                                          int level) {
+    const std::vector<glm::dvec3> factors = bdvResolutions(path, file.get(), view.setup);
+    const int levels = int(factors.size());
+    if (level >= levels)
+        throw IoError(path, "has " + std::to_string(levels) +
+                                " resolution levels: choose one with --level 0.." +
+                                std::to_string(levels - 1) + " (not " + std::to_string(level) +
+                                ")");
+    const glm::dvec3 s = factors[size_t(level)];
+    glm::dmat3 axes = view.axes;
+    for (int a = 0; a < 3; ++a) axes[a] *= s[a];
+    VolumeDesc geometry;
+    std::string note = "bdv level " + std::to_string(level) + " of " + std::to_string(levels);
+    if (!view.note.empty()) note += ", " + view.note;
+    if (!setAxes(axes, geometry)) note += ", sheared transform: drawn axis-aligned";
+    VolumeRequest request;
+    request.name = "/" + bdvGroup('t', view.timepoint, 5) + "/" + bdvGroup('s', view.setup, 2) +
+                   "/" + std::to_string(level) + "/cells";
+    request.format = "bdv";
+    request.described = view.described;
+    request.channels = view.setups;
+    request.unsignedBits = true;
+    request.spacing = geometry.spacing;
+    request.direction = geometry.direction;
+    request.origin = cornerFromFirstCentre(view.translation + view.axes * (0.5 * (s - 1.0)),
+                                           geometry.spacing, geometry.direction);
+    request.note = note;
+    return openVolume(path, std::move(file), request);
+}
+
+bool isBdvFile(hid_t file) {
+    return exists(file, "/s00") && exists(file, "/t00000");
+}
+
+/// A BigDataViewer .h5 opened without its XML: setups s00, s01... as channels, time point 0,
+/// and no transform (the XML holds it), which the description says.
+std::unique_ptr<VolumeSource> openBdvAlone(const std::string& path, Hid file,
+                                           const ReaderOptions& options) {
+    int setups = 0;
+    while (setups < 100 && exists(file.get(), "/" + bdvGroup('s', setups, 2))) ++setups;
+    DenseLayout unused;
+    BdvView view;
+    view.note = chooseChannel(path, setups, options.channel, unused);
+    view.note +=
+        std::string(view.note.empty() ? "" : ", ") + "without its XML: no transform (spacing 1)";
+    view.setup = std::max(options.channel, 0);
+    view.setups = setups;
+    return openBdvView(path, std::move(file), view, options.level);
+}
+
 /// With no --dataset: the file's only 3D numeric dataset.
 std::unique_ptr<VolumeSource> openOnlyVolume(const std::string& path, Hid file) {
     std::vector<DatasetInfo> datasets = listDatasets(file.get());
@@ -607,15 +722,53 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& path, const ReaderOpti
                          ": expected 0 or more");
     Hid file = openFile(path);
     const bool imaris = options.dataset.empty() && isImaris(file.get());
-    if (!imaris && options.level > 0)
-        throw InputError(path + ": --level applies to Imaris files, not to a plain HDF5 dataset");
-    if (!imaris && options.channel > 0)
-        throw InputError(path + ": --channel applies to Imaris files, not to a plain HDF5 dataset");
+    const bool bdv = options.dataset.empty() && !imaris && isBdvFile(file.get());
+    if (!imaris && !bdv && options.level > 0)
+        throw InputError(path +
+                         ": --level applies to Imaris and BigDataViewer files, not to a "
+                         "plain HDF5 dataset");
+    if (!imaris && !bdv && options.channel > 0)
+        throw InputError(path +
+                         ": --channel applies to Imaris and BigDataViewer files, not to a "
+                         "plain HDF5 dataset");
     if (imaris) return openImaris(path, std::move(file), options);
+    if (bdv) return openBdvAlone(path, std::move(file), options);
     if (options.dataset.empty()) return openOnlyVolume(path, std::move(file));
     VolumeRequest request;
     request.name = options.dataset.starts_with('/') ? options.dataset : "/" + options.dataset;
     return openVolume(path, std::move(file), request);
+}
+
+std::unique_ptr<VolumeSource> openBdv(const std::string& path, const ReaderOptions& options) {
+    silenceHdf5();
+    if (options.level < 0)
+        throw InputError(path + ": --level " + std::to_string(options.level) +
+                         ": expected 0 or more");
+    if (!options.dataset.empty())
+        throw InputError(path +
+                         ": --dataset applies to HDF5 files, not to a BigDataViewer XML "
+                         "(its views are chosen with --channel and --level)");
+    const BdvXml xml = readBdvXml(path);
+    DenseLayout unused;
+    const std::string channelNote =
+        chooseChannel(path, int64_t(xml.setups.size()), options.channel, unused);
+    const BdvSetup& setup = xml.setups[size_t(std::max(options.channel, 0))];
+    BdvView view;
+    view.setup = setup.id;
+    view.timepoint = xml.timepoint;
+    view.setups = int(xml.setups.size());
+    view.axes = setup.axes;
+    view.translation = setup.translation;
+    view.described = path;
+    view.note = "setup " + std::to_string(setup.id);
+    if (!setup.name.empty()) view.note += " '" + printable(setup.name) + "'";
+    if (!channelNote.empty()) view.note += ", " + channelNote;
+    if (xml.timepoints > 1)
+        view.note += ", time point " + std::to_string(xml.timepoint) + " of " +
+                     std::to_string(xml.timepoints);
+    if (!setup.registered) view.note += ", no registration: voxelSize as spacing";
+    requireFile(xml.hdf5Path);
+    return openBdvView(xml.hdf5Path, openFile(xml.hdf5Path), view, options.level);
 }
 
 }  // namespace brickray::readers

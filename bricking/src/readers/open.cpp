@@ -79,6 +79,11 @@ bool hasHdf5UserBlock(const std::string& path) {
     return false;
 }
 
+/// A BigDataViewer XML: SpimData is its root, the first element after the XML declaration.
+bool isBdvXmlHead(const std::string& head) {
+    return trim(head).starts_with("<") && head.find("<SpimData") != std::string::npos;
+}
+
 /// The format named by the file's first bytes, or "" when none.
 std::string formatByContent(const std::string& path) {
     std::string head = readHead(path, kSniffBytes, false);
@@ -89,6 +94,7 @@ std::string formatByContent(const std::string& path) {
         return "tiff";
     if (head.size() >= 8 && littleEndian32(head, 0) == 0x56444220u) return "vdb";
     if (isMetaImageHead(head)) return "mhd";
+    if (isBdvXmlHead(head)) return "bdv";
     if (isNiftiHead(head)) return "nifti";
     if (head.size() >= 2 && uint8_t(head[0]) == 0x1f && uint8_t(head[1]) == 0x8b &&
         isNiftiHead(readHead(path, 540, true)))
@@ -145,11 +151,12 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     if (format.empty())
         format = path.starts_with("gen:") ? "gen" : readers::detectFormat(path, options);
     if (options.channel > 0 && format != "nrrd" && format != "mhd" && format != "mha" &&
-        format != "hdf5")
+        format != "hdf5" && format != "bdv")
         throw InputError(path + ": --channel " + std::to_string(options.channel) +
-                         " applies to MetaImage, NRRD and Imaris volumes with channels, not to " +
+                         " applies to MetaImage, NRRD, Imaris and BigDataViewer volumes with "
+                         "channels, not to " +
                          format);
-    if (format != "hdf5" && (!options.dataset.empty() || options.level != 0))
+    if (format != "hdf5" && format != "bdv" && (!options.dataset.empty() || options.level != 0))
         throw InputError(path + ": " + (options.dataset.empty() ? "--level" : "--dataset") +
                          " applies to HDF5 files, not to " + format);
     if (format == "gen") return readers::openGenerator(path);
@@ -161,11 +168,13 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     if (format == "vdb") return readers::openVdb(path, options.grid);
 #if BRICKRAY_HAVE_HDF5
     if (format == "hdf5") return readers::openHdf5(path, options);
+    if (format == "bdv") return readers::openBdv(path, options);
 #else
-    if (format == "hdf5") throw IoError(path, "HDF5 input needs a build with libhdf5");
+    if (format == "hdf5" || format == "bdv")
+        throw IoError(path, "HDF5 input needs a build with libhdf5");
 #endif
     throw InputError(path + ": unknown format '" + format +
-                     "' (use raw, nrrd, nifti, mhd, tiff, vdb, hdf5 or gen)");
+                     "' (use raw, nrrd, nifti, mhd, tiff, vdb, hdf5, bdv or gen)");
 }
 
 DenseVolume readWholeVolume(const std::string& path, const ReaderOptions& options) {
