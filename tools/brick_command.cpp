@@ -168,21 +168,23 @@ Command addBrickCommand(CLI::App& app) {
         "skip fsync before the rename (faster; a crash soon after may lose the file)");
     cmd->add_option("--format", o->format,
                     "input format: raw, nrrd, nifti, mhd, tiff, vdb, hdf5 (.h5, .hdf5, Imaris "
-                    ".ims), gen (default: by content)");
+                    ".ims, a BigDataViewer .h5), bdv (a BigDataViewer .xml), gen (default: by "
+                    "content)");
     cmd->add_option("--dims", o->dims, "raw: X,Y,Z voxels");
     cmd->add_option("--type", o->type, "raw: u8, u16, i16 or f32");
     cmd->add_option("--endian", o->endian, "raw: little or big")->capture_default_str();
     cmd->add_option("--spacing", o->spacing, "raw: X,Y,Z voxel spacing");
     cmd->add_option("--header-bytes", o->headerBytes, "raw: bytes to skip at the start");
     cmd->add_option("--channel", o->channel,
-                    "volumes of several channels (MetaImage, 4D NRRD, Imaris): the one to brick, "
-                    "from 0, or all: each into OUTPUT with _cN before its extension");
+                    "volumes of several channels (MetaImage, 4D NRRD, Imaris; BigDataViewer "
+                    "setups): the one to brick, from 0, or all: each into OUTPUT with _cN before "
+                    "its extension");
     cmd->add_option("--dataset", o->dataset,
                     "hdf5: the 3D dataset to brick, by path (/group/name; default: an Imaris "
                     "file's image, or the file's only 3D dataset)");
     cmd->add_option("--level", o->level,
-                    "Imaris: the input's resolution level to read, 0 the finest (not --levels, "
-                    "the levels of detail written)")
+                    "Imaris, BigDataViewer: the input's resolution level to read, 0 the finest "
+                    "(not --levels, the levels of detail written)")
         ->capture_default_str();
     return [o] { return run(*o); };
 }
