@@ -43,12 +43,14 @@ formulas = {
     "u1": base, "i1": base - 125, "u2": base * 257, "i2": base * 131 - 16000,
     "u4": base * 16777259 + 3, "i4": base * -8388617 + 1000001,
     "f2": base / 8.0 - 3.0, "f4": base * 0.37 - 20.0, "f8": base * 1.000001e-3 + 1.0e4,
+    ">u2": base * 257, ">i4": base * -8388617 + 1000001, ">f8": base * 1.000001e-3 + 1.0e4,
 }
 for dtype, values in formulas.items():
     data = np.asarray(values).astype(dtype)
-    with h5py.File(f"{out}/plain_{dtype}.h5", "w") as f:
+    name = dtype.replace(">", "be")
+    with h5py.File(f"{out}/plain_{name}.h5", "w") as f:
         f.create_dataset("volume", data=data)
-    dump(f"plain_{dtype}", data)
+    dump(f"plain_{name}", data)
 
 vol = (base * 211 + 5).astype("u2")
 with h5py.File(f"{out}/groups.h5", "w") as f:
@@ -92,6 +94,10 @@ with h5py.File(f"{out}/image.ims", "w") as f:
             for axis, size in zip("XYZ", (sx, sy, sz)):
                 group.attrs["ImageSize" + axis] = text(size)
             dump(f"image_r{r}_c{c}", data[:sz, :sy, :sx])
+with h5py.File(f"{out}/image.ims", "r") as f, h5py.File(f"{out}/oversized.ims", "w") as g:
+    for name in ("DataSet", "DataSetInfo"):
+        f.copy(name, g)
+    g["DataSet/ResolutionLevel 0/TimePoint 0/Channel 0"].attrs["ImageSizeY"] = text(33)
 
 # BigDataViewer (as npy2bdv and BDV write it): u16 voxels stored as i16 cells, levels in
 # s%02d/resolutions (x, y, z), and in the XML each setup's ViewTransforms, the first listed
@@ -207,9 +213,10 @@ void expectError(F&& open, std::initializer_list<std::string> parts) {
 TEST(Hdf5, EveryStoredTypeVoxelForVoxel) {
     REQUIRE_H5PY();
     const std::pair<const char*, VoxelType> types[] = {
-        {"u1", VoxelType::U8},  {"i1", VoxelType::I16}, {"u2", VoxelType::U16},
-        {"i2", VoxelType::I16}, {"u4", VoxelType::F32}, {"i4", VoxelType::F32},
-        {"f2", VoxelType::F32}, {"f4", VoxelType::F32}, {"f8", VoxelType::F32}};
+        {"u1", VoxelType::U8},    {"i1", VoxelType::I16},   {"u2", VoxelType::U16},
+        {"i2", VoxelType::I16},   {"u4", VoxelType::F32},   {"i4", VoxelType::F32},
+        {"f2", VoxelType::F32},   {"f4", VoxelType::F32},   {"f8", VoxelType::F32},
+        {"beu2", VoxelType::U16}, {"bei4", VoxelType::F32}, {"bef8", VoxelType::F32}};
     for (const auto& [dtype, type] : types) {
         SCOPED_TRACE(dtype);
         const std::string name = std::string("plain_") + dtype;
@@ -281,6 +288,11 @@ TEST(Hdf5, ImarisLevelsAndChannelsCroppedToImageSize) {
     third.channel = 0, third.level = 2;
     expectError<IoError>([&] { openVolumeSource(path, third); },
                          {path, "2 resolution levels", "--level 0..1"});
+    const std::string oversized = testFiles() + "/oversized.ims";
+    ReaderOptions first;
+    first.channel = 0;
+    expectError<IoError>([&] { openVolumeSource(oversized, first); },
+                         {oversized, "image size 37x33x19", "larger than dataset", "(24, 32, 48)"});
     // --dataset reads the padded dataset as it is.
     auto padded = openVolumeSource(path, dataset("/DataSet/ResolutionLevel 0/TimePoint 0/"
                                                  "Channel 1/Data"));
