@@ -60,6 +60,8 @@ with h5py.File(f"{out}/groups.h5", "w") as f:
     f.create_dataset("g/wide", data=np.zeros((3, 4, 5), "i8"))
 dump("groups", vol)
 
+with h5py.File(f"{out}/lzf.h5", "w") as f:  # h5py's own filter: libhdf5 needs a plugin
+    f.create_dataset("volume", data=vol, chunks=(8, 8, 8), compression="lzf")
 with h5py.File(f"{out}/two.h5", "w") as f:
     f.create_dataset("a", data=vol)
     f.create_dataset("b", data=vol)
@@ -401,6 +403,15 @@ TEST(Hdf5, ErrorsNameTheFileAndTheProblem) {
     const std::string flat = testFiles() + "/flat.h5";
     expectError<IoError>([&] { openVolumeSource(flat); },
                          {flat, "no 3D numeric dataset", "/image"});
+    // A filter that libhdf5 has no plugin for (h5py registers LZF in its own process only).
+    const std::string lzf = testFiles() + "/lzf.h5";
+    try {
+        auto source = openVolumeSource(lzf);
+        expectVoxels(*source, "groups");  // a plugin on HDF5_PLUGIN_PATH decodes it
+    } catch (const IoError& e) {
+        for (const char* part : {"filter 32000", "lzf", "HDF5_PLUGIN_PATH"})
+            EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
     ReaderOptions channel;
     channel.channel = 1;
     expectError<InputError>([&] { openVolumeSource(two, channel); }, {two, "--channel"});

@@ -241,8 +241,8 @@ std::pair<int, int> timepoints(const std::string& path, const XmlElement* list) 
 BdvSetup readSetup(const std::string& path, const XmlElement& e) {
     BdvSetup setup;
     const int64_t id = parseInteger(path, "ViewSetup id", childText(path, e, "id", "ViewSetup"));
-    if (id < 0 || id > 99)
-        throw IoError(path, "ViewSetup id " + std::to_string(id) + " is not in 0..99 (s%02d)");
+    if (id < 0 || id > 99999)
+        throw IoError(path, "ViewSetup id " + std::to_string(id) + " is not in 0..99999");
     setup.id = int(id);
     if (const XmlElement* name = e.child("name")) setup.name = std::string(trim(name->text));
     if (const XmlElement* size = e.child("size")) {
