@@ -16,10 +16,13 @@ brickray_library(bricking
   PRIVATE_DEPS ${BRICKRAY_READER_DEPS} ${BRICKRAY_FORMAT_DEPS})
 
 # HDF5 input (plain datasets, Imaris, BigDataViewer) is optional: without libhdf5 the build still
-# passes, and openVolumeSource() says that an HDF5 file needs a build with it. GLOBAL: tests/ asks for the
-# target to build test_hdf5.
-option(BRICKRAY_WITH_HDF5 "Read HDF5 files (datasets, Imaris, BigDataViewer) where libhdf5 is found" ON)
-if(BRICKRAY_WITH_HDF5)
+# passes, and openVolumeSource() says that an HDF5 file needs a build with it. GLOBAL: tests/
+# asks for the target to build test_hdf5.
+option(BRICKRAY_WITH_HDF5 "Read HDF5 files (Imaris, BigDataViewer...) where libhdf5 is found" ON)
+# Not in the fuzz build: libhdf5 is a system library, neither instrumented nor hardened against
+# malformed files, so libFuzzer, which finds the 8-byte signature open.cpp compares, would only
+# report libhdf5's own crashes; its harnesses then meet the "needs a build with libhdf5" error.
+if(BRICKRAY_WITH_HDF5 AND NOT BRICKRAY_FUZZ)
   pkg_search_module(BRICKRAY_HDF5 QUIET IMPORTED_TARGET GLOBAL hdf5-serial hdf5)
 endif()
 if(TARGET PkgConfig::BRICKRAY_HDF5)
@@ -28,5 +31,6 @@ if(TARGET PkgConfig::BRICKRAY_HDF5)
   target_link_libraries(brickray_bricking PRIVATE PkgConfig::BRICKRAY_HDF5)
   target_compile_definitions(brickray_bricking PRIVATE BRICKRAY_HAVE_HDF5=1)
 else()
-  message(STATUS "HDF5 reader: off (no libhdf5; BRICKRAY_WITH_HDF5=${BRICKRAY_WITH_HDF5})")
+  message(STATUS "HDF5 reader: off (BRICKRAY_WITH_HDF5=${BRICKRAY_WITH_HDF5}, the fuzz build, or "
+    "no libhdf5)")
 endif()
