@@ -237,8 +237,9 @@ bool isVolume(const DatasetInfo& info) {
 }
 
 /// Every dataset reachable by hard links from the root (at most kMaxVisitedLinks links walked),
-/// in name order.
-std::vector<DatasetInfo> listDatasets(hid_t file) {
+/// in name order. Where the walk fails (a damaged group), `failure` (if given) gets libhdf5's
+/// reason.
+std::vector<DatasetInfo> listDatasets(hid_t file, std::string* failure = nullptr) {
     struct Walk {
         std::vector<DatasetInfo> datasets;
         size_t links = 0;
@@ -253,7 +254,8 @@ std::vector<DatasetInfo> listDatasets(hid_t file) {
             w.datasets.push_back(describeDataset(object.get(), "/" + std::string(name)));
         return 0;
     };
-    H5Lvisit(file, H5_INDEX_NAME, H5_ITER_INC, visit, &walk);
+    if (H5Lvisit(file, H5_INDEX_NAME, H5_ITER_INC, visit, &walk) < 0 && failure)
+        *failure = hdf5Reason();
     H5Eclear2(H5E_DEFAULT);
     return walk.datasets;
 }
@@ -696,16 +698,21 @@ std::unique_ptr<VolumeSource> openBdvAlone(const std::string& path, Hid file,
 
 /// With no --dataset: the file's only 3D numeric dataset.
 std::unique_ptr<VolumeSource> openOnlyVolume(const std::string& path, Hid file) {
-    std::vector<DatasetInfo> datasets = listDatasets(file.get());
+    std::string failure;
+    std::vector<DatasetInfo> datasets = listDatasets(file.get(), &failure);
     std::vector<DatasetInfo> volumes;
     for (const DatasetInfo& info : datasets)
         if (isVolume(info)) volumes.push_back(info);
+    // A walk that failed may have missed datasets: choosing the only one found could be wrong.
+    if (!failure.empty())
+        throw IoError(path, "cannot list the datasets of the HDF5 file" + failure +
+                                (datasets.empty() ? "" : "; found " + listText(datasets)));
     if (volumes.size() == 1) {
         VolumeRequest request;
         request.name = volumes[0].name;
         return openVolume(path, std::move(file), request);
     }
-    if (volumes.empty() && datasets.empty()) throw IoError(path, "HDF5 file holds no dataset");
+    if (datasets.empty()) throw IoError(path, "HDF5 file holds no dataset");
     if (volumes.empty())
         throw IoError(path, "HDF5 file holds no 3D numeric dataset: " + listText(datasets));
     throw IoError(path, "HDF5 file holds " + std::to_string(volumes.size()) +
