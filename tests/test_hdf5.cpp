@@ -316,6 +316,14 @@ TEST(Hdf5, ImarisBrickedEndToEnd) {
     const DenseVolume volume = file.readDense(0);
     EXPECT_EQ(volume.desc().spacing, source->desc().spacing);
     EXPECT_EQ(volume.values(), expected("image_r0_c1"));
+    // In bands of brick rows (readStoredRows: hyperslabs of rows), the same voxels.
+    bricking.bandBricks = 1;
+    const std::string banded = testFiles() + "/image_c1_banded.brk";
+    EXPECT_GT(
+        brickVolumeToFile(*openVolumeSource(testFiles() + "/image.ims", options), banded, bricking)
+            .bandPasses,
+        0);
+    EXPECT_EQ(BrkFile(banded).readDense(0).values(), expected("image_r0_c1"));
 }
 
 TEST(Hdf5, BigDataViewerXmlLevelsSetupsAndTransform) {
