@@ -141,8 +141,19 @@ with open(f"{out}/bdv.xml", "w") as f:
 """)
 )PY";
 
+/// Removes the test files at exit where every test passed (a failure leaves them to look at).
+struct RemoveWhenPassed {
+    std::string folder;
+    ~RemoveWhenPassed() {
+        std::error_code error;
+        if (!folder.empty() && ::testing::UnitTest::GetInstance()->Passed())
+            fs::remove_all(folder, error);
+    }
+};
+
 /// The test files' folder, written once per process; empty when h5py is missing.
 const std::string& testFiles() {
+    static RemoveWhenPassed cleanup;
     static const std::string folder = [] {
         if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0)
             return std::string();
@@ -152,6 +163,7 @@ const std::string& testFiles() {
         std::ofstream(script) << kWriterScript;
         const std::string command = "/usr/bin/python3 " + script + " " + dir;
         if (std::system(command.c_str()) != 0) ADD_FAILURE() << "h5py script failed: " << command;
+        cleanup.folder = dir;
         return dir;
     }();
     return folder;
