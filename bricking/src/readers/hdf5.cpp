@@ -12,7 +12,9 @@
 /// caller's slab there is only libhdf5's chunk cache, sized to hold two layers of chunks across
 /// the plane, so that reading planes in z order decodes each chunk once; it is capped at
 /// kMaxChunkCacheBytes (wider planes decode a chunk again for each slab that touches it:
-/// slower, never wrong).
+/// slower, never wrong). An Imaris dataset is padded to whole chunks: the image is its first
+/// ImageSizeX x Y x Z voxels. BigDataViewer stores u16 voxels as i16 cells (its loader reads them
+/// as unsigned): they are delivered as the u16 they hold.
 ///
 /// libhdf5 reports an error by printing its error stack. That is turned off, for each thread that
 /// calls in (the error state is per thread, and the bricker reads ahead on another one), and the
@@ -524,6 +526,13 @@ std::optional<glm::ivec3> attributeSize(const std::string& path, hid_t object,
 
 // ---- Imaris --------------------------------------------------------------------------------
 
+/// chooseChannel() for channels that are separate datasets (Imaris channels, BigDataViewer
+/// setups): the same checks and messages, no interleaved layout.
+std::string chooseView(const std::string& path, int64_t channels, int wanted) {
+    DenseLayout interleaved;
+    return chooseChannel(path, channels, wanted, interleaved);
+}
+
 /// How many groups `parent` + "N" exist, N from 0 (resolution levels, time points, channels).
 int countGroups(hid_t file, const std::string& parent) {
     int count = 0;
@@ -551,8 +560,7 @@ std::unique_ptr<VolumeSource> openImaris(const std::string& path, Hid file,
     const std::string level = "/DataSet/ResolutionLevel " + std::to_string(options.level);
     const int times = countGroups(f, level + "/TimePoint ");
     const int channels = countGroups(f, level + "/TimePoint 0/Channel ");
-    DenseLayout unused;
-    std::string channelNote = chooseChannel(path, channels, options.channel, unused);
+    std::string channelNote = chooseView(path, channels, options.channel);
     const int channel = std::max(options.channel, 0);
     VolumeRequest request;
     const std::string group = level + "/TimePoint 0/Channel " + std::to_string(channel);
@@ -686,9 +694,8 @@ std::unique_ptr<VolumeSource> openBdvAlone(const std::string& path, Hid file,
                                            const ReaderOptions& options) {
     int setups = 0;
     while (setups < 100 && exists(file.get(), "/" + bdvGroup('s', setups, 2))) ++setups;
-    DenseLayout unused;
     BdvView view;
-    view.note = chooseChannel(path, setups, options.channel, unused);
+    view.note = chooseView(path, setups, options.channel);
     view.note +=
         std::string(view.note.empty() ? "" : ", ") + "without its XML: no transform (spacing 1)";
     view.setup = std::max(options.channel, 0);
@@ -756,9 +763,7 @@ std::unique_ptr<VolumeSource> openBdv(const std::string& path, const ReaderOptio
                          ": --dataset applies to HDF5 files, not to a BigDataViewer XML "
                          "(its views are chosen with --channel and --level)");
     const BdvXml xml = readBdvXml(path);
-    DenseLayout unused;
-    const std::string channelNote =
-        chooseChannel(path, int64_t(xml.setups.size()), options.channel, unused);
+    const std::string channelNote = chooseView(path, int64_t(xml.setups.size()), options.channel);
     const BdvSetup& setup = xml.setups[size_t(std::max(options.channel, 0))];
     BdvView view;
     view.setup = setup.id;
