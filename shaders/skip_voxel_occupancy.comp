@@ -13,12 +13,20 @@ layout(local_size_x = BR_SKIP_CELL_GROUP, local_size_y = BR_SKIP_CELL_GROUP, loc
 layout(r8ui, binding = BR_IMAGE_MAP_OUT) uniform writeonly uimage3D br_voxelOccupancy;
 uniform ivec4 br_rgrid; /* xyz: regions per axis; w: region size */
 
-float br_voxel(inout BrCursor c, ivec3 v) {
+/* Whether voxel v makes its region occupied. A brick with no data on the GPU (missing: not yet
+ * streamed in) may hold anything, so it counts as occupied: rays then go in, find it missing and
+ * ask for it. (Counting it empty skipped every brick of a streamed view before its first load.) */
+bool br_voxelOccupied(inout BrCursor c, ivec3 v) {
     ivec3 b = v / br_p.brick.x;
     if (b != c.brick) br_enterBrick(c, b);
-    if (c.kind == BR_PAGE_CONSTANT) return c.constant;
-    if (c.kind != BR_PAGE_RESIDENT) return 0.0 / 0.0; /* no data: never occupied */
-    return texelFetch(br_atlas, ivec3(c.slotTexel) + v - b * br_p.brick.x, 0).r;
+    float n;
+    if (c.kind == BR_PAGE_CONSTANT)
+        n = c.constant;
+    else if (c.kind != BR_PAGE_RESIDENT)
+        return true;
+    else
+        n = texelFetch(br_atlas, ivec3(c.slotTexel) + v - b * br_p.brick.x, 0).r;
+    return !isnan(n) && br_classify(n).a > 0.0;
 }
 
 void main() {
@@ -31,8 +39,7 @@ void main() {
     for (int z = lo.z; z <= hi.z && occupied == 0u; ++z)
         for (int y = lo.y; y <= hi.y && occupied == 0u; ++y)
             for (int x = lo.x; x <= hi.x; ++x) {
-                float n = br_voxel(c, ivec3(x, y, z));
-                if (!isnan(n) && br_classify(n).a > 0.0) {
+                if (br_voxelOccupied(c, ivec3(x, y, z))) {
                     occupied = 1u;
                     break;
                 }

@@ -128,6 +128,29 @@ TEST_F(Residency, EachLevelThroughTheLodPathIsBitIdenticalToThatLevelUploadedAlo
     }
 }
 
+TEST_F(Residency, EverySkippingMethodStreamsToTheImageOfMethodNone) {
+    // Found through the distributed tests: voxel classification read a brick that was not yet
+    // resident as "no data, never occupied", so a streamed view skipped the whole volume,
+    // requested nothing and drew the background alone.
+    Camera camera = Camera::orbit(file_->desc(0), 30, 20, 2.2);
+    RenderSettings s = settings(Interpolation::Nearest);
+    s.method = SkipMethod::None;
+    std::unique_ptr<ResidencyManager> none = manager(mib(64), s);
+    StreamedFrame expected = renderStreaming(*none, raycaster(), nullptr, camera, s, 50);
+    ASSERT_TRUE(expected.final);
+    ASSERT_GT(test::coverage(expected.image), 0.05) << "the test view must show the volume";
+    for (SkipMethod method : {SkipMethod::Bricks, SkipMethod::Occupancy, SkipMethod::Chebyshev,
+                              SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified}) {
+        s.method = method;
+        maps_.reset();  // each method builds its maps from a volume with nothing streamed in
+        std::unique_ptr<ResidencyManager> m = manager(mib(64), s);
+        StreamedFrame f = renderStreaming(*m, raycaster(), &maps(), camera, s, 50);
+        EXPECT_TRUE(f.final) << skipMethodName(method);
+        EXPECT_EQ(test::compareImages(expected.image, f.image).differing, 0u)
+            << skipMethodName(method);
+    }
+}
+
 TEST_F(Residency, FinalFrameEqualsTheAllResidentImage) {
     Camera camera = Camera::orbit(file_->desc(0), 40, 25, 2.0);
     for (Interpolation interp : {Interpolation::Nearest, Interpolation::Linear}) {
