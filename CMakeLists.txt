@@ -13,6 +13,17 @@ option(BRICKRAY_TESTS "Build the tests" ON)
 # The fuzz preset: clang, libFuzzer, and only core, bricking and the harnesses in fuzz/.
 option(BRICKRAY_FUZZ "Build only the libFuzzer harnesses (fuzz/; needs clang)" OFF)
 option(BRICKRAY_FUZZ_REPLAY "In the sanitizer build, replay the fuzz corpora as ctest cases" ON)
+# mpirun -np N brickray render (distributed/): on by default where OpenMPI is found, except in the
+# sanitizer builds (OpenMPI's own allocations are reported as leaks there).
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND AND NOT BRICKRAY_SANITIZE AND NOT BRICKRAY_TSAN AND NOT BRICKRAY_FUZZ)
+  option(BRICKRAY_MPI "Build the MPI driver of distributed rendering" ON)
+else()
+  option(BRICKRAY_MPI "Build the MPI driver of distributed rendering" OFF)
+endif()
+if(BRICKRAY_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "BRICKRAY_MPI=ON needs MPI (Debian: libopenmpi-dev openmpi-bin)")
+endif()
 
 include(cmake/BrickrayTarget.cmake)
 
@@ -71,6 +82,7 @@ if(BRICKRAY_FUZZ)
 endif()
 add_subdirectory(residency)
 add_subdirectory(raycast)
+add_subdirectory(distributed)
 add_subdirectory(viewer)
 add_subdirectory(tools)
 # Before examples/: it registers its programs as tests too (enable_testing() must come first).

@@ -148,6 +148,9 @@ BR_CONST(int, BR_FLAG_SHADE, 2);       /* DVR: Blinn-Phong on every visible samp
  * regionDims.w; br_skip.glsl), so a sample also reads the map of the level it wants, with no
  * margin. */
 BR_CONST(int, BR_FLAG_LEVEL_MAPS, 4);
+/* A part of a distributed frame (BR_PART) continues every ray from the frame in front of it
+ * (BR_IMAGE_RESUME, BR_IMAGE_RESUME_DEPTH): DVR's exact compositing across processes. */
+BR_CONST(int, BR_FLAG_RESUME, 8);
 
 /* 2D transfer-function table (value x gradient magnitude), entry (i, j) at j * VALUES + i
  * (TransferFunction2D in raycast/include/brickray/raycast/transfer_function_2d.h). */
@@ -261,6 +264,11 @@ struct BrRenderParams {
                                              level axis of the stacks
                                              (bits 0-15), log2 of their region edge in
                                              level-0 voxels (from bit 16) */
+    /* A part of a distributed frame (BR_PART variants only): the box [partLo, partHi) in box
+     * coordinates whose lattice samples this part takes (infinite on the volume's outer faces,
+     * so that parts tiling space take every sample exactly once). */
+    BR_VEC4 partLo;
+    BR_VEC4 partHi;
 };
 
 /* Bindings. */
@@ -295,6 +303,11 @@ BR_CONST(int, BR_UNIT_LEVEL_DISTANCE, 9); /* usampler3D: levels 1.. isotropic ma
 BR_CONST(int, BR_UNIT_LEVEL_OCTANTS, 10); /* usampler3D: levels 1.. octant maps stacked */
 BR_CONST(int, BR_IMAGE_OUTPUT, 0);        /* image2D rgba32f */
 BR_CONST(int, BR_IMAGE_DEPTH, 1); /* image2D r32f: depth (world distance) of the first hit */
+/* BR_PART variants: MIP writes each ray's maximum (the compositor picks the largest); with
+ * BR_FLAG_RESUME the frame in front of the part is read back in. */
+BR_CONST(int, BR_IMAGE_PART_VALUE, 2);  /* image2D r32f, written */
+BR_CONST(int, BR_IMAGE_RESUME, 3);      /* image2D rgba32f, read: premultiplied RGBA so far */
+BR_CONST(int, BR_IMAGE_RESUME_DEPTH, 4); /* image2D r32f, read: depth so far (written form) */
 /* The skip-map passes (skip_*.comp): each reads one r8ui map and writes another. The occupancy
  * pass reads the region min/max at BR_UNIT_MINMAX and the table's alpha prefix sum (or summed
  * area) at storage binding 0, which no ray-casting storage block uses (BR_BIND_PARAMS is a
@@ -307,7 +320,7 @@ BR_CONST(int, BR_BIND_ALPHA_PREFIX, 0); /* storage: uint prefix[] of (alpha > 0)
 static_assert(((BR_PAGE_CONSTANT << BR_PAGE_KIND_SHIFT) | BR_PAGE_PAYLOAD_MASK) < BR_DIR_BLOCK &&
                   (BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT) >= BR_DIR_BLOCK,
               "a uniform directory entry (Empty or Constant) must leave BR_DIR_BLOCK clear");
-static_assert(sizeof(BrRenderParams) == (20 + 3 * BR_MAX_LEVELS) * 16,
+static_assert(sizeof(BrRenderParams) == (22 + 3 * BR_MAX_LEVELS) * 16,
               "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared
 #endif
@@ -337,6 +350,9 @@ static_assert(sizeof(BrRenderParams) == (20 + 3 * BR_MAX_LEVELS) * 16,
 #endif
 #ifndef BR_PREINT
 #define BR_PREINT 0 /* 1: DVR composites each segment from the pre-integrated table */
+#endif
+#ifndef BR_PART
+#define BR_PART 0 /* 1: one part of a distributed frame (BrRenderParams::partLo, partHi) */
 #endif
 #endif
 #endif /* BR_SHARED_H */

@@ -3,7 +3,8 @@
  * isosurface crossing (refined, shaded, with depth), and maximum intensity projection.
  * BR_DENSE selects the dense-texture variant that tests use as the seam-free baseline;
  * otherwise the volume is bricked, the page table is read once per brick entered, and the
- * skip maps move i past empty space (br_skip.glsl). */
+ * skip maps move i past empty space (br_skip.glsl). BR_PART: one part of a frame that several
+ * processes render (distributed/): only the samples in the part's box are taken. */
 #include "br_shared.h"
 #include "br_raycast_common.glsl"
 
@@ -17,6 +18,30 @@ layout(r32f, binding = BR_IMAGE_DEPTH) uniform writeonly image2D br_depth;
 #endif
 
 const float BR_INF = 1.0 / 0.0;
+
+#if BR_PART
+layout(r32f, binding = BR_IMAGE_PART_VALUE) uniform writeonly image2D br_partValue;
+layout(rgba32f, binding = BR_IMAGE_RESUME) uniform readonly image2D br_resume;
+layout(r32f, binding = BR_IMAGE_RESUME_DEPTH) uniform readonly image2D br_resumeDepth;
+
+/* Whether this part takes the lattice sample at u: the half-open box [partLo, partHi). Parts
+ * that tile space compute u with the same operations, so exactly one of them takes it. */
+bool br_partOwns(vec3 u) {
+    return all(greaterThanEqual(u, br_p.partLo.xyz)) && all(lessThan(u, br_p.partHi.xyz));
+}
+
+/* The indices of the ray's lattice range (over the whole box) that may lie in this part: the
+ * ray's interval in the part's box clipped to the volume and widened a hundredth of a voxel,
+ * then two samples either way against rounding. br_partOwns decides each one. */
+ivec2 br_partRange(vec3 o, vec3 d, float dt, ivec2 range) {
+    vec3 lo = max(br_p.partLo.xyz, vec3(0.0)) - 0.01;
+    vec3 hi = min(br_p.partHi.xyz, br_p.boxDims.xyz) + 0.01;
+    float tEnter, tExit;
+    if (!br_intersectBox(o, d, lo, hi, tEnter, tExit)) return ivec2(0, -1);
+    ivec2 r = br_latticeRange(tEnter, tExit, dt);
+    return ivec2(max(range.x, r.x - 2), min(range.y, r.y + 2));
+}
+#endif
 
 /* Tetrahedron gradient (4 samples at +-h on the corners of a tetrahedron), in box units, with
  * h = BR_GRADIENT_OFFSET voxels (modeParams.z): the samples stay within a region's one-voxel
@@ -109,21 +134,44 @@ void main() {
     }
     vec4 acc = vec4(0.0);
     float depth = BR_INF, mipMax = -BR_INF, mipT = BR_INF;
+    /* A resumed ray whose depth the parts in front set keeps it as they wrote it. */
+    bool depthResumed = false;
+    float resumedDepth = BR_INF;
+#if BR_PART
+    if ((br_p.skip.w & BR_FLAG_RESUME) != 0) {
+        acc = imageLoad(br_resume, pix);
+        resumedDepth = imageLoad(br_resumeDepth, pix).r;
+        depthResumed = resumedDepth < BR_INF;
+        if (depthResumed) depth = 0.0; /* any finite value: the first visible sample is behind us */
+    }
+#endif
     uint samples = 0u, samplesEmpty = 0u, hit = 0u;
     float tEnter, tExit;
     BrCursor cursor = br_beginRay();
     BrSkip skip = br_beginSkip(d);
     if (br_intersectBox(o, d, vec3(0.0), br_p.boxDims.xyz, tEnter, tExit)) {
         hit = 1u;
-        ivec2 range = br_latticeRange(tEnter, tExit, dt);
+        ivec2 range = br_latticeRange(tEnter, tExit, dt), loop = range;
+#if BR_PART
+        /* The ray is counted once, by the part that holds its first sample. */
+        hit = br_partOwns(o + (float(range.x) * dt) * d) ? 1u : 0u;
+        loop = br_partRange(o, d, dt, range);
+        if (acc.a >= br_p.boxDims.w) loop.y = loop.x - 1; /* terminated in front of this part */
+#endif
         bool havePrev = false;
         float prev = 0.0;
         /* The lattice index of the isosurface's crossing: refined and shaded after the loop, so
          * that llvmpipe, which runs both sides of a branch under a mask, does not pay for the
          * bisection and the gradient on every step of every ray. */
         int crossing = -1;
-        for (int i = range.x; i <= range.y; ++i) {
+        for (int i = loop.x; i <= loop.y; ++i) {
             vec3 u = o + (float(i) * dt) * d;
+#if BR_PART
+            if (!br_partOwns(u)) {
+                havePrev = false;
+                continue;
+            }
+#endif
 #if BR_PREINT
             if (br_trySkipSegment(skip, o, d, dt, max(i - 1, range.x), i)) {
 #else
@@ -216,7 +264,10 @@ void main() {
     }
 #endif
     imageStore(br_output, pix, acc);
-    imageStore(br_depth, pix, vec4(br_rayStart + depth));
+    imageStore(br_depth, pix, vec4(depthResumed ? resumedDepth : br_rayStart + depth));
+#if BR_PART && BR_MODE == BR_MODE_MIP
+    imageStore(br_partValue, pix, vec4(mipMax));
+#endif
     br_addStat(BR_STAT_SAMPLES, samples);
     br_addStat(BR_STAT_SAMPLES_EMPTY, samplesEmpty);
     br_addStat(BR_STAT_RAYS_HIT, hit);

@@ -59,6 +59,24 @@ brickray_test(test_tf2d SOURCES test_tf2d.cpp DEPS brickray::raycast brickray_te
 brickray_test(test_residency SOURCES test_residency.cpp test_streaming_open.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_reference_brk SOURCES test_reference_brk.cpp DEPS brickray::raycast brickray_test_scene)
 # Levels of detail on a level set made with OpenVDB in the test (vdb_test_grids.h).
+brickray_test(test_distributed SOURCES test_distributed.cpp DEPS brickray::distributed brickray_test_scene)
+# Distributed rendering over MPI: one program run under mpirun at 2, 3 and 4 ranks
+# (oversubscribed here; as root, as the CI containers run; vader's single-copy off inside them).
+if(BRICKRAY_MPI)
+  add_executable(test_mpi test_mpi.cpp)
+  target_link_libraries(test_mpi PRIVATE brickray::distributed brickray_test_scene GTest::gtest
+    brickray_test_main)
+  brickray_warnings(test_mpi)
+  find_program(BRICKRAY_MPIRUN NAMES mpirun REQUIRED)
+  foreach(ranks 2 3 4)
+    add_test(NAME mpi_render_np${ranks} COMMAND ${BRICKRAY_MPIRUN} --oversubscribe
+      --allow-run-as-root -np ${ranks} $<TARGET_FILE:test_mpi>)
+    set_tests_properties(mpi_render_np${ranks} PROPERTIES
+      ENVIRONMENT "OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_rmaps_base_oversubscribe=1")
+  endforeach()
+  add_test(NAME mpi_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli_test.sh
+    $<TARGET_FILE:brickray> ${BRICKRAY_MPIRUN})
+endif()
 brickray_test(test_lod SOURCES test_lod.cpp DEPS brickray::raycast brickray_test_scene brickray_test_vdb)
 # The pool's budget plan is a pure function: no GL.
 brickray_test(test_pool_plan SOURCES test_pool_plan.cpp DEPS brickray::residency brickray_test_scene)

@@ -12,6 +12,10 @@
 #include <brickray/core/error.h>
 #include <brickray/core/version.h>
 
+#if BRICKRAY_HAVE_MPI
+#include <brickray/distributed/mpi_render.h>
+#endif
+
 #include "commands.h"
 
 namespace brickray::tools {
@@ -84,14 +88,25 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "brickray: error: %s (see brickray --help)\n", e.what());
         return 2;
     }
+#if BRICKRAY_HAVE_MPI
+    // Under mpirun: MPI for the life of the command; an error on any rank ends the whole job
+    // (the others would otherwise wait for its part forever).
+    brickray::MpiSession mpi(argc, argv);
+    auto fail = [](int code) {
+        if (brickray::MpiSession::size() > 1) brickray::MpiSession::abort(code);
+        return code;
+    };
+#else
+    auto fail = [](int code) { return code; };
+#endif
     try {
         for (CLI::App* sub : app.get_subcommands()) return commands.at(sub->get_name())();
     } catch (const brickray::Error& e) {
         std::fprintf(stderr, "brickray: error: %s\n", e.what());
-        return 1;
+        return fail(1);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "brickray: internal error: %s\n", e.what());
-        return 3;
+        return fail(3);
     }
     return 0;
 }

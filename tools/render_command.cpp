@@ -21,6 +21,10 @@
 #include <brickray/raycast/reference_renderer.h>
 #include <brickray/raycast/streaming_render.h>
 
+#if BRICKRAY_HAVE_MPI
+#include <brickray/distributed/mpi_render.h>
+#endif
+
 #include "commands.h"
 #include "render_inputs.h"
 
@@ -43,7 +47,8 @@ struct RenderOptions : RenderInputOptions {
     double gpuBudget = 0;  // MiB; 0: every brick resident
     double uploadBudget = 64, hostBudget = 0;
     int maxFrames = 100;
-    int supersample = 1;  ///< N x N rays per pixel, box-filtered
+    int supersample = 1;              ///< N x N rays per pixel, box-filtered
+    std::string composite = "exact";  ///< under mpirun: how DVR parts are put together
 };
 
 /// The cameras of the frames to render: a camera path sampled into --frames, a full azimuth
@@ -167,6 +172,51 @@ int runStreaming(const RenderOptions& o, RenderSettings settings, glm::vec3 back
     return 0;
 }
 
+#if BRICKRAY_HAVE_MPI
+/// Under mpirun with more than one process: each process streams its part of the k-d split of
+/// the .brk file under its own --gpu-budget, and rank 0 writes the composited frames and stats.
+int runDistributed(const RenderOptions& o, RenderSettings settings, glm::vec3 background) {
+    if (!isBrkFile(o.volume))
+        throw InputError(o.volume +
+                         ": mpirun renders a .brk file; brick the volume first (brickray brick)");
+    if (o.reference) throw InputError("--reference renders in one process; run it without mpirun");
+    if (o.maxFrames < 1) throw InputError("--max-frames must be at least 1");
+    const CompositeMode mode = parseCompositeMode(o.composite);
+    const bool root = MpiSession::rank() == 0;
+    BrkFile file(o.volume);
+    auto context = gl::Context::createHeadless(false);
+    ResidencyOptions options;
+    // Every process streams its own part; with no budget given, each gets 1 GiB.
+    options.gpuBudget = o.gpuBudget > 0 ? mebibytes(o.gpuBudget, "--gpu-budget") : (1ull << 30);
+    options.uploadBudget = std::max<uint64_t>(mebibytes(o.uploadBudget, "--upload-budget"), 1);
+    options.hostBudget = mebibytes(o.hostBudget, "--host-budget");
+    options.linearFilter = usesHardwareFilter(settings.interpolation);
+    options.lodBias = lodFactor(o.lodBias);
+    DistributedRenderer renderer(MPI_COMM_WORLD, file, std::make_shared<BrkFileReader>(file),
+                                 settings, options, mode);
+    std::vector<Camera> cameras = frameCameras(o, file.desc(0));
+    const int frames = int(cameras.size());
+    framePath(o.out, 0, frames);  // reject a missing pattern before rendering
+    PartResult frame;
+    for (int f = 0; f < frames; ++f) {
+        frame = renderer.render(cameras[size_t(f)], o.maxFrames);
+        if (!root) continue;
+        for (size_t r = 0; r < renderer.rankStats().size(); ++r)
+            if (!renderer.rankStats()[r].final)
+                std::fprintf(stderr,
+                             "brickray: rank %zu's part is not final (raise --max-frames, "
+                             "--upload-budget or --gpu-budget)\n",
+                             r);
+        std::string out = framePath(o.out, f, frames);
+        writeOutputs(out, settings, frame.image, frame.depth, background, o.supersample);
+        std::printf("%s\n", std::filesystem::absolute(out).string().c_str());
+    }
+    if (root && !o.statsJson.empty())
+        writeTextFile(o.statsJson, distributedStatsJson(frame, renderer));
+    return 0;
+}
+#endif
+
 /// Renders every camera's frame with `render` and writes it (numbered when there are more than
 /// one), then the stats of the last frame.
 using FrameRenderer = std::function<Image(const Camera&, RenderStats*, std::vector<float>*)>;
@@ -226,6 +276,9 @@ int run(const RenderOptions& o) {
         throw InputError("--region " + std::to_string(o.region) + " must divide --brick-size " +
                          std::to_string(o.brickSize));
     glm::vec3 background = parseColor(o.background);
+#if BRICKRAY_HAVE_MPI
+    if (MpiSession::size() > 1) return runDistributed(o, settings, background);
+#endif
     if (o.gpuBudget > 0 && !o.reference) return runStreaming(o, settings, background);
 
     if (o.reference) return runReference(o, settings, background);
@@ -314,6 +367,11 @@ Command addRenderCommand(CLI::App& app) {
                     "streaming: stop after this many frames if none is final")
         ->capture_default_str();
     cmd->add_flag("--reference", o->reference, "render with the CPU reference renderer");
+    cmd->add_option("--composite", o->composite,
+                    "under mpirun -np N: exact (each DVR part continues the rays of the parts in "
+                    "front: the one-process image bit for bit, parts render one after another) or "
+                    "parallel (parts render at once and are composited: within float rounding)")
+        ->capture_default_str();
     return [o] { return run(*o); };
 }
 

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
@@ -17,6 +18,7 @@ struct GpuRaycaster::Frame {
     gl::Buffer table2d;  ///< BR_TF2D variants only
     int width, height;
     const gl::Buffer* preint = nullptr;  ///< BR_PREINT variants only: the pre-integrated table
+    const RenderPart* part = nullptr;    ///< BR_PART variants only
 };
 
 namespace {
@@ -116,6 +118,12 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
                              float(shared::BR_GRADIENT_OFFSET), 0.0f);
     glm::dvec3 light = shared::br_headlight(basis.forward, basis.up, basis.right);
     p.light = glm::vec4(glm::vec3(light), float(shared::BR_SHADE_EXPONENT));
+    if (s.part) {
+        // Infinite bounds stay infinite in float; finite ones are brick boundaries, exact.
+        p.partLo = glm::vec4(glm::vec3(s.part->lo), 0.0f);
+        p.partHi = glm::vec4(glm::vec3(s.part->hi), 0.0f);
+        if (s.part->resume) p.skip.w |= shared::BR_FLAG_RESUME;
+    }
     return p;
 }
 
@@ -164,7 +172,8 @@ std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, cons
             {"BR_METHOD", std::to_string(dense ? BR_METHOD_NONE : methodCode(s.method))},
             {"BR_COUNT_EMPTY", !dense && s.countEmptySamples ? "1" : "0"},
             {"BR_TF2D", s.transferFunction2D && s.mode == RenderMode::Dvr ? "1" : "0"},
-            {"BR_PREINT", usesPreintegration(s) ? "1" : "0"}};
+            {"BR_PREINT", usesPreintegration(s) ? "1" : "0"},
+            {"BR_PART", !dense && s.part ? "1" : "0"}};
 }
 
 size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
@@ -175,6 +184,10 @@ size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
     if (s.transferFunction2D)
         tables += size_t(shared::BR_TF2D_VALUES * shared::BR_TF2D_GRADIENTS) * sizeof(glm::vec4);
     if (usesPreintegration(s)) tables += GpuPreintegration::bytes(TransferFunction::kTableSize);
+    // A part's MIP maxima, and the frame it resumes from.
+    if (s.part)
+        images += pixels * (2 * gl::formatSize(gl::Format::R32F) +
+                            (s.part->resume ? gl::formatSize(gl::Format::RGBA32F) : 0));
     size_t fixed =
         sizeof(BrRenderParams) + sizeof(uint32_t) * shared::BR_STAT_COUNT * shared::BR_STAT_LANES;
     return images + tables + fixed;
@@ -240,6 +253,14 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     frame.table = gl::Buffer(table.size() * sizeof(glm::vec4), table.data());
     attachTable2D(frame, volume.desc, settings);
     double preintMs = attachPreintegration(frame, settings);
+    if (settings.part) {
+        const PartFrame* resume = settings.part->resume.get();
+        size_t pixels = size_t(settings.width) * size_t(settings.height);
+        if (resume && (resume->image.width != settings.width ||
+                       resume->image.height != settings.height || resume->depth.size() != pixels))
+            throw InputError("the frame a part resumes from is not the frame's size");
+        frame.part = &*settings.part;
+    }
     const BrickLayout& layout = volume.layout;
     frame.params.brick = glm::ivec4(layout.brickSize, layout.apron, layout.storedEdge(), 0);
     frame.params.gridDims = glm::ivec4(layout.gridDims(), 0);
@@ -309,6 +330,7 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
 Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera,
                            const RenderSettings& settings, RenderStats* stats,
                            std::vector<float>* depth) {
+    if (settings.part) throw InputError("a part of a distributed frame needs a bricked volume");
     Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(),
                 settings.width, settings.height};
     frame.params.skip.x = BR_METHOD_NONE;
@@ -337,6 +359,22 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
     gl::Texture depthImage({frame.width, frame.height, 0}, gl::Format::R32F, false);
     output.bindImage(shared::BR_IMAGE_OUTPUT, true);
     depthImage.bindImage(shared::BR_IMAGE_DEPTH, true);
+    // A part: its MIP maxima, and the frame it resumes from (1 x 1 stand-ins when it does not).
+    std::optional<gl::Texture> partValue, resume, resumeDepth;
+    if (frame.part) {
+        const PartFrame* from = frame.part->resume.get();
+        glm::ivec3 size = from ? glm::ivec3(frame.width, frame.height, 0) : glm::ivec3(1, 1, 0);
+        partValue.emplace(glm::ivec3(frame.width, frame.height, 0), gl::Format::R32F, false);
+        resume.emplace(size, gl::Format::RGBA32F, false);
+        resumeDepth.emplace(size, gl::Format::R32F, false);
+        if (from) {
+            resume->upload(glm::ivec3(0), size, from->image.pixels.data());
+            resumeDepth->upload(glm::ivec3(0), size, from->depth.data());
+        }
+        partValue->bindImage(shared::BR_IMAGE_PART_VALUE, true);
+        resume->bindImage(shared::BR_IMAGE_RESUME, false);
+        resumeDepth->bindImage(shared::BR_IMAGE_RESUME_DEPTH, false);
+    }
 
     auto start = std::chrono::steady_clock::now();
     unsigned group = unsigned(shared::BR_RAYCAST_GROUP);
@@ -349,6 +387,11 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
     if (depth) {
         depth->resize(size_t(frame.width) * size_t(frame.height));
         depthImage.download(depth->data(), depth->size() * sizeof(float));
+    }
+    partValues_.clear();
+    if (partValue && frame.params.skip.y == BR_MODE_MIP) {
+        partValues_.resize(size_t(frame.width) * size_t(frame.height));
+        partValue->download(partValues_.data(), partValues_.size() * sizeof(float));
     }
     if (stats) {
         std::vector<uint32_t> lanes(size_t(shared::BR_STAT_COUNT * shared::BR_STAT_LANES));

@@ -55,6 +55,11 @@ class GpuRaycaster {
     /// The skip-map request that matches what render() classifies with.
     static SkipMapRequest skipRequest(const VolumeDesc& desc, const RenderSettings& settings);
 
+    /// After a MIP frame of a part (RenderSettings::part): each ray's maximum over the part's
+    /// samples, normalised as the shader holds it (-infinity where it took none), by which the
+    /// compositor picks the part whose colour a pixel shows. Empty after any other frame.
+    const std::vector<float>& lastPartValues() const { return partValues_; }
+
   private:
     struct Frame;
     Image run(const gl::ComputeProgram& program, const Frame& frame, RenderStats* stats,
@@ -70,6 +75,7 @@ class GpuRaycaster {
     std::unique_ptr<GpuPreintegration> preint_;           ///< made by the first such frame
     gl::Buffer params_, stats_;
     gl::Texture dummyMinMax_, dummyMap_;  ///< bound to the skip units when there are no maps
+    std::vector<float> partValues_;       ///< lastPartValues()
 };
 
 }  // namespace brickray

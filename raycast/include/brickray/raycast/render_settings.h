@@ -4,13 +4,17 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <glm/glm.hpp>
 
 #include <brickray/core/camera.h>
+#include <brickray/core/image.h>
 #include <brickray/core/transfer_function.h>
 #include <brickray/core/volume.h>
 #include <brickray/raycast/skip_maps.h>
@@ -40,6 +44,25 @@ enum class RenderMode {
     Mip,  ///< maximum intensity projection, coloured by the transfer function at the maximum
 };
 RenderMode parseRenderMode(std::string_view name);  ///< "dvr", "iso", "mip"; throws InputError
+
+/// What the parts of a distributed frame in front of a part drew: premultiplied RGBA and, per
+/// pixel, the depth as the ray caster writes it (infinity where nothing was visible yet).
+struct PartFrame {
+    Image image;
+    std::vector<float> depth;
+};
+
+/// One process's part of a frame that several render (distributed/): only the lattice samples
+/// inside the half-open box [lo, hi) in box coordinates (voxel centres at i + 0.5) are taken.
+/// Parts that tile space, with infinite bounds on the volume's outer faces, take every sample
+/// of the frame exactly once.
+struct RenderPart {
+    glm::dvec3 lo{-std::numeric_limits<double>::infinity()};
+    glm::dvec3 hi{std::numeric_limits<double>::infinity()};
+    /// DVR, exact compositing: every ray continues from this frame (the parts in front of this
+    /// one, composited), so that the sum is taken in the single-process order, bit for bit.
+    std::shared_ptr<const PartFrame> resume;
+};
 
 /// One frame's parameters.
 struct RenderSettings {
@@ -71,6 +94,8 @@ struct RenderSettings {
     /// transfer function integrated over the values it runs through (preintegration.h), not by
     /// its back sample alone. Ignored by iso and MIP; a 2D function refuses it (validate()).
     bool preintegrated = false;
+    /// Set: this frame is one part of a distributed frame (bricked volumes only).
+    std::optional<RenderPart> part;
 };
 
 /// True when a frame of `s` composites pre-integrated segments (DVR, 1D function).

@@ -1,0 +1,305 @@
+// Distributed rendering in one process (issue 17): the k-d split tiles the brick grid and
+// balances its Data bricks; the visibility order is the order along every ray; and a frame
+// rendered as 2, 3 and 4 parts, each streamed through its own residency manager, equals the
+// single-process frame bit for bit (exact compositing, and the isosurface and MIP always) in
+// DVR, iso (with depth) and MIP, for every skipping method, with nearest and linear-exact
+// interpolation; parallel DVR compositing stays within float rounding of it.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include <brickray/core/error.h>
+#include <brickray/distributed/part_render.h>
+
+#include "test_scene.h"
+#include "test_util.h"
+
+namespace brickray {
+namespace {
+
+/// The leaf of `tree` whose box holds the point `p` (box coordinates), by partBox.
+int partAt(const KdTree& tree, glm::dvec3 p) {
+    int found = -1;
+    for (int part = 0; part < tree.parts; ++part) {
+        RenderPart box = partBox(tree, part);
+        if (glm::all(glm::greaterThanEqual(p, box.lo)) && glm::all(glm::lessThan(p, box.hi))) {
+            EXPECT_EQ(found, -1) << "two parts hold one point";
+            found = part;
+        }
+    }
+    return found;
+}
+
+TEST(KdSplit, PartsTileSpaceAndBalanceTheWeights) {
+    const glm::ivec3 grid(7, 5, 6);
+    const int B = 8;
+    std::mt19937 rng(7);
+    std::vector<uint64_t> weights(size_t(grid.x * grid.y * grid.z));
+    for (uint64_t& w : weights) w = rng() % 3 == 0 ? 1 : 0;
+    uint64_t total = 0;
+    for (uint64_t w : weights) total += w;
+    for (int parts = 1; parts <= 9; ++parts) {
+        SCOPED_TRACE(parts);
+        KdTree tree = splitBrickGrid(grid, B, weights, parts);
+        std::vector<uint64_t> partWeight(size_t(parts), 0);
+        for (int z = 0; z < grid.z; ++z)
+            for (int y = 0; y < grid.y; ++y)
+                for (int x = 0; x < grid.x; ++x) {
+                    // Every brick's centre, and its low corner, in exactly one part.
+                    glm::dvec3 corner = glm::dvec3(x, y, z) * double(B);
+                    int part = partAt(tree, corner + 0.5 * B);
+                    ASSERT_GE(part, 0);
+                    EXPECT_EQ(partAt(tree, corner), part);
+                    partWeight[size_t(part)] += weights[size_t((z * grid.y + y) * grid.x + x)];
+                }
+        // Points outside the volume belong to a part too (the outer faces are open).
+        EXPECT_GE(partAt(tree, glm::dvec3(-100.0, 3.0, 1e6)), 0);
+        // Balanced: no part more than its share plus the heaviest slab a plane can move.
+        uint64_t heaviest = *std::max_element(partWeight.begin(), partWeight.end());
+        EXPECT_LE(double(heaviest), double(total) / parts + double(grid.x * grid.y * 2))
+            << "parts " << parts;
+        if (parts == 2) {
+            uint64_t lighter = std::min(partWeight[0], partWeight[1]);
+            EXPECT_GE(double(lighter), 0.35 * double(total));
+        }
+    }
+}
+
+TEST(KdSplit, MorePartsThanBricksLeavesSomeEmptyAndStillTiles) {
+    KdTree tree = splitBrickGrid({1, 1, 2}, 16, std::vector<uint64_t>{1, 1}, 4);
+    for (double z : {-5.0, 0.0, 8.0, 15.99, 16.0, 31.0, 40.0})
+        EXPECT_GE(partAt(tree, {8.0, 8.0, z}), 0) << z;
+    EXPECT_THROW(splitBrickGrid({1, 1, 2}, 16, std::vector<uint64_t>{1}, 2), InputError);
+    EXPECT_THROW(splitBrickGrid({1, 1, 2}, 16, std::vector<uint64_t>{1, 1}, 0), InputError);
+}
+
+TEST(KdSplit, VisibilityOrderIsTheOrderAlongEveryRay) {
+    const glm::ivec3 grid(6, 7, 5);
+    const int B = 4;
+    std::vector<uint64_t> weights(size_t(grid.x * grid.y * grid.z), 1);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int parts : {2, 3, 5, 8}) {
+        KdTree tree = splitBrickGrid(grid, B, weights, parts);
+        glm::dvec3 dims = glm::dvec3(grid * B);
+        for (int trial = 0; trial < 200; ++trial) {
+            // Eyes inside and around the volume; rays in every direction.
+            glm::dvec3 eye = dims * (0.5 + 0.9 * glm::dvec3(u(rng), u(rng), u(rng)));
+            glm::dvec3 dir = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)) + 1e-9);
+            std::vector<int> order = visibilityOrder(tree, eye);
+            ASSERT_EQ(order.size(), size_t(parts));
+            std::vector<int> position(static_cast<size_t>(parts));
+            for (size_t i = 0; i < order.size(); ++i) position[size_t(order[i])] = int(i);
+            int last = -1;
+            for (double t = 0.0; t < 3.0 * glm::length(dims); t += 0.05) {
+                int part = partAt(tree, eye + t * dir);
+                ASSERT_GE(part, 0);
+                ASSERT_GE(position[size_t(part)], last) << "parts " << parts << " trial " << trial;
+                last = position[size_t(part)];
+            }
+        }
+    }
+}
+
+class Distributed : public test::GlTest {
+  protected:
+    static const BrkFile& file() {
+        // Odd dims that the brick size does not divide, thin vessels with empty space around.
+        static BrkFile f(test::brickedFile("gen:vessels:50x37x43", 8, "distributed_vessels"));
+        return f;
+    }
+    static ResidencyOptions options(Interpolation interp, uint64_t budget = 64ull << 20) {
+        ResidencyOptions o;
+        o.gpuBudget = budget;
+        o.linearFilter = usesHardwareFilter(interp);
+        return o;
+    }
+    /// The single-process streamed frame.
+    static PartResult whole(const RenderSettings& settings, const Camera& camera,
+                            const ResidencyOptions& o) {
+        auto reader = std::make_shared<BrkFileReader>(file());
+        StreamingVolume v = openStreaming(file(), reader, settings, o);
+        RenderSettings s = settings;
+        s.regionSize = v.regionSize;
+        StreamedFrame frame =
+            renderStreaming(*v.residency, test::raycaster(), v.maps.get(), camera, s, 100);
+        EXPECT_TRUE(frame.final);
+        PartResult r;
+        r.image = frame.image, r.depth = frame.depth, r.stats = frame.stats;
+        return r;
+    }
+    static PartResult inParts(const RenderSettings& settings, const Camera& camera,
+                              const ResidencyOptions& o, int parts, CompositeMode mode) {
+        return renderInParts(file(), std::make_shared<BrkFileReader>(file()), camera, settings, o,
+                             parts, mode, 100, &test::raycaster());
+    }
+    static RenderSettings settingsFor(RenderMode mode, SkipMethod method, Interpolation interp) {
+        RenderSettings s = test::rampSettings(interp, 40);
+        s.mode = mode;
+        s.method = method;
+        const VolumeDesc& d = file().desc(0);
+        s.isoValue = d.valueMin + 0.45 * (d.valueMax - d.valueMin);
+        return s;
+    }
+    void expectPartsEqualOneProcess(RenderMode mode);
+    static std::vector<Camera> cameras() {
+        const VolumeDesc& d = file().desc(0);
+        // Outside, at two sides, and with the eye inside the volume (inside a part).
+        return {Camera::orbit(d, 30, 20, 2.2), Camera::orbit(d, 200, -35, 1.6),
+                Camera::orbit(d, 110, 60, 0.3)};
+    }
+};
+
+void expectSameBits(const PartResult& a, const PartResult& b, const std::string& what) {
+    ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size()) << what;
+    size_t differing = 0;
+    for (size_t i = 0; i < a.image.pixels.size(); ++i)
+        differing += std::memcmp(&a.image.pixels[i], &b.image.pixels[i], sizeof(glm::vec4)) != 0;
+    EXPECT_EQ(differing, 0u) << what << ": pixels that differ";
+    ASSERT_EQ(a.depth.size(), b.depth.size()) << what;
+    EXPECT_EQ(std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)), 0)
+        << what << ": depth";
+}
+
+/// Every skipping method, nearest and linear-exact, the views of cameras(): the frame in 2, 3
+/// and 4 parts equals one process's bit for bit (and the rays hit are counted once).
+void Distributed::expectPartsEqualOneProcess(RenderMode mode) {
+    std::vector<SkipMethod> methods = {SkipMethod::None,           SkipMethod::Bricks,
+                                       SkipMethod::Occupancy,      SkipMethod::Chebyshev,
+                                       SkipMethod::ChebyshevAniso, SkipMethod::VoxelClassified};
+    std::vector<Camera> views = cameras();
+    if (test::quick()) views = {views[0], views[2]};  // outside, and inside a part
+    for (Interpolation interp : {Interpolation::Nearest, Interpolation::LinearExact})
+        for (SkipMethod method : methods)
+            for (size_t c = 0; c < views.size(); ++c) {
+                // CI-sized: four of the twelve pairs, both interpolations, methods that skip by
+                // bricks, regions and distance, and none.
+                bool quickPair = interp == Interpolation::Nearest
+                                     ? method == SkipMethod::Occupancy
+                                     : method == SkipMethod::None ||
+                                           method == SkipMethod::ChebyshevAniso ||
+                                           method == SkipMethod::VoxelClassified;
+                if (test::quick() && !quickPair) continue;
+                RenderSettings s = settingsFor(mode, method, interp);
+                ResidencyOptions o = options(interp);
+                PartResult one = whole(s, views[c], o);
+                ASSERT_GT(test::coverage(one.image), 0.05) << "a blank frame tests nothing";
+                for (int parts : {2, 3, 4}) {
+                    std::string what = std::string(skipMethodName(method)) + " interp " +
+                                       std::to_string(int(interp)) + " camera " +
+                                       std::to_string(c) + " parts " + std::to_string(parts);
+                    // Iso and MIP composite by selection, the same in both modes.
+                    PartResult split = inParts(s, views[c], o, parts, CompositeMode::Exact);
+                    expectSameBits(one, split, what);
+                    EXPECT_EQ(split.stats.raysHit, one.stats.raysHit) << what;
+                }
+            }
+}
+
+TEST_F(Distributed, DvrPartsEqualOneProcessBitForBit) {
+    expectPartsEqualOneProcess(RenderMode::Dvr);
+}
+TEST_F(Distributed, IsoPartsAndDepthEqualOneProcessBitForBit) {
+    expectPartsEqualOneProcess(RenderMode::Iso);
+}
+TEST_F(Distributed, MipPartsEqualOneProcessBitForBit) {
+    expectPartsEqualOneProcess(RenderMode::Mip);
+}
+
+TEST_F(Distributed, ParallelDvrIsWithinFloatRounding) {
+    // Linear-exact: the "over" of partial sums rounds differently from one running sum, within
+    // 1e-5. Hardware linear: each pool places bricks elsewhere, and the filter's 8-bit weights
+    // follow the texel coordinates, so parts differ as a streamed frame does from an
+    // all-resident one (test_residency.cpp): within 2/255.
+    for (Interpolation interp : {Interpolation::LinearExact, Interpolation::Linear}) {
+        RenderSettings s = settingsFor(RenderMode::Dvr, SkipMethod::ChebyshevAniso, interp);
+        ResidencyOptions o = options(interp);
+        for (const Camera& camera : cameras()) {
+            PartResult one = whole(s, camera, o);
+            for (int parts : {2, 3, 4})
+                for (CompositeMode mode : {CompositeMode::Parallel, CompositeMode::Exact}) {
+                    if (mode == CompositeMode::Exact && interp != Interpolation::Linear) continue;
+                    PartResult split = inParts(s, camera, o, parts, mode);
+                    double worst = 0;
+                    for (size_t i = 0; i < one.image.pixels.size(); ++i)
+                        for (int ch = 0; ch < 4; ++ch)
+                            worst = std::max(worst, double(std::abs(one.image.pixels[i][ch] -
+                                                                    split.image.pixels[i][ch])));
+                    std::string what = "parts " + std::to_string(parts) + " interp " +
+                                       std::to_string(int(interp)) + " " + compositeModeName(mode);
+                    EXPECT_LE(worst, interp == Interpolation::Linear ? 2.0 / 255.0 : 1e-5) << what;
+                    if (interp == Interpolation::LinearExact) {
+                        EXPECT_EQ(std::memcmp(one.depth.data(), split.depth.data(),
+                                              one.depth.size() * sizeof(float)),
+                                  0)
+                            << what;
+                    }
+                }
+        }
+    }
+}
+
+TEST_F(Distributed, AStreamedPartUnderATightBudgetGivesTheSameFinalFrame) {
+    RenderSettings s =
+        settingsFor(RenderMode::Dvr, SkipMethod::ChebyshevAniso, Interpolation::LinearExact);
+    Camera camera = cameras()[0];
+    PartResult one = whole(s, camera, options(Interpolation::LinearExact));
+    // A budget that holds a fraction of the bricks at once: parts stream over several frames.
+    ResidencyOptions tight = options(Interpolation::LinearExact, 6ull << 20);
+    tight.uploadBudget = 64 << 10;
+    PartResult split = inParts(s, camera, tight, 3, CompositeMode::Exact);
+    expectSameBits(one, split, "tight budget");
+    EXPECT_GT(split.frames, 3) << "each part must have streamed over more than one frame";
+}
+
+TEST(Composite, PackedPartsRoundTripAndBadMessagesAreRefused) {
+    PartResult p;
+    p.image = Image(3, 2);
+    p.image.pixels[4] = glm::vec4(0.25f, 0.5f, 0.125f, 0.75f);
+    p.depth = {1, 2, 3, 4, 5, std::numeric_limits<float>::infinity()};
+    p.values = {0, 1, 2, 3, 4, -std::numeric_limits<float>::infinity()};
+    p.stats.samples = 77;
+    std::vector<uint8_t> bytes = packPart(p);
+    PartResult q = unpackPart(bytes);
+    EXPECT_EQ(q.image.pixels, p.image.pixels);
+    EXPECT_EQ(q.depth, p.depth);
+    EXPECT_EQ(q.values, p.values);
+    EXPECT_EQ(q.stats.samples, 77u);
+    bytes.pop_back();
+    EXPECT_THROW(unpackPart(bytes), Error);
+    bytes.push_back(0), bytes.push_back(0);
+    EXPECT_THROW(unpackPart(bytes), Error);
+    EXPECT_THROW(compositeBehind(RenderMode::Dvr, p, PartResult{}), InputError);
+}
+
+TEST(Composite, OverSelectionAndMaximumFollowTheirRules) {
+    const float inf = std::numeric_limits<float>::infinity();
+    auto part = [&](glm::vec4 c, float depth, float value) {
+        PartResult p;
+        p.image = Image(1, 1);
+        p.image.pixels[0] = c;
+        p.depth = {depth};
+        p.values = {value};
+        return p;
+    };
+    PartResult front = part({0.2f, 0.0f, 0.0f, 0.5f}, inf, 3.0f);
+    compositeBehind(RenderMode::Dvr, front, part({0.0f, 0.4f, 0.0f, 0.8f}, 7.0f, 0.0f));
+    EXPECT_EQ(front.image.pixels[0], glm::vec4(0.2f, 0.2f, 0.0f, 0.9f));
+    EXPECT_EQ(front.depth[0], 7.0f);
+    PartResult iso = part({0, 0, 0, 0}, inf, 0);
+    compositeBehind(RenderMode::Iso, iso, part({1, 1, 1, 1}, 5.0f, 0));
+    compositeBehind(RenderMode::Iso, iso, part({0.5f, 0, 0, 1}, 9.0f, 0));
+    EXPECT_EQ(iso.image.pixels[0], glm::vec4(1.0f));
+    EXPECT_EQ(iso.depth[0], 5.0f);
+    PartResult mip = part({0.1f, 0, 0, 0.1f}, 2.0f, 0.5f);
+    compositeBehind(RenderMode::Mip, mip, part({0.3f, 0, 0, 0.3f}, 4.0f, 0.5f));  // a tie
+    EXPECT_EQ(mip.depth[0], 2.0f);
+    compositeBehind(RenderMode::Mip, mip, part({0.3f, 0, 0, 0.3f}, 6.0f, 0.75f));
+    EXPECT_EQ(mip.depth[0], 6.0f);
+    EXPECT_EQ(mip.values[0], 0.75f);
+}
+
+}  // namespace
+}  // namespace brickray
