@@ -305,8 +305,8 @@ BR_CONST(int, BR_IMAGE_OUTPUT, 0);        /* image2D rgba32f */
 BR_CONST(int, BR_IMAGE_DEPTH, 1); /* image2D r32f: depth (world distance) of the first hit */
 /* BR_PART variants: MIP writes each ray's maximum (the compositor picks the largest); with
  * BR_FLAG_RESUME the frame in front of the part is read back in. */
-BR_CONST(int, BR_IMAGE_PART_VALUE, 2);  /* image2D r32f, written */
-BR_CONST(int, BR_IMAGE_RESUME, 3);      /* image2D rgba32f, read: premultiplied RGBA so far */
+BR_CONST(int, BR_IMAGE_PART_VALUE, 2);   /* image2D r32f, written */
+BR_CONST(int, BR_IMAGE_RESUME, 3);       /* image2D rgba32f, read: premultiplied RGBA so far */
 BR_CONST(int, BR_IMAGE_RESUME_DEPTH, 4); /* image2D r32f, read: depth so far (written form) */
 /* The skip-map passes (skip_*.comp): each reads one r8ui map and writes another. The occupancy
  * pass reads the region min/max at BR_UNIT_MINMAX and the table's alpha prefix sum (or summed

@@ -30,34 +30,8 @@ done
 # Parallel compositing: the same view within float rounding (8-bit: at most one level).
 run 3 "$brickray" render "${view[@]}" --composite parallel --out "$out/par.png" >/dev/null ||
   fail "--composite parallel"
-python3 - "$out/one.png" "$out/par.png" <<'PY' || fail "--composite parallel differs by more than one level"
-import struct, sys, zlib
-def pixels(path):  # 8-bit RGB(A) PNG rows, unfiltered
-    data = open(path, "rb").read()
-    at, idat = 8, b""
-    while at < len(data):
-        n, kind = struct.unpack(">I4s", data[at:at + 8])
-        if kind == b"IHDR": w, h, depth, colour = struct.unpack(">IIBB", data[at + 8:at + 18])
-        if kind == b"IDAT": idat += data[at + 8:at + 8 + n]
-        at += 12 + n
-    bpp = {2: 3, 6: 4}[colour]
-    raw, rows, prev = zlib.decompress(idat), [], bytearray(w * bpp)
-    for y in range(h):
-        f, line = raw[y * (w * bpp + 1)], bytearray(raw[y * (w * bpp + 1) + 1:(y + 1) * (w * bpp + 1)])
-        for i in range(len(line)):
-            a = line[i - bpp] if i >= bpp else 0
-            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
-            if f == 1: line[i] = (line[i] + a) & 255
-            elif f == 2: line[i] = (line[i] + b) & 255
-            elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c; pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(bytes(line)); prev = line
-    return b"".join(rows)
-a, b = pixels(sys.argv[1]), pixels(sys.argv[2])
-sys.exit(0 if len(a) == len(b) and max(abs(x - y) for x, y in zip(a, b)) <= 1 else 1)
-PY
+maxdiff=$(python3 "$(dirname "$0")/pngstat.py" --max-diff "$out/one.png" "$out/par.png")
+[ "$maxdiff" -le 1 ] || fail "--composite parallel differs by $maxdiff levels from one process"
 # Bad input ends every rank: one error line from the rank that found it, non-zero, no image.
 err=$(run 2 "$brickray" render --volume gen:sphere:32 --out "$out/bad.png" 2>&1 >/dev/null) &&
   fail "a generator under mpirun was accepted"

@@ -13,8 +13,7 @@
 #include <brickray/core/error.h>
 #include <brickray/distributed/part_render.h>
 
-#include "test_scene.h"
-#include "test_util.h"
+#include "distributed_test_util.h"
 
 namespace brickray {
 namespace {
@@ -105,43 +104,20 @@ TEST(KdSplit, VisibilityOrderIsTheOrderAlongEveryRay) {
 
 class Distributed : public test::GlTest {
   protected:
-    static const BrkFile& file() {
-        // Odd dims that the brick size does not divide, thin vessels with empty space around.
-        static BrkFile f(test::brickedFile("gen:vessels:50x37x43", 8, "distributed_vessels"));
-        return f;
-    }
+    static const BrkFile& file() { return test::distributedFile(); }
     static ResidencyOptions options(Interpolation interp, uint64_t budget = 64ull << 20) {
-        ResidencyOptions o;
-        o.gpuBudget = budget;
-        o.linearFilter = usesHardwareFilter(interp);
-        return o;
+        return test::distributedOptions(interp, budget);
     }
-    /// The single-process streamed frame.
-    static PartResult whole(const RenderSettings& settings, const Camera& camera,
+    static PartResult whole(const RenderSettings& s, const Camera& camera,
                             const ResidencyOptions& o) {
-        auto reader = std::make_shared<BrkFileReader>(file());
-        StreamingVolume v = openStreaming(file(), reader, settings, o);
-        RenderSettings s = settings;
-        s.regionSize = v.regionSize;
-        StreamedFrame frame =
-            renderStreaming(*v.residency, test::raycaster(), v.maps.get(), camera, s, 100);
-        EXPECT_TRUE(frame.final);
-        PartResult r;
-        r.image = frame.image, r.depth = frame.depth, r.stats = frame.stats;
-        return r;
+        return test::wholeFrame(s, camera, o);
     }
-    static PartResult inParts(const RenderSettings& settings, const Camera& camera,
+    static PartResult inParts(const RenderSettings& s, const Camera& camera,
                               const ResidencyOptions& o, int parts, CompositeMode mode) {
-        return renderInParts(file(), std::make_shared<BrkFileReader>(file()), camera, settings, o,
-                             parts, mode, 100, &test::raycaster());
+        return test::framePartsInProcess(s, camera, o, parts, mode);
     }
     static RenderSettings settingsFor(RenderMode mode, SkipMethod method, Interpolation interp) {
-        RenderSettings s = test::rampSettings(interp, 40);
-        s.mode = mode;
-        s.method = method;
-        const VolumeDesc& d = file().desc(0);
-        s.isoValue = d.valueMin + 0.45 * (d.valueMax - d.valueMin);
-        return s;
+        return test::distributedSettings(mode, method, interp);
     }
     void expectPartsEqualOneProcess(RenderMode mode);
     static std::vector<Camera> cameras() {
@@ -152,16 +128,7 @@ class Distributed : public test::GlTest {
     }
 };
 
-void expectSameBits(const PartResult& a, const PartResult& b, const std::string& what) {
-    ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size()) << what;
-    size_t differing = 0;
-    for (size_t i = 0; i < a.image.pixels.size(); ++i)
-        differing += std::memcmp(&a.image.pixels[i], &b.image.pixels[i], sizeof(glm::vec4)) != 0;
-    EXPECT_EQ(differing, 0u) << what << ": pixels that differ";
-    ASSERT_EQ(a.depth.size(), b.depth.size()) << what;
-    EXPECT_EQ(std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)), 0)
-        << what << ": depth";
-}
+using test::expectSameBits;
 
 /// Every skipping method, nearest and linear-exact, the views of cameras(): the frame in 2, 3
 /// and 4 parts equals one process's bit for bit (and the rays hit are counted once).
@@ -222,11 +189,7 @@ TEST_F(Distributed, ParallelDvrIsWithinFloatRounding) {
                 for (CompositeMode mode : {CompositeMode::Parallel, CompositeMode::Exact}) {
                     if (mode == CompositeMode::Exact && interp != Interpolation::Linear) continue;
                     PartResult split = inParts(s, camera, o, parts, mode);
-                    double worst = 0;
-                    for (size_t i = 0; i < one.image.pixels.size(); ++i)
-                        for (int ch = 0; ch < 4; ++ch)
-                            worst = std::max(worst, double(std::abs(one.image.pixels[i][ch] -
-                                                                    split.image.pixels[i][ch])));
+                    double worst = test::largestDifference(one.image, split.image);
                     std::string what = "parts " + std::to_string(parts) + " interp " +
                                        std::to_string(int(interp)) + " " + compositeModeName(mode);
                     EXPECT_LE(worst, interp == Interpolation::Linear ? 2.0 / 255.0 : 1e-5) << what;
