@@ -41,5 +41,11 @@ run 2 "$brickray" render "${view[@]}" --composite sideways --out "$out/bad2.png"
   fail "--composite sideways was accepted"
 [ -e "$out/bad2.png" ] && fail "a bad --composite left an image"
 
+# Commands that are not distributed refuse to run N times over (brick: N writers of one file).
+err=$(run 2 "$brickray" brick gen:sphere:16 "$out/s.brk" --quiet 2>&1 >/dev/null) &&
+  fail "brick under mpirun was accepted"
+printf '%s' "$err" | grep -q "only render is distributed" || fail "brick under mpirun: $err"
+[ -e "$out/s.brk" ] && fail "brick under mpirun wrote a file"
+
 [ $failures -eq 0 ] && echo "mpi cli: all passed"
 exit $((failures > 0))

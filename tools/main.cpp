@@ -100,7 +100,16 @@ int main(int argc, char** argv) {
     auto fail = [](int code) { return code; };
 #endif
     try {
-        for (CLI::App* sub : app.get_subcommands()) return commands.at(sub->get_name())();
+        for (CLI::App* sub : app.get_subcommands()) {
+#if BRICKRAY_HAVE_MPI
+            // Every rank would do the whole of any other command (brick: N writers of one file).
+            if (brickray::MpiSession::size() > 1 && sub->get_name() != "render")
+                throw brickray::InputError("brickray " + sub->get_name() +
+                                           " runs as one process: under mpirun only render is "
+                                           "distributed (distributed bricking is not built yet)");
+#endif
+            return commands.at(sub->get_name())();
+        }
     } catch (const brickray::Error& e) {
         std::fprintf(stderr, "brickray: error: %s\n", e.what());
         return fail(1);

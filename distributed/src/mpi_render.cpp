@@ -171,6 +171,11 @@ PartResult DistributedRenderer::render(const Camera& camera, int maxFrames) {
     } else {
         auto start = Clock::now();
         result = rendered(renderPart(volume_, *raycaster_, camera, s, maxFrames, &report), start);
+        // Every part drawn first, so that compositeMs is the compositing alone and waitMs the
+        // spread of the parts' render times (the tree would wait for the slowest anyway).
+        auto waited = Clock::now();
+        check(MPI_Barrier(comm_), "MPI_Barrier");
+        mine.waitMs = msSince(waited);
         // A binary tree along the visibility order (compositeTree's pairs): at stride k the
         // position i (a multiple of 2k) takes in the part at i + k, which then is done.
         auto composite = Clock::now();

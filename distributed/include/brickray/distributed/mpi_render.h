@@ -40,8 +40,10 @@ class MpiSession {
 
 /// What one process did for a frame.
 struct RankFrameStats {
-    double renderMs = 0;     ///< rendering its part, streaming included (wall)
-    double waitMs = 0;       ///< exact compositing: waiting for the parts in front
+    double renderMs = 0;  ///< rendering its part, streaming included (wall)
+    /// exact: waiting for the parts in front; parallel: for every part to be drawn (the spread
+    /// of their render times)
+    double waitMs = 0;
     double compositeMs = 0;  ///< receiving and compositing (wall)
     uint64_t bytesSent = 0, bytesReceived = 0;
     uint64_t gpuPeakBytes = 0;  ///< its residency manager's peak, over its life
