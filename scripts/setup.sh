@@ -15,7 +15,8 @@ BRICKRAY_PACKAGES=(
   libgtest-dev clang-format                                      # tests; the format check
   clang                                                          # the fuzz preset (libFuzzer)
   libhdf5-dev python3-h5py                                       # HDF5 input (BigDataViewer, Imaris); tests write it
-  libopenmpi-dev openmpi-bin                                     # mpirun -np N brickray render|brick
+  libopenmpi-dev openmpi-bin                                     # mpirun -np N brickray render
+  libblosc-dev python3-zarr python3-numcodecs                    # OME-Zarr input (blosc); tests write it
 )
 
 brickray_missing_packages() {
