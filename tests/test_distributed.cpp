@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -173,6 +175,42 @@ TEST_F(Distributed, IsoPartsAndDepthEqualOneProcessBitForBit) {
 }
 TEST_F(Distributed, MipPartsEqualOneProcessBitForBit) {
     expectPartsEqualOneProcess(RenderMode::Mip);
+}
+
+TEST_F(Distributed, EveryDvrOptionEqualsOneProcessBitForBit) {
+    // Exact compositing continues each ray where the parts in front left it, so what a ray
+    // carries along (the opacity early termination tests, the jittered start, the segment's
+    // front value, the gradient's neighbours across a plane) must come out as in one process.
+    std::string tf2d = test::outputDir() + "/distributed_tf2d.json";
+    {
+        std::ofstream(tf2d) << R"({"widgets":[{"value":[0.15,0.6],"color":[0.2,0.4,1],)"
+                               R"("opacity":0.08},{"value":[0.4,1],"gradient":[0.02,1e9],)"
+                               R"("color":[1,0.3,0.2],"opacity":0.7}]})";
+    }
+    struct Option {
+        const char* name;
+        std::function<void(RenderSettings&)> set;
+    };
+    const std::vector<Option> options = {
+        {"early termination 0.9", [](RenderSettings& s) { s.earlyTermination = 0.9; }},
+        {"jitter", [](RenderSettings& s) { s.jitter = true, s.frame = 3; }},
+        {"pre-integrated", [](RenderSettings& s) { s.preintegrated = true; }},
+        {"shaded", [](RenderSettings& s) { s.shade = true; }},
+        {"2D transfer function",
+         [&](RenderSettings& s) { s.transferFunction2D = TransferFunction2D::readJson(tf2d); }},
+    };
+    const Camera camera = cameras()[0];
+    for (const Option& option : options) {
+        RenderSettings s =
+            settingsFor(RenderMode::Dvr, SkipMethod::ChebyshevAniso, Interpolation::LinearExact);
+        option.set(s);
+        ResidencyOptions o = this->options(Interpolation::LinearExact);
+        PartResult one = whole(s, camera, o);
+        ASSERT_GT(test::coverage(one.image), 0.05) << option.name << ": a blank frame";
+        for (int parts : {2, 3})
+            expectSameBits(one, inParts(s, camera, o, parts, CompositeMode::Exact),
+                           std::string(option.name) + " parts " + std::to_string(parts));
+    }
 }
 
 TEST_F(Distributed, ParallelDvrIsWithinFloatRounding) {
