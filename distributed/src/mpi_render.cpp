@@ -176,24 +176,35 @@ PartResult DistributedRenderer::render(const Camera& camera, int maxFrames) {
         auto waited = Clock::now();
         check(MPI_Barrier(comm_), "MPI_Barrier");
         mine.waitMs = msSince(waited);
-        // A binary tree along the visibility order (compositeTree's pairs): at stride k the
-        // position i (a multiple of 2k) takes in the part at i + k, which then is done.
+        // A binary tree along the visibility order, compositeTree's pairs: at stride k the run
+        // of positions [a, a + k) goes over the run [a + k, a + 2k) behind it. A run is held by
+        // rank 0's position when it lies in the run, else by its first position, so that the
+        // frame ends on rank 0 with no last transfer; which rank of a pair computes the "over"
+        // does not change its bits.
+        const int root = int(std::find(order.begin(), order.end(), 0) - order.begin());
+        auto holder = [&](int first, int length) {
+            return root >= first && root < first + length ? root : first;
+        };
         auto composite = Clock::now();
-        bool done = false;
-        for (int stride = 1; stride < size_ && !done; stride *= 2) {
-            if (pos % (2 * stride) == 0) {
-                if (pos + stride < size_)
-                    compositeBehind(s.mode, result,
-                                    unpackPart(receiveBytes(comm_, order[size_t(pos + stride)],
-                                                            mine.bytesReceived)));
+        for (int stride = 1; stride < size_; stride *= 2) {
+            const int a = pos / (2 * stride) * (2 * stride), b = a + stride;
+            const bool front = pos < b;
+            if (pos != holder(front ? a : b, stride)) break;  // sent at a finer stride
+            if (b >= size_) continue;                         // no run behind: pass it up
+            const int partner = front ? holder(b, stride) : holder(a, stride);
+            if (pos != holder(a, 2 * stride)) {
+                sendBytes(comm_, order[size_t(partner)], packPart(result), mine.bytesSent);
+                break;
+            }
+            PartResult other =
+                unpackPart(receiveBytes(comm_, order[size_t(partner)], mine.bytesReceived));
+            if (front) {
+                compositeBehind(s.mode, result, other);
             } else {
-                sendBytes(comm_, order[size_t(pos - stride)], packPart(result), mine.bytesSent);
-                done = true;
+                compositeBehind(s.mode, other, result);
+                result = std::move(other);
             }
         }
-        if (pos == 0 && rank_ != 0) sendBytes(comm_, 0, packPart(result), mine.bytesSent);
-        if (rank_ == 0 && order[0] != 0)
-            result = unpackPart(receiveBytes(comm_, order[0], mine.bytesReceived));
         mine.compositeMs = msSince(composite);
     }
     const ResidencyTotals& totals = volume_.residency->totals();
