@@ -100,3 +100,6 @@ target_include_directories(test_vdb_check PRIVATE ${PROJECT_SOURCE_DIR}/bricking
 if(TARGET PkgConfig::BRICKRAY_HDF5)
   brickray_test(test_hdf5 SOURCES test_hdf5.cpp DEPS brickray::bricking)
 endif()
+
+# The Zarr / OME-Zarr reader against stores python-zarr writes in the test (skipped without it).
+brickray_test(test_zarr SOURCES test_zarr.cpp DEPS brickray::bricking)

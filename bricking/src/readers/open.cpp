@@ -16,6 +16,7 @@
 
 #include "hdf5_reader.h"
 #include "reader_util.h"
+#include "zarr_reader.h"
 
 namespace brickray {
 namespace readers {
@@ -126,6 +127,7 @@ bool hasRawOptions(const ReaderOptions& options) {
 std::string detectFormat(const std::string& path, const ReaderOptions& options) {
     std::error_code error;
     if (!std::filesystem::exists(path, error)) throw IoError(path, "no such file or directory");
+    if (isZarrStore(path)) return "zarr";  // a folder (or its .zarray, .zattrs, zarr.json)
     if (std::filesystem::is_directory(path, error)) return "tiff";
     requireFile(path);
     std::string format = formatByContent(path);
@@ -151,12 +153,13 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     if (format.empty())
         format = path.starts_with("gen:") ? "gen" : readers::detectFormat(path, options);
     if (options.channel > 0 && format != "nrrd" && format != "mhd" && format != "mha" &&
-        format != "hdf5" && format != "bdv")
+        format != "hdf5" && format != "bdv" && format != "zarr")
         throw InputError(path + ": --channel " + std::to_string(options.channel) +
-                         " applies to MetaImage, NRRD, Imaris and BigDataViewer volumes with "
-                         "channels, not to " +
+                         " applies to MetaImage, NRRD, Imaris, BigDataViewer and OME-Zarr "
+                         "volumes with channels, not to " +
                          format);
-    if (format != "hdf5" && format != "bdv" && (!options.dataset.empty() || options.level != 0))
+    if (format != "hdf5" && format != "bdv" && format != "zarr" &&
+        (!options.dataset.empty() || options.level != 0))
         throw InputError(path + ": " + (options.dataset.empty() ? "--level" : "--dataset") +
                          " applies to HDF5 files, not to " + format);
     if (format == "gen") return readers::openGenerator(path);
@@ -166,6 +169,7 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     if (format == "mhd" || format == "mha") return readers::openMetaImage(path, options.channel);
     if (format == "tiff") return readers::openTiff(path);
     if (format == "vdb") return readers::openVdb(path, options.grid);
+    if (format == "zarr") return readers::openZarr(path, options);
 #if BRICKRAY_HAVE_HDF5
     if (format == "hdf5") return readers::openHdf5(path, options);
     if (format == "bdv") return readers::openBdv(path, options);
@@ -174,7 +178,7 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
         throw IoError(path, "HDF5 input needs a build with libhdf5");
 #endif
     throw InputError(path + ": unknown format '" + format +
-                     "' (use raw, nrrd, nifti, mhd, tiff, vdb, hdf5, bdv or gen)");
+                     "' (use raw, nrrd, nifti, mhd, tiff, vdb, hdf5, bdv, zarr or gen)");
 }
 
 DenseVolume readWholeVolume(const std::string& path, const ReaderOptions& options) {
