@@ -266,7 +266,8 @@ struct BrRenderParams {
                                              level-0 voxels (from bit 16) */
     /* A part of a distributed frame (BR_PART variants only): the box [partLo, partHi) in box
      * coordinates whose lattice samples this part takes (infinite on the volume's outer faces,
-     * so that parts tiling space take every sample exactly once). */
+     * so that parts tiling space take every sample exactly once); w: the band of image rows
+     * drawn, [partLo.w, partHi.w). */
     BR_VEC4 partLo;
     BR_VEC4 partHi;
 };

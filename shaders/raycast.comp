@@ -121,6 +121,11 @@ bool br_trySkipSegment(inout BrSkip s, vec3 o, vec3 d, float dt, int front, inou
 
 void main() {
     ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+#if BR_PART
+    /* A part may draw a band of rows, [partLo.w, partHi.w): the dispatch covers the band. */
+    pix.y += int(br_p.partLo.w);
+    if (pix.y >= int(br_p.partHi.w)) return;
+#endif
     if (pix.x >= br_p.imageSize.x || pix.y >= br_p.imageSize.y) return;
     vec3 dirWorld = br_rayDirection(pix);
     vec3 d = dirWorld * br_p.invSpacing.xyz; /* box units per unit of world t */

@@ -275,6 +275,14 @@ void Texture::download(void* data, size_t bytes) const {
     glGetTextureImage(handle_.name(), 0, fi.format, fi.type, GLsizei(bytes), data);
 }
 
+void Texture::download(glm::ivec3 offset, glm::ivec3 extent, void* data, size_t bytes) const {
+    FormatInfo fi = info(format_);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureSubImage(handle_.name(), 0, offset.x, offset.y, size_.z == 0 ? 0 : offset.z,
+                         extent.x, extent.y, size_.z == 0 ? 1 : extent.z, fi.format, fi.type,
+                         GLsizei(bytes), data);
+}
+
 void Texture::bindSampler(uint32_t unit) const {
     glBindTextureUnit(unit, handle_.name());
 }

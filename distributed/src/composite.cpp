@@ -1,5 +1,6 @@
 #include <brickray/distributed/composite.h>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -64,6 +65,35 @@ PartResult compositeTree(RenderMode mode, std::vector<PartResult> parts) {
         for (size_t i = 0; i + stride < parts.size(); i += 2 * stride)
             compositeBehind(mode, parts[i], parts[i + stride]);
     return std::move(parts[0]);
+}
+
+PartResult cropRows(const PartResult& part, int begin, int end) {
+    const int w = part.image.width;
+    if (begin < 0 || end > part.image.height || begin >= end)
+        throw InputError("rows to crop must lie inside the image");
+    const size_t from = size_t(begin) * size_t(w), count = size_t(end - begin) * size_t(w);
+    PartResult rows;
+    rows.image = Image(w, end - begin);
+    std::copy_n(part.image.pixels.begin() + ptrdiff_t(from), count, rows.image.pixels.begin());
+    rows.depth.assign(part.depth.begin() + ptrdiff_t(from),
+                      part.depth.begin() + ptrdiff_t(from + count));
+    if (!part.values.empty())
+        rows.values.assign(part.values.begin() + ptrdiff_t(from),
+                           part.values.begin() + ptrdiff_t(from + count));
+    rows.stats = part.stats, rows.frames = part.frames;
+    return rows;
+}
+
+void pasteRows(PartResult& into, const PartResult& rows, int begin) {
+    const int w = into.image.width;
+    if (rows.image.width != w || begin < 0 || begin + rows.image.height > into.image.height)
+        throw InputError("rows to paste must fit the image");
+    const size_t at = size_t(begin) * size_t(w);
+    std::copy(rows.image.pixels.begin(), rows.image.pixels.end(),
+              into.image.pixels.begin() + ptrdiff_t(at));
+    std::copy(rows.depth.begin(), rows.depth.end(), into.depth.begin() + ptrdiff_t(at));
+    if (!rows.values.empty())
+        std::copy(rows.values.begin(), rows.values.end(), into.values.begin() + ptrdiff_t(at));
 }
 
 namespace {

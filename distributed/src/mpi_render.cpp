@@ -29,6 +29,9 @@ bool launchedByMpirun() {
 }
 
 constexpr int kTagSize = 17, kTagBytes = 18;
+/// Exact compositing pipelines the chain of parts over bands of image rows: this many per rank,
+/// so that the chain's fill and drain (one band per part) is a small share of the frame.
+constexpr int kExactBandsPerRank = 4;
 constexpr size_t kChunk = size_t(1) << 30;  // MPI counts are ints
 
 void check(int code, const char* what) {
@@ -141,33 +144,59 @@ PartResult DistributedRenderer::render(const Camera& camera, int maxFrames) {
     };
     ResidencyReport report;
     if (resumesParts(s, mode_)) {
-        // A chain in visibility order: each part continues the rays of the ones in front.
-        auto waited = Clock::now();
-        if (pos > 0) {
-            PartResult inFront =
-                unpackPart(receiveBytes(comm_, order[size_t(pos - 1)], mine.bytesReceived));
-            auto frame = std::make_shared<PartFrame>();
-            frame->image = std::move(inFront.image);
-            frame->depth = std::move(inFront.depth);
-            s.part->resume = frame;
-            result.stats = inFront.stats;  // the chain's sums so far
-            result.frames = inFront.frames;
+        // A chain in visibility order: each part continues the rays of the ones in front, band
+        // of rows by band, so that while a part draws band b the part behind it draws b - 1.
+        const int width = s.width, height = s.height;
+        const int bands = std::min(height, kExactBandsPerRank * size_);
+        const size_t pixels = size_t(width) * size_t(height);
+        auto inFront = std::make_shared<PartFrame>();
+        inFront->image = Image(width, height);
+        inFront->depth.assign(pixels, std::numeric_limits<float>::infinity());
+        result.image = Image(width, height);
+        result.depth.assign(pixels, std::numeric_limits<float>::infinity());
+        double renderMs = 0, waitMs = 0, compositeMs = 0;
+        for (int band = 0; band < bands; ++band) {
+            const int y0 = int(int64_t(height) * band / bands);
+            const int y1 = int(int64_t(height) * (band + 1) / bands);
+            auto waited = Clock::now();
+            PartResult before;  // the chain's rows and sums so far
+            if (pos > 0) {
+                before =
+                    unpackPart(receiveBytes(comm_, order[size_t(pos - 1)], mine.bytesReceived));
+                PartResult frontRows;
+                frontRows.image = std::move(before.image);
+                frontRows.depth = std::move(before.depth);
+                PartResult view;  // pasteRows wants a PartResult: the resume frame's two arrays
+                view.image = std::move(inFront->image), view.depth = std::move(inFront->depth);
+                pasteRows(view, frontRows, y0);
+                inFront->image = std::move(view.image), inFront->depth = std::move(view.depth);
+            }
+            waitMs += msSince(waited);
+            s.part->resume = pos > 0 ? inFront : nullptr;
+            s.part->rowBegin = y0, s.part->rowEnd = y1;
+            auto start = Clock::now();
+            PartResult rows =
+                cropRows(renderPart(volume_, *raycaster_, camera, s, maxFrames, &report), y0, y1);
+            renderMs += msSince(start);
+            mine.samples += rows.stats.samples;
+            addPartStats(rows.stats, before.stats);
+            rows.frames += before.frames;
+            auto composite = Clock::now();
+            if (pos + 1 < size_)
+                sendBytes(comm_, order[size_t(pos + 1)], packPart(rows), mine.bytesSent);
+            else if (rank_ != 0)
+                sendBytes(comm_, 0, packPart(rows), mine.bytesSent);
+            if (rank_ == 0) {
+                if (order.back() != 0)
+                    rows = unpackPart(receiveBytes(comm_, order.back(), mine.bytesReceived));
+                pasteRows(result, rows, y0);
+                result.stats.rays += rows.stats.rays;  // addPartStats counts a frame's rays once
+                addPartStats(result.stats, rows.stats);
+                result.frames += rows.frames;
+            }
+            compositeMs += msSince(composite);
         }
-        mine.waitMs = msSince(waited);
-        RenderStats before = result.stats;
-        int framesBefore = result.frames;
-        auto start = Clock::now();
-        result = rendered(renderPart(volume_, *raycaster_, camera, s, maxFrames, &report), start);
-        addPartStats(result.stats, before);
-        result.frames += framesBefore;
-        auto composite = Clock::now();
-        if (pos + 1 < size_)
-            sendBytes(comm_, order[size_t(pos + 1)], packPart(result), mine.bytesSent);
-        else if (rank_ != 0)
-            sendBytes(comm_, 0, packPart(result), mine.bytesSent);
-        if (rank_ == 0 && order.back() != 0)
-            result = unpackPart(receiveBytes(comm_, order.back(), mine.bytesReceived));
-        mine.compositeMs = msSince(composite);
+        mine.renderMs = renderMs, mine.waitMs = waitMs, mine.compositeMs = compositeMs;
     } else {
         auto start = Clock::now();
         result = rendered(renderPart(volume_, *raycaster_, camera, s, maxFrames, &report), start);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include <br_shared.h>
@@ -120,8 +121,11 @@ BrRenderParams baseParams(const VolumeDesc& desc, const Camera& camera, const Re
     p.light = glm::vec4(glm::vec3(light), float(shared::BR_SHADE_EXPONENT));
     if (s.part) {
         // Infinite bounds stay infinite in float; finite ones are brick boundaries, exact.
-        p.partLo = glm::vec4(glm::vec3(s.part->lo), 0.0f);
-        p.partHi = glm::vec4(glm::vec3(s.part->hi), 0.0f);
+        const int rowEnd = s.part->rowEnd > 0 ? s.part->rowEnd : s.height;
+        if (s.part->rowBegin < 0 || s.part->rowBegin >= rowEnd || rowEnd > s.height)
+            throw InputError("a part's band of rows must lie inside the image");
+        p.partLo = glm::vec4(glm::vec3(s.part->lo), float(s.part->rowBegin));
+        p.partHi = glm::vec4(glm::vec3(s.part->hi), float(rowEnd));
         if (s.part->resume) p.skip.w |= shared::BR_FLAG_RESUME;
     }
     return p;
@@ -368,8 +372,12 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
         resume.emplace(size, gl::Format::RGBA32F, false);
         resumeDepth.emplace(size, gl::Format::R32F, false);
         if (from) {
-            resume->upload(glm::ivec3(0), size, from->image.pixels.data());
-            resumeDepth->upload(glm::ivec3(0), size, from->depth.data());
+            // Only the band's rows are read.
+            const int y0 = int(frame.params.partLo.w), y1 = int(frame.params.partHi.w);
+            const size_t at = size_t(y0) * size_t(frame.width);
+            const glm::ivec3 rows(frame.width, y1 - y0, 1);
+            resume->upload(glm::ivec3(0, y0, 0), rows, from->image.pixels.data() + at);
+            resumeDepth->upload(glm::ivec3(0, y0, 0), rows, from->depth.data() + at);
         }
         partValue->bindImage(shared::BR_IMAGE_PART_VALUE, true);
         resume->bindImage(shared::BR_IMAGE_RESUME, false);
@@ -378,20 +386,29 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
 
     auto start = std::chrono::steady_clock::now();
     unsigned group = unsigned(shared::BR_RAYCAST_GROUP);
-    program.dispatch({(unsigned(frame.width) + group - 1) / group,
-                      (unsigned(frame.height) + group - 1) / group, 1});
+    // A part's band of rows (partLo.w, partHi.w; the whole image otherwise).
+    const int rows =
+        frame.part ? int(frame.params.partHi.w) - int(frame.params.partLo.w) : frame.height;
+    program.dispatch(
+        {(unsigned(frame.width) + group - 1) / group, (unsigned(rows) + group - 1) / group, 1});
     Image image(frame.width, frame.height);
-    output.download(image.pixels.data(), image.pixels.size() * sizeof(glm::vec4));
+    // A part's band: only its rows are read back (the others stay zero).
+    const int y0 = frame.part ? int(frame.params.partLo.w) : 0;
+    const size_t at = size_t(y0) * size_t(frame.width), count = size_t(frame.width) * size_t(rows);
+    const glm::ivec3 band(frame.width, rows, 1), bandStart(0, y0, 0);
+    output.download(bandStart, band, image.pixels.data() + at, count * sizeof(glm::vec4));
     double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (depth) {
-        depth->resize(size_t(frame.width) * size_t(frame.height));
-        depthImage.download(depth->data(), depth->size() * sizeof(float));
+        depth->assign(size_t(frame.width) * size_t(frame.height),
+                      std::numeric_limits<float>::infinity());
+        depthImage.download(bandStart, band, depth->data() + at, count * sizeof(float));
     }
     partValues_.clear();
     if (partValue && frame.params.skip.y == BR_MODE_MIP) {
-        partValues_.resize(size_t(frame.width) * size_t(frame.height));
-        partValue->download(partValues_.data(), partValues_.size() * sizeof(float));
+        partValues_.assign(size_t(frame.width) * size_t(frame.height),
+                           -std::numeric_limits<float>::infinity());
+        partValue->download(bandStart, band, partValues_.data() + at, count * sizeof(float));
     }
     if (stats) {
         std::vector<uint32_t> lanes(size_t(shared::BR_STAT_COUNT * shared::BR_STAT_LANES));
@@ -404,7 +421,7 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
         };
         *stats = RenderStats{};
         stats->frameMs = ms;
-        stats->rays = uint64_t(frame.width) * uint64_t(frame.height);
+        stats->rays = uint64_t(frame.width) * uint64_t(rows);
         stats->raysHit = total(shared::BR_STAT_RAYS_HIT);
         stats->samples = total(shared::BR_STAT_SAMPLES);
         stats->bricksEntered = total(shared::BR_STAT_BRICKS_ENTERED);

@@ -132,6 +132,8 @@ class Texture {
     void upload(glm::ivec3 offset, glm::ivec3 extent, const void* data);
     /// Reads back the whole texture in its own format.
     void download(void* data, size_t bytes) const;
+    /// Reads back a box of texels (extent.z ignored for a 2D texture), tightly packed.
+    void download(glm::ivec3 offset, glm::ivec3 extent, void* data, size_t bytes) const;
     void bindSampler(uint32_t unit) const;
     /// Binds as an image for imageLoad/imageStore (GLSL format qualifier must match).
     void bindImage(uint32_t unit, bool write) const;

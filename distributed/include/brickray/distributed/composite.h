@@ -51,6 +51,11 @@ void compositeBehind(RenderMode mode, PartResult& front, const PartResult& back)
 /// give the same bits. Returns the whole (parts[0], composited into).
 PartResult compositeTree(RenderMode mode, std::vector<PartResult> parts);
 
+/// Rows [begin, end) of a part's result (image, depth, MIP maxima; stats and frames as they are).
+PartResult cropRows(const PartResult& part, int begin, int end);
+/// Writes `rows` (as cropRows gave them) into `into` from row `begin` on.
+void pasteRows(PartResult& into, const PartResult& rows, int begin);
+
 /// A part's result as bytes for sending, and back.
 std::vector<uint8_t> packPart(const PartResult& part);
 PartResult unpackPart(const std::vector<uint8_t>& bytes);

@@ -62,6 +62,9 @@ struct RenderPart {
     /// DVR, exact compositing: every ray continues from this frame (the parts in front of this
     /// one, composited), so that the sum is taken in the single-process order, bit for bit.
     std::shared_ptr<const PartFrame> resume;
+    /// The rows drawn, [rowBegin, rowEnd) (rowEnd 0: every row): the rest of the image is left
+    /// undefined, and the stats count the band's rays.
+    int rowBegin = 0, rowEnd = 0;
 };
 
 /// One frame's parameters.
