@@ -126,7 +126,8 @@ Command addBrickCommand(CLI::App& app) {
     CLI::App* cmd =
         app.add_subcommand("brick", "Cut a volume into a .brk file with levels of detail");
     cmd->add_option("INPUT", o->input,
-                    "volume file (raw, NRRD, NIfTI, MHD, TIFF, VDB) or gen:NAME[:SIZE]")
+                    "volume file (raw, NRRD, NIfTI, MHD, TIFF, VDB, HDF5, BigDataViewer XML), a "
+                    "Zarr or OME-Zarr store (a folder), or gen:NAME[:SIZE]")
         ->required();
     cmd->add_option("OUTPUT", o->output, "the .brk file to write")->required();
     BrickingOptions& b = o->bricking;
@@ -168,23 +169,23 @@ Command addBrickCommand(CLI::App& app) {
         "skip fsync before the rename (faster; a crash soon after may lose the file)");
     cmd->add_option("--format", o->format,
                     "input format: raw, nrrd, nifti, mhd, tiff, vdb, hdf5 (.h5, .hdf5, Imaris "
-                    ".ims, a BigDataViewer .h5), bdv (a BigDataViewer .xml), gen (default: by "
-                    "content)");
+                    ".ims, a BigDataViewer .h5), bdv (a BigDataViewer .xml), zarr (a Zarr v2/v3 "
+                    "or OME-Zarr 0.4/0.5 folder), gen (default: by content)");
     cmd->add_option("--dims", o->dims, "raw: X,Y,Z voxels");
     cmd->add_option("--type", o->type, "raw: u8, u16, i16 or f32");
     cmd->add_option("--endian", o->endian, "raw: little or big")->capture_default_str();
     cmd->add_option("--spacing", o->spacing, "raw: X,Y,Z voxel spacing");
     cmd->add_option("--header-bytes", o->headerBytes, "raw: bytes to skip at the start");
     cmd->add_option("--channel", o->channel,
-                    "volumes of several channels (MetaImage, 4D NRRD, Imaris; BigDataViewer "
-                    "setups): the one to brick, from 0, or all: each into OUTPUT with _cN before "
-                    "its extension");
+                    "volumes of several channels (MetaImage, 4D NRRD, Imaris, OME-Zarr; "
+                    "BigDataViewer setups): the one to brick, from 0, or all: each into OUTPUT "
+                    "with _cN before its extension");
     cmd->add_option("--dataset", o->dataset,
                     "hdf5: the 3D dataset to brick, by path (/group/name; default: an Imaris "
                     "file's image, or the file's only 3D dataset)");
     cmd->add_option("--level", o->level,
-                    "Imaris, BigDataViewer: the input's resolution level to read, 0 the finest "
-                    "(not --levels, the levels of detail written)")
+                    "Imaris, BigDataViewer, OME-Zarr: the input's resolution level to read, 0 the "
+                    "finest (not --levels, the levels of detail written)")
         ->capture_default_str();
     return [o] { return run(*o); };
 }

@@ -26,13 +26,13 @@ void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
         ->capture_default_str();
     cmd.add_option("--step", o.step, "sample spacing in voxels")->capture_default_str();
     cmd.add_option("--channel", o.channel,
-                   "volumes of several channels (MetaImage, 4D NRRD, Imaris; BigDataViewer "
-                   "setups), not .brk: the one to draw");
+                   "volumes of several channels (MetaImage, 4D NRRD, Imaris, OME-Zarr; "
+                   "BigDataViewer setups), not .brk: the one to draw");
     cmd.add_option("--dataset", o.dataset,
                    "HDF5 files: the 3D dataset to draw, by path (default: an Imaris file's image, "
                    "or the file's only 3D dataset)");
     cmd.add_option("--level", o.level,
-                   "Imaris, BigDataViewer: the resolution level to read, 0 the finest")
+                   "Imaris, BigDataViewer, OME-Zarr: the resolution level to read, 0 the finest")
         ->capture_default_str();
     cmd.add_option("--method", o.method,
                    "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, "
