@@ -213,6 +213,48 @@ TEST_F(Distributed, EveryDvrOptionEqualsOneProcessBitForBit) {
     }
 }
 
+TEST_F(Distributed, BandsOfRowsPasteIntoTheWholeFrame) {
+    // Exact compositing over MPI draws each part band by band (mpi_render.cpp): a part drawn in
+    // bands of rows, each resuming from the frame in front, pastes into the frame drawn whole.
+    const Camera camera = cameras()[0];
+    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
+        RenderSettings s = settingsFor(mode, SkipMethod::ChebyshevAniso, Interpolation::Nearest);
+        ResidencyOptions o = options(Interpolation::Nearest);
+        PartResult one = whole(s, camera, o);
+        const KdTree tree = splitBrkFile(file(), 2);
+        const std::vector<int> order = visibilityOrder(tree, file().desc(0).toBox(camera.eye));
+        // The front part whole, then the back part in 3 uneven bands resuming from it.
+        RenderSettings front = partSettings(s, partBox(tree, order[0]), CompositeMode::Exact);
+        StreamingVolume v0 =
+            openStreaming(file(), std::make_shared<BrkFileReader>(file()), front, o);
+        front.regionSize = v0.regionSize;
+        front.part->resume.reset();
+        PartResult first = renderPart(v0, test::raycaster(), camera, front, 100);
+        RenderSettings back = partSettings(s, partBox(tree, order[1]), CompositeMode::Exact);
+        StreamingVolume v1 =
+            openStreaming(file(), std::make_shared<BrkFileReader>(file()), back, o);
+        back.regionSize = v1.regionSize;
+        if (mode == RenderMode::Dvr) {
+            auto inFront = std::make_shared<PartFrame>();
+            inFront->image = first.image, inFront->depth = first.depth;
+            back.part->resume = inFront;
+        }
+        PartResult banded;
+        banded.image = Image(s.width, s.height);
+        banded.depth.assign(size_t(s.width) * size_t(s.height), 0.0f);
+        banded.values.assign(banded.depth.size(), 0.0f);
+        const int cuts[] = {0, 7, 8, 31, s.height};
+        for (int b = 0; b + 1 < 5; ++b) {
+            back.part->rowBegin = cuts[b], back.part->rowEnd = cuts[b + 1];
+            PartResult part = renderPart(v1, test::raycaster(), camera, back, 100);
+            EXPECT_EQ(part.stats.rays, uint64_t(s.width) * uint64_t(cuts[b + 1] - cuts[b]));
+            pasteRows(banded, cropRows(part, cuts[b], cuts[b + 1]), cuts[b]);
+        }
+        if (mode == RenderMode::Mip) compositeBehind(mode, first, banded), banded = first;
+        expectSameBits(one, banded, mode == RenderMode::Dvr ? "dvr" : "mip");
+    }
+}
+
 TEST_F(Distributed, ParallelDvrIsWithinFloatRounding) {
     // Linear-exact: the "over" of partial sums rounds differently from one running sum, within
     // 1e-5. Hardware linear: each pool places bricks elsewhere, and the filter's 8-bit weights
