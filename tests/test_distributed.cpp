@@ -263,7 +263,9 @@ TEST_F(Distributed, ParallelDvrIsWithinFloatRounding) {
     for (Interpolation interp : {Interpolation::LinearExact, Interpolation::Linear}) {
         RenderSettings s = settingsFor(RenderMode::Dvr, SkipMethod::ChebyshevAniso, interp);
         ResidencyOptions o = options(interp);
-        for (const Camera& camera : cameras()) {
+        std::vector<Camera> views = cameras();
+        if (test::quick()) views = {views[0], views[2]};  // outside, and inside a part
+        for (const Camera& camera : views) {
             PartResult one = whole(s, camera, o);
             for (int parts : {2, 3, 4})
                 for (CompositeMode mode : {CompositeMode::Parallel, CompositeMode::Exact}) {
