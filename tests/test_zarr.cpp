@@ -181,6 +181,53 @@ json.dump({"zarr_format": 3, "node_type": "group", "attributes": {"ome": {"versi
                {"type": "scale", "scale": [3.0, 2.0, 1.0]}]}]}]}}},
           open(f"{out}/v3_ome.zarr/zarr.json", "w"))
 
+# Sharding: shards of 2x2x2 chunks, the index at the end with a crc32c (a chunk absent from its
+# shard, a shard absent), and at the start without one.
+def write_sharded(folder, data, shard, inner, at_end, crc, skip_chunks=(), skip_shards=()):
+    os.makedirs(folder, exist_ok=True)
+    index_codecs = [{"name": "bytes", "configuration": {"endian": "little"}}]
+    index_codecs += [{"name": "crc32c"}] if crc else []
+    inner_codecs = [{"name": "bytes", "configuration": {"endian": "little"}},
+                    {"name": "zstd", "configuration": {"level": 1, "checksum": False}}]
+    meta = {"zarr_format": 3, "node_type": "array", "shape": list(data.shape),
+            "data_type": str(data.dtype), "fill_value": 0,
+            "chunk_grid": {"name": "regular", "configuration": {"chunk_shape": list(shard)}},
+            "chunk_key_encoding": {"name": "default"},
+            "codecs": [{"name": "sharding_indexed", "configuration": {
+                "chunk_shape": list(inner), "codecs": inner_codecs, "index_codecs": index_codecs,
+                "index_location": "end" if at_end else "start"}}]}
+    json.dump(meta, open(f"{folder}/zarr.json", "w"))
+    per = [s // c for s, c in zip(shard, inner)]
+    index_bytes = int(np.prod(per)) * 16 + (4 if crc else 0)
+    for sidx in np.ndindex(*[-(-n // s) for n, s in zip(data.shape, shard)]):
+        if sidx in skip_shards:
+            continue
+        payload, entries = b"", []
+        for cidx in np.ndindex(*per):
+            g = tuple(s * p + c for s, p, c in zip(sidx, per, cidx))
+            part = data[tuple(slice(i * c, (i + 1) * c) for i, c in zip(g, inner))]
+            if g in skip_chunks or part.size == 0:
+                entries.append((2**64 - 1, 2**64 - 1))
+                continue
+            block = np.zeros(inner, data.dtype)
+            block[tuple(slice(0, s) for s in part.shape)] = part
+            encoded = numcodecs.Zstd(1).encode(block.astype("<u2").tobytes())
+            entries.append(((0 if at_end else index_bytes) + len(payload), len(encoded)))
+            payload += encoded
+        index = b"".join(struct.pack("<QQ", o, n) for o, n in entries)
+        index += struct.pack("<I", crc32c(index)) if crc else b""
+        path = f"{folder}/c/" + "/".join(map(str, sidx))
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        open(path, "wb").write(payload + index if at_end else index + payload)
+
+write_sharded(f"{out}/v3_shard.zarr", vol, (10, 16, 32), v3chunks, True, True,
+              skip_chunks={(1, 1, 1)}, skip_shards={(1, 0, 1)})
+sharded = vol.copy()
+sharded[5:10, 8:16, 16:32] = 0
+sharded[10:, :16, 32:] = 0
+dump("v3_shard", sharded)
+write_sharded(f"{out}/v3_shard_start.zarr", vol, (10, 16, 32), v3chunks, False, False)
+
 # Bad stores.
 array("flat.zarr", np.zeros((5, 6), "u1"), chunks=(5, 6))
 array("bz2.zarr", vol, compressor=numcodecs.BZ2())
@@ -283,6 +330,14 @@ std::string errorOf(const std::string& name, int level = 0, int channel = -1) {
         return e.what();
     }
     return "";
+}
+
+/// Writes `value` over the byte at `offset` from `from` of the store file `name`.
+void overwriteByte(const std::string& name, std::streamoff offset, std::ios::seekdir from,
+                   char value) {
+    std::fstream file(stores() + "/" + name, std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(offset, from);
+    file.put(value);
 }
 
 void expectMentions(const std::string& message, std::initializer_list<const char*> parts) {
@@ -395,12 +450,20 @@ TEST(Zarr, Version3AndOmeZarr05) {
     EXPECT_NE(ome->desc().source.find("ome-zarr 0.5"), std::string::npos) << ome->desc().source;
     checkVoxels(*ome, "v3_ome");
     // A flipped bit fails the checksum.
-    const std::string chunk = stores() + "/v3_ome.zarr/s0/1.1.1";
-    std::fstream file(chunk, std::ios::in | std::ios::out | std::ios::binary);
-    file.seekp(9);
-    file.put('\x55');
-    file.close();
+    overwriteByte("v3_ome.zarr/s0/1.1.1", 9, std::ios::beg, '\x55');
     expectMentions(errorOf<IoError>("v3_ome.zarr"), {"1.1.1", "crc32c"});
+}
+
+TEST(Zarr, Version3Sharding) {
+    REQUIRE_ZARR();
+    checkVoxels(*open("v3_shard.zarr"), "v3_shard");
+    checkVoxels(*open("v3_shard_start.zarr"), "vol", 7);
+    // A flipped bit in a shard's index fails its checksum.
+    overwriteByte("v3_shard.zarr/c/0/0/0", -6, std::ios::end, '\x7f');
+    expectMentions(errorOf<IoError>("v3_shard.zarr"), {"c/0/0/0", "index", "crc32c"});
+    // An index entry past the end of the file.
+    overwriteByte("v3_shard_start.zarr/c/1/1/1", 5, std::ios::beg, '\x40');
+    expectMentions(errorOf<IoError>("v3_shard_start.zarr"), {"c/1/1/1", "outside the file"});
 }
 
 TEST(Zarr, BrickedEndToEnd) {

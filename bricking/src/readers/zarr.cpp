@@ -246,6 +246,10 @@ struct ZarrArray {
     Compressor compressor = Compressor::None;
     bool crc32c = false;                      ///< v3: a CRC-32C after the encoded bytes
     std::vector<std::string> dimensionNames;  ///< v3 dimension_names, empty where absent
+    /// v3 sharding_indexed: the shape of a shard (one file of chunks, `chunks` its inner chunk
+    /// shape), where its index lies and whether a CRC-32C follows it; empty where unsharded.
+    std::vector<int64_t> shardShape;
+    bool indexAtEnd = true, indexCrc32c = false;
 };
 
 /// The fill value: a number, "NaN", "Infinity", "-Infinity", null (0), or for v3 floats the
@@ -287,9 +291,21 @@ double parseFill(const std::string& path, const json& node, ZarrType type) {
     return fill;
 }
 
-/// Shape and chunk shape: 3 to 5 dimensions of sizes in [1, 2^31 - 1), and a chunk whose
-/// bytes fit kMaxChunkBytes.
-void checkShape(ZarrArray& array, const json& shape, const json& chunks, const char* chunkName) {
+/// Throws IoError unless a chunk of array.chunks (`chunks` in the file) fits kMaxChunkBytes.
+void checkChunkBytes(const ZarrArray& array, const json& chunks, const char* chunkName) {
+    uint64_t bytes = uint64_t(array.type.bytes);
+    for (int64_t size : array.chunks)
+        if (__builtin_mul_overflow(bytes, uint64_t(size), &bytes) || bytes > kMaxChunkBytes)
+            throw IoError(array.metaPath, std::string(chunkName) + " " + quoted(chunks) + " of " +
+                                              typeName(array.type) + ": chunks of more than " +
+                                              std::to_string(kMaxChunkBytes >> 20) +
+                                              " MiB are not supported");
+}
+
+/// Shape and chunk shape: 3 to 5 dimensions of sizes in [1, 2^31 - 1), and (where
+/// `checkBytes`) a chunk whose bytes fit kMaxChunkBytes.
+void checkShape(ZarrArray& array, const json& shape, const json& chunks, const char* chunkName,
+                bool checkBytes = true) {
     const std::string& path = array.metaPath;
     array.shape = wholeNumbers(path, shape, "shape", 0, kMaxAxis);
     const size_t n = array.shape.size();
@@ -299,13 +315,7 @@ void checkShape(ZarrArray& array, const json& shape, const json& chunks, const c
     for (int64_t size : array.shape)
         if (size < 1) throw IoError(path, "shape " + quoted(shape) + " has an empty dimension");
     array.chunks = wholeNumbers(path, chunks, chunkName, 1, kMaxAxis, n);
-    uint64_t bytes = uint64_t(array.type.bytes);
-    for (int64_t size : array.chunks)
-        if (__builtin_mul_overflow(bytes, uint64_t(size), &bytes) || bytes > kMaxChunkBytes)
-            throw IoError(path, std::string(chunkName) + " " + quoted(chunks) + " of " +
-                                    typeName(array.type) + ": chunks of more than " +
-                                    std::to_string(kMaxChunkBytes >> 20) +
-                                    " MiB are not supported");
+    if (checkBytes) checkChunkBytes(array, chunks, chunkName);
     array.storedOrder.resize(n);
     for (size_t i = 0; i < n; ++i) array.storedOrder[i] = int(i);
 }
@@ -398,6 +408,50 @@ void readV3Codecs(ZarrArray& array, const json& codecs) {
     if (!bytes) throw IoError(path, "codecs " + quoted(codecs) + " have no bytes codec");
 }
 
+/// The chunks per shard above which an index is refused (16 bytes each: 256 MiB).
+constexpr uint64_t kMaxShardChunks = uint64_t(1) << 24;
+
+/// A sharding_indexed codec's configuration: array.chunks (the grid's, a shard's shape) become
+/// shardShape, its inner chunk_shape the chunks, its codecs theirs; the index must be little
+/// endian bytes, with or without a crc32c.
+void readSharding(ZarrArray& array, const json& config) {
+    const std::string& path = array.metaPath;
+    array.shardShape = array.chunks;
+    const json& inner = member(path, config, "chunk_shape", "sharding_indexed");
+    array.chunks =
+        wholeNumbers(path, inner, "sharding chunk_shape", 1, kMaxAxis, array.shape.size());
+    checkChunkBytes(array, inner, "sharding chunk_shape");
+    uint64_t perShard = 1;
+    for (size_t d = 0; d < array.chunks.size(); ++d) {
+        if (array.shardShape[d] % array.chunks[d] != 0)
+            throw IoError(path, "sharding chunk_shape " + quoted(inner) +
+                                    " does not divide the shard's chunk_shape");
+        perShard *= uint64_t(array.shardShape[d] / array.chunks[d]);
+        if (perShard > kMaxShardChunks)
+            throw IoError(path, "shards of more than " + std::to_string(kMaxShardChunks) +
+                                    " chunks are not supported");
+    }
+    readV3Codecs(array, member(path, config, "codecs", "sharding_indexed"));
+    if (const json* location = optionalMember(config, "index_location")) {
+        const std::string where = text(path, *location, "index_location");
+        if (where != "start" && where != "end")
+            throw IoError(path, "index_location '" + printable(where) + "': expected start or end");
+        array.indexAtEnd = where == "end";
+    }
+    const json* index = optionalMember(config, "index_codecs");
+    const auto named = [](const json& codec, const char* name) {
+        return codec.is_object() && codec.value("name", json()) == name;
+    };
+    const json* bytes = index && index->is_array() && !index->empty() ? &(*index)[0] : nullptr;
+    const json* bytesConfig = bytes ? optionalMember(*bytes, "configuration") : nullptr;
+    const json* endian = bytesConfig ? optionalMember(*bytesConfig, "endian") : nullptr;
+    const bool little = bytes && named(*bytes, "bytes") && (!endian || *endian == "little");
+    array.indexCrc32c = little && index->size() == 2 && named((*index)[1], "crc32c");
+    if (!little || index->size() > 2 || (index->size() == 2 && !array.indexCrc32c))
+        throw IoError(path, "index_codecs " + (index ? quoted(*index) : std::string("missing")) +
+                                ": brickray reads little-endian bytes, then a crc32c or not");
+}
+
 /// The zarr.json `meta` of the array in `folder` (Zarr v3).
 ZarrArray readV3Array(const std::string& folder, const std::string& path, const json& meta) {
     ZarrArray array;
@@ -415,10 +469,13 @@ ZarrArray readV3Array(const std::string& folder, const std::string& path, const 
     const json& grid = member(path, meta, "chunk_grid", "zarr.json");
     if (text(path, member(path, grid, "name", "chunk_grid"), "chunk_grid name") != "regular")
         throw IoError(path, "chunk_grid " + quoted(grid) + ": only regular grids are supported");
+    const json& codecs = member(path, meta, "codecs", "zarr.json");
+    const bool sharded = codecs.is_array() && codecs.size() == 1 && codecs[0].is_object() &&
+                         codecs[0].value("name", json()) == "sharding_indexed";
     checkShape(array, member(path, meta, "shape", "zarr.json"),
                member(path, member(path, grid, "configuration", "chunk_grid"), "chunk_shape",
                       "chunk_grid configuration"),
-               "chunk_shape");
+               "chunk_shape", !sharded);
     array.keyPrefix = "c/";
     array.separator = '/';
     if (const json* encoding = optionalMember(meta, "chunk_key_encoding")) {
@@ -437,7 +494,10 @@ ZarrArray readV3Array(const std::string& folder, const std::string& path, const 
         array.keyPrefix = name == "v2" ? "" : "c" + s;
     }
     array.fill = parseFill(path, meta.value("fill_value", json()), array.type);
-    readV3Codecs(array, member(path, meta, "codecs", "zarr.json"));
+    if (sharded)
+        readSharding(array, member(path, codecs[0], "configuration", "sharding_indexed"));
+    else
+        readV3Codecs(array, codecs);
     if (const json* names = optionalMember(meta, "dimension_names"); names && names->is_array())
         for (const json& name : *names)
             array.dimensionNames.push_back(name.is_string() ? name.get<std::string>() : "");
@@ -649,8 +709,8 @@ class ZarrSource final : public VolumeSource {
         const size_t rowStride = size_t(desc_.dims.x), planeStride = size_t(rows) * rowStride;
         const size_t outBase =
             size_t(ky * chunkEdge(1) - rowBegin) * rowStride + size_t(kx * chunkEdge(0));
-        const std::string path = chunkPath(index);
-        const bool present = zarr::readChunkFile(path, maxFileBytes_, file_);
+        std::string path;
+        const bool present = readChunk(index, path);
         if (present) decode(path);
         withTypes(array_.type, [&](auto stored, auto delivered) {
             using T = decltype(stored);
@@ -675,6 +735,28 @@ class ZarrSource final : public VolumeSource {
                     }
                 }
         });
+    }
+
+    /// The encoded bytes of the chunk of grid coordinates `index` into file_, false where it
+    /// is absent; `path` names it (a shard and the chunk's entry in it).
+    bool readChunk(const std::vector<int64_t>& index, std::string& path) {
+        if (array_.shardShape.empty()) {
+            path = chunkPath(index);
+            return zarr::readChunkFile(path, maxFileBytes_, file_);
+        }
+        std::vector<int64_t> shard(index.size());
+        size_t entry = 0, chunks = 1;
+        for (size_t d = 0; d < index.size(); ++d) {
+            const int64_t perShard = array_.shardShape[d] / array_.chunks[d];
+            shard[d] = index[d] / perShard;
+            entry = entry * size_t(perShard) + size_t(index[d] % perShard);
+            chunks *= size_t(perShard);
+        }
+        path = chunkPath(shard);
+        const bool present = shards_.read(path, chunks, array_.indexAtEnd, array_.indexCrc32c,
+                                          entry, maxFileBytes_, file_);
+        path += " (chunk " + std::to_string(entry) + " of the shard)";
+        return present;
     }
 
     /// file_ (a chunk file's bytes) into chunk_ in native byte order, checked against its CRC
@@ -706,6 +788,7 @@ class ZarrSource final : public VolumeSource {
     size_t chunkBytes_ = 0, maxFileBytes_ = 0, voxelBytes_ = 1;
     int64_t layer_ = -1, firstRow_ = 0, endRow_ = 0;  ///< the chunks layer_bytes_ holds
     std::vector<uint8_t> layer_bytes_, file_, chunk_;
+    zarr::ShardReader shards_;
 };
 
 // ---- opening -------------------------------------------------------------------------------

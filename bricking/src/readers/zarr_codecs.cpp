@@ -86,6 +86,18 @@ void lz4Chunk(const std::string& path, const uint8_t* data, size_t size, uint8_t
         throw IoError(path, "lz4 chunk " + sizeMismatch(size_t(got), decoded));
 }
 
+/// Reads exactly `bytes` at `offset` of `fd`; throws IoError naming `path` otherwise.
+void readExactly(const std::string& path, int fd, uint64_t offset, uint8_t* out, size_t bytes) {
+    for (size_t done = 0; done < bytes;) {
+        const ssize_t got = ::pread(fd, out + done, bytes - done, off_t(offset + done));
+        if (got < 0 && errno == EINTR) continue;
+        if (got <= 0)
+            throw IoError(path, got < 0 ? std::string("cannot read: ") + std::strerror(errno)
+                                        : "file shrank while being read");
+        done += size_t(got);
+    }
+}
+
 void bloscChunk(const std::string& path, const uint8_t* data, size_t size, uint8_t* out,
                 size_t decoded) {
 #if BRICKRAY_HAVE_BLOSC
@@ -153,14 +165,62 @@ bool readChunkFile(const std::string& path, size_t maxBytes, std::vector<uint8_t
                                 " bytes: more than a chunk of this array can encode to (" +
                                 std::to_string(maxBytes) + ")");
     bytes.resize(size_t(info.st_size));
-    for (size_t done = 0; done < bytes.size();) {
-        const ssize_t got = ::pread(fd, bytes.data() + done, bytes.size() - done, off_t(done));
-        if (got < 0 && errno == EINTR) continue;
-        if (got <= 0)
-            throw IoError(path, got < 0 ? std::string("cannot read chunk: ") + std::strerror(errno)
-                                        : "chunk file shrank while being read");
-        done += size_t(got);
+    readExactly(path, fd, 0, bytes.data(), bytes.size());
+    return true;
+}
+
+ShardReader::~ShardReader() {
+    if (fd_ >= 0) ::close(fd_);
+}
+
+void ShardReader::open(const std::string& path, size_t chunks, bool indexAtEnd, bool crc32c) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1, path_ = path, index_.clear();
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0 && (errno == ENOENT || errno == ENOTDIR)) return;
+    if (fd < 0) throw IoError(path, std::string("cannot open shard: ") + std::strerror(errno));
+    fd_ = fd;
+    struct stat info {};
+    if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode))
+        throw IoError(path, "shard is not a regular file");
+    size_ = uint64_t(info.st_size);
+    const uint64_t indexBytes = uint64_t(chunks) * 16 + (crc32c ? 4 : 0);
+    if (size_ < indexBytes)
+        throw IoError(path, "shard of " + std::to_string(size_) +
+                                " bytes, shorter than its index of " + std::to_string(indexBytes));
+    std::vector<uint8_t> raw(static_cast<size_t>(indexBytes));
+    readExactly(path, fd, indexAtEnd ? size_ - indexBytes : 0, raw.data(), raw.size());
+    if (crc32c) {
+        uint32_t stored = 0;
+        for (size_t i = 0; i < 4; ++i) stored |= uint32_t(raw[raw.size() - 4 + i]) << (8 * i);
+        if (zarr::crc32c(raw.data(), raw.size() - 4) != stored)
+            throw IoError(path, "shard index fails its crc32c checksum");
     }
+    index_.resize(chunks * 2);
+    for (size_t i = 0; i < index_.size(); ++i) {
+        uint64_t value = 0;
+        for (size_t b = 0; b < 8; ++b) value |= uint64_t(raw[i * 8 + b]) << (8 * b);
+        index_[i] = value;
+    }
+}
+
+bool ShardReader::read(const std::string& path, size_t chunks, bool indexAtEnd, bool crc32c,
+                       size_t entry, size_t maxBytes, std::vector<uint8_t>& bytes) {
+    if (path != path_ || (fd_ >= 0 && index_.size() != chunks * 2))
+        open(path, chunks, indexAtEnd, crc32c);
+    if (fd_ < 0) return false;
+    const uint64_t offset = index_[entry * 2], size = index_[entry * 2 + 1];
+    constexpr uint64_t kAbsent = ~uint64_t(0);
+    if (offset == kAbsent && size == kAbsent) return false;
+    if (offset > size_ || size > size_ - offset || size > maxBytes) {
+        const std::string what = "shard index entry " + std::to_string(entry) + " (offset " +
+                                 std::to_string(offset) + ", " + std::to_string(size) + " bytes)";
+        path_.clear();  // read the index again next time rather than trust it
+        throw IoError(path, what + (size > maxBytes ? " is more than a chunk can encode to"
+                                                    : " points outside the file"));
+    }
+    bytes.resize(size_t(size));
+    readExactly(path, fd_, offset, bytes.data(), bytes.size());
     return true;
 }
 

@@ -24,6 +24,31 @@ const char* compressorName(Compressor compressor);
 /// it is not a regular file, cannot be read, or holds more than `maxBytes`.
 bool readChunkFile(const std::string& path, size_t maxBytes, std::vector<uint8_t>& bytes);
 
+/// The shard files of a sharded v3 array, read one chunk at a time: the index of the shard
+/// last asked for is kept (a slab's chunks lie in few shards), its file open.
+class ShardReader {
+  public:
+    ShardReader() = default;
+    ShardReader(const ShardReader&) = delete;
+    ShardReader& operator=(const ShardReader&) = delete;
+    ~ShardReader();
+    /// The encoded bytes of chunk `entry` (in C order of the shard's chunks, of which it holds
+    /// `chunks`) of the shard file `path` into `bytes`; false where the shard or the chunk is
+    /// absent (the fill value). The index (16 bytes a chunk, then 4 of CRC-32C where
+    /// `crc32c`) lies at the file's end or start. Throws IoError naming the file where the index
+    /// is short, fails its checksum, or points outside the file or at more than `maxBytes`.
+    bool read(const std::string& path, size_t chunks, bool indexAtEnd, bool crc32c, size_t entry,
+              size_t maxBytes, std::vector<uint8_t>& bytes);
+
+  private:
+    void open(const std::string& path, size_t chunks, bool indexAtEnd, bool crc32c);
+
+    std::string path_;
+    int fd_ = -1;  ///< -1: no file (a missing shard, or none opened)
+    uint64_t size_ = 0;
+    std::vector<uint64_t> index_;  ///< offset and size of each chunk
+};
+
 /// Decodes `size` encoded bytes into exactly `decoded` bytes at `out`. Throws IoError naming
 /// `path` where the data is corrupt or decodes to another size.
 void decodeChunk(const std::string& path, Compressor compressor, const uint8_t* data, size_t size,
