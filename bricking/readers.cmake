@@ -17,6 +17,7 @@ set(BRICKRAY_READER_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/vdb.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/vdb_check.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/zarr.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/zarr_metadata.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/readers/zarr_codecs.cpp)
 set(BRICKRAY_READER_DEPS PkgConfig::OIIO OpenVDB::openvdb ZLIB::ZLIB)
 
