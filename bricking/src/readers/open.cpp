@@ -1,11 +1,12 @@
 /// @file open.cpp
 /// openVolumeSource(): picks a reader and adapts the generators to VolumeSource.
 ///
-/// Detection order: ReaderOptions::format; the "gen:" prefix; the file's content (magic numbers
-/// are more trustworthy than names, and a .gz name says nothing of what is inside); the
-/// extension; raw when raw options were given. The content checks read at most a few hundred
-/// bytes (decompressed for gzip files), and 8 bytes at each power of two from 512 where an HDF5
-/// file's signature may follow a user block.
+/// Detection order: ReaderOptions::format; the "gen:" prefix; a Zarr store (a folder holding
+/// .zattrs, .zarray or zarr.json, or named *.zarr; or one of those files); any other folder is
+/// a TIFF stack; then the file's content (magic numbers are more trustworthy than names, and a
+/// .gz name says nothing of what is inside); the extension; raw when raw options were given. The
+/// content checks read at most a few hundred bytes (decompressed for gzip files), and 8 bytes at
+/// each power of two from 512 where an HDF5 file's signature may follow a user block.
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
