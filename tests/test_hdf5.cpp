@@ -20,6 +20,7 @@
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 
+#include "python_written.h"
 #include "test_util.h"
 
 namespace brickray {
@@ -141,69 +142,22 @@ with open(f"{out}/bdv.xml", "w") as f:
 """)
 )PY";
 
-/// Removes the test files at exit where every test passed (a failure leaves them to look at).
-struct RemoveWhenPassed {
-    std::string folder;
-    ~RemoveWhenPassed() {
-        std::error_code error;
-        if (!folder.empty() && ::testing::UnitTest::GetInstance()->Passed())
-            fs::remove_all(folder, error);
-    }
-};
-
 /// The test files' folder, written once per process; empty when h5py is missing.
 const std::string& testFiles() {
-    static RemoveWhenPassed cleanup;
-    static const std::string folder = [] {
-        if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0)
-            return std::string();
-        const std::string dir = test::outputDir() + "/hdf5-" + std::to_string(::getpid());
-        fs::create_directories(dir);
-        const std::string script = dir + "/write.py";
-        std::ofstream(script) << kWriterScript;
-        const std::string command = "/usr/bin/python3 " + script + " " + dir;
-        if (std::system(command.c_str()) != 0) ADD_FAILURE() << "h5py script failed: " << command;
-        cleanup.folder = dir;
-        return dir;
-    }();
-    return folder;
+    static test::PythonWrittenFiles files("hdf5", "h5py", kWriterScript);
+    return files.folder();
 }
 
 #define REQUIRE_H5PY() \
     if (testFiles().empty()) GTEST_SKIP() << "python3-h5py is not installed";
 
 std::vector<float> expected(const std::string& name) {
-    const std::string path = testFiles() + "/" + name + ".f32";
-    std::ifstream in(path, std::ios::binary);
-    std::vector<float> values(fs::file_size(path) / sizeof(float));
-    in.read(reinterpret_cast<char*>(values.data()), std::streamsize(values.size() * sizeof(float)));
-    return values;
+    return test::readFloat32(testFiles() + "/" + name + ".f32");
 }
 
-/// Reads the whole source in slabs of `slab` planes (the bricker's way) and compares each voxel
-/// with the float32 h5py wrote; the stored-type path must give what readSlab() then
-/// encodeVoxels() gives.
+/// Every voxel of `source` against the float32 h5py wrote for `name`.
 void expectVoxels(VolumeSource& source, const std::string& name, int slab = 5) {
-    const VolumeDesc desc = source.desc();
-    const std::vector<float> truth = expected(name);
-    ASSERT_EQ(truth.size(), desc.voxelCount()) << name;
-    const size_t plane = size_t(desc.dims.x) * size_t(desc.dims.y);
-    const size_t bytes = voxelTypeSize(desc.type);
-    size_t wrong = 0;
-    for (int z0 = 0; z0 < desc.dims.z; z0 += slab) {
-        const int count = std::min(slab, desc.dims.z - z0);
-        std::vector<float> values(plane * size_t(count));
-        source.readSlab(z0, count, values.data(), nullptr);
-        for (size_t i = 0; i < values.size(); ++i)
-            if (values[i] != truth[size_t(z0) * plane + i] && wrong++ < 5)
-                ADD_FAILURE() << name << " voxel " << size_t(z0) * plane + i << ": read "
-                              << values[i] << ", h5py wrote " << truth[size_t(z0) * plane + i];
-        std::vector<uint8_t> stored(values.size() * bytes), encoded(values.size() * bytes);
-        ASSERT_TRUE(source.readStoredSlab(z0, count, stored.data()));
-        encodeVoxels(desc.type, values.data(), values.size(), encoded.data());
-        EXPECT_EQ(stored, encoded) << name << " planes from " << z0;
-    }
-    EXPECT_EQ(wrong, 0u) << name;
+    test::expectVoxelsEqual(source, expected(name), name, "h5py", slab);
 }
 
 ReaderOptions dataset(const std::string& path) {

@@ -23,6 +23,7 @@
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 
+#include "python_written.h"
 #include "test_util.h"
 
 namespace brickray {
@@ -245,72 +246,21 @@ json.dump(meta, open(f"{out}/huge.zarr/.zarray", "w"))
 )PY";
 
 /// The stores' folder, written once per process; empty when zarr or numcodecs is missing.
-/// Removed at exit where every test passed (a failure leaves it to look at).
 const std::string& stores() {
-    struct Folder {
-        std::string path;
-        ~Folder() {
-            std::error_code error;
-            if (!path.empty() && ::testing::UnitTest::GetInstance()->Passed())
-                fs::remove_all(path, error);
-        }
-    };
-    static Folder folder;
-    static const bool written = [] {
-        if (std::system("/usr/bin/python3 -c 'import zarr, numcodecs' >/dev/null 2>&1") != 0)
-            return false;
-        folder.path = test::outputDir() + "/zarr-" + std::to_string(::getpid());
-        fs::create_directories(folder.path);
-        const std::string script = folder.path + "/write.py";
-        std::ofstream(script) << kWriterScript;
-        const std::string command = "/usr/bin/python3 " + script + " " + folder.path;
-        if (std::system(command.c_str()) != 0) ADD_FAILURE() << "zarr script failed: " << command;
-        return true;
-    }();
-    static const std::string none;
-    return written ? folder.path : none;
+    static test::PythonWrittenFiles files("zarr", "zarr, numcodecs", kWriterScript);
+    return files.folder();
 }
 
 #define REQUIRE_ZARR() \
     if (stores().empty()) GTEST_SKIP() << "python3-zarr or python3-numcodecs is not installed";
 
 std::vector<float> truth(const std::string& name) {
-    const std::string path = stores() + "/" + name + ".f32";
-    std::vector<float> values(fs::file_size(path) / sizeof(float));
-    std::ifstream(path, std::ios::binary)
-        .read(reinterpret_cast<char*>(values.data()), std::streamsize(values.size() * 4));
-    return values;
+    return test::readFloat32(stores() + "/" + name + ".f32");
 }
 
-bool same(float a, float b) {
-    return a == b || (std::isnan(a) && std::isnan(b));
-}
-
-/// Every voxel of `source`, read in slabs of `slab` planes, against NAME.f32; the stored-type
-/// read gives what readSlab() then encodeVoxels() gives.
+/// Every voxel of `source` against the float32 python-zarr wrote for `name`.
 void checkVoxels(VolumeSource& source, const std::string& name, int slab = 4) {
-    const VolumeDesc desc = source.desc();
-    const std::vector<float> expected = truth(name);
-    ASSERT_EQ(expected.size(), desc.voxelCount()) << name;
-    const size_t plane = size_t(desc.dims.x) * size_t(desc.dims.y);
-    size_t wrong = 0;
-    for (int z0 = 0; z0 < desc.dims.z; z0 += slab) {
-        const int count = std::min(slab, desc.dims.z - z0);
-        std::vector<float> values(plane * size_t(count));
-        source.readSlab(z0, count, values.data(), nullptr);
-        for (size_t i = 0; i < values.size(); ++i) {
-            const float want = expected[size_t(z0) * plane + i];
-            if (!same(values[i], want) && wrong++ < 5)
-                ADD_FAILURE() << name << " voxel " << size_t(z0) * plane + i << ": read "
-                              << values[i] << ", zarr wrote " << want;
-        }
-        const size_t bytes = voxelTypeSize(desc.type) * values.size();
-        std::vector<uint8_t> stored(bytes), encoded(bytes);
-        ASSERT_TRUE(source.readStoredSlab(z0, count, stored.data()));
-        encodeVoxels(desc.type, values.data(), values.size(), encoded.data());
-        EXPECT_EQ(stored, encoded) << name << " from " << z0;
-    }
-    EXPECT_EQ(wrong, 0u) << name;
+    test::expectVoxelsEqual(source, truth(name), name, "zarr", slab);
 }
 
 std::unique_ptr<VolumeSource> open(const std::string& name, int level = 0, int channel = -1) {
