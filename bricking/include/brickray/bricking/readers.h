@@ -15,8 +15,8 @@ namespace brickray {
 
 /// How to read an input. Only raw files need the geometry fields.
 struct ReaderOptions {
-    /// "", "raw", "nrrd", "nifti", "mhd", "tiff", "vdb", "hdf5", "bdv", "gen": empty chooses by
-    /// content or extension.
+    /// "", "raw", "nrrd", "nifti", "mhd", "tiff", "vdb", "hdf5", "bdv", "zarr", "gen": empty
+    /// chooses by content or extension.
     std::string format;
     glm::ivec3 dims{0};             ///< raw: voxels per axis
     std::string type;               ///< raw: "u8", "u16", "i16", "f32"
@@ -25,14 +25,15 @@ struct ReaderOptions {
     size_t headerBytes = 0;         ///< raw: bytes to skip at the start
     std::string grid;               ///< vdb: grid name (empty: the first float/double/int32 grid)
     /// Volumes of several channels (MetaImage ElementNumberOfChannels, a 4D NRRD whose first axis
-    /// holds them, an Imaris file's Channel groups, a BigDataViewer file's setups): the one to
+    /// holds them, an Imaris file's Channel groups, a BigDataViewer file's setups, an OME-Zarr
+    /// image's c axis): the one to
     /// read, from 0. -1 (the default) refuses them, saying how many there are.
     int channel = -1;
     /// hdf5: the path of the 3D dataset to read ("/group/name"); empty: an Imaris file's image,
     /// or the file's only 3D numeric dataset.
     std::string dataset;
-    /// Files that hold a resolution pyramid (Imaris, BigDataViewer): the level to read, 0 the
-    /// finest.
+    /// Files that hold a resolution pyramid (Imaris, BigDataViewer, OME-Zarr multiscales): the
+    /// level to read, 0 the finest.
     int level = 0;
 };
 
