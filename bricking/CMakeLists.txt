@@ -34,3 +34,28 @@ else()
   message(STATUS "HDF5 reader: off (BRICKRAY_WITH_HDF5=${BRICKRAY_WITH_HDF5}, the fuzz build, or "
     "no libhdf5)")
 endif()
+
+# DICOM input (series of slices, enhanced multi-frame files) through GDCM is optional like HDF5.
+# Debian's GDCMConfig.cmake names the gdcm-tools executables, which libgdcm-dev does not ship
+# (a warning per tool), so the libraries are found directly. Not in the fuzz build, for
+# libhdf5's reason above.
+option(BRICKRAY_WITH_GDCM "Read DICOM series where GDCM (libgdcm-dev) is found" ON)
+if(BRICKRAY_WITH_GDCM AND NOT BRICKRAY_FUZZ)
+  find_path(BRICKRAY_GDCM_INCLUDE gdcmImageRegionReader.h PATH_SUFFIXES gdcm-3.0)
+  find_library(BRICKRAY_GDCM_MSFF gdcmMSFF)
+  find_library(BRICKRAY_GDCM_DSED gdcmDSED)
+  find_library(BRICKRAY_GDCM_COMMON gdcmCommon)
+endif()
+if(BRICKRAY_GDCM_INCLUDE AND BRICKRAY_GDCM_MSFF AND BRICKRAY_GDCM_DSED AND BRICKRAY_GDCM_COMMON)
+  message(STATUS "DICOM reader: GDCM ${BRICKRAY_GDCM_MSFF}")
+  add_library(brickray_gdcm INTERFACE IMPORTED GLOBAL)
+  target_include_directories(brickray_gdcm SYSTEM INTERFACE ${BRICKRAY_GDCM_INCLUDE})
+  target_link_libraries(brickray_gdcm INTERFACE
+    ${BRICKRAY_GDCM_MSFF} ${BRICKRAY_GDCM_DSED} ${BRICKRAY_GDCM_COMMON})
+  target_sources(brickray_bricking PRIVATE src/readers/dicom.cpp)
+  target_link_libraries(brickray_bricking PRIVATE brickray_gdcm)
+  target_compile_definitions(brickray_bricking PRIVATE BRICKRAY_HAVE_GDCM=1)
+else()
+  message(STATUS "DICOM reader: off (BRICKRAY_WITH_GDCM=${BRICKRAY_WITH_GDCM}, the fuzz build, or "
+    "no GDCM)")
+endif()

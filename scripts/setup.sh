@@ -17,6 +17,7 @@ BRICKRAY_PACKAGES=(
   libhdf5-dev python3-h5py                                       # HDF5 input (BigDataViewer, Imaris); tests write it
   libopenmpi-dev openmpi-bin                                     # mpirun -np N brickray render
   libblosc-dev python3-zarr python3-numcodecs                    # OME-Zarr input (blosc); tests write it
+  libgdcm-dev python3-pydicom                                    # DICOM input (GDCM); tests read its files
 )
 
 brickray_missing_packages() {

@@ -14,3 +14,9 @@ brickray_test(test_readers
   DEPS brickray::bricking PkgConfig::OIIO brickray_test_vdb ZLIB::ZLIB)
 # The real volumes of scripts/fetch_data.sh default to data-cache/ at the repository root.
 target_compile_definitions(test_readers PRIVATE BRICKRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The DICOM reader against pydicom's test files and series its script writes (skipped without
+# python3-pydicom); only where GDCM was found (bricking/CMakeLists.txt).
+if(TARGET brickray_gdcm)
+  brickray_test(test_dicom SOURCES test_dicom.cpp DEPS brickray::bricking)
+endif()

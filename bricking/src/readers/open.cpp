@@ -2,11 +2,13 @@
 /// openVolumeSource(): picks a reader and adapts the generators to VolumeSource.
 ///
 /// Detection order: ReaderOptions::format; the "gen:" prefix; a Zarr store (a folder holding
-/// .zattrs, .zarray or zarr.json, or named *.zarr; or one of those files); any other folder is
-/// a TIFF stack; then the file's content (magic numbers are more trustworthy than names, and a
-/// .gz name says nothing of what is inside); the extension; raw when raw options were given. The
-/// content checks read at most a few hundred bytes (decompressed for gzip files), and 8 bytes at
-/// each power of two from 512 where an HDF5 file's signature may follow a user block.
+/// .zattrs, .zarray or zarr.json, or named *.zarr; or one of those files); a folder whose first
+/// DICOM or TIFF file (walking its subfolders too) is a DICOM one is a DICOM series; any other
+/// folder is a TIFF stack; then the file's content (DICM at byte 128 for DICOM) (magic numbers are
+/// more trustworthy than names, and a .gz name says nothing of what is inside); the extension; raw
+/// when raw options were given. The content checks read at most a few hundred bytes (decompressed
+/// for gzip files), and 8 bytes at each power of two from 512 where an HDF5 file's signature may
+/// follow a user block.
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +17,7 @@
 #include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 
+#include "dicom_reader.h"
 #include "hdf5_reader.h"
 #include "reader_util.h"
 #include "zarr_reader.h"
@@ -86,14 +89,36 @@ bool isBdvXmlHead(const std::string& head) {
     return trim(head).starts_with("<") && head.find("<SpimData") != std::string::npos;
 }
 
+bool isTiffHead(const std::string& head) {
+    return head.starts_with(std::string("II*\0", 4)) || head.starts_with(std::string("MM\0*", 4)) ||
+           head.starts_with(std::string("II+\0", 4)) || head.starts_with(std::string("MM\0+", 4));
+}
+
+/// A folder whose first DICOM or TIFF file, walking it and its subfolders (at most 4096
+/// entries), is a DICOM file.
+bool isDicomFolder(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code error;
+    int entries = 0;
+    for (fs::recursive_directory_iterator
+             it(path, fs::directory_options::skip_permission_denied, error),
+         end;
+         it != end && !error && entries++ < 4096; it.increment(error)) {
+        if (!it->is_regular_file(error)) continue;
+        if (hasDicomPrefix(it->path().string())) return true;
+        if (isTiffHead(readHead(it->path().string(), 4, false))) return false;
+    }
+    return false;
+}
+
 /// The format named by the file's first bytes, or "" when none.
 std::string formatByContent(const std::string& path) {
     std::string head = readHead(path, kSniffBytes, false);
     if (head.starts_with("NRRD000")) return "nrrd";
     if (head.starts_with(kHdf5Signature)) return "hdf5";
-    if (head.starts_with(std::string("II*\0", 4)) || head.starts_with(std::string("MM\0*", 4)) ||
-        head.starts_with(std::string("II+\0", 4)) || head.starts_with(std::string("MM\0+", 4)))
-        return "tiff";
+    // Before TIFF: a DICOM preamble may hold a TIFF header (a dual-personality file).
+    if (head.size() >= 132 && head.compare(128, 4, "DICM") == 0) return "dicom";
+    if (isTiffHead(head)) return "tiff";
     if (head.size() >= 8 && littleEndian32(head, 0) == 0x56444220u) return "vdb";
     if (isMetaImageHead(head)) return "mhd";
     if (isBdvXmlHead(head)) return "bdv";
@@ -115,7 +140,7 @@ std::string formatByExtension(const std::string& path) {
         {".nrrd", "nrrd"}, {".nhdr", "nrrd"}, {".nii", "nifti"}, {".nii.gz", "nifti"},
         {".mhd", "mhd"},   {".mha", "mhd"},   {".tif", "tiff"},  {".tiff", "tiff"},
         {".vdb", "vdb"},   {".raw", "raw"},   {".h5", "hdf5"},   {".hdf5", "hdf5"},
-        {".ims", "hdf5"}};
+        {".ims", "hdf5"},  {".dcm", "dicom"}};
     for (const auto& [suffix, format] : table)
         if (endsWith(path, suffix)) return format;
     return "";
@@ -129,7 +154,7 @@ std::string detectFormat(const std::string& path, const ReaderOptions& options) 
     std::error_code error;
     if (!std::filesystem::exists(path, error)) throw IoError(path, "no such file or directory");
     if (isZarrStore(path)) return "zarr";  // a folder (or its .zarray, .zattrs, zarr.json)
-    if (std::filesystem::is_directory(path, error)) return "tiff";
+    if (std::filesystem::is_directory(path, error)) return isDicomFolder(path) ? "dicom" : "tiff";
     requireFile(path);
     std::string format = formatByContent(path);
     if (format.empty()) format = formatByExtension(path);
@@ -146,7 +171,26 @@ std::unique_ptr<VolumeSource> openGenerator(const std::string& spec) {
     return std::make_unique<GeneratorSource>(makeGeneratorFromSpec(spec), spec);
 }
 
+bool hasDicomPrefix(const std::string& path) {
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(path, error)) return false;
+    const std::string head = readHead(path, 132, false);
+    return head.size() == 132 && head.compare(128, 4, "DICM") == 0;
+}
+
 }  // namespace readers
+
+bool isDicomInput(const std::string& path) {
+    std::error_code error;
+    if (std::filesystem::is_directory(path, error)) return readers::isDicomFolder(path);
+    return readers::hasDicomPrefix(path);
+}
+
+#if !BRICKRAY_HAVE_GDCM
+std::vector<DicomSeries> listDicomSeries(const std::string& path) {
+    throw IoError(path, "DICOM input needs a build with GDCM (libgdcm-dev)");
+}
+#endif
 
 std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
                                                const ReaderOptions& options) {
@@ -163,6 +207,8 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
         (!options.dataset.empty() || options.level != 0))
         throw InputError(path + ": " + (options.dataset.empty() ? "--level" : "--dataset") +
                          " applies to HDF5 files, not to " + format);
+    if (format != "dicom" && !options.series.empty())
+        throw InputError(path + ": --series applies to DICOM folders, not to " + format);
     if (format == "gen") return readers::openGenerator(path);
     if (format == "raw") return readers::openRaw(path, options);
     if (format == "nrrd") return readers::openNrrd(path, options.channel);
@@ -178,8 +224,13 @@ std::unique_ptr<VolumeSource> openVolumeSource(const std::string& path,
     if (format == "hdf5" || format == "bdv")
         throw IoError(path, "HDF5 input needs a build with libhdf5");
 #endif
+#if BRICKRAY_HAVE_GDCM
+    if (format == "dicom") return readers::openDicom(path, options);
+#else
+    if (format == "dicom") throw IoError(path, "DICOM input needs a build with GDCM (libgdcm-dev)");
+#endif
     throw InputError(path + ": unknown format '" + format +
-                     "' (use raw, nrrd, nifti, mhd, tiff, vdb, hdf5, bdv, zarr or gen)");
+                     "' (use raw, nrrd, nifti, mhd, tiff, vdb, hdf5, bdv, zarr, dicom or gen)");
 }
 
 DenseVolume readWholeVolume(const std::string& path, const ReaderOptions& options) {

@@ -1,11 +1,12 @@
 /// @file readers.h
 /// Opening a volume to read in z-slabs: files (raw, NRRD, NIfTI-1/2, MHD/MHA, TIFF stacks, OpenVDB,
-/// HDF5: a dataset, Imaris, BigDataViewer) and the built-in generators ("gen:NAME[:SIZE]"), all
-/// as VolumeSource.
+/// HDF5: a dataset, Imaris, BigDataViewer; Zarr and OME-Zarr stores; DICOM series) and the
+/// built-in generators ("gen:NAME[:SIZE]"), all as VolumeSource.
 #pragma once
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -15,7 +16,8 @@ namespace brickray {
 
 /// How to read an input. Only raw files need the geometry fields.
 struct ReaderOptions {
-    /// "", "raw", "nrrd", "nifti", "mhd", "tiff", "vdb", "hdf5", "bdv", "zarr", "gen": empty
+    /// "", "raw", "nrrd", "nifti", "mhd", "tiff", "vdb", "hdf5", "bdv", "zarr", "dicom",
+    /// "gen": empty
     /// chooses by content or extension.
     std::string format;
     glm::ivec3 dims{0};             ///< raw: voxels per axis
@@ -35,7 +37,34 @@ struct ReaderOptions {
     /// Files that hold a resolution pyramid (Imaris, BigDataViewer, OME-Zarr multiscales): the
     /// level to read, 0 the finest.
     int level = 0;
+    /// dicom: the series to read when a folder holds several (DicomSeries::id, as `brickray
+    /// info FOLDER` lists them); empty: the folder's only series.
+    std::string series;
 };
+
+/// One series of a DICOM folder: the slices (or frames) of one SeriesInstanceUID and one
+/// orientation.
+struct DicomSeries {
+    /// The SeriesInstanceUID, with "/N" (N from 1) after it where the series holds slices of
+    /// several orientations (a localizer's three planes): what ReaderOptions::series takes.
+    std::string id;
+    std::string description;  ///< SeriesDescription (may be empty)
+    std::string modality;     ///< Modality: CT, MR, PT...
+    int slices = 0;           ///< slices, or frames of a multi-frame file
+    glm::ivec3 dims{0};       ///< columns, rows, slices
+    glm::dvec3 spacing{0.0};  ///< column and row spacing, then along the normal (0 where unknown)
+    /// Why the series cannot be read (a gap, a duplicate position, slices of two sizes...), in
+    /// the words openVolumeSource() would throw; empty where it can.
+    std::string problem;
+};
+
+/// True for a DICOM file (the "DICM" prefix at byte 128) or a folder holding one (its files
+/// and subfolders, looked at until one tells: the first DICOM or TIFF file decides).
+bool isDicomInput(const std::string& path);
+
+/// The series a DICOM folder (or file) holds, in the order of their ids. Reads each file's
+/// header only. Throws IoError where there is no DICOM image, or the build has no GDCM.
+std::vector<DicomSeries> listDicomSeries(const std::string& path);
 
 /// Opens `path` (or a "gen:" spec). Checks what can be checked before any voxel is read (file
 /// exists, header well formed, file long enough for dims x type) and throws IoError naming the
