@@ -227,6 +227,21 @@ rm -f "$out/each_c0.brk" "$out/each_c1.brk"
 expect_error "two.mha: has 2 channels: choose one with --channel 0..1" render --volume "$out/two.mha" --out "$out/x.png"
 expect_error "not to gen" render --volume gen:shell:16 --channel 1 --out "$out/x.png"
 rm -f "$out/c1.png" "$out/c0.brk"
+# A DICOM folder of three series (pydicom's test files): info lists them, brick wants --series.
+dicom=/usr/lib/python3/dist-packages/pydicom/data/test_files/dicomdirtests/98892001
+ct=1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6
+if [ -d "$dicom" ] && "$brickray" info "$dicom" >"$out/series.txt" 2>&1; then
+  grep -q "3 DICOM series" "$out/series.txt" || fail "info $dicom: $(cat "$out/series.txt")"
+  grep -q "$ct  CT 'SmartScore - Gated 0.5 sec', 5 slices, 16x16x5, spacing 0.488281,0.488281,2.5" \
+    "$out/series.txt" || fail "info does not list the CT series: $(cat "$out/series.txt")"
+  expect_error "holds 3 DICOM series: choose one with --series" brick "$dicom" "$out/x.brk"
+  "$brickray" brick "$dicom" "$out/ct.brk" --series "$ct" --quiet || fail "brick --series $ct"
+  "$brickray" info "$out/ct.brk" | grep -q "16x16x5 f32, spacing 0.488281,0.488281,2.5" ||
+    fail "ct.brk: $("$brickray" info "$out/ct.brk")"
+  expect_error "--series applies to DICOM folders" brick gen:shell:16 "$out/x.brk" --series "$ct"
+  rm -f "$out/ct.brk" "$out/series.txt"
+fi
+[ -e "$out/x.brk" ] && fail "a failed brick left $out/x.brk"
 [ -e "$out/bad.csv" ] && fail "a failed bench left $out/bad.csv"
 [ -e "$out/x.png" ] && fail "a failed render left $out/x.png"
 ls "$out" | grep -q tmp && fail "a temporary file was left behind: $(ls "$out")"

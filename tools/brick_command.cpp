@@ -28,6 +28,7 @@ struct BrickCommandOptions {
     std::string channel;  ///< "", a number, or "all"
     std::string dataset;  ///< ReaderOptions::dataset
     int level = 0;        ///< ReaderOptions::level
+    std::string series;   ///< ReaderOptions::series
     uint64_t memoryMiB = 0;
     bool quiet = false;
     BrickingOptions bricking;
@@ -58,6 +59,7 @@ ReaderOptions readerOptions(const BrickCommandOptions& o) {
     r.headerBytes = o.headerBytes;
     r.dataset = o.dataset;
     r.level = o.level;
+    r.series = o.series;
     if (!o.channel.empty() && o.channel != "all") {
         char extra = 0;
         if (std::sscanf(o.channel.c_str(), "%d%c", &r.channel, &extra) != 1 || r.channel < 0)
@@ -126,8 +128,9 @@ Command addBrickCommand(CLI::App& app) {
     CLI::App* cmd =
         app.add_subcommand("brick", "Cut a volume into a .brk file with levels of detail");
     cmd->add_option("INPUT", o->input,
-                    "volume file (raw, NRRD, NIfTI, MHD, TIFF, VDB, HDF5, BigDataViewer XML), a "
-                    "Zarr or OME-Zarr store (a folder), or gen:NAME[:SIZE]")
+                    "volume file (raw, NRRD, NIfTI, MHD, TIFF, VDB, HDF5, BigDataViewer XML, "
+                    "DICOM), a Zarr or OME-Zarr store or a DICOM series (a folder), or "
+                    "gen:NAME[:SIZE]")
         ->required();
     cmd->add_option("OUTPUT", o->output, "the .brk file to write")->required();
     BrickingOptions& b = o->bricking;
@@ -170,7 +173,9 @@ Command addBrickCommand(CLI::App& app) {
     cmd->add_option("--format", o->format,
                     "input format: raw, nrrd, nifti, mhd, tiff, vdb, hdf5 (.h5, .hdf5, Imaris "
                     ".ims, a BigDataViewer .h5), bdv (a BigDataViewer .xml), zarr (a Zarr v2/v3 "
-                    "or OME-Zarr 0.4/0.5 folder), gen (default: by content)");
+                    "or OME-Zarr 0.4/0.5 folder), dicom (a folder of a DICOM series, or one file: "
+                    "classic or enhanced multi-frame; JPEG, JPEG-LS, JPEG 2000 and RLE through "
+                    "GDCM), gen (default: by content)");
     cmd->add_option("--dims", o->dims, "raw: X,Y,Z voxels");
     cmd->add_option("--type", o->type, "raw: u8, u16, i16 or f32");
     cmd->add_option("--endian", o->endian, "raw: little or big")->capture_default_str();
@@ -187,6 +192,9 @@ Command addBrickCommand(CLI::App& app) {
                     "Imaris, BigDataViewer, OME-Zarr: the input's resolution level to read, 0 the "
                     "finest (not --levels, the levels of detail written)")
         ->capture_default_str();
+    cmd->add_option("--series", o->series,
+                    "dicom: the series to brick when the folder holds several (its "
+                    "SeriesInstanceUID, as `brickray info FOLDER` lists them)");
     return [o] { return run(*o); };
 }
 

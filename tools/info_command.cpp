@@ -1,6 +1,7 @@
 // brickray info FILE.brk [--json]: what a .brk file holds, per level (bricks by kind, stored
 // bytes and compression against the raw voxels) and the value histogram. Counts come from the
 // brick tables themselves, not from the metadata's summary, so info also shows what is there.
+// brickray info FOLDER lists the series of a DICOM folder (or file) instead, for brick --series.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <brickray/bricking/brk_file.h>
+#include <brickray/bricking/readers.h>
 #include <brickray/core/error.h>
 #include <brickray/core/gl.h>
 #include <brickray/raycast/gpu_raycaster.h>
@@ -202,12 +204,47 @@ int printWorkingSet(const BrkFile& file, const InfoOptions& o) {
     return 0;
 }
 
+/// The series of a DICOM folder: what `--series` takes, and whether each can be read.
+int printDicomSeries(const std::string& path, bool json) {
+    const std::vector<DicomSeries> all = listDicomSeries(path);
+    if (json) {
+        nlohmann::json j;
+        j["path"] = path;
+        j["series"] = nlohmann::json::array();
+        for (const DicomSeries& s : all)
+            j["series"].push_back({{"id", s.id},
+                                   {"description", s.description},
+                                   {"modality", s.modality},
+                                   {"slices", s.slices},
+                                   {"dims", {s.dims.x, s.dims.y, s.dims.z}},
+                                   {"spacing", {s.spacing.x, s.spacing.y, s.spacing.z}},
+                                   {"problem", s.problem}});
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::printf("%s: %zu DICOM series (brick one with --series ID)\n", path.c_str(), all.size());
+    for (const DicomSeries& s : all) {
+        std::printf("  %s  %s '%s', %d slices, %s", s.id.c_str(),
+                    s.modality.empty() ? "?" : s.modality.c_str(), s.description.c_str(), s.slices,
+                    dimsText(s.dims).c_str());
+        if (s.problem.empty())
+            std::printf(", spacing %g,%g,%g\n", s.spacing.x, s.spacing.y, s.spacing.z);
+        else
+            std::printf("\n      cannot be read: %s\n", s.problem.c_str());
+    }
+    return 0;
+}
+
 }  // namespace
 
 Command addInfoCommand(CLI::App& app) {
     auto o = std::make_shared<InfoOptions>();
-    CLI::App* cmd = app.add_subcommand("info", "Describe a .brk file: metadata, levels, histogram");
-    cmd->add_option("FILE", o->path, "the .brk file")->required();
+    CLI::App* cmd = app.add_subcommand(
+        "info",
+        "Describe a .brk file (metadata, levels, histogram), or list a DICOM folder's series");
+    cmd->add_option("FILE", o->path,
+                    "the .brk file, or a DICOM folder (or file) whose series to list")
+        ->required();
     cmd->add_flag("--json", o->json, "print a JSON object instead of text");
     cmd->add_flag("--working-set", o->workingSet,
                   "print the bricks and bytes one view needs at each level (a GPU frame with "
@@ -230,6 +267,7 @@ Command addInfoCommand(CLI::App& app) {
                     "--working-set level-of-detail bias in levels (as render --lod-bias)")
         ->capture_default_str();
     return [o] {
+        if (!isBrkFile(o->path) && isDicomInput(o->path)) return printDicomSeries(o->path, o->json);
         BrkFile file(o->path);
         if (o->workingSet) return printWorkingSet(file, *o);
         if (o->json)

@@ -34,6 +34,9 @@ void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
     cmd.add_option("--level", o.level,
                    "Imaris, BigDataViewer, OME-Zarr: the resolution level to read, 0 the finest")
         ->capture_default_str();
+    cmd.add_option("--series", o.series,
+                   "DICOM folders of several series: the one to draw (its SeriesInstanceUID, as "
+                   "`brickray info FOLDER` lists them)");
     cmd.add_option("--method", o.method,
                    "empty-space skipping: none, bricks, occupancy, chebyshev, chebyshev-aniso, "
                    "voxel-classified")

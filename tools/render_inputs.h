@@ -40,17 +40,20 @@ struct RenderInputOptions {
     int channel = -1;            ///< ReaderOptions::channel, for files that are not .brk
     std::string dataset;         ///< ReaderOptions::dataset
     int level = 0;               ///< ReaderOptions::level
+    std::string series;          ///< ReaderOptions::series
     /// How to read a volume that is not a .brk file.
     ReaderOptions readerOptions() const {
         ReaderOptions r;
         r.channel = channel;
         r.dataset = dataset;
         r.level = level;
+        r.series = series;
         return r;
     }
 };
 
-/// Registers --tf, --step, --channel, --dataset, --level, --method, --mode, --iso, --region,
+/// Registers --tf, --step, --channel, --dataset, --level, --series, --method, --mode, --iso,
+/// --region,
 /// --brick-size, --lod-bias, --shade, --jitter and --preintegrated of `o` on `cmd`, with the same
 /// meaning and help in every command that has them.
 void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o);

@@ -564,8 +564,13 @@ std::unique_ptr<VolumeSource> openDicom(const std::string& path, const ReaderOpt
                         (series.modality.empty() ? "" : " " + series.modality) +
                         (series.description.empty() ? "" : " '" + series.description + "'");
     if (first.framesInFile > 1) extra += ", frames of " + fs::path(first.file).filename().string();
-    if (first.slope != 1.0 || first.intercept != 0.0)
-        extra += ", rescaled " + number(first.slope) + " x stored + " + number(first.intercept);
+    const bool oneRescale = std::all_of(
+        series.frames.begin(), series.frames.end(),
+        [&](const Frame& f) { return f.slope == first.slope && f.intercept == first.intercept; });
+    if (!oneRescale)
+        extra += ", rescale slope and intercept per slice";
+    else if (first.slope != 1.0 || first.intercept != 0.0)
+        extra += ", rescale slope " + number(first.slope) + " intercept " + number(first.intercept);
     desc.source = describeSource("dicom", path, desc, extra + note);
     return std::make_unique<DicomSource>(path, std::move(series.frames), std::move(desc));
 }
