@@ -302,6 +302,16 @@ TEST(Dicom, GapAndDuplicateRefusedNamingTheFolder) {
     EXPECT_EQ(listed.size(), 4u);  // three one-image CR series and the CT
 }
 
+TEST(Dicom, ColourAndUnplacedFramesRefused) {
+    REQUIRE_PYDICOM();
+    const std::string rgb = pydicomData() + "/SC_rgb_rle.dcm";
+    expectMentions(ioErrorOf([&] { openVolumeSource(rgb); }), {rgb, "3 samples per pixel"});
+    // RT dose: 15 frames placed by GridFrameOffsetVector, not by functional groups.
+    const std::string dose = pydicomData() + "/rtdose.dcm";
+    expectMentions(ioErrorOf([&] { openVolumeSource(dose); }),
+                   {dose, "frames without positions of their own"});
+}
+
 TEST(Dicom, SeveralSeriesNeedSeries) {
     REQUIRE_PYDICOM();
     const std::string ct = "1.3.6.1.4.1.5962.1.1.0.0.0.1194734704.16302.0.6";

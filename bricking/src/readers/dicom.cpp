@@ -211,7 +211,12 @@ void scanFile(const std::string& file, std::vector<Series>& series) {
                     int(format.GetBitsStored()),
                     int(format.GetHighBit()),
                     format.GetPixelRepresentation() == 1};
-    frame.framesInFile = int(std::max(1u, dims.size() > 2 ? dims[2] : 1u));
+    const uint64_t frames = std::max(1u, dims.size() > 2 ? dims[2] : 1u);
+    // Every frame takes a byte of the file at least: a NumberOfFrames past that is not trusted.
+    if (frames > fileSize(file))
+        throw IoError(
+            file, "NumberOfFrames " + std::to_string(frames) + " is more than the file's bytes");
+    frame.framesInFile = int(frames);
     const std::string uid = text(ds, kSeriesUid);
     auto at =
         std::find_if(series.begin(), series.end(), [&](const Series& s) { return s.uid == uid; });
