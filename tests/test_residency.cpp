@@ -173,6 +173,98 @@ TEST_F(Residency, FinalFrameEqualsTheAllResidentImage) {
     }
 }
 
+class BrickPoolGrowth : public test::GlTest {};
+
+TEST_F(BrickPoolGrowth, GrowingKeepsEverySlotOnTheGpuCopyAndTheHostPath) {
+    // 3x2 slots a layer, 8 layers, one allocated: slot s holds texels 1000 s + i.
+    const int edge = 4;
+    BrickPool pool(glm::ivec3(3, 2, 8), edge, VoxelType::U16, false, 1);
+    ASSERT_EQ(pool.capacity(), 48);
+    ASSERT_EQ(pool.allocatedSlots(), 6);
+    const size_t texels = size_t(edge * edge * edge);
+    auto payload = [&](int s) {
+        std::vector<uint16_t> p(texels);
+        for (size_t i = 0; i < texels; ++i) p[i] = uint16_t(1000 * s + int(i));
+        return p;
+    };
+    int filled = 0;
+    auto fill = [&](int upTo) {
+        for (; filled < upTo; ++filled)
+            pool.upload(filled, reinterpret_cast<const uint8_t*>(payload(filled).data()));
+    };
+    auto expectEveryFilledSlot = [&](const char* what) {
+        glm::ivec3 size = pool.atlas().size();
+        std::vector<uint16_t> atlas(size_t(size.x) * size_t(size.y) * size_t(size.z));
+        pool.atlas().download(atlas.data(), atlas.size() * 2);
+        for (int s = 0; s < filled; ++s) {
+            glm::ivec3 o = pool.slotCoord(s) * edge;
+            std::vector<uint16_t> want = payload(s);
+            for (int z = 0; z < edge; ++z)
+                for (int y = 0; y < edge; ++y)
+                    for (int x = 0; x < edge; ++x) {
+                        size_t at =
+                            (size_t(o.z + z) * size_t(size.y) + size_t(o.y + y)) * size_t(size.x) +
+                            size_t(o.x + x);
+                        ASSERT_EQ(atlas[at], want[size_t((z * edge + y) * edge + x)])
+                            << what << ": slot " << s;
+                    }
+        }
+    };
+    const uint64_t layerBytes = uint64_t(3 * 2) * BrickPool::slotBytes(edge, VoxelType::U16);
+    fill(6);
+    EXPECT_EQ(pool.reserve(5, 0), 0u) << "an allocated slot needs no growth";
+    // Room for both atlases: copied on the GPU, and the peak is old + new.
+    EXPECT_EQ(pool.reserve(6, uint64_t(1) << 30), 3 * layerBytes);
+    EXPECT_EQ(pool.allocatedSlots(), 12);
+    EXPECT_EQ(pool.bytes(), 2 * layerBytes);
+    expectEveryFilledSlot("after the GPU copy");
+    fill(12);
+    // No room: through the host, the GPU holding only the new atlas; a slot three layers on
+    // grows to what it needs when that is more than double.
+    EXPECT_EQ(pool.reserve(40, 0), 7 * layerBytes);
+    EXPECT_EQ(pool.allocatedSlots(), 42);
+    expectEveryFilledSlot("after the host copy");
+    fill(42);
+    EXPECT_EQ(pool.reserve(47, 0), 8 * layerBytes) << "never past the arrangement";
+    EXPECT_EQ(pool.allocatedSlots(), 48);
+    fill(48);
+    expectEveryFilledSlot("grown to the arrangement");
+    pool.capAtAllocated();
+    EXPECT_EQ(pool.capacity(), 48);
+}
+
+TEST_F(Residency, ThePoolGrowsWithTheBricksItHoldsAndDrawsTheAllResidentImage) {
+    // The atlas starts with the pinned levels' layers and grows as bricks arrive, within the
+    // budget at every frame (a roomy budget copies on the GPU, a tight one through the host).
+    Camera camera = Camera::orbit(file_->desc(0), 40, 25, 2.0);
+    RenderSettings s = settings(Interpolation::Nearest);
+    Image expected = allResident(camera, s);
+    std::unique_ptr<ResidencyManager> probe = manager(mib(64), s);
+    uint64_t fixed =
+        probe->accountedBytes() - probe->volume().pool->bytes() - uint64_t(probe->capacity()) * 8;
+    probe.reset();
+    for (uint64_t budget : {mib(64), fixed + (dataBricks() + 8) * (slotBytes() + 8)}) {
+        std::unique_ptr<ResidencyManager> m = manager(budget, s);
+        const BrickPool& pool = *m->volume().pool;
+        int perLayer = pool.slotsPerAxis().x * pool.slotsPerAxis().y;
+        EXPECT_LT(pool.allocatedSlots(), pool.capacity()) << budget;
+        EXPECT_LT(pool.allocatedSlots(), m->pinnedSlots() + perLayer) << "only the pinned layers";
+        int before = pool.allocatedSlots();
+        StreamedFrame f = renderStreaming(
+            *m, raycaster(), &maps(), camera, s, 50, [&](const Image&, const ResidencyReport& r) {
+                EXPECT_LE(r.bricksResident, uint64_t(pool.allocatedSlots()));
+                EXPECT_LE(m->accountedBytes(), budget);
+                return true;
+            });
+        ASSERT_TRUE(f.final) << "frames " << f.frames;
+        EXPECT_GT(pool.allocatedSlots(), before) << "the view needed more than the pinned levels";
+        EXPECT_LT(uint64_t(pool.allocatedSlots()), 2 * f.report.bricksResident + uint64_t(perLayer))
+            << "grown by doubling at most";
+        EXPECT_LE(m->totals().gpuPeakBytes, budget);
+        EXPECT_EQ(test::compareImages(expected, f.image).differing, 0u) << budget;
+    }
+}
+
 TEST_F(Residency, AccountedMemoryNeverExceedsTheBudgetOnARandomPath) {
     RenderSettings s = settings(Interpolation::Linear, 48);
     uint64_t fixedGuess = mib(1.5);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
@@ -47,7 +48,7 @@ int maxSlotsPerAxis(int slotEdge, int max3DTextureSize = gl::max3DTextureSize())
 }  // namespace
 
 BrickPool::BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFilter)
-    : slotEdge_(slotEdge) {
+    : slotEdge_(slotEdge), type_(type), linearFilter_(linearFilter) {
     BR_CHECK_GT(slotEdge, 0);
     slotCount = std::max(slotCount, 1);
     int maxPerAxis = maxSlotsPerAxis(slotEdge);
@@ -63,6 +64,7 @@ BrickPool::BrickPool(int slotCount, int slotEdge, VoxelType type, bool linearFil
                       " slots exceeds the 3D texture limit");
     slotsPerAxis_ = {sx, sy, sz};
     capacity_ = sx * sy * sz;
+    layers_ = sz;
     atlas_ = gl::Texture(slotsPerAxis_ * slotEdge, atlasFormat(type), linearFilter);
 }
 
@@ -89,15 +91,56 @@ glm::ivec3 BrickPool::arrangeAtMost(size_t maxSlots, int slotEdge, int max3DText
     return best;
 }
 
-BrickPool::BrickPool(glm::ivec3 slotsPerAxis, int slotEdge, VoxelType type, bool linearFilter)
-    : slotEdge_(slotEdge), slotsPerAxis_(slotsPerAxis) {
+BrickPool::BrickPool(glm::ivec3 slotsPerAxis, int slotEdge, VoxelType type, bool linearFilter,
+                     int layers)
+    : slotEdge_(slotEdge), slotsPerAxis_(slotsPerAxis), type_(type), linearFilter_(linearFilter) {
     BR_CHECK(slotEdge > 0 && slotsPerAxis.x > 0 && slotsPerAxis.y > 0 && slotsPerAxis.z > 0);
     if (glm::any(glm::greaterThan(slotsPerAxis, glm::ivec3(maxSlotsPerAxis(slotEdge)))))
         throw GlError("a brick pool of " + std::to_string(slotsPerAxis.x) + "x" +
                       std::to_string(slotsPerAxis.y) + "x" + std::to_string(slotsPerAxis.z) +
                       " slots exceeds the 3D texture limit");
     capacity_ = slotsPerAxis.x * slotsPerAxis.y * slotsPerAxis.z;
-    atlas_ = gl::Texture(slotsPerAxis_ * slotEdge, atlasFormat(type), linearFilter);
+    layers_ = layers > 0 ? std::min(layers, slotsPerAxis.z) : slotsPerAxis.z;
+    atlas_ = gl::Texture(glm::ivec3(slotsPerAxis.x, slotsPerAxis.y, layers_) * slotEdge,
+                         atlasFormat(type), linearFilter);
+}
+
+uint64_t BrickPool::reserve(int slot, uint64_t spareBytes) {
+    BR_CHECK(slot >= 0 && slot < capacity_);
+    int need = slotCoord(slot).z + 1;
+    if (need <= layers_) return 0;
+    int layers = std::min(slotsPerAxis_.z, std::max(need, 2 * layers_));
+    glm::ivec3 size = glm::ivec3(slotsPerAxis_.x, slotsPerAxis_.y, layers) * slotEdge_;
+    uint64_t oldBytes = atlas_.bytes();
+    uint64_t newBytes =
+        uint64_t(size.x) * uint64_t(size.y) * uint64_t(size.z) * gl::formatSize(atlasFormat(type_));
+    if (newBytes <= spareBytes) {
+        gl::Texture grown(size, atlasFormat(type_), linearFilter_);  // throws: nothing changed
+        gl::copyTexture(atlas_, grown, glm::ivec3(0));
+        atlas_ = std::move(grown);
+        layers_ = layers;
+        return oldBytes + newBytes;
+    }
+    // Through the host: the GPU holds one atlas at a time.
+    std::vector<uint8_t> held(oldBytes);
+    atlas_.download(held.data(), held.size());
+    glm::ivec3 oldSize = atlas_.size();
+    atlas_ = gl::Texture();
+    try {
+        atlas_ = gl::Texture(size, atlasFormat(type_), linearFilter_);
+    } catch (const GlError&) {
+        atlas_ = gl::Texture(oldSize, atlasFormat(type_), linearFilter_);
+        atlas_.upload(glm::ivec3(0), oldSize, held.data());
+        throw;
+    }
+    atlas_.upload(glm::ivec3(0), oldSize, held.data());
+    layers_ = layers;
+    return newBytes;
+}
+
+void BrickPool::capAtAllocated() {
+    slotsPerAxis_.z = layers_;
+    capacity_ = allocatedSlots();
 }
 
 size_t BrickPool::slotBytes(int slotEdge, VoxelType type) {

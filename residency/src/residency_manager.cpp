@@ -51,8 +51,14 @@ void ResidencyManager::createPool(PoolPlan plan) {
     GpuBrickedVolume& v = volume_;
     for (;;) {
         try {
+            // The atlas starts with the layers of slots the pinned levels fill and grows as
+            // bricks arrive (takeSlot): a first frame does not wait for the whole pool to be
+            // allocated, which llvmpipe zero-fills (about 1.3 s for 1 GiB here).
+            int perLayer = plan.arrangement.x * plan.arrangement.y;
+            int layers = std::max<int>(1, int((plan.pinnedBricks + uint64_t(perLayer) - 1) /
+                                              uint64_t(std::max(perLayer, 1))));
             v.pool = std::make_unique<BrickPool>(plan.arrangement, v.layout.storedEdge(),
-                                                 v.desc.type, options_.linearFilter);
+                                                 v.desc.type, options_.linearFilter, layers);
             break;
         } catch (const GlError& e) {
             plan = shrinkPool(file_, plan, PoolLimits::current(), e.what());
@@ -121,7 +127,7 @@ void ResidencyManager::beginFrame() {
 }
 
 int ResidencyManager::takeSlot(uint64_t frame) {
-    if (!freeSlots_.empty()) {
+    if (!freeSlots_.empty() && growPoolFor(freeSlots_.back())) {
         int s = freeSlots_.back();
         freeSlots_.pop_back();
         return s;
@@ -148,6 +154,31 @@ int ResidencyManager::takeSlot(uint64_t frame) {
     }
     victim.brick = -1;
     return best;
+}
+
+bool ResidencyManager::growPoolFor(int slot) {
+    // Free slots are taken in index order, so the ones past the atlas are exactly the free
+    // ones: after a refusal they are dropped and eviction takes over.
+    BrickPool& pool = *volume_.pool;
+    if (slot < pool.allocatedSlots()) return true;
+    uint64_t accounted = accountedBytes();
+    uint64_t spare = options_.gpuBudget > accounted ? options_.gpuBudget - accounted : 0;
+    uint64_t before = pool.bytes();
+    try {
+        uint64_t peak = pool.reserve(slot, spare);
+        // The peak of the growth (old and new atlas together, when copied on the GPU).
+        uint64_t atPeak = accounted - before + peak;
+        totals_.gpuPeakBytes = std::max({totals_.gpuPeakBytes, atPeak, accountedBytes()});
+        return true;
+    } catch (const GlError& e) {
+        pool.capAtAllocated();
+        std::erase_if(freeSlots_, [&](int s) { return s >= pool.capacity(); });
+        slots_.resize(size_t(pool.capacity()));
+        poolNote_ = "the driver refused a larger brick pool (" + std::string(e.what()) +
+                    "): holding " + std::to_string(pool.capacity()) + " slots";
+        std::fprintf(stderr, "brickray: %s\n", poolNote_.c_str());
+        return false;
+    }
 }
 
 void ResidencyManager::upload(uint32_t id, const Brick& brick, int slot) {

@@ -1,6 +1,7 @@
 /// @file residency_manager.h
 /// Ray-guided residency under a hard GPU memory budget. The pool holds as many slots as the
-/// budget leaves after everything else the frame needs (pool_plan.h); the shader
+/// budget leaves after everything else the frame needs (pool_plan.h), its atlas allocated as
+/// bricks arrive (BrickPool::reserve); the shader
 /// reports the bricks it wanted and found missing and the slots it used; after each frame the
 /// manager reads both short lists, loads missing bricks on a thread pool, uploads at most the
 /// upload budget, and evicts the least recently used bricks that the last frame did not use.
@@ -129,6 +130,9 @@ class ResidencyManager {
     void upload(uint32_t id, const Brick& brick, int slot);
     uint64_t uploadArrived(std::vector<detail::LoadResult> ready, bool waitForLoads);
     int takeSlot(uint64_t frame);
+    /// Grows the pool's atlas to hold `slot` (a free one); false when the driver refused and
+    /// the pool stops at what it holds.
+    bool growPoolFor(int slot);
     void markBad(uint32_t id, const std::string& error);
     std::pair<int, size_t> locate(uint32_t id) const;  ///< (level, index)
     bool uploadsBefore(uint32_t a, uint32_t b) const;
