@@ -24,7 +24,8 @@
 /// is 1, then value = stored * RescaleSlope + RescaleIntercept, per slice. Where every slope and
 /// intercept is a whole number the volume is delivered as the smallest of u8, u16 and i16 that
 /// holds the rescaled range of BitsStored (12-bit CT with intercept -1024: i16), else as f32
-/// (16-bit signed CT with intercept -1024 needs 17 bits: f32, exact for such integers).
+/// (16-bit signed CT with intercept -1024 needs 17 bits: f32, exact for such integers; 32-bit
+/// samples past 2^24 are rounded to f32). Colour (SamplesPerPixel > 1) is refused.
 ///
 /// Memory: one decoded frame. A single-frame file is decoded whole by gdcm::ImageReader (every
 /// transfer syntax GDCM knows: native, deflate, RLE, JPEG, JPEG-LS, JPEG 2000); a multi-frame
@@ -518,7 +519,11 @@ class DicomSource final : public VolumeSource {
         for (size_t i = 0; i < count; ++i) {
             uint32_t raw = 0;
             if (width == 1) raw = bytes_[i];
-            if (width == 2) raw = uint32_t(bytes_[2 * i]) | uint32_t(bytes_[2 * i + 1]) << 8;
+            if (width == 2) {  // GDCM's buffer is in the machine's byte order
+                uint16_t sample;
+                std::memcpy(&sample, bytes_.data() + 2 * i, 2);
+                raw = sample;
+            }
             if (width == 4) std::memcpy(&raw, bytes_.data() + 4 * i, 4);
             int64_t stored = int64_t(raw & mask);
             if (p.isSigned) stored = (stored ^ sign) - sign;
