@@ -71,6 +71,18 @@ void checkLevelEntry(const std::string& path, const brk::FileHeader& header,
         throw IoError(path, name + " regions lie outside the region section");
 }
 
+/// `count` Ts at `bytes`: a view when `bytes` is aligned for T (a writer's sections always
+/// are), else a copy held in `own`.
+template <typename T>
+std::span<const T> viewOrCopy(const uint8_t* bytes, uint64_t count, std::vector<T>& own) {
+    if (count == 0) return {};
+    if (reinterpret_cast<uintptr_t>(bytes) % alignof(T) == 0)
+        return {reinterpret_cast<const T*>(bytes), size_t(count)};
+    own.resize(size_t(count));
+    std::memcpy(own.data(), bytes, size_t(count) * sizeof(T));
+    return own;
+}
+
 }  // namespace
 
 BrkFile::BrkFile(const std::string& path) : path_(path) {
@@ -111,21 +123,41 @@ BrkFile& BrkFile::operator=(BrkFile&& other) noexcept {
     header_ = other.header_;
     metadata_ = std::move(other.metadata_);
     levels_ = std::move(other.levels_);
+    index_ = std::move(other.index_);  // the levels' views move with their buffers
+    regions_ = std::move(other.regions_);
     return *this;
 }
 
 std::vector<uint8_t> BrkFile::readAt(uint64_t offset, uint64_t size,
                                      const std::string& what) const {
-    // Checked before the buffer is allocated: nothing read is larger than the file.
+    checkWithinFile(offset, size, what);
+    std::vector<uint8_t> bytes(size);
+    readInto(offset, size, bytes.data(), what);
+    return bytes;
+}
+
+std::unique_ptr<uint8_t[]> BrkFile::readSection(uint64_t offset, uint64_t size,
+                                                const std::string& what) const {
+    checkWithinFile(offset, size, what);
+    std::unique_ptr<uint8_t[]> bytes(new uint8_t[std::max<uint64_t>(size, 1)]);
+    readInto(offset, size, bytes.get(), what);
+    return bytes;
+}
+
+void BrkFile::checkWithinFile(uint64_t offset, uint64_t size, const std::string& what) const {
+    // Checked before a buffer is allocated: nothing read is larger than the file.
     if (!within(offset, size, 0, actualSize_))
         throw IoError(path_,
                       "truncated at offset " + std::to_string(actualSize_) + " (expected " +
                           std::to_string(offset > UINT64_MAX - size ? UINT64_MAX : offset + size) +
                           " bytes for " + what + ")");
-    std::vector<uint8_t> bytes(size);
+}
+
+void BrkFile::readInto(uint64_t offset, uint64_t size, uint8_t* bytes,
+                       const std::string& what) const {
     size_t done = 0;
     while (done < size) {
-        ssize_t n = ::pread(fd_, bytes.data() + done, size - done, off_t(offset + done));
+        ssize_t n = ::pread(fd_, bytes + done, size - done, off_t(offset + done));
         if (n < 0 && errno == EINTR) continue;
         if (n < 0)
             throw IoError(path_, "cannot read " + what + " at offset " +
@@ -136,7 +168,6 @@ std::vector<uint8_t> BrkFile::readAt(uint64_t offset, uint64_t size,
                                      what + ")");
         done += size_t(n);
     }
-    return bytes;
 }
 
 void BrkFile::readHeader() {
@@ -215,18 +246,22 @@ void BrkFile::readMetadata() {
 }
 
 void BrkFile::readIndex() {
-    std::vector<uint8_t> index = readAt(header_.indexOffset, header_.indexSize, "the index");
-    if (brk::checksum(index.data(), index.size()) != header_.indexChecksum)
+    // Each section is read once into memory that is not zeroed first, and the levels view it
+    // (at 8192 wide the records are 124 MB: a zeroed buffer and a copy would touch them twice
+    // more).
+    index_ = readSection(header_.indexOffset, header_.indexSize, "the index");
+    const uint8_t* index = index_.get();
+    if (brk::checksum(index, header_.indexSize) != header_.indexChecksum)
         throw IoError(path_, "checksum mismatch in the index at offset " +
                                  std::to_string(header_.indexOffset));
     auto section = [&](uint64_t offset, uint64_t size, const std::string& what) {
         if (!within(offset, size, header_.indexOffset, header_.indexSize))
             throw IoError(path_, what + " lies outside the index");
-        return index.data() + (offset - header_.indexOffset);
+        return index + (offset - header_.indexOffset);
     };
-    std::vector<uint8_t> regions =
-        readAt(header_.regionOffset, header_.regionSize, "the region section");
-    if (brk::checksum(regions.data(), regions.size()) != header_.regionChecksum)
+    regions_ = readSection(header_.regionOffset, header_.regionSize, "the region section");
+    const uint8_t* regions = regions_.get();
+    if (brk::checksum(regions, header_.regionSize) != header_.regionChecksum)
         throw IoError(path_, "checksum mismatch in the region section at offset " +
                                  std::to_string(header_.regionOffset));
     glm::ivec3 dims = metadata_.desc.dims;
@@ -237,19 +272,14 @@ void BrkFile::readIndex() {
                     sizeof(e));
         std::string name = "level " + std::to_string(k);
         checkLevelEntry(path_, header_, metadata_, name, e, dims);
-        Level level{BrickLayout(dims, metadata_.brickSize, metadata_.apron), {}, {}};
-        level.records.resize(e.brickCount);
-        std::memcpy(level.records.data(),
-                    section(e.brickTableOffset, e.brickCount * sizeof(brk::BrickRecord),
-                            name + " brick table"),
-                    e.brickCount * sizeof(brk::BrickRecord));
-        // Inside the section: checkLevelEntry checked it. (A level without Data bricks stores
-        // none, and memcpy must not see the empty vector's null data.)
-        level.dataRegions.resize(e.regionCount);
-        if (e.regionCount > 0)
-            std::memcpy(level.dataRegions.data(),
-                        regions.data() + (e.regionsOffset - header_.regionOffset),
-                        e.regionCount * brk::kRegionBytes);
+        Level level{BrickLayout(dims, metadata_.brickSize, metadata_.apron), {}, {}, {}, {}};
+        level.records = viewOrCopy<brk::BrickRecord>(
+            section(e.brickTableOffset, e.brickCount * sizeof(brk::BrickRecord),
+                    name + " brick table"),
+            e.brickCount, level.ownRecords);
+        // Inside the section: checkLevelEntry checked it.
+        level.dataRegions = viewOrCopy<glm::vec2>(
+            regions + (e.regionsOffset - header_.regionOffset), e.regionCount, level.ownRegions);
         levels_.push_back(std::move(level));
         checkLevel(int(k));
     }
@@ -312,7 +342,7 @@ const BrickLayout& BrkFile::layout(int level) const {
 
 const brk::BrickRecord& BrkFile::record(int level, size_t brickIndex) const {
     layout(level);  // throws for a level the file does not have
-    const std::vector<brk::BrickRecord>& records = levels_[size_t(level)].records;
+    std::span<const brk::BrickRecord> records = levels_[size_t(level)].records;
     if (brickIndex >= records.size())
         throw InputError(path_ + ": no brick " + std::to_string(brickIndex) + " in level " +
                          std::to_string(level));

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -87,10 +88,14 @@ class BrkFile {
     DenseVolume readDense(int level) const;
 
   private:
+    /// A level's records and regions are views of the index and region sections as read (one
+    /// read each, no copy), or of their own copies where a section's offset is not aligned.
     struct Level {
         BrickLayout layout;
-        std::vector<brk::BrickRecord> records;
-        std::vector<glm::vec2> dataRegions;  ///< regionsPerBrick per Data brick, in brick order
+        std::span<const brk::BrickRecord> records;
+        std::span<const glm::vec2> dataRegions;  ///< regionsPerBrick per Data brick, in order
+        std::vector<brk::BrickRecord> ownRecords;
+        std::vector<glm::vec2> ownRegions;
     };
     void readHeader();
     void readMetadata();
@@ -98,6 +103,11 @@ class BrkFile {
     void checkLevel(int level) const;
     void mergeBrickRegions(int level, size_t brickIndex, RegionGrid& grid) const;
     std::vector<uint8_t> readAt(uint64_t offset, uint64_t size, const std::string& what) const;
+    /// readAt into a buffer that is not zeroed first (the index and regions: 140 MB at 8192 wide).
+    std::unique_ptr<uint8_t[]> readSection(uint64_t offset, uint64_t size,
+                                           const std::string& what) const;
+    void readInto(uint64_t offset, uint64_t size, uint8_t* bytes, const std::string& what) const;
+    void checkWithinFile(uint64_t offset, uint64_t size, const std::string& what) const;
 
     std::string path_;
     int fd_ = -1;
@@ -105,6 +115,7 @@ class BrkFile {
     brk::FileHeader header_{};
     BrkMetadata metadata_;
     std::vector<Level> levels_;
+    std::unique_ptr<uint8_t[]> index_, regions_;  ///< the sections the levels view
 };
 
 /// What verifyBrkFile checked.
