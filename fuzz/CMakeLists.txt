@@ -5,7 +5,7 @@
 # release build leaves them out: the same inputs, without the sanitizers).
 find_package(ZLIB REQUIRED)
 
-set(BRICKRAY_FUZZ_HARNESSES brk raw nrrd nifti metaimage tiff vdb tf tf2d camera_path script specs)
+set(BRICKRAY_FUZZ_HARNESSES brk raw nrrd nifti metaimage tiff vdb zarr tf tf2d camera_path script specs)
 
 add_library(brickray_fuzz_util STATIC fuzz_util.cpp)
 target_link_libraries(brickray_fuzz_util PUBLIC brickray::bricking brickray::core)

@@ -147,6 +147,162 @@ def brk_seeds(brickray, tmp):
     put("brk", "sphere-none-checked", b"\0" + open(os.path.join(tmp, "sphere-none.brk"), "rb").read())
 
 
+def crc32c_table():
+    table = []
+    for i in range(256):
+        c = i
+        for _ in range(8):
+            c = (0x82F63B78 ^ (c >> 1)) if c & 1 else c >> 1
+        table.append(c)
+    return table
+
+
+CRC32C = crc32c_table()
+
+
+def crc32c(data):  # the v3 crc32c codec's checksum (Castagnoli)
+    crc = 0xFFFFFFFF
+    for b in data:
+        crc = CRC32C[(crc ^ b) & 0xFF] ^ (crc >> 8)
+    return crc ^ 0xFFFFFFFF
+
+
+def zarr_input(mode, files):
+    """fuzz_zarr's framing: the mode byte, then "NAME\\n" + bytes per file, split by the marker;
+    top-level metadata first (mode bit 4 opens the first file)."""
+    first = [".zarray", ".zattrs", "zarr.json"]
+    names = sorted(files, key=lambda n: (n not in first, n))
+    return bytes([mode]) + DATA_MARKER.join(n.encode() + b"\n" + files[n] for n in names)
+
+
+def zarr_folder(folder):
+    files = {}
+    for top, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(top, name)
+            files[os.path.relpath(path, folder)] = open(path, "rb").read()
+    return files
+
+
+def zarr_v2_seeds(tmp):
+    """Written by python-zarr 2 (Debian's python3-zarr): plain arrays of every compressor and an
+    OME-Zarr 0.4 image of two levels."""
+    import numpy as np
+    import numcodecs
+    import zarr
+    vol = (np.arange(3 * 4 * 5).reshape(3, 4, 5) * 7 % 251)
+    cases = [("v2-raw", 0, vol.astype("u1"), dict(compressor=None)),
+             ("v2-blosc", 0, vol.astype("<u2"), dict(compressor=numcodecs.Blosc("lz4", 5, numcodecs.Blosc.SHUFFLE))),
+             ("v2-blosc-zstd-bitshuffle", 0, vol.astype("<f4"),
+              dict(compressor=numcodecs.Blosc("zstd", 3, numcodecs.Blosc.BITSHUFFLE))),
+             ("v2-zlib-order-f-slash", 0, vol.astype("<i2"),
+              dict(compressor=numcodecs.Zlib(1), order="F", dimension_separator="/")),
+             ("v2-gzip-big", 0, vol.astype(">u2"), dict(compressor=numcodecs.GZip(1))),
+             ("v2-zstd-f8-fill", 16, vol.astype("<f8"), dict(compressor=numcodecs.Zstd(1), fill_value=float("nan"))),
+             ("v2-lz4-czyx", 2 << 2, np.stack([vol, vol + 1]).astype("<u4"), dict(compressor=numcodecs.LZ4())),
+             ("v2-i1-missing-chunk", 0, vol.astype("i1"), dict(compressor=None, fill_value=-3))]
+    for name, mode, data, kwargs in cases:
+        folder = os.path.join(tmp, name + ".zarr")
+        chunks = (2, 3, 4) if data.ndim == 3 else (1, 2, 3, 5)
+        z = zarr.open_array(folder, mode="w", shape=data.shape, chunks=chunks, dtype=data.dtype, **kwargs)
+        z[...] = data
+        files = zarr_folder(folder)
+        if name == "v2-i1-missing-chunk":
+            del files["1.1.1"]
+        put("zarr", name, zarr_input(mode, files))
+    folder = os.path.join(tmp, "ome-v2.zarr")
+    group = zarr.open_group(folder, mode="w")
+    axes = [{"name": "z", "type": "space", "unit": "micrometer"}, {"name": "y", "type": "space"},
+            {"name": "x", "type": "space"}]
+    datasets = []
+    for level, data in enumerate([vol.astype("u1"), vol[::2, ::2, ::2].astype("u1")]):
+        group.array(str(level), data, chunks=(2, 4, 5), compressor=numcodecs.Zlib(1))
+        datasets.append({"path": str(level), "coordinateTransformations": [
+            {"type": "scale", "scale": [2.0 ** level] * 3}, {"type": "translation", "translation": [1.0, 2.0, 3.0]}]})
+    group.attrs["multiscales"] = [{"version": "0.4", "axes": axes, "datasets": datasets,
+                                   "coordinateTransformations": [{"type": "scale", "scale": [1.0, 0.5, 0.5]}]}]
+    files = zarr_folder(folder)
+    put("zarr", "ome-v2", zarr_input(0, files))
+    put("zarr", "ome-v2-level1", zarr_input(1, files))
+
+
+def zarr_v3_meta(shape, dtype, chunk_shape, codecs, key=None, fill=0, names=None):
+    meta = {"zarr_format": 3, "node_type": "array", "shape": list(shape), "data_type": dtype,
+            "fill_value": fill,
+            "chunk_grid": {"name": "regular", "configuration": {"chunk_shape": list(chunk_shape)}},
+            "chunk_key_encoding": key or {"name": "default", "configuration": {"separator": "/"}},
+            "codecs": codecs}
+    if names:
+        meta["dimension_names"] = names
+    return json.dumps(meta).encode()
+
+
+def zarr_v3_seeds():
+    """Zarr v3 and OME-Zarr 0.5, by hand (python-zarr 2 writes no v3): a codec each, transpose,
+    crc32c, v2 chunk keys, and sharding with its index at the end (crc32c) or the start."""
+    import numpy as np
+    import numcodecs
+    vol = (np.arange(3 * 4 * 5).reshape(3, 4, 5) * 7 % 251)
+    le = {"name": "bytes", "configuration": {"endian": "little"}}
+    blosc = {"name": "blosc", "configuration": {"cname": "lz4", "clevel": 5, "shuffle": "shuffle",
+                                                "typesize": 2, "blocksize": 0}}
+    chunk = (3, 4, 5)  # one chunk: the volume
+    u2 = vol.astype("<u2").tobytes()
+    put("zarr", "v3-bytes", zarr_input(0, {"zarr.json": zarr_v3_meta(vol.shape, "uint8", chunk, [le]),
+                                           "c/0/0/0": vol.astype("u1").tobytes()}))
+    put("zarr", "v3-blosc-names", zarr_input(0, {
+        "zarr.json": zarr_v3_meta(vol.shape, "uint16", chunk, [le, blosc], names=["z", "y", "x"]),
+        "c/0/0/0": numcodecs.Blosc("lz4", 5, numcodecs.Blosc.SHUFFLE).encode(u2)}))
+    put("zarr", "v3-gzip-crc32c", zarr_input(0, {
+        "zarr.json": zarr_v3_meta(vol.shape, "uint16", chunk, [le, {"name": "gzip", "configuration": {"level": 1}},
+                                                               {"name": "crc32c"}]),
+        "c/0/0/0": (lambda d: d + struct.pack("<I", crc32c(d)))(gzip.compress(u2, mtime=0))}))
+    # transpose [2, 1, 0]: the chunk stored x slowest, big endian, zstd, v2 keys "0.0.0".
+    put("zarr", "v3-transpose-zstd-big", zarr_input(0, {
+        "zarr.json": zarr_v3_meta(vol.shape, "float32", chunk,
+                                  [{"name": "transpose", "configuration": {"order": [2, 1, 0]}},
+                                   {"name": "bytes", "configuration": {"endian": "big"}}, {"name": "zstd"}],
+                                  key={"name": "v2"}, fill="NaN"),
+        "0.0.0": numcodecs.Zstd(1).encode(np.ascontiguousarray(vol.T).astype(">f4").tobytes())}))
+    put("zarr", "v3-lz4-missing-chunk", zarr_input(0, {
+        "zarr.json": zarr_v3_meta(vol.shape, "int16", (2, 4, 5), [le, {"name": "lz4"}]),
+        "c/0/0/0": numcodecs.LZ4().encode(vol[:2].astype("<i2").tobytes())}))
+    # OME-Zarr 0.5: a group whose attributes hold the image, its level in s0.
+    group = {"zarr_format": 3, "node_type": "group", "attributes": {"ome": {"version": "0.5", "multiscales": [
+        {"axes": [{"name": n, "type": "space"} for n in "zyx"],
+         "datasets": [{"path": "s0", "coordinateTransformations": [{"type": "scale", "scale": [3.0, 2.0, 1.0]}]}]}]}}}
+    put("zarr", "ome-v3", zarr_input(0, {"zarr.json": json.dumps(group).encode(),
+                                         "s0/zarr.json": zarr_v3_meta(vol.shape, "uint8", (2, 4, 5), [le]),
+                                         "s0/c/0/0/0": vol[:2].astype("u1").tobytes(),
+                                         "s0/c/1/0/0": np.pad(vol[2:], ((0, 1), (0, 0), (0, 0))).astype("u1").tobytes()}))
+    for name, at_end, crc, inner_codec in [("v3-sharded-end-crc32c", True, True, {"name": "zstd"}),
+                                           ("v3-sharded-start-blosc", False, False, blosc)]:
+        inner = (2, 2, 3)
+        per = (2, 2, 2)  # a shard of (4, 4, 6): the whole volume
+        index_codecs = [le] + ([{"name": "crc32c"}] if crc else [])
+        codecs = [{"name": "sharding_indexed", "configuration": {
+            "chunk_shape": list(inner), "codecs": [le, inner_codec], "index_codecs": index_codecs,
+            "index_location": "end" if at_end else "start"}}]
+        index_bytes = 8 * 16 + (4 if crc else 0)
+        payload, entries = b"", []
+        for c in np.ndindex(*per):
+            part = vol[tuple(slice(i * s, (i + 1) * s) for i, s in zip(c, inner))]
+            if c == (1, 1, 1):  # absent: the fill value
+                entries.append((2 ** 64 - 1, 2 ** 64 - 1))
+                continue
+            block = np.zeros(inner, "<u2")
+            block[tuple(slice(0, s) for s in part.shape)] = part
+            raw = block.tobytes()
+            encoded = numcodecs.Zstd(1).encode(raw) if at_end else \
+                numcodecs.Blosc("lz4", 5, numcodecs.Blosc.SHUFFLE).encode(raw)
+            entries.append(((0 if at_end else index_bytes) + len(payload), len(encoded)))
+            payload += encoded
+        index = b"".join(struct.pack("<QQ", o, n) for o, n in entries)
+        index += struct.pack("<I", crc32c(index)) if crc else b""
+        put("zarr", name, zarr_input(0, {"zarr.json": zarr_v3_meta(vol.shape, "uint16", (4, 4, 6), codecs),
+                                         "c/0/0/0": payload + index if at_end else index + payload}))
+
+
 def vdb_string(text):
     text = text.encode() if isinstance(text, str) else text
     return struct.pack("<I", len(text)) + text
@@ -305,6 +461,8 @@ def main():
         metaimage_seeds()
         tiff_seeds(tmp)
         vdb_seeds()
+        zarr_v2_seeds(tmp)
+        zarr_v3_seeds()
         brk_seeds(sys.argv[1], tmp)
         tf_seeds()
         tf2d_seeds()

@@ -16,7 +16,7 @@ brickray_install_packages
 seconds=${1:-60}
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -eq 0 ] && harnesses=(brk raw nrrd nifti metaimage tiff vdb tf tf2d camera_path script specs)
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(brk raw nrrd nifti metaimage tiff vdb zarr tf tf2d camera_path script specs)
 jobs=${BRICKRAY_FUZZ_JOBS:-1}
 # Absolute: fuzz_script works in its scratch folder (relative names in a script resolve there).
 out=$(realpath -m "${BRICKRAY_FUZZ_OUT:-build/fuzz/runs}")
