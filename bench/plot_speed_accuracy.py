@@ -57,7 +57,9 @@ def main():
         r = rows[i]
         name = f'{r["dataset"]}: ' if len(datasets) > 1 else ""
         jitter = " jitter" if r.get("jitter") == "1" else ""
-        ax.annotate(f'{name}{r["method"]} s{float(r["step"]):g} e{float(r["ert"]):g}{jitter}', pts[i], textcoords="offset points",
+        adaptive = f' adaptive {float(r["adaptive"]):g}' if float(r.get("adaptive") or 0) > 0 else ""
+        ax.annotate(f'{name}{r["method"]} s{float(r["step"]):g} e{float(r["ert"]):g}{jitter}{adaptive}', pts[i],
+                    textcoords="offset points",
                     xytext=(8, -3), fontsize=7)
     handles = [matplotlib.lines.Line2D([], [], color=c, marker="o", linestyle="none", label=m)
                for m, c in METHOD_COLORS.items()]

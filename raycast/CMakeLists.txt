@@ -8,6 +8,7 @@ brickray_library(raycast
     src/transfer_function_2d.cpp
     src/streaming_render.cpp
     src/preintegration.cpp
+    src/adaptive_step.cpp
     src/gpu_preintegration.cpp
   PUBLIC_DEPS brickray::residency brickray::bricking brickray::core
   PRIVATE_DEPS Threads::Threads nlohmann_json::nlohmann_json)

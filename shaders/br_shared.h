@@ -270,6 +270,9 @@ struct BrRenderParams {
      * drawn, [partLo.w, partHi.w). */
     BR_VEC4 partLo;
     BR_VEC4 partHi;
+    /* Long steps where opacity is low (BR_ADAPTIVE variants only): x, y: table coordinate =
+     * data value * x + y; z: table size; w: unused. */
+    BR_VEC4 adaptive;
 };
 
 /* Bindings. */
@@ -284,6 +287,11 @@ BR_CONST(int, BR_BIND_TF2D, 4);   /* storage: vec4 table2d[BR_TF2D_VALUES * BR_T
  * pass keeps its prefix (no ray-casting storage block uses 0). */
 BR_CONST(int, BR_BIND_PREINT, 4);
 BR_CONST(int, BR_BIND_PREINT_PREFIX, 0);
+/* Adaptive steps (BR_ADAPTIVE, which excludes the 2D table and pre-integration, so it takes
+ * their binding): uint prefix[BR_ADAPTIVE_SHIFTS][size + 1], row s - 1 the prefix sums over the
+ * step-corrected table of (alpha > 1 - (1 - E)^(1 / 2^s)) (adaptive_step.h). */
+BR_CONST(int, BR_BIND_ADAPTIVE, 4);
+BR_CONST(int, BR_ADAPTIVE_SHIFTS, 4); /* long steps of up to 2^4 lattice steps */
 /* Residency feedback: uint fb[2 + requests + used]: fb[0] requests appended, fb[1] used slots
  * appended (both may exceed the capacities; only the first entries are stored), then the
  * request list (missing-brick payloads) and the used list (slot indices). */
@@ -321,7 +329,7 @@ BR_CONST(int, BR_BIND_ALPHA_PREFIX, 0); /* storage: uint prefix[] of (alpha > 0)
 static_assert(((BR_PAGE_CONSTANT << BR_PAGE_KIND_SHIFT) | BR_PAGE_PAYLOAD_MASK) < BR_DIR_BLOCK &&
                   (BR_PAGE_RESIDENT << BR_PAGE_KIND_SHIFT) >= BR_DIR_BLOCK,
               "a uniform directory entry (Empty or Constant) must leave BR_DIR_BLOCK clear");
-static_assert(sizeof(BrRenderParams) == (22 + 3 * BR_MAX_LEVELS) * 16,
+static_assert(sizeof(BrRenderParams) == (23 + 3 * BR_MAX_LEVELS) * 16,
               "BrRenderParams must stay std140-compatible");
 }  // namespace brickray::shared
 #endif
@@ -354,6 +362,9 @@ static_assert(sizeof(BrRenderParams) == (22 + 3 * BR_MAX_LEVELS) * 16,
 #endif
 #ifndef BR_PART
 #define BR_PART 0 /* 1: one part of a distributed frame (BrRenderParams::partLo, partHi) */
+#endif
+#ifndef BR_ADAPTIVE
+#define BR_ADAPTIVE 0 /* 1: DVR takes long steps where opacity is low (adaptive_step.h) */
 #endif
 #endif
 #endif /* BR_SHARED_H */

@@ -98,6 +98,36 @@ float br_refineCrossing(vec3 o, vec3 d, float tA, float tB, float fA) {
     return 0.5 * (tA + tB);
 }
 
+#if BR_ADAPTIVE
+layout(std430, binding = BR_BIND_ADAPTIVE) readonly buffer BrAdaptiveBlock { uint br_adaptivePrefix[]; };
+
+/* The shift s of region r (adaptive_step.h, adaptiveShift): the largest s at which no table entry
+ * its [min, max] reaches is over the limit of row s - 1; a region without values gets the most. */
+int br_regionShift(ivec3 r) {
+    vec2 mm = texelFetch(br_regionMinMax, r, 0).rg;
+    if (!(mm.x <= mm.y)) return BR_ADAPTIVE_SHIFTS;
+    int n = int(br_p.adaptive.z);
+    float last = float(n - 1);
+    float lo = floor(clamp(mm.x * br_p.adaptive.x + br_p.adaptive.y, 0.0, 1.0) * last - BR_OCCUPANCY_MARGIN);
+    float hi = ceil(clamp(mm.y * br_p.adaptive.x + br_p.adaptive.y, 0.0, 1.0) * last + BR_OCCUPANCY_MARGIN);
+    int a = clamp(int(lo), 0, n - 1), b = clamp(int(hi), 0, n - 1);
+    for (int s = BR_ADAPTIVE_SHIFTS; s >= 1; --s) {
+        int row = (s - 1) * (n + 1);
+        if (br_adaptivePrefix[row + b + 1] - br_adaptivePrefix[row + a] == 0u) return s;
+    }
+    return 0;
+}
+
+/* The shift that lattice index i, at u in region r of shift regionShift, is taken with: 0 where
+ * the sample wants a coarser level than 0 (the region's range bounds level-0 samples only). */
+int br_indexShift(int i, float dt, int regionShift) {
+#if BR_LOD
+    if (regionShift > 0 && br_levelAt(float(i) * dt) != 0) return 0;
+#endif
+    return regionShift;
+}
+#endif
+
 #if BR_PREINT
 /* Pre-integration composites the segment (i - 1, i), so sample i may be skipped only where that
  * segment lies in empty space too: the skip is tested from the segment's front, lattice index
@@ -169,6 +199,10 @@ void main() {
          * that llvmpipe, which runs both sides of a branch under a mask, does not pay for the
          * bisection and the gradient on every step of every ray. */
         int crossing = -1;
+#if BR_ADAPTIVE
+        ivec3 adaptiveRegion = ivec3(-1);
+        int adaptiveShift = 0;
+#endif
         for (int i = loop.x; i <= loop.y; ++i) {
             vec3 u = o + (float(i) * dt) * d;
 #if BR_PART
@@ -185,6 +219,25 @@ void main() {
                 havePrev = false;
                 continue;
             }
+#if BR_ADAPTIVE
+            /* Sample i is taken iff i is a multiple of 2^s, s its region's shift: a function of i
+             * alone, so that skipping (which only passes samples of opacity 0) and parts (which
+             * split the samples) change nothing. Between multiples inside one region (indices of
+             * one region are an interval along a ray, u being monotone per axis), jump. */
+            ivec3 region = br_regionOf(u);
+            if (region != adaptiveRegion) {
+                adaptiveRegion = region;
+                adaptiveShift = br_regionShift(region);
+            }
+            int shift = br_indexShift(i, dt, adaptiveShift);
+            int mask = (1 << shift) - 1;
+            if ((i & mask) != 0) {
+                int next = (i | mask) + 1;
+                if (br_regionOf(o + (float(next) * dt) * d) == region && br_indexShift(next, dt, adaptiveShift) == shift)
+                    i = next - 1;
+                continue;
+            }
+#endif
             float n;
             if (!br_sampleVolume(cursor, o, d, dt, u, i, n)) {
                 havePrev = false;
@@ -235,6 +288,9 @@ void main() {
 #else
             vec4 s = br_classify(n);
 #endif
+#if BR_ADAPTIVE
+            if (shift > 0) s.a = 1.0 - pow(1.0 - s.a, float(1 << shift));
+#endif
             /* Shaded DVR: only visible samples pay the gradient's four fetches. */
             if (s.a > 0.0 && (br_p.skip.w & BR_FLAG_SHADE) != 0) {
 #if !BR_TF2D
@@ -246,6 +302,15 @@ void main() {
             if (s.a > 0.0 && depth == BR_INF) depth = float(i) * dt;
             br_composite(acc, s);
             if (acc.a >= br_p.boxDims.w) break;
+#if BR_ADAPTIVE
+            /* On to the next multiple at once where it is in the same region (the check above
+             * takes over where it is not). */
+            if (shift > 0) {
+                int next = i + (1 << shift);
+                if (br_regionOf(o + (float(next) * dt) * d) == region && br_indexShift(next, dt, adaptiveShift) == shift)
+                    i = next - 1;
+            }
+#endif
 #endif
         }
 #if BR_MODE == BR_MODE_ISO

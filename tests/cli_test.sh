@@ -192,7 +192,7 @@ mkdir -p "$out/acc"
 "$brickray" bench accuracy "$out/s.brk" --tf ramp:0.95:1 --out "$out/acc" --csv brk.csv --size 24 \
   --rounds 1 --methods none,chebyshev --steps 1 --erts 1 --gpu-budget 16 >/dev/null ||
   fail "bench accuracy of a .brk exited non-zero"
-accuracy_header="dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2,jitter,psnr_box4_db,shade,preint"
+accuracy_header="dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2,jitter,psnr_box4_db,shade,preint,adaptive"
 check_csv "$out/acc/accuracy.csv" "$accuracy_header" 16 3 5 6 7 8 9 12
 check_csv "$out/acc/brk.csv" "$accuracy_header" 2 3 5 6 7 8 9 12
 [ -s "$out/acc/reference.png" ] && [ -s "$out/acc/reference_shaded.png" ] || fail "bench accuracy wrote no reference.png or reference_shaded.png"

@@ -196,6 +196,13 @@ TEST_F(Distributed, EveryDvrOptionEqualsOneProcessBitForBit) {
         {"jitter", [](RenderSettings& s) { s.jitter = true, s.frame = 3; }},
         {"pre-integrated", [](RenderSettings& s) { s.preintegrated = true; }},
         {"shaded", [](RenderSettings& s) { s.shade = true; }},
+        // Long steps where opacity is low: which samples a part takes is a function of the
+        // lattice index alone.
+        {"adaptive step 0.05",
+         [](RenderSettings& s) {
+             s.transferFunction = TransferFunction::parse("points:0,0;0.1,0;1,0.1");
+             s.adaptiveStep = 0.05;
+         }},
         {"2D transfer function",
          [&](RenderSettings& s) { s.transferFunction2D = TransferFunction2D::readJson(tf2d); }},
     };
@@ -207,6 +214,12 @@ TEST_F(Distributed, EveryDvrOptionEqualsOneProcessBitForBit) {
         ResidencyOptions o = this->options(Interpolation::LinearExact);
         PartResult one = whole(s, camera, o);
         ASSERT_GT(test::coverage(one.image), 0.05) << option.name << ": a blank frame";
+        if (s.adaptiveStep > 0) {
+            RenderSettings fine = s;
+            fine.adaptiveStep = 0;
+            EXPECT_LT(one.stats.samples, whole(fine, camera, o).stats.samples)
+                << "no long steps were taken";
+        }
         for (int parts : {2, 3})
             expectSameBits(one, inParts(s, camera, o, parts, CompositeMode::Exact),
                            std::string(option.name) + " parts " + std::to_string(parts));

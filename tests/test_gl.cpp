@@ -161,7 +161,8 @@ TEST(SharedLayout, HostOffsets) {
     static_assert(offsetof(BrRenderParams, levelRegions) == 320 + 32 * shared::BR_MAX_LEVELS);
     static_assert(offsetof(BrRenderParams, partLo) == 320 + 48 * shared::BR_MAX_LEVELS);
     static_assert(offsetof(BrRenderParams, partHi) == 336 + 48 * shared::BR_MAX_LEVELS);
-    static_assert(sizeof(BrRenderParams) == 352 + 48 * shared::BR_MAX_LEVELS);
+    static_assert(offsetof(BrRenderParams, adaptive) == 352 + 48 * shared::BR_MAX_LEVELS);
+    static_assert(sizeof(BrRenderParams) == 368 + 48 * shared::BR_MAX_LEVELS);
     SUCCEED();
 }
 
@@ -170,11 +171,11 @@ TEST_F(GlTest, SharedLayoutRoundTripsThroughTheGpu) {
     BrRenderParams in{};
     float* f = reinterpret_cast<float*>(&in);
     int32_t* n = reinterpret_cast<int32_t*>(&in);
-    // Words 0-31, 60-67, 76-79 and the last 8 (partLo, partHi) are vec4 members; 32-59, 68-75
-    // and 80 on (the level arrays) ivec4 members.
+    // Words 0-31, 60-67, 76-79 and the last 12 (partLo, partHi, adaptive) are vec4 members;
+    // 32-59, 68-75 and 80 on (the level arrays) ivec4 members.
     int words = int(sizeof in / 4);
     for (int i = 0; i < words; ++i)
-        if (i < 32 || (i >= 60 && i < 68) || (i >= 76 && i < 80) || i >= words - 8)
+        if (i < 32 || (i >= 60 && i < 68) || (i >= 76 && i < 80) || i >= words - 12)
             f[i] = 0.25f * float(i) - 3.0f;
         else
             n[i] = 1000 * i - 7;

@@ -52,6 +52,7 @@ struct AccuracyOptions {
     std::vector<double> steps{0.25, 0.5, 1.0, 2.0}, erts{1.0, 0.99, 0.95};
     std::vector<int> jitters{0};  ///< 0: lattice from the eye, 1: RenderSettings::jitter
     std::vector<int> shades{0};   ///< 0: unshaded, 1: RenderSettings::shade (and its reference)
+    std::vector<double> adaptiveSteps{0.0};  ///< RenderSettings::adaptiveStep values (0: off)
     std::vector<int> preints{0};  ///< 0: classic, 1: RenderSettings::preintegrated (same reference)
     double refStep = 0.125;
     bool exportPeer = false, images = false, reference = true;

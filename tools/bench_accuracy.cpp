@@ -95,6 +95,7 @@ struct Config {
     SkipMethod method;
     double step, ert;
     int jitter, shade, preint;
+    double adaptive;  ///< RenderSettings::adaptiveStep (0: off)
     std::vector<double> ms;
     RenderStats stats;
     Accuracy accuracy;
@@ -102,10 +103,15 @@ struct Config {
 
 std::string imageName(const Config& c) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "gpu_%s_s%g_e%g%s%s%s.png",
+    std::snprintf(buf, sizeof buf, "gpu_%s_s%g_e%g%s%s%s",
                   std::string(skipMethodName(c.method)).c_str(), c.step, c.ert,
                   c.jitter ? "_jitter" : "", c.shade ? "_shaded" : "", c.preint ? "_preint" : "");
-    return buf;
+    std::string name = buf;
+    if (c.adaptive > 0) {
+        std::snprintf(buf, sizeof buf, "_adaptive%g", c.adaptive);
+        name += buf;
+    }
+    return name + ".png";
 }
 
 /// The GPU side of the benchmark: every brick resident (a volume read whole), or a .brk file
@@ -236,11 +242,24 @@ int benchAccuracy(const AccuracyOptions& o) {
                 for (int jitter : o.jitters)
                     for (int shade : o.shades)
                         for (int preint : o.preints)
-                            configs.push_back({m, step, ert, jitter, shade, preint, {}, {}, {}});
+                            for (double adaptive : o.adaptiveSteps)
+                                // Adaptive steps and pre-integration exclude each other.
+                                if (!(preint && adaptive > 0))
+                                    configs.push_back({m,
+                                                       step,
+                                                       ert,
+                                                       jitter,
+                                                       shade,
+                                                       preint,
+                                                       adaptive,
+                                                       {},
+                                                       {},
+                                                       {}});
     for (int r = 0; r < o.rounds + 1; ++r)
         for (Config& c : configs) {
             s.method = c.method, s.stepVoxels = c.step, s.earlyTermination = c.ert;
             s.jitter = c.jitter != 0, s.shade = c.shade != 0, s.preintegrated = c.preint != 0;
+            s.adaptiveStep = c.adaptive;
             RenderStats st;
             Image image = gpu->render(raycaster, camera, s, &st, r == 0);
             c.stats = st;
@@ -269,15 +288,15 @@ int benchAccuracy(const AccuracyOptions& o) {
     text += line;
     text +=
         "dataset,method,step,ert,median_ms,min_ms,max_ms,samples_per_ray,psnr_db,fraction_over_2,"
-        "jitter,psnr_box4_db,shade,preint\n";
+        "jitter,psnr_box4_db,shade,preint,adaptive\n";
     for (const Config& c : configs) {
         Timing t = summarize(c.ms);
         std::snprintf(line, sizeof line,
-                      "%s,%s,%g,%g,%.2f,%.2f,%.2f,%.2f,%.3f,%.6f,%d,%.3f,%d,%d\n", o.name.c_str(),
-                      std::string(skipMethodName(c.method)).c_str(), c.step, c.ert, t.medianMs,
-                      t.minMs, t.maxMs, double(c.stats.samples) / double(c.stats.rays),
+                      "%s,%s,%g,%g,%.2f,%.2f,%.2f,%.2f,%.3f,%.6f,%d,%.3f,%d,%d,%g\n",
+                      o.name.c_str(), std::string(skipMethodName(c.method)).c_str(), c.step, c.ert,
+                      t.medianMs, t.minMs, t.maxMs, double(c.stats.samples) / double(c.stats.rays),
                       c.accuracy.psnrDb, c.accuracy.fractionOver2, c.jitter, c.accuracy.psnrBox4Db,
-                      c.shade, c.preint);
+                      c.shade, c.preint, c.adaptive);
         text += line;
     }
     text.pop_back();  // writeTextFile ends the last line

@@ -176,6 +176,11 @@ Command addAccuracyCommand(CLI::App& bench) {
     addToggleList(cmd, "--preintegrated", o->preints,
                   "0 (classic), 1 (pre-integrated, as render --preintegrated, against the same "
                   "classic reference) or 0,1");
+    cmd->add_option("--adaptive-steps", o->adaptiveSteps,
+                    "opacity bounds for render --adaptive-step, comma-separated (0: off; not "
+                    "combined with --preintegrated 1)")
+        ->delimiter(',')
+        ->capture_default_str();
     cmd->add_option("--ref-step", o->refStep, "the reference's sample spacing in voxels")
         ->capture_default_str();
     cmd->add_flag("--export", o->exportPeer,

@@ -66,6 +66,12 @@ void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o) {
                  "integrated over the values it runs through (a 1024 x 1024 table built on the "
                  "GPU), so that a narrow band between samples is not missed; not with --tf2d; "
                  "iso and mip ignore it");
+    cmd.add_option("--adaptive-step", o.adaptiveStep,
+                   "DVR: where a skip-map region's values have so little opacity that 2, 4, 8 "
+                   "or 16 steps of it hold at most E, sample it that much more sparsely (opacity "
+                   "corrected); each long step changes a pixel by at most 2E. 0: off; not with "
+                   "--preintegrated or --tf2d")
+        ->capture_default_str();
 }
 
 void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
@@ -81,6 +87,7 @@ void applyRenderInputs(const RenderInputOptions& o, RenderSettings& settings) {
     settings.jitter = o.jitter;
     settings.shade = o.shade;
     settings.preintegrated = o.preintegrated;
+    settings.adaptiveStep = o.adaptiveStep;
 }
 
 double lodFactor(double levels) {

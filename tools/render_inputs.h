@@ -37,6 +37,7 @@ struct RenderInputOptions {
     bool jitter = false;         ///< RenderSettings::jitter
     bool shade = false;          ///< RenderSettings::shade
     bool preintegrated = false;  ///< RenderSettings::preintegrated
+    double adaptiveStep = 0.0;   ///< RenderSettings::adaptiveStep
     int channel = -1;            ///< ReaderOptions::channel, for files that are not .brk
     std::string dataset;         ///< ReaderOptions::dataset
     int level = 0;               ///< ReaderOptions::level
@@ -54,8 +55,8 @@ struct RenderInputOptions {
 
 /// Registers --tf, --step, --channel, --dataset, --level, --series, --method, --mode, --iso,
 /// --region,
-/// --brick-size, --lod-bias, --shade, --jitter and --preintegrated of `o` on `cmd`, with the same
-/// meaning and help in every command that has them.
+/// --brick-size, --lod-bias, --shade, --jitter, --preintegrated and --adaptive-step of `o` on
+/// `cmd`, with the same meaning and help in every command that has them.
 void addRenderInputOptions(CLI::App& cmd, RenderInputOptions& o);
 
 /// Sets the step, transfer function, method, mode, iso value, region size, shading, jitter and

@@ -7,6 +7,7 @@
 
 #include <br_shared.h>
 #include <brickray/core/error.h>
+#include <brickray/raycast/adaptive_step.h>
 
 namespace brickray {
 
@@ -20,6 +21,7 @@ struct GpuRaycaster::Frame {
     int width, height;
     const gl::Buffer* preint = nullptr;  ///< BR_PREINT variants only: the pre-integrated table
     const RenderPart* part = nullptr;    ///< BR_PART variants only
+    gl::Buffer adaptive{};               ///< BR_ADAPTIVE variants only: adaptivePrefix
 };
 
 namespace {
@@ -177,7 +179,8 @@ std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, cons
             {"BR_COUNT_EMPTY", !dense && s.countEmptySamples ? "1" : "0"},
             {"BR_TF2D", s.transferFunction2D && s.mode == RenderMode::Dvr ? "1" : "0"},
             {"BR_PREINT", usesPreintegration(s) ? "1" : "0"},
-            {"BR_PART", !dense && s.part ? "1" : "0"}};
+            {"BR_PART", !dense && s.part ? "1" : "0"},
+            {"BR_ADAPTIVE", !dense && usesAdaptiveStep(s) ? "1" : "0"}};
 }
 
 size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
@@ -188,6 +191,9 @@ size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
     if (s.transferFunction2D)
         tables += size_t(shared::BR_TF2D_VALUES * shared::BR_TF2D_GRADIENTS) * sizeof(glm::vec4);
     if (usesPreintegration(s)) tables += GpuPreintegration::bytes(TransferFunction::kTableSize);
+    if (usesAdaptiveStep(s))
+        tables += size_t(shared::BR_ADAPTIVE_SHIFTS) * (TransferFunction::kTableSize + 1) *
+                  sizeof(uint32_t);
     // A part's MIP maxima, and the frame it resumes from.
     if (s.part)
         images += pixels * (2 * gl::formatSize(gl::Format::R32F) +
@@ -245,12 +251,27 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, const Camera& camera,
 }
 
 Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, const Camera& camera,
-                           const RenderSettings& settings, RenderStats* stats,
+                           const RenderSettings& requested, RenderStats* stats,
                            std::vector<float>* depth) {
+    // Adaptive steps that could only lengthen steps through opacity 0 change nothing: the frame
+    // is drawn without them (adaptiveStepsMatter).
+    std::vector<uint32_t> adaptive;
+    std::optional<RenderSettings> withoutAdaptive;
+    if (usesAdaptiveStep(requested)) {
+        std::vector<glm::vec4> table = frameTable(requested);
+        adaptive = adaptivePrefix(table, requested.adaptiveStep);
+        if (!adaptiveStepsMatter(table, adaptive)) {
+            withoutAdaptive = requested;
+            withoutAdaptive->adaptiveStep = 0.0;
+        }
+    }
+    const RenderSettings& settings = withoutAdaptive ? *withoutAdaptive : requested;
     if (!maps && (settings.method != SkipMethod::None || settings.countEmptySamples))
         throw InputError("skipping and empty-sample counts need the volume's skip maps");
     if (maps && maps->regionSize() != settings.regionSize)
         throw InputError("the skip maps were built with another region size");
+    if (!maps && usesAdaptiveStep(requested))
+        throw InputError("--adaptive-step needs the volume's skip maps (their regions' ranges)");
     Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(),
                 settings.width, settings.height};
     std::vector<glm::vec4> table = frameTable(settings);
@@ -270,6 +291,12 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
     frame.params.gridDims = glm::ivec4(layout.gridDims(), 0);
     frame.params.atlasInvSize = glm::vec4(1.0f / glm::vec3(volume.pool->atlas().size()), 0.0f);
     frame.params.regionDims = glm::ivec4(maps ? maps->regionDims() : glm::ivec3(1), 0);
+    if (usesAdaptiveStep(settings)) {
+        // The step-corrected table's per-shift prefix sums, and its data-to-table map.
+        frame.adaptive = gl::Buffer(adaptive.size() * sizeof(uint32_t), adaptive.data());
+        SkipMapRequest r = skipRequest(volume.desc, settings);
+        frame.params.adaptive = glm::vec4(r.scale, r.offset, float(table.size()), 0.0f);
+    }
     bool lod = volume.stacked;
     if (lod) {
         BR_CHECK(volume.feedback != nullptr && !volume.levels.empty());
@@ -335,6 +362,8 @@ Image GpuRaycaster::render(const GpuDenseVolume& volume, const Camera& camera,
                            const RenderSettings& settings, RenderStats* stats,
                            std::vector<float>* depth) {
     if (settings.part) throw InputError("a part of a distributed frame needs a bricked volume");
+    if (usesAdaptiveStep(settings))
+        throw InputError("--adaptive-step needs a bricked volume (its skip maps' regions)");
     Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(),
                 settings.width, settings.height};
     frame.params.skip.x = BR_METHOD_NONE;
@@ -357,6 +386,7 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
     frame.table.bindStorage(shared::BR_BIND_TF);
     if (frame.table2d.size() > 0) frame.table2d.bindStorage(shared::BR_BIND_TF2D);
     if (frame.preint) frame.preint->bindStorage(shared::BR_BIND_PREINT);
+    if (frame.adaptive.size() > 0) frame.adaptive.bindStorage(shared::BR_BIND_ADAPTIVE);
     stats_.clear();
     stats_.bindStorage(shared::BR_BIND_STATS);
     gl::Texture output({frame.width, frame.height, 0}, gl::Format::RGBA32F, false);

@@ -15,6 +15,7 @@
 #include <br_shared.h>
 #include <brickray/bricking/brk_file.h>
 #include <brickray/core/error.h>
+#include <brickray/raycast/adaptive_step.h>
 #include <brickray/raycast/preintegration.h>
 
 namespace brickray {
@@ -72,7 +73,8 @@ glm::dvec3 tetrahedronGradient(const Sample& sample, glm::dvec3 u, glm::dvec3 bo
 
 class Renderer {
   public:
-    Renderer(const VoxelSource& v, const Camera& camera, const RenderSettings& s)
+    Renderer(const VoxelSource& v, const Camera& camera, const RenderSettings& s,
+             const RegionGrid* adaptiveRegions)
         : volume_(v), settings_(s), basis_(boxCameraBasis(camera, v.desc())) {
         const VolumeDesc& desc = v.desc();
         for (glm::vec4 e : s.transferFunction.sampleTable())
@@ -85,6 +87,7 @@ class Renderer {
         if (usesPreintegration(s)) preint_.emplace(s.transferFunction.sampleTable(), s.stepVoxels);
         eyeBox_ = desc.toBox(camera.eye);
         dt_ = s.stepVoxels * std::min(desc.spacing.x, std::min(desc.spacing.y, desc.spacing.z));
+        if (usesAdaptiveStep(s)) initAdaptive(adaptiveRegions);
     }
 
     /// Colour of pixel (x, y); `depth` receives the world distance of the first hit.
@@ -121,6 +124,9 @@ class Renderer {
         for (int64_t i = first; i <= last; ++i) {
             double t = double(i) * dt_;
             glm::dvec3 u = ray.o + t * ray.d;
+            // Adaptive steps: sample i only at multiples of its region's 2^s (adaptive_step.h).
+            const int shift = shifts_.empty() ? 0 : shiftAt(u);
+            if ((i & ((int64_t(1) << shift) - 1)) != 0) continue;
             ++stats.samples;
             double v = value(u);
             if (std::isnan(v)) {
@@ -154,6 +160,7 @@ class Renderer {
             } else {
                 c = table2d_.empty() ? classify(v) : classify2D(v, u);
             }
+            if (shift > 0) c.a = 1.0 - std::pow(1.0 - c.a, double(int64_t(1) << shift));
             if (c.a > 0.0 && s.shade) c = glm::dvec4(lit(gradient(u), dir, glm::dvec3(c)), c.a);
             if (c.a > 0.0 && std::isinf(depth)) depth = float(start + t);
             composite(acc, c);
@@ -191,6 +198,34 @@ class Renderer {
         double g = glm::length(gradient(u)) * gradientCoord_;
         if (std::isnan(g)) g = 0.0;  // a NaN neighbour: the shader's clamp() returns 0
         return lookupTable2D(table2d_, (v - range_.x) / (range_.y - range_.x), g);
+    }
+
+    /// Each region's shift from its range, as br_regionShift() computes it (adaptive_step.h).
+    void initAdaptive(const RegionGrid* regions) {
+        if (!regions || regions->regionSize != settings_.regionSize ||
+            regions->dims != RegionGrid::dimsFor(volume_.desc().dims, settings_.regionSize))
+            throw InputError(
+                "the CPU reference's --adaptive-step needs the regions of the volume "
+                "at the settings' region size");
+        std::vector<glm::vec4> table;
+        for (const glm::dvec4& e : table_) table.push_back(glm::vec4(e));
+        std::vector<uint32_t> prefix = adaptivePrefix(table, settings_.adaptiveStep);
+        float scale = float(1.0 / (range_.y - range_.x)),
+              offset = float(-range_.x / (range_.y - range_.x));
+        regions_ = regions->dims;
+        shifts_.resize(regions->minMax.size());
+        for (size_t r = 0; r < shifts_.size(); ++r) {
+            glm::vec2 mm = regions->minMax[r];
+            shifts_[r] = uint8_t(adaptiveShift(prefix, int(table.size()), mm.x * scale + offset,
+                                               mm.y * scale + offset));
+        }
+    }
+    /// The shift of the region holding box point u (clamped, as br_regionOf()).
+    int shiftAt(glm::dvec3 u) const {
+        glm::ivec3 r = glm::clamp(glm::ivec3(glm::floor(u / double(settings_.regionSize))),
+                                  glm::ivec3(0), regions_ - 1);
+        return shifts_[(size_t(r.z) * size_t(regions_.y) + size_t(r.y)) * size_t(regions_.x) +
+                       size_t(r.x)];
     }
 
     /// Bisection between lattice samples tA and tB, as br_refineCrossing() does.
@@ -253,7 +288,9 @@ class Renderer {
     std::vector<glm::dvec4> table_;
     std::vector<glm::dvec4> table2d_;              ///< empty unless the settings have a 2D function
     std::optional<PreintegratedTransfer> preint_;  ///< pre-integrated DVR only
-    double gradientCoord_ = 0.0;                   ///< gradient coordinate per data unit per voxel
+    std::vector<uint8_t> shifts_;                  ///< adaptive steps only: per region
+    glm::ivec3 regions_{0};
+    double gradientCoord_ = 0.0;  ///< gradient coordinate per data unit per voxel
     glm::dvec2 range_;
     glm::dvec3 eyeBox_;
     double dt_;
@@ -356,7 +393,7 @@ Image renderReference(const VoxelSource& volume, const Camera& camera,
                       RenderStats* stats, std::vector<float>* depth) {
     validate(settings);
     auto start = std::chrono::steady_clock::now();
-    Renderer renderer(volume, camera, settings);
+    Renderer renderer(volume, camera, settings, options.adaptiveRegions);
     Image image(settings.width, settings.height);
     int threads = options.threads > 0 ? options.threads
                                       : int(std::max(1u, std::thread::hardware_concurrency()));

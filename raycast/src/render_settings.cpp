@@ -43,6 +43,12 @@ void validate(const RenderSettings& s) {
         throw InputError("a 2D transfer function needs mode dvr");
     if (s.transferFunction2D && s.preintegrated)
         throw InputError("pre-integration needs the 1D transfer function, not a 2D one");
+    if (!(s.adaptiveStep >= 0.0 && s.adaptiveStep < 0.5))
+        throw InputError("--adaptive-step must be an opacity bound in [0, 0.5)");
+    if (s.adaptiveStep > 0.0 && (s.transferFunction2D || s.preintegrated))
+        throw InputError(
+            "--adaptive-step needs the classic 1D transfer function (not "
+            "pre-integration or a 2D function)");
     // The per-voxel classification reads the 1D table; it has no 2D counterpart.
     if (s.transferFunction2D && s.method == SkipMethod::VoxelClassified)
         throw InputError("method voxel-classified does not support a 2D transfer function");

@@ -75,6 +75,10 @@ class BrkLevelVoxels : public VoxelSource {
 /// which the oracle reads like any voxel.)
 struct ReferenceOptions {
     int threads = 0;  ///< 0: hardware concurrency
+    /// With RenderSettings::adaptiveStep: the regions (the skip maps' grid, at the settings'
+    /// region size) whose ranges give each region its step shift, as on the GPU
+    /// (adaptive_step.h). Required then.
+    const RegionGrid* adaptiveRegions = nullptr;
 };
 
 /// Renders `volume` on the CPU, in any mode (skipping settings are ignored: the oracle samples

@@ -97,6 +97,11 @@ struct RenderSettings {
     /// transfer function integrated over the values it runs through (preintegration.h), not by
     /// its back sample alone. Ignored by iso and MIP; a 2D function refuses it (validate()).
     bool preintegrated = false;
+    /// DVR with the 1D function, bricked volumes (--adaptive-step E; 0: off): where a skip-map
+    /// region's values map to opacity so low that 2^s steps of it hold at most E (s <= 4), only
+    /// lattice samples i that are multiples of 2^s are taken there, their opacity corrected to
+    /// 2^s steps (adaptive_step.h). Pre-integration and 2D functions refuse it (validate()).
+    double adaptiveStep = 0.0;
     /// Set: this frame is one part of a distributed frame (bricked volumes only).
     std::optional<RenderPart> part;
 };
@@ -104,6 +109,11 @@ struct RenderSettings {
 /// True when a frame of `s` composites pre-integrated segments (DVR, 1D function).
 inline bool usesPreintegration(const RenderSettings& s) {
     return s.preintegrated && s.mode == RenderMode::Dvr && !s.transferFunction2D;
+}
+
+/// True when a frame of `s` takes long steps where opacity is low (RenderSettings::adaptiveStep).
+inline bool usesAdaptiveStep(const RenderSettings& s) {
+    return s.adaptiveStep > 0.0 && s.mode == RenderMode::Dvr;
 }
 
 /// Cost of one frame.
