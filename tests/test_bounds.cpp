@@ -236,6 +236,36 @@ TEST(Bounds, FifoGivenAsTheVolumeDoesNotBlock) {
     expectCleanError([&] { BrkFile file(fifo); }, fifo, {"not a regular file"});
 }
 
+// fuzz_zarr's finding: a chunk shape of 1 GiB (the most .zarray may declare) over a chunk file
+// of a few bytes sized the chunk's buffer, 1 GiB, before decoding found the file short. Each
+// compressor's file is refused by what its header declares or its codec's ratio, before the
+// buffer (a missing file would be the fill value, read with no buffer).
+TEST(Bounds, ZarrChunkFileThatCannotHoldItsChunkIsRefusedBeforeItsBuffer) {
+    const std::string dir = folder();
+    const std::string lz4Claim("\x00\x00\x00\x40", 4);  // numcodecs' prefix: 2^30 bytes
+    const std::string bloscClaim("\x02\x01\x01\x01\x00\x00\x00\x40\x00\x00\x01\x00\x10\x00\x00\x00",
+                                 16);  // blosc's header: 2^30 bytes, 16 stored
+    const std::tuple<std::string, std::string, std::string> chunks[] = {
+        {"zlib", deflated(std::string(64, '\0'), kZlib), "1032 times"},
+        {"gzip", deflated(std::string(64, '\0'), kGzip), "1032 times"},
+        {"zstd", std::string("\x28\xb5\x2f\xfd\x00\x00\x01\x00\x00", 9), "32768 times"},
+        {"lz4", lz4Claim + std::string(8, '\0'), "255 times"},
+        {"blosc", bloscClaim, "32768 times"},
+        {"null", std::string(100, '\0'), "not the chunk's 1073741824"}};
+    for (const auto& [codec, bytes, what] : chunks) {
+        const std::string store = dir + "/" + codec + ".zarr";
+        fs::create_directories(store);
+        const std::string compressor = codec == "null" ? "null" : "{\"id\": \"" + codec + "\"}";
+        writeBytes(store + "/.zarray",
+                   "{\"zarr_format\": 2, \"shape\": [3, 4, 5], \"chunks\": [1024, 1024, 1024], "
+                   "\"dtype\": \"|u1\", \"order\": \"C\", \"compressor\": " +
+                       compressor + "}");
+        writeBytes(store + "/0.0.0", bytes);
+        const std::string chunk = store + "/0.0.0", reason = what;  // clang 14: no binding capture
+        expectCleanError([&] { openAndReadAll(store); }, chunk, {reason});
+    }
+}
+
 TEST(Bounds, HeaderWithoutNewlinesIsReadOnlyToItsLimit) {
     std::string dir = folder();
     // 1 GiB without a newline (a sparse file: no disk is spent).

@@ -4,11 +4,13 @@
 // fuzz_replay_NAME also runs these inputs through the harnesses; this states what they expect.)
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -119,6 +121,43 @@ TEST(FuzzFindings, VdbTopologyChunkThatDoesNotDecompress) {
     options.grid = "density";
     expectOneLineIoError(
         path, [&] { openVolumeSource(path, options); }, "do not decompress");
+}
+
+// Unpacks a fuzz_zarr input (a mode byte, then "NAME\n" and the bytes of each file, split by
+// the harness's marker) into the store `name` of the test's folder and returns its path.
+std::string writeZarrInput(const std::string& name, const std::string& input) {
+    const std::string store = test::outputDir() + "/fuzz_findings/" + name;
+    std::filesystem::remove_all(store);
+    const std::string marker = "\n@@DATA@@\n";
+    for (size_t begin = 1; begin <= input.size();) {
+        const size_t end = std::min(input.find(marker, begin), input.size());
+        const std::string file = input.substr(begin, end - begin);
+        const size_t newline = file.find('\n');
+        const std::filesystem::path path = store + "/" + file.substr(0, newline);
+        std::filesystem::create_directories(path.parent_path());
+        std::ofstream(path, std::ios::binary) << file.substr(newline + 1);
+        begin = end + marker.size();
+    }
+    return store;
+}
+
+// fuzz_zarr's finding (found while writing the harness, kept as its regression): chunks of
+// 1 GiB, the most a .zarray may declare, over a zlib chunk file of 4 bytes. The chunk's buffer
+// was sized before decoding found the file short (1 GiB, zeroed); the file is now refused by
+// its codec's ratio first, with no growth of the peak resident memory.
+TEST(FuzzFindings, ZarrChunkLargerThanItsFileCanHold) {
+    const std::string store =
+        writeZarrInput("chunk.zarr", readCorpusFile("zarr", "regress-chunk-larger-than-its-file"));
+    const size_t peakBefore = peakResidentBytes();
+    expectOneLineIoError(
+        store + "/0.0.0",
+        [&] {
+            std::unique_ptr<VolumeSource> source = openVolumeSource(store);
+            std::vector<float> plane(20);
+            source->readSlab(0, 1, plane.data(), nullptr);
+        },
+        "zlib chunk of 4 bytes cannot hold the chunk's 1073741824 bytes");
+    EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
 }
 
 }  // namespace

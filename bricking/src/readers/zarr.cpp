@@ -310,8 +310,7 @@ class ZarrSource final : public VolumeSource {
             if (zarr::crc32c(file_.data(), size) != stored)
                 throw IoError(path, "chunk fails its crc32c checksum");
         }
-        chunk_.resize(chunkBytes_);
-        zarr::decodeChunk(path, array_.compressor, file_.data(), size, chunk_.data(), chunkBytes_);
+        zarr::decodeChunk(path, array_.compressor, file_.data(), size, chunk_, chunkBytes_);
         // Into the machine's byte order once, so that cropping copies plain values.
         const size_t each = size_t(array_.type.bytes);
         if (each > 1 && array_.type.bigEndian != (std::endian::native == std::endian::big))

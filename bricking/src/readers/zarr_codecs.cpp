@@ -60,10 +60,6 @@ void inflateChunk(const std::string& path, bool gzip, const uint8_t* data, size_
 
 void zstdChunk(const std::string& path, const uint8_t* data, size_t size, uint8_t* out,
                size_t decoded) {
-    const unsigned long long declared = ZSTD_getFrameContentSize(data, size);
-    if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != ZSTD_CONTENTSIZE_ERROR &&
-        declared != decoded)
-        throw IoError(path, "zstd chunk " + sizeMismatch(size_t(declared), decoded));
     const size_t got = ZSTD_decompress(out, decoded, data, size);
     if (ZSTD_isError(got))
         throw IoError(path, std::string("zstd chunk is corrupt: ") + ZSTD_getErrorName(got));
@@ -72,10 +68,6 @@ void zstdChunk(const std::string& path, const uint8_t* data, size_t size, uint8_
 
 void lz4Chunk(const std::string& path, const uint8_t* data, size_t size, uint8_t* out,
               size_t decoded) {
-    if (size < 4) throw IoError(path, "lz4 chunk of " + std::to_string(size) + " bytes: too short");
-    uint32_t declared = 0;
-    for (int i = 0; i < 4; ++i) declared |= uint32_t(data[i]) << (8 * i);
-    if (declared != decoded) throw IoError(path, "lz4 chunk " + sizeMismatch(declared, decoded));
     if (size - 4 > size_t(std::numeric_limits<int>::max()) ||
         decoded > size_t(std::numeric_limits<int>::max()))
         throw IoError(path, "lz4 chunk larger than 2 GiB");
@@ -98,13 +90,9 @@ void readExactly(const std::string& path, int fd, uint64_t offset, uint8_t* out,
     }
 }
 
-void bloscChunk(const std::string& path, const uint8_t* data, size_t size, uint8_t* out,
-                size_t decoded) {
+/// `data`'s header is checked against its size first (requireDecodable: libblosc's own check).
+void bloscChunk(const std::string& path, const uint8_t* data, uint8_t* out, size_t decoded) {
 #if BRICKRAY_HAVE_BLOSC
-    size_t declared = 0;
-    if (blosc_cbuffer_validate(data, size, &declared) != 0)
-        throw IoError(path, "blosc chunk is corrupt (bad header or sizes)");
-    if (declared != decoded) throw IoError(path, "blosc chunk " + sizeMismatch(declared, decoded));
     // The context form: no global state, safe from the bricker's read-ahead thread.
     const int got = blosc_decompress_ctx(data, out, decoded, 1);
     if (got <= 0 && decoded > 0)
@@ -113,9 +101,60 @@ void bloscChunk(const std::string& path, const uint8_t* data, size_t size, uint8
     if (size_t(got) != decoded)
         throw IoError(path, "blosc chunk " + sizeMismatch(size_t(got), decoded));
 #else
-    (void)data, (void)size, (void)out, (void)decoded;
+    (void)data, (void)out, (void)decoded;
     throw IoError(path, "blosc chunks need a build with libblosc");
 #endif
+}
+
+/// The most bytes `size` encoded bytes can decode to: the codec's largest ratio (deflate
+/// codes at most 258 bytes in 2 bits; a zstd RLE block of 4 bytes gives 128 KiB; an LZ4
+/// sequence gives under 255 bytes a byte; blosc's is its inner codec's, zstd's at most).
+uint64_t maxDecodedBytes(Compressor compressor, size_t size) {
+    const bool deflate = compressor == Compressor::Zlib || compressor == Compressor::Gzip;
+    const bool zstd = compressor == Compressor::Zstd || compressor == Compressor::Blosc;
+    const uint64_t ratio = deflate ? 1032 : compressor == Compressor::Lz4 ? 255 : zstd ? 32768 : 1;
+    return uint64_t(size) * ratio;  // size is at most a chunk's bound (2^30 and a bit)
+}
+
+/// The size the chunk's own header declares, where its format has one (a zstd frame's content
+/// size, numcodecs' LZ4 prefix, blosc's header), checked against `decoded`; and `decoded`
+/// against what `size` bytes can hold. Throws IoError naming `path` otherwise, before the
+/// chunk's buffer is allocated.
+void requireDecodable(const std::string& path, Compressor compressor, const uint8_t* data,
+                      size_t size, size_t decoded) {
+    const std::string name = compressorName(compressor);
+    if (compressor == Compressor::None && size != decoded)
+        throw IoError(path, "uncompressed chunk of " + std::to_string(size) +
+                                " bytes, not the chunk's " + std::to_string(decoded));
+    if (compressor == Compressor::Zstd) {
+        const unsigned long long declared = ZSTD_getFrameContentSize(data, size);
+        if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != ZSTD_CONTENTSIZE_ERROR &&
+            declared != decoded)
+            throw IoError(path, "zstd chunk declares " + std::to_string(declared) +
+                                    " bytes, not the chunk's " + std::to_string(decoded));
+    }
+    if (compressor == Compressor::Lz4) {
+        if (size < 4)
+            throw IoError(path, "lz4 chunk of " + std::to_string(size) + " bytes: too short");
+        uint32_t declared = 0;
+        for (int i = 0; i < 4; ++i) declared |= uint32_t(data[i]) << (8 * i);
+        if (declared != decoded)
+            throw IoError(path, "lz4 chunk " + sizeMismatch(declared, decoded));
+    }
+#if BRICKRAY_HAVE_BLOSC
+    if (compressor == Compressor::Blosc) {
+        size_t declared = 0;
+        if (blosc_cbuffer_validate(data, size, &declared) != 0)
+            throw IoError(path, "blosc chunk is corrupt (bad header or sizes)");
+        if (declared != decoded)
+            throw IoError(path, "blosc chunk " + sizeMismatch(declared, decoded));
+    }
+#endif
+    if (decoded > maxDecodedBytes(compressor, size))
+        throw IoError(
+            path, name + " chunk of " + std::to_string(size) + " bytes cannot hold the chunk's " +
+                      std::to_string(decoded) + " bytes (" + name + " decodes to at most " +
+                      std::to_string(maxDecodedBytes(compressor, 1)) + " times its size)");
 }
 
 }  // namespace
@@ -225,16 +264,16 @@ bool ShardReader::read(const std::string& path, size_t chunks, bool indexAtEnd, 
 }
 
 void decodeChunk(const std::string& path, Compressor compressor, const uint8_t* data, size_t size,
-                 uint8_t* out, size_t decoded) {
+                 std::vector<uint8_t>& chunk, size_t decoded) {
+    requireDecodable(path, compressor, data, size, decoded);
+    chunk.resize(decoded);
+    uint8_t* out = chunk.data();
     switch (compressor) {
         case Compressor::None:
-            if (size != decoded)
-                throw IoError(path, "uncompressed chunk of " + std::to_string(size) +
-                                        " bytes, not the chunk's " + std::to_string(decoded));
             if (size > 0) std::memcpy(out, data, size);
             return;
         case Compressor::Blosc:
-            return bloscChunk(path, data, size, out, decoded);
+            return bloscChunk(path, data, out, decoded);
         case Compressor::Zlib:
         case Compressor::Gzip:
             return inflateChunk(path, compressor == Compressor::Gzip, data, size, out, decoded);

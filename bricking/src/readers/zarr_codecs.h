@@ -49,10 +49,12 @@ class ShardReader {
     std::vector<uint64_t> index_;  ///< offset and size of each chunk
 };
 
-/// Decodes `size` encoded bytes into exactly `decoded` bytes at `out`. Throws IoError naming
-/// `path` where the data is corrupt or decodes to another size.
+/// Decodes `size` encoded bytes into exactly `decoded` bytes, `chunk` resized to them. Throws
+/// IoError naming `path` where the data is corrupt or decodes to another size, and before
+/// `chunk` is resized where its header declares another size or `size` bytes of the codec
+/// cannot hold `decoded` (its largest ratio: a chunk file never sizes a buffer beyond it).
 void decodeChunk(const std::string& path, Compressor compressor, const uint8_t* data, size_t size,
-                 uint8_t* out, size_t decoded);
+                 std::vector<uint8_t>& chunk, size_t decoded);
 
 /// CRC-32C (Castagnoli) of `size` bytes: the v3 crc32c codec's checksum.
 uint32_t crc32c(const uint8_t* data, size_t size);
