@@ -6,6 +6,8 @@
 // implicit VR) against the uncompressed one; and its own folders of several series and of a
 // gap as they are. Every voxel is checked against pydicom's pixel_array with the modality LUT
 // (rescale) applied, sorted along the slice normal by the script's own NumPy.
+#include <sys/resource.h>
+
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -146,6 +148,11 @@ np.stack([ct5[k].pixel_array.astype(np.float64) * (k + 1) - 1024 for k in order]
 for name in ("MR_small", "CT_small", "JPEG2000"):
     d = pydicom.dcmread(f"{data}/{name}.dcm")
     apply_modality_lut(d.pixel_array, d).astype(np.float32).tofile(f"{out}/{name}.f32")
+
+# A compressed image whose Rows and Columns claim 40000 x 40000 (3.2 GB decoded) in a few KB.
+d = pydicom.dcmread(f"{data}/MR_small_RLE.dcm")
+d.Rows = 40000; d.Columns = 40000
+d.save_as(f"{out}/huge_rows.dcm")
 )PY";
 
 const std::string& testFiles() {
@@ -310,6 +317,22 @@ TEST(Dicom, ColourAndUnplacedFramesRefused) {
     const std::string dose = pydicomData() + "/rtdose.dcm";
     expectMentions(ioErrorOf([&] { openVolumeSource(dose); }),
                    {dose, "frames without positions of their own"});
+}
+
+TEST(Dicom, AnImageThatClaimsFarMoreThanItsFileHoldsIsRefusedBeforeDecoding) {
+    // Decoding would allocate the whole frame (3.2 GB for a file of a few KB): refused from the
+    // header, in one line, with the process's memory left alone.
+    REQUIRE_PYDICOM();
+    const std::string huge = path("huge_rows.dcm");
+    auto peakBytes = [] {
+        rusage usage{};
+        getrusage(RUSAGE_SELF, &usage);
+        return size_t(usage.ru_maxrss) * 1024;
+    };
+    const size_t before = peakBytes();
+    expectMentions(ioErrorOf([&] { openVolumeSource(huge); }),
+                   {huge, "40000 x 40000", "would decode to"});
+    EXPECT_LT(peakBytes() - before, size_t(256) << 20);
 }
 
 TEST(Dicom, SeveralSeriesNeedSeries) {

@@ -218,6 +218,19 @@ void scanFile(const std::string& file, std::vector<Series>& series) {
         throw IoError(
             file, "NumberOfFrames " + std::to_string(frames) + " is more than the file's bytes");
     frame.framesInFile = int(frames);
+    // Decoding allocates whole frames: what the header claims is refused before GDCM trusts it
+    // when it is far more than any codec makes of the file's bytes (RLE's worst case is 128:1).
+    const uint64_t decoded = uint64_t(dims[0]) * uint64_t(dims[1]) *
+                             uint64_t(std::max(1, frame.pixels.samples)) *
+                             uint64_t(std::max(8, frame.pixels.bitsAllocated) / 8) * frames;
+    constexpr uint64_t kFreeBytes = uint64_t(256) << 20, kMaxRatio = 1024;
+    if (decoded > kFreeBytes && decoded / kMaxRatio > fileSize(file))
+        throw IoError(file, std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
+                                " pixels in " + std::to_string(frames) +
+                                " frame(s) would decode to " + std::to_string(decoded >> 20) +
+                                " MiB from a file of " + std::to_string(fileSize(file)) +
+                                " bytes: more than " + std::to_string(kMaxRatio) +
+                                ":1, not trusted");
     const std::string uid = text(ds, kSeriesUid);
     auto at =
         std::find_if(series.begin(), series.end(), [&](const Series& s) { return s.uid == uid; });
