@@ -113,7 +113,18 @@ BR_CONST(int, BR_STAT_SAMPLES_EMPTY, 3); /* samples taken in regions the occupan
 BR_CONST(int, BR_STAT_MAP_READS, 4);     /* distance-map (or occupancy) reads */
 BR_CONST(int, BR_STAT_LEAPS, 5);         /* skips taken */
 BR_CONST(int, BR_STAT_COARSER, 6);       /* bricks entered that were drawn from a coarser level */
-BR_CONST(int, BR_STAT_COUNT, 7);
+/* BR_PROFILE variants: shader clock ticks (ARB_shader_clock), in units of 2^BR_PROFILE_SHIFT,
+ * spent per phase: the ray's set-up, the skip test (map reads and leaps), the sample (page
+ * table and texture fetches), classification and compositing (shading included), and the
+ * ray's end (iso refinement and shading, image stores). */
+BR_CONST(int, BR_STAT_PHASE_SETUP, 7);
+BR_CONST(int, BR_STAT_PHASE_SKIP, 8);
+BR_CONST(int, BR_STAT_PHASE_SAMPLE, 9);
+BR_CONST(int, BR_STAT_PHASE_CLASSIFY, 10);
+BR_CONST(int, BR_STAT_PHASE_END, 11);
+BR_CONST(int, BR_STAT_PHASES, 5);
+BR_CONST(int, BR_PROFILE_SHIFT, 6);
+BR_CONST(int, BR_STAT_COUNT, 12);
 BR_CONST(int, BR_STAT_LANES, 64);
 
 /* Variant selectors. Interpolation, skipping method and mode are compile-time choices of the
@@ -362,6 +373,9 @@ static_assert(sizeof(BrRenderParams) == (23 + 3 * BR_MAX_LEVELS) * 16,
 #endif
 #ifndef BR_PART
 #define BR_PART 0 /* 1: one part of a distributed frame (BrRenderParams::partLo, partHi) */
+#endif
+#ifndef BR_PROFILE
+#define BR_PROFILE 0 /* 1: clock ticks per phase into the stats (BR_STAT_PHASE_*) */
 #endif
 #ifndef BR_ADAPTIVE
 #define BR_ADAPTIVE 0 /* 1: DVR takes long steps where opacity is low (adaptive_step.h) */

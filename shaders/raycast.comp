@@ -5,6 +5,9 @@
  * otherwise the volume is bricked, the page table is read once per brick entered, and the
  * skip maps move i past empty space (br_skip.glsl). BR_PART: one part of a frame that several
  * processes render (distributed/): only the samples in the part's box are taken. */
+#if BR_PROFILE
+#extension GL_ARB_shader_clock : require
+#endif
 #include "br_shared.h"
 #include "br_raycast_common.glsl"
 
@@ -98,6 +101,21 @@ float br_refineCrossing(vec3 o, vec3 d, float tA, float tB, float fA) {
     return 0.5 * (tA + tB);
 }
 
+#if BR_PROFILE
+/* Ticks per phase of this invocation: the time since the last mark goes to `phase`. Lanes that
+ * run in lock step (a SIMD group on llvmpipe, a warp) each count the group's time. */
+uint br_phaseTicks[BR_STAT_PHASES];
+uint br_lastTick;
+void br_mark(int phase) {
+    uint now = clock2x32ARB().x;
+    br_phaseTicks[phase] += now - br_lastTick;
+    br_lastTick = now;
+}
+#define BR_MARK(phase) br_mark(phase - BR_STAT_PHASE_SETUP)
+#else
+#define BR_MARK(phase)
+#endif
+
 #if BR_ADAPTIVE
 layout(std430, binding = BR_BIND_ADAPTIVE) readonly buffer BrAdaptiveBlock { uint br_adaptivePrefix[]; };
 
@@ -150,6 +168,10 @@ bool br_trySkipSegment(inout BrSkip s, vec3 o, vec3 d, float dt, int front, inou
 #endif
 
 void main() {
+#if BR_PROFILE
+    for (int k = 0; k < BR_STAT_PHASES; ++k) br_phaseTicks[k] = 0u;
+    br_lastTick = clock2x32ARB().x;
+#endif
     ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
 #if BR_PART
     /* A part may draw a band of rows, [partLo.w, partHi.w): the dispatch covers the band. */
@@ -199,11 +221,14 @@ void main() {
          * that llvmpipe, which runs both sides of a branch under a mask, does not pay for the
          * bisection and the gradient on every step of every ray. */
         int crossing = -1;
+        BR_MARK(BR_STAT_PHASE_SETUP);
 #if BR_ADAPTIVE
         ivec3 adaptiveRegion = ivec3(-1);
         int adaptiveShift = 0;
 #endif
         for (int i = loop.x; i <= loop.y; ++i) {
+            /* What the last iteration did after its sample: classification, compositing. */
+            BR_MARK(BR_STAT_PHASE_CLASSIFY);
             vec3 u = o + (float(i) * dt) * d;
 #if BR_PART
             if (!br_partOwns(u)) {
@@ -212,10 +237,12 @@ void main() {
             }
 #endif
 #if BR_PREINT
-            if (br_trySkipSegment(skip, o, d, dt, max(i - 1, range.x), i)) {
+            bool skipped = br_trySkipSegment(skip, o, d, dt, max(i - 1, range.x), i);
 #else
-            if (br_trySkip(skip, o, d, dt, u, i, mipMax)) {
+            bool skipped = br_trySkip(skip, o, d, dt, u, i, mipMax);
 #endif
+            BR_MARK(BR_STAT_PHASE_SKIP);
+            if (skipped) {
                 havePrev = false;
                 continue;
             }
@@ -239,7 +266,9 @@ void main() {
             }
 #endif
             float n;
-            if (!br_sampleVolume(cursor, o, d, dt, u, i, n)) {
+            bool sampled = br_sampleVolume(cursor, o, d, dt, u, i, n);
+            BR_MARK(BR_STAT_PHASE_SAMPLE);
+            if (!sampled) {
                 havePrev = false;
                 continue;
             }
@@ -343,4 +372,9 @@ void main() {
     br_addStat(BR_STAT_RAYS_HIT, hit);
     br_addStat(BR_STAT_MAP_READS, skip.mapReads);
     br_addStat(BR_STAT_LEAPS, skip.leaps);
+#if BR_PROFILE
+    BR_MARK(BR_STAT_PHASE_END);
+    for (int k = 0; k < BR_STAT_PHASES; ++k)
+        br_addStat(BR_STAT_PHASE_SETUP + k, br_phaseTicks[k] >> BR_PROFILE_SHIFT);
+#endif
 }

@@ -91,6 +91,7 @@ brickray_test(test_soak SOURCES test_soak.cpp soak_reader.cpp DEPS brickray::ray
 # reference, lossless skipping under it, and what it buys at a coarse step.
 brickray_test(test_preintegration SOURCES test_preintegration.cpp DEPS brickray::raycast brickray_test_scene)
 brickray_test(test_adaptive_step SOURCES test_adaptive_step.cpp DEPS brickray::raycast brickray_test_scene)
+brickray_test(test_profile SOURCES test_profile.cpp DEPS brickray::raycast brickray_test_scene)
 # The OpenVDB pre-check (bricking/src/readers/vdb_check.h): valid files of every kind pass and
 # read as OpenVDB reads them; huge fields and truncations are one-line IoErrors.
 brickray_test(test_vdb_check SOURCES test_vdb_check.cpp DEPS brickray::bricking brickray_test_vdb OpenVDB::openvdb)

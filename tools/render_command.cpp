@@ -42,6 +42,7 @@ struct RenderOptions : RenderInputOptions {
     std::string interp = "linear";
     std::string out = "brickray.png";
     std::string statsJson;
+    bool profile = false;  ///< RenderSettings::profile
     double ert = 1.0;
     bool reference = false;
     double gpuBudget = 0;  // MiB; 0: every brick resident
@@ -270,7 +271,11 @@ int run(const RenderOptions& o) {
     applyRenderInputs(o, settings);
     if (!o.tf2d.empty()) settings.transferFunction2D = TransferFunction2D::readJson(o.tf2d);
     settings.earlyTermination = o.ert;
-    settings.countEmptySamples = !o.statsJson.empty();
+    // The empty-sample count is a fetch of its own per sample: not in a profile of the frame.
+    settings.countEmptySamples = !o.statsJson.empty() && !o.profile;
+    settings.profile = o.profile;
+    if (o.profile && o.statsJson.empty())
+        throw InputError("--profile writes its shares into --stats-json: give one");
     validate(settings);
     if (o.brickSize % o.region != 0)
         throw InputError("--region " + std::to_string(o.region) + " must divide --brick-size " +
@@ -346,6 +351,10 @@ Command addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--stats-json", o->statsJson,
                     "write frame statistics (of the last frame) as a JSON object");
+    cmd->add_flag("--profile", o->profile,
+                  "with --stats-json: where the frame's time goes, from the shader's clock "
+                  "(ARB_shader_clock): shares of ray set-up, skip tests, samples, classification "
+                  "and compositing, and the ray's end (the clock reads slow the frame a little)");
     cmd->add_option("--background", o->background, "PNG background colour R,G,B")
         ->capture_default_str();
     cmd->add_option("--ert", o->ert, "early ray termination opacity (1 = off)")

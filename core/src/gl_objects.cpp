@@ -132,6 +132,10 @@ int max3DTextureSize() {
     return n;
 }
 
+bool hasExtension(const char* name) {
+    return epoxy_has_gl_extension(name);
+}
+
 size_t maxStorageBlockBytes() {
     GLint64 n = 0;
     glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &n);

@@ -180,7 +180,8 @@ std::map<std::string, std::string> GpuRaycaster::variantDefines(bool dense, cons
             {"BR_TF2D", s.transferFunction2D && s.mode == RenderMode::Dvr ? "1" : "0"},
             {"BR_PREINT", usesPreintegration(s) ? "1" : "0"},
             {"BR_PART", !dense && s.part ? "1" : "0"},
-            {"BR_ADAPTIVE", !dense && usesAdaptiveStep(s) ? "1" : "0"}};
+            {"BR_ADAPTIVE", !dense && usesAdaptiveStep(s) ? "1" : "0"},
+            {"BR_PROFILE", !dense && s.profile ? "1" : "0"}};
 }
 
 size_t GpuRaycaster::frameBytes(const RenderSettings& s) {
@@ -270,6 +271,8 @@ Image GpuRaycaster::render(const GpuBrickedVolume& volume, GpuSkipMaps* maps, co
         throw InputError("skipping and empty-sample counts need the volume's skip maps");
     if (maps && maps->regionSize() != settings.regionSize)
         throw InputError("the skip maps were built with another region size");
+    if (requested.profile && !gl::hasExtension("GL_ARB_shader_clock"))
+        throw InputError("--profile needs GL_ARB_shader_clock, which this driver does not have");
     if (!maps && usesAdaptiveStep(requested))
         throw InputError("--adaptive-step needs the volume's skip maps (their regions' ranges)");
     Frame frame{baseParams(volume.desc, camera, settings), gl::Buffer(), gl::Buffer(),
@@ -459,6 +462,9 @@ Image GpuRaycaster::run(const gl::ComputeProgram& program, const Frame& frame, R
         stats->mapReads = total(shared::BR_STAT_MAP_READS);
         stats->leaps = total(shared::BR_STAT_LEAPS);
         stats->bricksCoarser = total(shared::BR_STAT_COARSER);
+        for (int k = 0; k < shared::BR_STAT_PHASES; ++k)
+            stats->phaseTicks[size_t(k)] = double(total(shared::BR_STAT_PHASE_SETUP + k)) *
+                                           double(1 << shared::BR_PROFILE_SHIFT);
     }
     return image;
 }

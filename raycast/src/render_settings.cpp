@@ -61,7 +61,18 @@ std::string statsJson(const RenderStats& s) {
        << ", \"samples_per_ray\": " << (s.rays ? double(s.samples) / double(s.rays) : 0.0)
        << ", \"bricks_entered\": " << s.bricksEntered << ", \"samples_empty\": " << s.samplesEmpty
        << ", \"map_reads\": " << s.mapReads << ", \"leaps\": " << s.leaps
-       << ", \"preint_ms\": " << s.preintMs << ", \"skipmap_ms\": " << s.skipmapMs << "}";
+       << ", \"preint_ms\": " << s.preintMs << ", \"skipmap_ms\": " << s.skipmapMs;
+    double ticks = 0;
+    for (double t : s.phaseTicks) ticks += t;
+    if (ticks > 0) {
+        // Shares of the frame's clock ticks (RenderSettings::profile).
+        const char* names[] = {"setup", "skip", "sample", "classify", "end"};
+        os << ", \"profile\": {";
+        for (size_t k = 0; k < s.phaseTicks.size(); ++k)
+            os << (k ? ", " : "") << "\"" << names[k] << "\": " << s.phaseTicks[k] / ticks;
+        os << ", \"ticks\": " << ticks << "}";
+    }
+    os << "}";
     return os.str();
 }
 

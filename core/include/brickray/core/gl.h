@@ -71,6 +71,8 @@ void finish();
 int max3DTextureSize();
 /// GL_MAX_SHADER_STORAGE_BLOCK_SIZE of the current context, in bytes.
 size_t maxStorageBlockBytes();
+/// Whether the current context has the GL extension `name` (e.g. "GL_ARB_shader_clock").
+bool hasExtension(const char* name);
 /// The most bytes one texture may take. GL has no query for it: this is the environment's
 /// BRICKRAY_MAX_TEXTURE_MIB when set (tests force a small limit with it), otherwise no bound
 /// (size_t max); allocations beyond what the driver really holds are caught by Texture's

@@ -3,6 +3,7 @@
 /// reference renderer, which take the same sample lattice and transfer-function lookup.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -84,6 +85,9 @@ struct RenderSettings {
     /// Voxels per region edge, a power of two: it divides the brick size or is a multiple of it.
     int regionSize = 8;
     bool countEmptySamples = false;  ///< fill RenderStats::samplesEmpty (one more fetch per sample)
+    /// Fill RenderStats::phaseTicks from the shader's clock (ARB_shader_clock; bricked volumes):
+    /// where a frame's time goes. The clock reads cost time of their own.
+    bool profile = false;
     /// DVR only: every visible sample lit by the headlight (Blinn-Phong, as the isosurface is,
     /// with the normal from the tetrahedron gradient), its transfer-function colour as albedo and
     /// its opacity unchanged. Iso is always shaded; MIP never is.
@@ -127,8 +131,11 @@ struct RenderStats {
     uint64_t mapReads = 0;       ///< skip-map reads (distance map, occupancy, region max)
     uint64_t leaps = 0;          ///< skips taken
     uint64_t bricksCoarser = 0;  ///< bricks entered that were drawn from a coarser level (missing)
-    double skipmapMs = 0.0;      ///< skip-map rebuild time of this frame (0 when reused)
-    double preintMs = 0.0;       ///< pre-integration table build of this frame (0 when reused)
+    /// RenderSettings::profile: shader clock ticks summed over invocations per phase: ray set-up,
+    /// skip tests, samples (page table and fetches), classification and compositing, ray end.
+    std::array<double, 5> phaseTicks{};
+    double skipmapMs = 0.0;  ///< skip-map rebuild time of this frame (0 when reused)
+    double preintMs = 0.0;   ///< pre-integration table build of this frame (0 when reused)
 };
 
 /// The data range that transfer-function coordinates 0 and 1 map to: the function's own range
