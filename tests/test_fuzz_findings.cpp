@@ -141,6 +141,13 @@ std::string writeZarrInput(const std::string& name, const std::string& input) {
     return store;
 }
 
+// Opens `path` and reads its first plane (the stores here are 5 x 4 voxels a plane).
+void readFirstPlane(const std::string& path) {
+    std::unique_ptr<VolumeSource> source = openVolumeSource(path);
+    std::vector<float> plane(20);
+    source->readSlab(0, 1, plane.data(), nullptr);
+}
+
 // fuzz_zarr's finding (found while writing the harness, kept as its regression): chunks of
 // 1 GiB, the most a .zarray may declare, over a zlib chunk file of 4 bytes. The chunk's buffer
 // was sized before decoding found the file short (1 GiB, zeroed); the file is now refused by
@@ -150,14 +157,19 @@ TEST(FuzzFindings, ZarrChunkLargerThanItsFileCanHold) {
         writeZarrInput("chunk.zarr", readCorpusFile("zarr", "regress-chunk-larger-than-its-file"));
     const size_t peakBefore = peakResidentBytes();
     expectOneLineIoError(
-        store + "/0.0.0",
-        [&] {
-            std::unique_ptr<VolumeSource> source = openVolumeSource(store);
-            std::vector<float> plane(20);
-            source->readSlab(0, 1, plane.data(), nullptr);
-        },
+        store + "/0.0.0", [&] { readFirstPlane(store); },
         "zlib chunk of 4 bytes cannot hold the chunk's 1073741824 bytes");
     EXPECT_LT(peakResidentBytes() - peakBefore, size_t(256) << 20);
+}
+
+// fuzz_zarr's round 2: a sharded store's blosc chunk whose header names a codec libblosc does
+// not know. Decompressing it failed, and the message was built from blosc_cbuffer_complib(),
+// which returns nullptr for such a code: a null pointer appended to a string (SEGV).
+TEST(FuzzFindings, ZarrBloscChunkOfAnUnknownCodec) {
+    const std::string store =
+        writeZarrInput("blosc.zarr", readCorpusFile("zarr", "regress-blosc-unknown-codec"));
+    expectOneLineIoError(
+        store + "/c/0/0/0 (chunk 0 of the shard)", [&] { readFirstPlane(store); }, "unknown codec");
 }
 
 }  // namespace

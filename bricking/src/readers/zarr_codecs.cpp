@@ -95,9 +95,14 @@ void bloscChunk(const std::string& path, const uint8_t* data, uint8_t* out, size
 #if BRICKRAY_HAVE_BLOSC
     // The context form: no global state, safe from the bricker's read-ahead thread.
     const int got = blosc_decompress_ctx(data, out, decoded, 1);
-    if (got <= 0 && decoded > 0)
-        throw IoError(path, std::string("blosc chunk is corrupt, or compressed with '") +
-                                blosc_cbuffer_complib(data) + "', which this libblosc lacks");
+    if (got <= 0 && decoded > 0) {
+        // The header's codec: nullptr where its code names none that libblosc knows.
+        const char* codec = blosc_cbuffer_complib(data);
+        throw IoError(path, codec
+                                ? std::string("blosc chunk is corrupt, or compressed with '") +
+                                      codec + "', which this libblosc lacks"
+                                : std::string("blosc chunk names an unknown codec in its header"));
+    }
     if (size_t(got) != decoded)
         throw IoError(path, "blosc chunk " + sizeMismatch(size_t(got), decoded));
 #else
